@@ -1,0 +1,279 @@
+<?xml version="1.0"?>
+<!--
+  da Vinci Research Kit Classic PSM with a Large Needle Driver, for Pinocchio (mimic=True),
+  yourdfpy and any URDF consumer. Dimensions: psm_dimensions.xacro. Frames: docs/model.md.
+
+  xacro arguments:
+    model    full (parallelogram bars and carrier as joints mimicking pitch) | simplified
+             (the RBE501 report's serial chain, Table 2)
+    tool     400006 (Large Needle Driver) | 420006 (Large Needle Driver Si)
+    prefix   prepended to every link and joint name (default: none)
+    params   path of an inertial parameter set (YAML; default: params/rbe501.yaml)
+
+  Link frames are the dVRK modified-DH frames; rcm_link (the root) is the DH base frame at the
+  remote centre of motion, tool_tip_link the DH tool-tip frame.
+-->
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="psm">
+  <xacro:arg name="model" default="full"/>
+  <xacro:arg name="tool" default="400006"/>
+  <xacro:arg name="prefix" default=""/>
+  <xacro:arg name="params" default=""/>
+
+  <xacro:include filename="psm_dimensions.xacro"/>
+
+  <xacro:property name="model" value="$(arg model)"/>
+  <xacro:property name="tool" value="$(arg tool)"/>
+  <xacro:property name="prefix" value="$(arg prefix)"/>
+    <xacro:property name="params_path" value="$(arg params)"/>
+  <xacro:property name="params" value="${xacro.load_yaml(params_path if params_path else 'params/rbe501.yaml')}"/>
+  <xacro:property name="inertials" value="${params['links']}"/>
+  <xacro:property name="full" value="${model == 'full'}"/>
+
+  <xacro:unless value="${model in ['full', 'simplified']}">
+    <xacro:unknown_model_argument_valid_choices_are_full_simplified/>
+  </xacro:unless>
+  <xacro:unless value="${str(tool) in ['400006', '420006']}">
+    <xacro:unknown_tool_argument_valid_choices_are_400006_420006/>
+  </xacro:unless>
+  <xacro:property name="L_tool" value="${L_tool_400006 if str(tool) == '400006' else L_tool_420006}"/>
+
+  <!-- ===================== helpers ===================== -->
+  <xacro:macro name="colour" params="name rgba">
+    <material name="${prefix}${name}"><color rgba="${rgba}"/></material>
+  </xacro:macro>
+  <xacro:colour name="rcm_red" rgba="0.9 0.1 0.1 0.6"/>
+  <xacro:colour name="base_grey" rgba="0.35 0.35 0.38 1"/>
+  <xacro:colour name="yaw_blue" rgba="0.20 0.40 0.80 1"/>
+  <xacro:colour name="back_orange" rgba="0.95 0.55 0.10 1"/>
+  <xacro:colour name="front_yellow" rgba="0.95 0.85 0.20 1"/>
+  <xacro:colour name="bottom_green" rgba="0.20 0.70 0.30 1"/>
+  <xacro:colour name="top_teal" rgba="0.10 0.65 0.65 1"/>
+  <xacro:colour name="carrier_purple" rgba="0.55 0.30 0.75 1"/>
+  <xacro:colour name="pitch_orange" rgba="0.95 0.55 0.10 1"/>
+  <xacro:colour name="housing_white" rgba="0.92 0.92 0.90 1"/>
+  <xacro:colour name="shaft_black" rgba="0.10 0.10 0.12 1"/>
+  <xacro:colour name="wrist_silver" rgba="0.75 0.75 0.78 1"/>
+  <xacro:colour name="wrist_gold" rgba="0.85 0.70 0.30 1"/>
+  <xacro:colour name="jaw_pink" rgba="0.90 0.40 0.60 1"/>
+
+  <!-- a URDF <inertial> from a parameter-set entry; scale multiplies mass and inertia and
+       (dx, dy, dz) is added to the centre of mass (m, link frame) -->
+  <xacro:macro name="inertial_from" params="entry scale:=1.0 dx:=0.0 dy:=0.0 dz:=0.0">
+    <inertial>
+      <origin xyz="${entry['com'][0] + dx} ${entry['com'][1] + dy} ${entry['com'][2] + dz}" rpy="0 0 0"/>
+      <mass value="${entry['mass'] * scale}"/>
+      <inertia ixx="${entry['inertia']['ixx'] * scale}" ixy="${entry['inertia']['ixy'] * scale}"
+               ixz="${entry['inertia']['ixz'] * scale}" iyy="${entry['inertia']['iyy'] * scale}"
+               iyz="${entry['inertia']['iyz'] * scale}" izz="${entry['inertia']['izz'] * scale}"/>
+    </inertial>
+  </xacro:macro>
+
+  <!-- a cylinder of radius r between points (x0, y0, z0) and (x1, y1, z1) of the link frame -->
+  <xacro:macro name="rod" params="x0 y0 z0 x1 y1 z1 r colour">
+    <xacro:property name="dx" value="${x1 - x0}"/>
+    <xacro:property name="dy" value="${y1 - y0}"/>
+    <xacro:property name="dz" value="${z1 - z0}"/>
+    <visual>
+      <origin xyz="${(x0 + x1) / 2} ${(y0 + y1) / 2} ${(z0 + z1) / 2}"
+              rpy="0 ${atan2(sqrt(dx * dx + dy * dy), dz)} ${atan2(dy, dx)}"/>
+      <geometry><cylinder radius="${r}" length="${sqrt(dx * dx + dy * dy + dz * dz)}"/></geometry>
+      <material name="${prefix}${colour}"/>
+    </visual>
+  </xacro:macro>
+
+  <xacro:macro name="block" params="xyz size colour rpy:='0 0 0'">
+    <visual>
+      <origin xyz="${xyz}" rpy="${rpy}"/>
+      <geometry><box size="${size}"/></geometry>
+      <material name="${prefix}${colour}"/>
+    </visual>
+  </xacro:macro>
+
+  <xacro:macro name="revolute" params="name parent child xyz rpy lower upper">
+    <joint name="${prefix}${name}" type="revolute">
+      <parent link="${prefix}${parent}"/>
+      <child link="${prefix}${child}"/>
+      <origin xyz="${xyz}" rpy="${rpy}"/>
+      <axis xyz="0 0 1"/>
+      <limit lower="${lower}" upper="${upper}" effort="${effort_limit}" velocity="${velocity_limit}"/>
+    </joint>
+  </xacro:macro>
+
+  <!-- a parallelogram joint: revolute with pitch's limits, mimicking pitch -->
+  <xacro:macro name="pgm_joint" params="name parent child xyz multiplier rpy:='0 0 0'">
+    <joint name="${prefix}${name}" type="revolute">
+      <parent link="${prefix}${parent}"/>
+      <child link="${prefix}${child}"/>
+      <origin xyz="${xyz}" rpy="${rpy}"/>
+      <axis xyz="0 0 1"/>
+      <limit lower="${-pitch_limit}" upper="${pitch_limit}" effort="${effort_limit}" velocity="${velocity_limit}"/>
+      <mimic joint="${prefix}pitch" multiplier="${multiplier}" offset="0"/>
+    </joint>
+  </xacro:macro>
+
+  <!-- ===================== base and yaw ===================== -->
+  <link name="${prefix}rcm_link">
+    <visual>
+      <geometry><sphere radius="0.008"/></geometry>
+      <material name="${prefix}rcm_red"/>
+    </visual>
+  </link>
+
+  <!-- the fixed part of the arm that carries the yaw axis (above the pivot, along -y) -->
+  <link name="${prefix}base_link">
+    <xacro:block xyz="-0.0295 ${-pgm_A_z - 0.12} 0" size="0.10 0.12 0.10" colour="base_grey"/>
+  </link>
+  <joint name="${prefix}base_fixed" type="fixed">
+    <parent link="${prefix}rcm_link"/>
+    <child link="${prefix}base_link"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+
+  <xacro:revolute name="yaw" parent="base_link" child="yaw_link" xyz="0 0 0"
+                  rpy="0 ${-pi/2} ${pi/2}" lower="${-yaw_limit}" upper="${yaw_limit}"/>
+  <link name="${prefix}yaw_link">
+    <xacro:inertial_from entry="${inertials['yaw_link']}"/>
+    <!-- yaw frame: z is the yaw axis, through the RCM up to the parallelogram pivot -->
+    <xacro:rod x0="0" y0="${pgm_A_y}" z0="${pgm_F_z - 0.03}" x1="0" y1="${pgm_A_y}" z1="${pgm_A_z + 0.05}"
+               r="0.035" colour="yaw_blue"/>
+    <xacro:rod x0="0" y0="0" z0="${pgm_A_z + 0.05}" x1="0" y1="${pgm_A_y}" z1="${pgm_A_z + 0.05}"
+               r="0.02" colour="yaw_blue"/>
+  </link>
+
+  <!-- ===================== pitch: simplified ===================== -->
+  <xacro:unless value="${full}">
+    <xacro:revolute name="pitch" parent="yaw_link" child="pitch_link" xyz="0 0 0"
+                    rpy="${-pi/2} ${-pi/2} 0" lower="${-pitch_limit}" upper="${pitch_limit}"/>
+    <link name="${prefix}pitch_link">
+      <xacro:inertial_from entry="${inertials['pitch_link']}"/>
+      <!-- the pitch frame: x points back to the pivot, -y down the tool; one bar for the body -->
+      <xacro:rod x0="${pgm_A_z}" y0="0" z0="${pgm_A_y}" x1="${pgm_A_z}" y1="${L_rcc}" z1="${pgm_A_y}"
+                 r="0.012" colour="pitch_orange"/>
+      <xacro:rod x0="${pgm_A_z}" y0="${L_rcc}" z0="${pgm_A_y}" x1="0" y1="${L_rcc}" z1="${pgm_A_y}"
+                 r="0.012" colour="pitch_orange"/>
+    </link>
+    <xacro:property name="insertion_parent" value="pitch_link"/>
+    <xacro:property name="insertion_xyz" value="0 ${L_rcc} 0"/>
+  </xacro:unless>
+
+  <!-- ===================== pitch: full parallelogram ===================== -->
+  <xacro:if value="${full}">
+    <!-- weights of the link-2 split, and the pitch_link centre of mass seen from each body -->
+    <xacro:property name="len_sum" value="${len_back_bar + len_front_bar + len_bottom_bar + len_top_bar + len_carrier}"/>
+    <xacro:property name="p2" value="${inertials['pitch_link']}"/>
+    <!-- origins of the five bodies in the pitch frame at zero pitch: R_p^T (x, y, z) = (z, x, y) -->
+    <xacro:property name="oA" value="${[pgm_A_z, pgm_A_x, pgm_A_y]}"/>
+    <xacro:property name="oF" value="${[pgm_F_z, pgm_A_x, pgm_A_y]}"/>
+    <xacro:property name="oB" value="${[pgm_A_z + pgm_B_x, pgm_A_x + pgm_B_y, pgm_A_y + pgm_B_z]}"/>
+    <xacro:property name="oT" value="${[pgm_A_z + pgm_T_x, pgm_A_x + pgm_T_y, pgm_A_y + pgm_T_z]}"/>
+    <xacro:property name="oC" value="${[pgm_B_x, pgm_B_y, pgm_B_z]}"/>
+
+    <!-- the actuated pitch joint turns the back bar about its pivot -->
+    <xacro:revolute name="pitch" parent="yaw_link" child="back_bar_link"
+                    xyz="${pgm_A_x} ${pgm_A_y} ${pgm_A_z}" rpy="${-pi/2} ${-pi/2} 0"
+                    lower="${-pitch_limit}" upper="${pitch_limit}"/>
+    <link name="${prefix}back_bar_link">
+      <xacro:inertial_from entry="${p2}" scale="${len_back_bar / len_sum}"
+                           dx="${-oA[0]}" dy="${-oA[1]}" dz="${-oA[2]}"/>
+      <xacro:rod x0="0" y0="0" z0="0" x1="${pgm_T_x}" y1="${pgm_T_y}" z1="${pgm_T_z}"
+                 r="0.012" colour="back_orange"/>
+    </link>
+
+    <xacro:pgm_joint name="pitch_front_bar" parent="yaw_link" child="front_bar_link"
+                     xyz="${pgm_A_x} ${pgm_A_y} ${pgm_F_z}" rpy="${-pi/2} ${-pi/2} 0" multiplier="1"/>
+    <link name="${prefix}front_bar_link">
+      <xacro:inertial_from entry="${p2}" scale="${len_front_bar / len_sum}"
+                           dx="${-oF[0]}" dy="${-oF[1]}" dz="${-oF[2]}"/>
+      <xacro:rod x0="0" y0="0" z0="0" x1="${pgm_T_x}" y1="${pgm_T_y}" z1="${pgm_T_z}"
+                 r="0.010" colour="front_yellow"/>
+    </link>
+
+    <xacro:pgm_joint name="pitch_bottom_bar" parent="back_bar_link" child="bottom_bar_link"
+                     xyz="${pgm_B_x} ${pgm_B_y} ${pgm_B_z}" multiplier="-1"/>
+    <link name="${prefix}bottom_bar_link">
+      <xacro:inertial_from entry="${p2}" scale="${len_bottom_bar / len_sum}"
+                           dx="${-oB[0]}" dy="${-oB[1]}" dz="${-oB[2]}"/>
+      <xacro:rod x0="0" y0="0" z0="0" x1="${pgm_C_x}" y1="${pgm_C_y}" z1="${pgm_C_z}"
+                 r="0.012" colour="bottom_green"/>
+    </link>
+
+    <xacro:pgm_joint name="pitch_top_bar" parent="back_bar_link" child="top_bar_link"
+                     xyz="${pgm_T_x} ${pgm_T_y} ${pgm_T_z}" multiplier="-1"/>
+    <link name="${prefix}top_bar_link">
+      <xacro:inertial_from entry="${p2}" scale="${len_top_bar / len_sum}"
+                           dx="${-oT[0]}" dy="${-oT[1]}" dz="${-oT[2]}"/>
+      <xacro:rod x0="0" y0="0" z0="0" x1="${pgm_C_x}" y1="${pgm_C_y}" z1="${pgm_C_z}"
+                 r="0.010" colour="top_teal"/>
+    </link>
+
+    <xacro:pgm_joint name="pitch_carrier" parent="bottom_bar_link" child="carrier_link"
+                     xyz="${pgm_C_x} ${pgm_C_y} ${pgm_C_z}" multiplier="1"/>
+    <link name="${prefix}carrier_link">
+      <xacro:inertial_from entry="${p2}" scale="${len_carrier / len_sum}"
+                           dx="${-oC[0]}" dy="${-oC[1]}" dz="${-oC[2]}"/>
+      <!-- the carrier runs along the insertion axis, beside the instrument -->
+      <xacro:rod x0="0" y0="0" z0="0" x1="${-pgm_B_x}" y1="${L_rcc - pgm_B_y}" z1="0"
+                 r="0.010" colour="carrier_purple"/>
+      <xacro:block xyz="${-pgm_B_x} ${L_rcc - pgm_B_y - len_carrier / 2} ${-pgm_B_z + 0.02}"
+                   size="0.02 ${len_carrier} 0.012" colour="carrier_purple"/>
+    </link>
+    <xacro:property name="insertion_parent" value="carrier_link"/>
+    <!-- the DH insertion origin (0, L_rcc, 0) in the pitch frame, seen from the carrier at B -->
+    <xacro:property name="insertion_xyz" value="${-pgm_B_x} ${L_rcc - pgm_B_y} ${-pgm_B_z}"/>
+  </xacro:if>
+
+  <!-- ===================== insertion and instrument ===================== -->
+  <joint name="${prefix}insertion" type="prismatic">
+    <parent link="${prefix}${insertion_parent}"/>
+    <child link="${prefix}insertion_link"/>
+    <origin xyz="${insertion_xyz}" rpy="${pi/2} 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="${insertion_lower}" upper="${insertion_upper}" effort="${effort_limit}" velocity="${velocity_limit}"/>
+  </joint>
+  <link name="${prefix}insertion_link">
+    <xacro:inertial_from entry="${inertials['insertion_link']}"/>
+    <!-- the instrument's housing on the sterile adaptor, at the instrument base -->
+    <xacro:block xyz="0 0 0.045" size="0.05 0.07 0.09" colour="housing_white"/>
+  </link>
+
+  <xacro:revolute name="roll" parent="insertion_link" child="roll_link" xyz="0 0 ${L_tool}"
+                  rpy="0 0 0" lower="${-roll_limit}" upper="${roll_limit}"/>
+  <link name="${prefix}roll_link">
+    <xacro:inertial_from entry="${inertials['roll_link']}"/>
+    <!-- the instrument shaft, from the housing down to the wrist -->
+    <xacro:rod x0="0" y0="0" z0="${-L_tool}" x1="0" y1="0" z1="-0.003" r="${shaft_radius}" colour="shaft_black"/>
+    <xacro:block xyz="0.0 0.0 ${-L_tool + 0.004}" size="0.012 0.012 0.008" colour="shaft_black"/>
+  </link>
+
+  <xacro:revolute name="wrist_pitch" parent="roll_link" child="wrist_pitch_link" xyz="0 0 0"
+                  rpy="${-pi/2} ${-pi/2} 0" lower="${-wrist_limit}" upper="${wrist_limit}"/>
+  <link name="${prefix}wrist_pitch_link">
+    <xacro:inertial_from entry="${inertials['wrist_pitch_link']}"/>
+    <xacro:rod x0="0" y0="0" z0="-0.003" x1="0" y1="0" z1="0.003" r="${shaft_radius}" colour="wrist_silver"/>
+    <xacro:rod x0="0" y0="0" z0="0" x1="${L_pitch2yaw}" y1="0" z1="0" r="0.0025" colour="wrist_silver"/>
+  </link>
+
+  <xacro:revolute name="wrist_yaw" parent="wrist_pitch_link" child="wrist_yaw_link" xyz="${L_pitch2yaw} 0 0"
+                  rpy="${-pi/2} ${-pi/2} 0" lower="${-wrist_limit}" upper="${wrist_limit}"/>
+  <link name="${prefix}wrist_yaw_link">
+    <xacro:inertial_from entry="${inertials['wrist_yaw_link']}"/>
+    <xacro:rod x0="0" y0="0" z0="-0.0025" x1="0" y1="0" z1="0.0025" r="0.003" colour="wrist_gold"/>
+    <!-- the fixed half of the jaw, along +y to the tip -->
+    <xacro:block xyz="-0.0012 ${L_yaw2tip / 2 + 0.001} 0" size="0.0016 ${L_yaw2tip} 0.003" colour="wrist_gold"/>
+  </link>
+
+  <!-- the jaw: one body turning about the wrist-yaw axis (the report's link 7) -->
+  <xacro:revolute name="jaw" parent="wrist_yaw_link" child="jaw_link" xyz="0 0 0"
+                  rpy="0 0 0" lower="${jaw_lower}" upper="${jaw_upper}"/>
+  <link name="${prefix}jaw_link">
+    <xacro:inertial_from entry="${inertials['jaw_link']}"/>
+    <xacro:block xyz="0.0012 ${L_yaw2tip / 2 + 0.001} 0" size="0.0016 ${L_yaw2tip} 0.003" colour="jaw_pink"/>
+  </link>
+
+  <joint name="${prefix}tool_tip" type="fixed">
+    <parent link="${prefix}wrist_yaw_link"/>
+    <child link="${prefix}tool_tip_link"/>
+    <origin xyz="0 ${L_yaw2tip} 0" rpy="0 ${pi/2} ${pi/2}"/>
+  </joint>
+  <link name="${prefix}tool_tip_link"/>
+</robot>
