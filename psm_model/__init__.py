@@ -1,0 +1,55 @@
+"""psm-model: the da Vinci Research Kit Patient Side Manipulator in Pinocchio and numpy.
+
+Quick use::
+
+    import numpy as np
+    import psm_model
+
+    psm = psm_model.load_model("full")            # Pinocchio, parallelogram as mimic joints
+    oMtip = psm.forward_kinematics(np.zeros(7))   # tool tip in rcm_link, 4 x 4
+    tau = psm.rnea(np.zeros(7), np.zeros(7), np.zeros(7))
+"""
+
+import logging
+
+from psm_model.description import MODELS, TOOLS, available_parameter_sets, load_parameter_set, render_urdf, urdf_path
+from psm_model.errors import (
+    DescriptionError,
+    DimensionError,
+    InputFileError,
+    InvalidChoiceError,
+    ParameterSetError,
+    PsmModelError,
+    UnknownFrameError,
+    UnknownJointError,
+    UnreachableError,
+)
+from psm_model.mimic import MimicMap
+from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel, load_model
+
+logging.getLogger(__name__).addHandler(logging.NullHandler())
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DEFAULT_GRAVITY",
+    "MODELS",
+    "PSM_JOINTS",
+    "TOOLS",
+    "DescriptionError",
+    "DimensionError",
+    "InputFileError",
+    "InvalidChoiceError",
+    "MimicMap",
+    "ParameterSetError",
+    "PsmModel",
+    "PsmModelError",
+    "UnknownFrameError",
+    "UnknownJointError",
+    "UnreachableError",
+    "available_parameter_sets",
+    "load_model",
+    "load_parameter_set",
+    "render_urdf",
+    "urdf_path",
+]

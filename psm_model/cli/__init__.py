@@ -1,0 +1,1 @@
+"""Command-line tools: one module per command, each with get_argument_parser() and main(argv)."""

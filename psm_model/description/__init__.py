@@ -1,0 +1,34 @@
+"""Robot descriptions: the PSM xacro, its variants and parameter sets, other PSM URDFs."""
+
+from psm_model.description.official import load_urdf_text_for_pinocchio, rewrite_continuous_mimics
+from psm_model.description.params import (
+    PARAMETER_LINKS,
+    ParameterSet,
+    available_parameter_sets,
+    load_parameter_set,
+    resolve_parameter_set,
+)
+from psm_model.description.render import (
+    MODELS,
+    TOOLS,
+    Variant,
+    render_urdf,
+    urdf_path,
+)
+from psm_model.description.resources import urdf_directory
+
+__all__ = [
+    "MODELS",
+    "PARAMETER_LINKS",
+    "TOOLS",
+    "ParameterSet",
+    "Variant",
+    "available_parameter_sets",
+    "load_parameter_set",
+    "load_urdf_text_for_pinocchio",
+    "render_urdf",
+    "resolve_parameter_set",
+    "rewrite_continuous_mimics",
+    "urdf_directory",
+    "urdf_path",
+]

@@ -1,0 +1,72 @@
+"""Other PSM URDFs (e.g. the official dVRK one): make them loadable by Pinocchio with mimics.
+
+Pinocchio 4.1 refuses a ``continuous`` joint that mimics a ``revolute`` one ("Mimicking and
+mimicked configuration spaces have different sizes"), and the official dVRK Classic PSM URDF
+declares its parallelogram joints so. :func:`rewrite_continuous_mimics` declares such joints
+``revolute`` with a +-2 pi limit (Pinocchio drops a mimic joint's limits anyway) and logs each
+change.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from psm_model.errors import DescriptionError
+
+logger = logging.getLogger(__name__)
+
+
+def rewrite_continuous_mimics(urdf_text: str, source: str = "<string>") -> tuple[str, list[str]]:
+    """Declare every continuous mimic joint revolute.
+
+    Args:
+        urdf_text: the URDF document.
+        source: a name for the document in messages.
+
+    Returns:
+        The rewritten document and the names of the joints that were changed.
+
+    Raises:
+        DescriptionError: the text is not XML or not a URDF ``<robot>``.
+    """
+    try:
+        root = ET.fromstring(urdf_text)
+    except ET.ParseError as exc:
+        line, column = exc.position
+        raise DescriptionError(f"{source}:{line}:{column + 1}: not valid XML: {exc.msg}") from None
+    if root.tag != "robot":
+        raise DescriptionError(f"{source}: the root element is <{root.tag}>, not <robot>")
+    changed = []
+    for joint in root.iter("joint"):
+        if joint.get("type") == "continuous" and joint.find("mimic") is not None:
+            joint.set("type", "revolute")
+            if joint.find("limit") is None:
+                limit = ET.SubElement(joint, "limit")
+                limit.set("effort", "1000")
+                limit.set("velocity", "10")
+            limit = joint.find("limit")
+            limit.set("lower", repr(-2 * math.pi))
+            limit.set("upper", repr(2 * math.pi))
+            changed.append(joint.get("name"))
+    for name in changed:
+        logger.info("%s: continuous mimic joint %r declared revolute for Pinocchio", source, name)
+    return ET.tostring(root, encoding="unicode"), changed
+
+
+def load_urdf_text_for_pinocchio(path: str | os.PathLike) -> str:
+    """Read a URDF file and apply :func:`rewrite_continuous_mimics`.
+
+    Raises:
+        DescriptionError: a missing or unreadable file, or one that is not a URDF.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise DescriptionError(f"{path}: cannot read: {exc.strerror}") from None
+    rewritten, _ = rewrite_continuous_mimics(text, str(path))
+    return rewritten

@@ -1,0 +1,166 @@
+"""Render the PSM xacro to URDF, cached on disk by a hash of every input.
+
+The cache folder is ``$PSM_MODEL_CACHE`` if set, else ``$XDG_CACHE_HOME/psm-model`` or
+``~/.cache/psm-model``. A cache entry's name is the SHA-256 of the xacro sources, the parameter
+file's bytes, the xacro arguments and the xacro version, so editing any of them renders anew.
+Files are written to a temporary name in the same folder and renamed, so a reader never sees a
+partial URDF.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import tempfile
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+from psm_model.description.params import load_parameter_set
+from psm_model.description.resources import MAIN_XACRO, urdf_directory
+from psm_model.errors import DescriptionError, InvalidChoiceError
+
+logger = logging.getLogger(__name__)
+
+#: Model variants: the parallelogram as mimic joints, or the report's serial chain.
+MODELS = ("full", "simplified")
+#: Instruments: Large Needle Driver (400006) and Large Needle Driver Si (420006).
+TOOLS = ("400006", "420006")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """The xacro arguments that select one URDF.
+
+    Attributes:
+        model: ``"full"`` or ``"simplified"``.
+        tool: ``"400006"`` or ``"420006"``.
+        prefix: prepended to every link and joint name.
+        params: path of the (validated) inertial parameter set.
+    """
+
+    model: str = "full"
+    tool: str = "400006"
+    prefix: str = ""
+    params: Path | None = None
+
+    @classmethod
+    def make(
+        cls,
+        model: str = "full",
+        tool: str | int = "400006",
+        prefix: str = "",
+        params: str | os.PathLike | None = None,
+    ) -> "Variant":
+        """Validate the arguments and resolve and validate the parameter set.
+
+        Raises:
+            InvalidChoiceError: an unknown model, tool or parameter-set name.
+            ParameterSetError: a parameter file that is not physical.
+        """
+        if model not in MODELS:
+            raise InvalidChoiceError("model", model, MODELS)
+        tool = str(tool)
+        if tool not in TOOLS:
+            raise InvalidChoiceError("tool", tool, TOOLS)
+        if not isinstance(prefix, str) or any(c.isspace() or c in "<>&\"'" for c in prefix):
+            raise InvalidChoiceError("prefix", prefix, ["a string without spaces or XML characters"])
+        parameter_set = load_parameter_set(params)
+        return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path)
+
+    def mappings(self) -> dict[str, str]:
+        """The xacro ``name:=value`` arguments."""
+        return {
+            "model": self.model,
+            "tool": self.tool,
+            "prefix": self.prefix,
+            "params": str(self.params) if self.params else "",
+        }
+
+
+def _cache_directory() -> Path:
+    if os.environ.get("PSM_MODEL_CACHE"):
+        return Path(os.environ["PSM_MODEL_CACHE"]).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "psm-model"
+
+
+def _input_hash(variant: Variant) -> str:
+    digest = hashlib.sha256()
+    folder = urdf_directory()
+    for source in sorted(folder.glob("*.xacro")):
+        digest.update(source.name.encode())
+        digest.update(source.read_bytes())
+    if variant.params is not None:
+        digest.update(Path(variant.params).read_bytes())
+    for key, value in sorted(variant.mappings().items()):
+        digest.update(f"{key}={value}\n".encode())
+    try:
+        digest.update(metadata.version("xacro").encode())
+    except metadata.PackageNotFoundError:  # pragma: no cover
+        pass
+    return digest.hexdigest()
+
+
+def _render(variant: Variant) -> str:
+    import xacro  # heavy import, only when a render is needed
+
+    source = urdf_directory() / MAIN_XACRO
+    try:
+        document = xacro.process_file(str(source), mappings=variant.mappings())
+    except Exception as exc:  # xacro raises many types; report them as one
+        raise DescriptionError(f"{source}: xacro failed: {str(exc).splitlines()[0]}") from None
+    return document.toprettyxml(indent="  ")
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w") as stream:
+            stream.write(text)
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+
+
+def urdf_path(
+    model: str = "full",
+    tool: str | int = "400006",
+    prefix: str = "",
+    params: str | os.PathLike | None = None,
+) -> Path:
+    """Return the path of the rendered URDF for a variant, rendering it if not cached.
+
+    Args:
+        model: ``"full"`` or ``"simplified"``.
+        tool: ``"400006"`` or ``"420006"``.
+        prefix: prepended to every link and joint name.
+        params: parameter-set name or YAML path (default ``rbe501``).
+
+    Returns:
+        A path inside the cache folder; treat the file as read-only.
+    """
+    variant = Variant.make(model, tool, prefix, params)
+    key = _input_hash(variant)
+    path = _cache_directory() / f"psm_{variant.model}_{variant.tool}_{key[:20]}.urdf"
+    if path.is_file():
+        logger.debug("URDF cache hit: %s", path)
+        return path
+    logger.info("rendering %s (model=%s, tool=%s) to %s", MAIN_XACRO, variant.model, variant.tool, path)
+    write_atomically(path, _render(variant))
+    return path
+
+
+def render_urdf(
+    model: str = "full",
+    tool: str | int = "400006",
+    prefix: str = "",
+    params: str | os.PathLike | None = None,
+) -> str:
+    """Return the URDF text of a variant (through the cache); arguments as for :func:`urdf_path`."""
+    return urdf_path(model, tool, prefix, params).read_text()
