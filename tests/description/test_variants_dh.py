@@ -7,7 +7,7 @@ parallelogram closes exactly).
 import numpy as np
 import pytest
 
-from dh_reference import DH_LINKS, TIP_HOME_POSITION, TIP_HOME_ROTATION, dh_frames
+from dh_reference import DH_LINKS, TIP_HOME_POSITION, TIP_HOME_ROTATION, TOOL_SHAFT, dh_frames
 from helpers import assert_close
 from psm_model import PSM_JOINTS
 
@@ -46,7 +46,9 @@ def test_every_dh_link_frame_equals_the_table(psm_loader, model, tool, rng):
 def test_zero_pose(psm_loader, model, tool):
     tip = psm_loader(model, tool).forward_kinematics(np.zeros(7))
     assert_close(tip[:3, :3], TIP_HOME_ROTATION, atol=1e-12, what="tip rotation at q = 0")
-    assert_close(tip[:3, 3], TIP_HOME_POSITION, atol=1e-12, what="tip position at q = 0")
+    # 400006: (0, 0, -0.0037); the Si tool's longer shaft moves the tip down by 0.0664 m
+    expected = TIP_HOME_POSITION - [0.0, 0.0, TOOL_SHAFT[tool] - TOOL_SHAFT["400006"]]
+    assert_close(tip[:3, 3], expected, atol=1e-12, what="tip position at q = 0")
     assert_close(tip[3], [0, 0, 0, 1], atol=0, what="homogeneous row")
 
 
