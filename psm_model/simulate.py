@@ -1,0 +1,281 @@
+"""Forward simulation of the PSM under feedforward efforts and computed-torque control.
+
+The plant is the Pinocchio mimic model: q'' = M(q)^-1 (tau - h(q, q')), with M from
+``crba(..., pin.Convention.WORLD)`` (exact on mimic models; only its upper triangle is read:
+the Cholesky solve ``LAPACK dposv`` with ``lower=0``) and h from ``nonLinearEffects``
+(``aba`` refuses mimic models). No joint limits, friction or actuator dynamics are modelled.
+
+Integration: classical fixed-step Runge-Kutta 4. Each sample interval [t_k, t_k+1] is split
+into ``ceil((t_k+1 - t_k) / max_step)`` equal steps (default ``max_step`` 1 ms), so every sample
+is a step point. The reference q_r(t), v_r(t), a_r(t) is the piecewise quintic of
+:class:`psm_model.derivatives.JointReference`, evaluated at every Runge-Kutta stage time (step
+points and step midpoints), and the feedforward effort there is
+``tau_ff(t) = rnea(q_r(t), v_r(t), a_r(t))`` from the chosen backend, evaluated in one batch
+before integrating. At the samples this is exactly the effort ``psm-id`` writes.
+
+Two controllers, from the reference's initial state q_r(t_0), v_r(t_0):
+
+- ``feedforward``: tau = tau_ff(t), open loop. Any integration or model error drifts freely
+  (the PSM under gravity is not stable), so this drift is reported, not bounded.
+- ``computed_torque``: tau = tau_ff(t) + M(q) (Kp e + Kd e'), e = q_r - q, per-joint gains Kp
+  [1/s^2] and Kd [1/s]. Because the correction is scaled by M(q), the acceleration is
+  q'' = M^-1 (tau_ff - h) + Kp e + Kd e', and the error obeys
+  e'' + Kd e' + Kp e = M(q)^-1 (tau_ff - M(q) a_r - h(q, q')), which vanishes on the reference
+  but is not cancelled near it: linearised, gravity adds M^-1 dg/dq, whose unstable modes reach
+  about 44 rad/s on the PSM (the light wrist and jaw), so the gains must be well above that.
+  Defaults Kp = 1e4, Kd = 200: critically damped at 100 rad/s (400 and 40 are unstable).
+
+Errors are measured at every step point: joint error q - q_r, tool-tip position error
+|p_tip(q) - p_tip(q_r)| [m] and orientation error (rotation angle of R_r^T R) [rad], both in
+rcm_link.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dposv
+
+from psm_model.derivatives import JointReference
+from psm_model.errors import DimensionError, InvalidChoiceError, PsmModelError
+from psm_model.model import PSM_JOINTS, PsmModel
+
+logger = logging.getLogger(__name__)
+
+#: Default largest Runge-Kutta step [s].
+DEFAULT_MAX_STEP = 1e-3
+#: Default computed-torque position gain [1/s^2].
+DEFAULT_KP = 1.0e4
+#: Default computed-torque velocity gain [1/s].
+DEFAULT_KD = 200.0
+#: The control laws.
+CONTROLLERS = ("feedforward", "computed_torque")
+#: The computed-torque law, as written into reports.
+COMPUTED_TORQUE_LAW = "tau = tau_ff + M(q) (Kp (q_r - q) + Kd (v_r - v))"
+
+
+class SimulationError(PsmModelError):
+    """The forward dynamics could not be integrated (mass matrix not positive definite)."""
+
+
+def step_grid(t, max_step: float = DEFAULT_MAX_STEP) -> tuple[np.ndarray, np.ndarray]:
+    """Step points that split every sample interval into equal steps no longer than ``max_step``.
+
+    Args:
+        t: sample times [s], strictly increasing, (N,).
+        max_step: the largest step [s], > 0.
+    Returns:
+        (times, sample_index): the step points (M,), starting at t[0] and ending at t[-1], and
+        the index in ``times`` of each sample (N,).
+    """
+    t = np.asarray(t, dtype=float)
+    if not (isinstance(max_step, (int, float)) and math.isfinite(max_step) and max_step > 0):
+        raise InvalidChoiceError("integration step", max_step, ["a positive number of seconds"])
+    if len(t) < 2:
+        return t.copy(), np.zeros(len(t), dtype=int)
+    dt = np.diff(t)
+    counts = np.maximum(1, np.ceil(dt / max_step * (1 - 1e-12)).astype(int))
+    sample_index = np.concatenate([[0], np.cumsum(counts)])
+    interval = np.repeat(np.arange(len(dt)), counts)
+    within = np.arange(sample_index[-1]) - sample_index[:-1][interval]
+    times = np.empty(sample_index[-1] + 1)
+    times[:-1] = t[:-1][interval] + dt[interval] * within / counts[interval]
+    times[-1] = t[-1]
+    times[sample_index[:-1]] = t[:-1]
+    return times, sample_index
+
+
+def stage_times(times: np.ndarray) -> np.ndarray:
+    """Step points interleaved with step midpoints: (2 M - 1,), the Runge-Kutta 4 stage times."""
+    out = np.empty(2 * len(times) - 1)
+    out[0::2] = times
+    out[1::2] = 0.5 * (times[:-1] + times[1:])
+    return out
+
+
+def _gains(value, name: str) -> np.ndarray:
+    gains = np.broadcast_to(np.asarray(value, dtype=float), (7,)).copy() if np.ndim(value) <= 1 else None
+    if gains is None or not np.all(np.isfinite(gains)) or np.any(gains < 0):
+        raise InvalidChoiceError(name, value, ["one or 7 finite non-negative numbers"])
+    return gains
+
+
+@dataclass
+class SimulationResult:
+    """One simulated run.
+
+    Attributes:
+        controller: ``"feedforward"`` or ``"computed_torque"``.
+        t: step points [s], (M,).
+        q: simulated positions, (M, 7).
+        v: simulated velocities, (M, 7).
+        q_reference: reference positions at the step points, (M, 7).
+        tip_position_error: |p_tip(q) - p_tip(q_r)| in rcm_link [m], (M,).
+        tip_orientation_error: angle of R_r^T R [rad], (M,).
+        kp, kd: the gains [1/s^2], [1/s] (computed torque), else None.
+        diverged_at: the time [s] where the state stopped being finite (the arrays end there),
+            or None.
+    """
+
+    controller: str
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    q_reference: np.ndarray
+    tip_position_error: np.ndarray
+    tip_orientation_error: np.ndarray
+    kp: np.ndarray | None = None
+    kd: np.ndarray | None = None
+    diverged_at: float | None = None
+    max_step: float = DEFAULT_MAX_STEP
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def joint_error(self) -> np.ndarray:
+        """q - q_r, (M, 7) [rad; m for insertion]."""
+        return self.q - self.q_reference
+
+    def metrics(self, joints=PSM_JOINTS) -> dict:
+        """Max and RMS joint and tip errors, as a JSON-ready dict."""
+        error = np.abs(self.joint_error)
+        out = {
+            "controller": self.controller,
+            "steps": int(len(self.t) - 1),
+            "joint_error_max": {j: float(error[:, PSM_JOINTS.index(j)].max()) for j in joints},
+            "joint_error_rms": {j: float(np.sqrt(np.mean(error[:, PSM_JOINTS.index(j)] ** 2))) for j in joints},
+            "tip_position_error_max_m": float(self.tip_position_error.max()),
+            "tip_position_error_rms_m": float(np.sqrt(np.mean(self.tip_position_error ** 2))),
+            "tip_orientation_error_max_rad": float(self.tip_orientation_error.max()),
+            "tip_orientation_error_rms_rad": float(np.sqrt(np.mean(self.tip_orientation_error ** 2))),
+            "diverged_at_s": self.diverged_at,
+        }
+        if self.controller == "computed_torque":
+            out["law"] = COMPUTED_TORQUE_LAW
+            out["kp_per_s2"] = self.kp.tolist()
+            out["kd_per_s"] = self.kd.tolist()
+        return out
+
+    def summary(self) -> str:
+        """One line: the largest joint and tip errors."""
+        worst = np.abs(self.joint_error).max(axis=0)
+        j = int(np.argmax(worst))
+        text = (f"{self.controller}: tip error max {self.tip_position_error.max():.3g} m "
+                f"(RMS {np.sqrt(np.mean(self.tip_position_error ** 2)):.3g} m), "
+                f"orientation max {self.tip_orientation_error.max():.3g} rad, "
+                f"largest joint error {worst[j]:.3g} ({PSM_JOINTS[j]})")
+        if self.diverged_at is not None:
+            text += f"; diverged at t = {self.diverged_at:.6g} s"
+        return text
+
+
+def _accelerations(model, data, q, v, tau, q_r=None, v_r=None, kp=None, kd=None) -> np.ndarray:
+    M = pin.crba(model, data, q, pin.Convention.WORLD)
+    h = pin.nonLinearEffects(model, data, q, v)
+    _, a, info = dposv(M, tau - h, lower=0)
+    if info != 0:
+        raise SimulationError(f"mass matrix not positive definite at q = {q.tolist()}")
+    if kp is not None:
+        a = a + kp * (q_r - q) + kd * (v_r - v)
+    return a
+
+
+def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0,
+              stage_q=None, stage_v=None, kp=None, kd=None) -> tuple[np.ndarray, np.ndarray, float | None]:
+    """Runge-Kutta 4 of the forward dynamics on fixed step points.
+
+    Args:
+        psm: the model (its gravity is used).
+        times: step points [s], (M,).
+        stage_effort: feedforward efforts at :func:`stage_times` (2 M - 1, 7).
+        q0, v0: the initial state, (7,) each.
+        stage_q, stage_v: reference positions and velocities at the stage times (computed
+            torque), or None (feedforward only).
+        kp, kd: gains (7,), or None.
+    Returns:
+        (q, v, diverged_at): states at the step points (M', 7) with M' = M unless the state
+        stopped being finite at ``diverged_at`` [s].
+    """
+    model, data = psm.model, psm.data
+    count = len(times)
+    q_out = np.empty((count, 7))
+    v_out = np.empty((count, 7))
+    q = np.array(q0, dtype=float)
+    v = np.array(v0, dtype=float)
+    q_out[0], v_out[0] = q, v
+    closed = kp is not None
+    ref = (lambda j: (stage_q[j], stage_v[j])) if closed else (lambda j: (None, None))
+    for i in range(count - 1):
+        h = times[i + 1] - times[i]
+        j = 2 * i
+        k1v = _accelerations(model, data, q, v, stage_effort[j], *ref(j), kp, kd)
+        k1q = v
+        q2, v2 = q + 0.5 * h * k1q, v + 0.5 * h * k1v
+        k2v = _accelerations(model, data, q2, v2, stage_effort[j + 1], *ref(j + 1), kp, kd)
+        q3, v3 = q + 0.5 * h * v2, v + 0.5 * h * k2v
+        k3v = _accelerations(model, data, q3, v3, stage_effort[j + 1], *ref(j + 1), kp, kd)
+        q4, v4 = q + h * v3, v + h * k3v
+        k4v = _accelerations(model, data, q4, v4, stage_effort[j + 2], *ref(j + 2), kp, kd)
+        q = q + (h / 6.0) * (k1q + 2.0 * v2 + 2.0 * v3 + v4)
+        v = v + (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+            logger.warning("simulation diverged at t = %.6g s", times[i + 1])
+            return q_out[: i + 1], v_out[: i + 1], float(times[i + 1])
+        q_out[i + 1], v_out[i + 1] = q, v
+    return q_out, v_out, None
+
+
+def _tip_errors(psm: PsmModel, q: np.ndarray, oMtip_reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    oMtip = psm.forward_kinematics(q, "tool_tip_link")
+    position = np.linalg.norm(oMtip[:, :3, 3] - oMtip_reference[: len(q), :3, 3], axis=1)
+    # |R - R_r|_F = 2 sqrt(2) sin(angle / 2): accurate for small angles, unlike acos of the trace.
+    chord = np.linalg.norm(oMtip[:, :3, :3] - oMtip_reference[: len(q), :3, :3], axis=(1, 2))
+    angle = 2.0 * np.arcsin(np.clip(chord / (2.0 * math.sqrt(2.0)), 0.0, 1.0))
+    return position, angle
+
+
+def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_step: float = DEFAULT_MAX_STEP,
+                      kp=DEFAULT_KP, kd=DEFAULT_KD, controllers=CONTROLLERS) -> dict[str, SimulationResult]:
+    """Simulate the reference under feedforward and computed-torque control.
+
+    Args:
+        psm: the plant (Pinocchio mimic model; its gravity is used).
+        reference: the joint reference.
+        backend: computes the feedforward efforts (``.rnea(Q, V, A)``, see
+            :func:`psm_model.inverse_dynamics.make_backend`).
+        max_step: the largest Runge-Kutta step [s].
+        kp: position gain(s) [1/s^2], one or 7 values.
+        kd: velocity gain(s) [1/s], one or 7 values.
+        controllers: which of :data:`CONTROLLERS` to run.
+    Returns:
+        controller name -> :class:`SimulationResult`.
+    """
+    unknown = [c for c in controllers if c not in CONTROLLERS]
+    if unknown:
+        raise InvalidChoiceError("controller", unknown[0], CONTROLLERS)
+    kp = _gains(kp, "kp")
+    kd = _gains(kd, "kd")
+    if reference.q.shape[1] != 7:
+        raise DimensionError(f"the reference must have 7 joints, got {reference.q.shape[1]}")
+    times, _ = step_grid(reference.t, max_step)
+    stages = stage_times(times) if len(times) > 1 else times
+    q_s, v_s, a_s = reference(stages)
+    effort = np.asarray(backend.rnea(q_s, v_s, a_s), dtype=float)
+    q_ref, v_ref = q_s[0::2], v_s[0::2]
+    oMtip_reference = psm.forward_kinematics(q_ref, "tool_tip_link")
+    logger.info("simulating %d steps of at most %g s (%d stage efforts)", len(times) - 1, max_step, len(stages))
+    results = {}
+    for controller in controllers:
+        closed = controller == "computed_torque"
+        q, v, diverged = integrate(psm, times, effort, q_ref[0], v_ref[0],
+                                   q_s if closed else None, v_s if closed else None,
+                                   kp if closed else None, kd if closed else None)
+        position, angle = _tip_errors(psm, q, oMtip_reference)
+        results[controller] = SimulationResult(
+            controller=controller, t=times[: len(q)], q=q, v=v, q_reference=q_ref[: len(q)],
+            tip_position_error=position, tip_orientation_error=angle,
+            kp=kp if closed else None, kd=kd if closed else None, diverged_at=diverged, max_step=max_step)
+    return results
