@@ -1,0 +1,20 @@
+"""Hand-written product-of-exponentials kinematics and recursive Newton-Euler dynamics (numpy only).
+
+Modules, one concept each:
+
+- :mod:`~psm_model.poe.lie`: skew, SO(3)/SE(3) exp and log, adjoint, Lie bracket, spatial inertia;
+- :mod:`~psm_model.poe.tree`: the rigid-body tree (parent indices, screws, home poses, inertias);
+- :mod:`~psm_model.poe.kinematics`: space/body FK, space/body/analytic Jacobians;
+- :mod:`~psm_model.poe.dynamics`: RNE, mass matrix, energies, on the full tree;
+- :mod:`~psm_model.poe.from_urdf`: the tree from a URDF parsed by yourdfpy (not Pinocchio);
+- :mod:`~psm_model.poe.model`: :class:`PoeModel`, the ``poe`` backend with mimic coupling;
+- :mod:`~psm_model.poe.report_models`: the RBE501 report's simplified and AMBF models.
+
+Twists, wrenches and Jacobian rows are angular first (Lynch & Park); Pinocchio's are linear
+first (see :mod:`psm_model.poe.kinematics` for the mapping).
+"""
+
+from psm_model.poe.model import DEFAULT_GRAVITY, PoeModel
+from psm_model.poe.tree import RigidBodyTree
+
+__all__ = ["DEFAULT_GRAVITY", "PoeModel", "RigidBodyTree"]

@@ -1,0 +1,391 @@
+"""The hand-written model (the ``poe`` backend): a URDF's tree, its mimic coupling, gravity.
+
+:class:`PoeModel` offers the same quantities as the Pinocchio-backed
+:class:`psm_model.model.PsmModel`, computed by :mod:`psm_model.poe.kinematics` and
+:mod:`psm_model.poe.dynamics` on the tree that :mod:`psm_model.poe.from_urdf` builds with
+yourdfpy. Every method takes one sample ((nq,) arrays) or a batch ((N, nq) arrays, sample
+index first) and returns one result or N results; there is no Python loop over samples.
+
+Conventions: SI units; joint order :attr:`PoeModel.joint_names` (for the PSM: yaw, pitch,
+insertion, roll, wrist_pitch, wrist_yaw, jaw, as in Pinocchio); the world frame is the URDF
+root (``rcm_link`` for the PSM) and gravity a vector in it; twists, wrenches and Jacobian rows
+are **angular first** (Lynch & Park). Pinocchio's frame Jacobians are linear first:
+
+    pinocchio WORLD               = swap_jacobian_rows(space_jacobian(q, link))
+    pinocchio LOCAL               = swap_jacobian_rows(body_jacobian(q, link))
+    pinocchio LOCAL_WORLD_ALIGNED = [position_jacobian(q, link); space_jacobian(q, link)[:3]]
+
+and :meth:`PoeModel.frame_jacobian` returns them in Pinocchio's layout directly.
+
+Mimic coupling (the PSM's parallelogram): ``q_full = G q + b``, ``v_full = G v``,
+``a_full = G a``, ``tau = G^T tau_full``, ``M = G^T M_full G``, ``J = J_full G``.
+"""
+
+from __future__ import annotations
+
+import os
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from psm_model._arrays import as_batch, as_vector
+from psm_model.errors import InvalidChoiceError, UnknownFrameError, UnknownJointError
+from psm_model.mimic import MimicMap
+from psm_model.poe import dynamics, kinematics
+from psm_model.poe.from_urdf import UrdfTree, build_tree, load_urdf
+from psm_model.poe.lie import adjoint, inverse_transform, swap_jacobian_rows
+from psm_model.poe.tree import RigidBodyTree
+
+#: Default gravity in the world (rcm_link) frame, [m/s^2] (the same as psm_model.DEFAULT_GRAVITY).
+DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
+
+REFERENCES = ("WORLD", "LOCAL", "LOCAL_WORLD_ALIGNED")
+
+
+class PoeModel:
+    """Product-of-exponentials kinematics and recursive Newton-Euler dynamics of a URDF.
+
+    Build one with :meth:`from_variant` (the packaged PSM) or :meth:`from_urdf` (any URDF
+    with revolute, continuous, prismatic, fixed and mimic joints).
+
+    Attributes:
+        urdf_tree: the parsed tree and its bookkeeping.
+        prefix: link and joint name prefix (names are accepted with or without it).
+        source: where the model came from (a path).
+    """
+
+    def __init__(self, urdf_tree: UrdfTree, gravity=DEFAULT_GRAVITY, prefix: str = ""):
+        self.urdf_tree = urdf_tree
+        self.prefix = prefix
+        self.source = urdf_tree.source
+        self.gravity = gravity
+        self._chains: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_urdf(cls, path: str | os.PathLike, gravity=DEFAULT_GRAVITY, prefix: str = "") -> "PoeModel":
+        """Parse a URDF file with yourdfpy and build the model.
+
+        Args:
+            path: the URDF file.
+            gravity: gravity vector in the URDF's root frame, [m/s^2].
+            prefix: a link and joint name prefix to accept in names (e.g. ``"PSM1_"``).
+
+        Raises:
+            DescriptionError: the file cannot be read, or its tree is not supported.
+        """
+        path = Path(path)
+        return cls(build_tree(load_urdf(path), source=str(path)), gravity=gravity, prefix=prefix)
+
+    @classmethod
+    def from_variant(cls, model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
+                     gravity=DEFAULT_GRAVITY) -> "PoeModel":
+        """Build the packaged PSM (rendered by :func:`psm_model.description.urdf_path`).
+
+        Args:
+            model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
+            tool: ``"400006"`` or ``"420006"``.
+            params: inertial parameter set, by name or YAML path (default ``rbe501``).
+            prefix: link and joint name prefix.
+            gravity: gravity vector in rcm_link, [m/s^2].
+        """
+        from psm_model.description import urdf_path
+
+        return cls.from_urdf(urdf_path(model, tool, prefix, params), gravity=gravity, prefix=prefix)
+
+    # ------------------------------------------------------------------ names and sizes
+    @property
+    def tree(self) -> RigidBodyTree:
+        """The full tree (one body per movable joint, mimics included)."""
+        return self.urdf_tree.tree
+
+    @property
+    def mimic_map(self) -> MimicMap:
+        """G and b of ``q_full = G q + b``."""
+        return self.urdf_tree.coupling
+
+    @property
+    def nq(self) -> int:
+        """Number of actuated joints."""
+        return len(self.mimic_map.joint_names)
+
+    @property
+    def nv(self) -> int:
+        """Number of actuated joint velocities (= nq)."""
+        return self.nq
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Actuated joint names in configuration order."""
+        return self.mimic_map.joint_names
+
+    @property
+    def full_joint_names(self) -> tuple[str, ...]:
+        """Every movable joint (mimics included), in the full tree's order."""
+        return self.mimic_map.full_joint_names
+
+    @cached_property
+    def link_names(self) -> tuple[str, ...]:
+        """Every URDF link."""
+        return tuple(self.urdf_tree.attachments)
+
+    @property
+    def lower_limits(self) -> np.ndarray:
+        """Lower limits of the actuated joints, [rad] / [m] (continuous joints: -pi)."""
+        return self.urdf_tree.lower_limits.copy()
+
+    @property
+    def upper_limits(self) -> np.ndarray:
+        """Upper limits of the actuated joints (continuous joints: +pi)."""
+        return self.urdf_tree.upper_limits.copy()
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity in the world frame, [m/s^2], shape (3,)."""
+        return self._gravity.copy()
+
+    @gravity.setter
+    def gravity(self, value) -> None:
+        self._gravity = as_vector(value, 3, "gravity")
+
+    def random_configuration(self, rng: np.random.Generator, size: int | None = None) -> np.ndarray:
+        """Uniform samples within the joint limits: (nq,) or (size, nq)."""
+        shape = (self.nq,) if size is None else (size, self.nq)
+        return rng.uniform(self.lower_limits, self.upper_limits, size=shape)
+
+    def _link(self, name: str) -> str:
+        for candidate in (name, self.prefix + name):
+            if candidate in self.urdf_tree.attachments:
+                return candidate
+        raise UnknownFrameError(name, self.link_names)
+
+    def joint_index(self, name: str) -> int:
+        """The index of an actuated joint in q (with or without the prefix)."""
+        for candidate in (name, self.prefix + name):
+            if candidate in self.joint_names:
+                return self.joint_names.index(candidate)
+        raise UnknownJointError(name, self.joint_names)
+
+    # ------------------------------------------------------------------ coupling
+    def full_configuration(self, q) -> np.ndarray:
+        """``q_full = G q + b``: (nq,) -> (nb,) or (N, nq) -> (N, nb)."""
+        return self.mimic_map.full_configuration(q)
+
+    def _inputs(self, *arrays_and_names):
+        batches = []
+        single = None
+        for value, name in arrays_and_names:
+            batch, one = as_batch(value, self.nq, name)
+            single = one if single is None else single
+            batches.append(batch)
+        counts = {len(b) for b in batches}
+        if len(counts) > 1:
+            raise InvalidChoiceError("batch sizes", tuple(len(b) for b in batches), ["equal"])
+        return batches, single
+
+    # ------------------------------------------------------------------ kinematics
+    def link_chain(self, link: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The product-of-exponentials data of a link frame.
+
+        Returns:
+            ``support`` (k,) full-tree joint indices from the root out, ``screws`` (k, 6) their
+            space screw axes at zero joints (world frame, angular first), and ``home`` (4, 4)
+            the link's pose in the world at zero joints, so that
+            ``T(q) = exp([S_1] q_full[support[0]]) ... M``.
+        """
+        link = self._link(link)
+        if link not in self._chains:
+            body, link_in_body = self.urdf_tree.attachments[link]
+            tree = self.tree
+            if body < 0:
+                support = np.zeros(0, dtype=int)
+                home = link_in_body
+            else:
+                support = np.array(tree.supports[body], dtype=int)
+                home = tree.home_poses[body] @ link_in_body
+            self._chains[link] = (support, tree.space_screws[support], home)
+        return self._chains[link]
+
+    def home_pose(self, link: str = "tool_tip_link") -> np.ndarray:
+        """The pose ``M`` of a link in the world at zero joints (q_full = 0), 4 x 4."""
+        return self.link_chain(link)[2].copy()
+
+    def forward_kinematics(self, q, link: str = "tool_tip_link") -> np.ndarray:
+        """Pose of a link in the world frame, ``transform_link_to_world`` (space-form PoE, eq 6).
+
+        Args:
+            q: (nq,) or (N, nq) actuated joint values, [rad] / [m].
+            link: a URDF link name.
+
+        Returns:
+            (4, 4) or (N, 4, 4).
+        """
+        (qb,), single = self._inputs((q, "q"))
+        support, screws, home = self.link_chain(link)
+        q_full = self.full_configuration(qb)
+        T = kinematics.forward_kinematics_space(screws, home, q_full[:, support])
+        return T[0] if single else T
+
+    def link_poses(self, q) -> dict[str, np.ndarray]:
+        """Poses of every link in the world by the tree recursion: name -> (4, 4) or (N, 4, 4)."""
+        (qb,), single = self._inputs((q, "q"))
+        poses = kinematics.body_poses(self.tree, self.full_configuration(qb))
+        out = {}
+        for name, (body, link_in_body) in self.urdf_tree.attachments.items():
+            T = np.broadcast_to(link_in_body, (len(qb), 4, 4)) if body < 0 else poses[:, body] @ link_in_body
+            out[name] = T[0].copy() if single else np.array(T)
+        return out
+
+    def space_jacobian(self, q, link: str = "tool_tip_link") -> np.ndarray:
+        """The space Jacobian of a link, ``V_s = J_s qdot``, rows (omega, v) in the world frame.
+
+        Pinocchio's WORLD frame Jacobian is ``swap_jacobian_rows`` of this (linear rows first).
+
+        Args:
+            q: (nq,) or (N, nq).
+            link: a URDF link name.
+
+        Returns:
+            (6, nq) or (N, 6, nq).
+        """
+        (qb,), single = self._inputs((q, "q"))
+        support, screws, _ = self.link_chain(link)
+        q_full = self.full_configuration(qb)
+        J_full = np.zeros((len(qb), 6, self.tree.size))
+        if len(support):
+            J_full[:, :, support] = kinematics.space_jacobian(screws, q_full[:, support])
+        J = J_full @ self.mimic_map.matrix
+        return J[0] if single else J
+
+    def body_jacobian(self, q, link: str = "tool_tip_link") -> np.ndarray:
+        """The body Jacobian of a link, ``V_b = J_b qdot``, rows (omega, v) in the link frame.
+
+        Pinocchio's LOCAL frame Jacobian is ``swap_jacobian_rows`` of this.
+
+        Returns:
+            (6, nq) or (N, 6, nq).
+        """
+        (qb,), single = self._inputs((q, "q"))
+        support, screws, home = self.link_chain(link)
+        q_full = self.full_configuration(qb)
+        J_full = np.zeros((len(qb), 6, self.tree.size))
+        if len(support):
+            J_full[:, :, support] = kinematics.body_jacobian(kinematics.body_screws(screws, home), q_full[:, support])
+        J = J_full @ self.mimic_map.matrix
+        return J[0] if single else J
+
+    def position_jacobian(self, q, link: str = "tool_tip_link") -> np.ndarray:
+        """The analytic Jacobian of the link origin, ``pdot = J_a qdot`` (world axes), eq 9.
+
+        Returns:
+            (3, nq) or (N, 3, nq).
+        """
+        (qb,), single = self._inputs((q, "q"))
+        J_s = self.space_jacobian(qb, link)
+        p = self.forward_kinematics(qb, link)[:, :3, 3]
+        J = kinematics.position_jacobian(J_s, p)
+        return J[0] if single else J
+
+    def frame_jacobian(self, q, link: str = "tool_tip_link", reference: str = "LOCAL_WORLD_ALIGNED") -> np.ndarray:
+        """A link Jacobian in **Pinocchio's layout** (rows linear first), as PsmModel.frame_jacobian.
+
+        Args:
+            q: (nq,) or (N, nq).
+            link: a URDF link name.
+            reference: ``"WORLD"`` (space twist), ``"LOCAL"`` (body twist) or
+                ``"LOCAL_WORLD_ALIGNED"`` (origin velocity and angular velocity, world axes).
+
+        Returns:
+            (6, nq) or (N, 6, nq).
+        """
+        if reference not in REFERENCES:
+            raise InvalidChoiceError("reference frame", reference, REFERENCES)
+        if reference == "WORLD":
+            return swap_jacobian_rows(self.space_jacobian(q, link))
+        if reference == "LOCAL":
+            return swap_jacobian_rows(self.body_jacobian(q, link))
+        J_s = self.space_jacobian(q, link)
+        return np.concatenate([self.position_jacobian(q, link), J_s[..., :3, :]], axis=-2)
+
+    def twist_to_world(self, q, link: str = "tool_tip_link") -> np.ndarray:
+        """``Ad_T`` of the link pose: maps the body twist to the space twist, (6, 6) or (N, 6, 6)."""
+        return adjoint(self.forward_kinematics(q, link))
+
+    def twist_to_link(self, q, link: str = "tool_tip_link") -> np.ndarray:
+        """``Ad_{T^-1}``: maps the space twist to the body twist (eq 11)."""
+        return adjoint(inverse_transform(self.forward_kinematics(q, link)))
+
+    # ------------------------------------------------------------------ dynamics
+    def rnea(self, q, v, a) -> np.ndarray:
+        """Inverse dynamics ``tau = M(q) a + h(q, v)`` by recursive Newton-Euler.
+
+        Args:
+            q: (nq,) or (N, nq) positions, [rad] / [m].
+            v: velocities, same shape, [rad/s] / [m/s].
+            a: accelerations, same shape, [rad/s^2] / [m/s^2].
+
+        Returns:
+            (nq,) or (N, nq) efforts, [N m] (revolute) / [N] (prismatic).
+        """
+        (qb, vb, ab), single = self._inputs((q, "q"), (v, "v"), (a, "a"))
+        G = self.mimic_map.matrix
+        tau_full = dynamics.inverse_dynamics(self.tree, self.full_configuration(qb), vb @ G.T, ab @ G.T,
+                                             self._gravity)
+        tau = tau_full @ G
+        return tau[0] if single else tau
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """Joint-space inertia ``M(q) = G^T M_full G``, [kg m^2] / [kg]: (nq, nq) or (N, nq, nq)."""
+        (qb,), single = self._inputs((q, "q"))
+        G = self.mimic_map.matrix
+        M = G.T @ dynamics.mass_matrix(self.tree, self.full_configuration(qb)) @ G
+        return M[0] if single else M
+
+    def gravity_torque(self, q) -> np.ndarray:
+        """Generalized gravity ``g(q) = rnea(q, 0, 0)``: (nq,) or (N, nq)."""
+        zeros = np.zeros_like(np.asarray(q, dtype=float))
+        return self.rnea(q, zeros, zeros)
+
+    def nonlinear_effects(self, q, v) -> np.ndarray:
+        """``h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0)``: (nq,) or (N, nq)."""
+        return self.rnea(q, v, np.zeros_like(np.asarray(v, dtype=float)))
+
+    def coriolis_torque(self, q, v) -> np.ndarray:
+        """Coriolis and centrifugal efforts ``C(q, v) v = h(q, v) - g(q)``: (nq,) or (N, nq)."""
+        (qb, vb), single = self._inputs((q, "q"), (v, "v"))
+        G = self.mimic_map.matrix
+        tau_full = dynamics.inverse_dynamics(self.tree, self.full_configuration(qb), vb @ G.T,
+                                             np.zeros((len(qb), self.tree.size)), np.zeros(3))
+        tau = tau_full @ G
+        return tau[0] if single else tau
+
+    def forward_dynamics(self, q, v, tau) -> np.ndarray:
+        """Joint accelerations solving ``M(q) a = tau - h(q, v)``: (nq,) or (N, nq).
+
+        Args:
+            q: positions, (nq,) or (N, nq).
+            v: velocities, same shape.
+            tau: efforts, same shape, [N m] / [N].
+        """
+        (qb, vb, tb), single = self._inputs((q, "q"), (v, "v"), (tau, "tau"))
+        M = self.mass_matrix(qb)
+        h = self.nonlinear_effects(qb, vb)
+        a = np.linalg.solve(M, (tb - h)[:, :, None])[:, :, 0]
+        return a[0] if single else a
+
+    def kinetic_energy(self, q, v) -> np.ndarray:
+        """``sum_i 1/2 V_i^T G_i V_i`` over the bodies, [J]: a float or (N,)."""
+        (qb, vb), single = self._inputs((q, "q"), (v, "v"))
+        energy = dynamics.kinetic_energy(self.tree, self.full_configuration(qb), vb @ self.mimic_map.matrix.T)
+        return float(energy[0]) if single else energy
+
+    def potential_energy(self, q) -> np.ndarray:
+        """Gravitational potential energy ``-sum_i m_i g . c_i``, [J], zero at the world origin: a float or (N,)."""
+        (qb,), single = self._inputs((q, "q"))
+        energy = dynamics.potential_energy(self.tree, self.full_configuration(qb), self._gravity)
+        return float(energy[0]) if single else energy
+
+    def total_mass(self) -> float:
+        """Sum of the moving bodies' masses, [kg] (links fixed to the root are not counted)."""
+        return float(self.tree.inertias[:, 5, 5].sum())
