@@ -61,15 +61,37 @@ class PinocchioBackend:
         return self.psm.rnea_batch(q, v, a, threads=self.threads)
 
 
-def _poe_backend(psm: PsmModel):
-    try:
+class PoeBackend:
+    """The hand-written batched Newton-Euler (:class:`psm_model.poe.PoeModel`) on the same URDF.
+
+    Args:
+        psm: the Pinocchio model whose URDF file, prefix and gravity the PoE model takes.
+    """
+
+    name = "poe"
+
+    def __init__(self, psm: PsmModel):
         from psm_model.poe import PoeModel
-    except ImportError as exc:  # pragma: no cover - until psm_model.poe lands
-        raise InvalidChoiceError("backend", "poe", [f"pinocchio (poe is unavailable: {exc})"]) from None
-    variant = psm.variant
-    if variant is None:
-        raise InvalidChoiceError("backend", "poe", ["pinocchio (poe needs a packaged model variant)"])
-    return PoeModel.from_variant(variant.model, variant.tool, variant.params, psm.gravity)
+
+        if psm.urdf_path is None:
+            raise InvalidChoiceError("backend", "poe", ["pinocchio (poe needs the model's URDF file)"])
+        self.model = PoeModel.from_urdf(psm.urdf_path, gravity=psm.gravity, prefix=psm.prefix)
+        names = tuple(self.model.mimic_map.joint_names)
+        if names != tuple(psm.joint_names):
+            raise InvalidChoiceError("backend", "poe", [f"pinocchio (poe joint order {names} differs)"])
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity in rcm_link, [m/s^2], (3,)."""
+        return self.model.gravity
+
+    @gravity.setter
+    def gravity(self, value) -> None:
+        self.model.gravity = value
+
+    def rnea(self, q, v, a) -> np.ndarray:
+        """Efforts for batches q, v, a of shape (N, 7); returns (N, 7)."""
+        return self.model.rnea(q, v, a)
 
 
 def make_backend(name: str, psm: PsmModel, threads: int = 2):
@@ -86,7 +108,7 @@ def make_backend(name: str, psm: PsmModel, threads: int = 2):
     if name == "pinocchio":
         return PinocchioBackend(psm, threads)
     if name == "poe":
-        return _poe_backend(psm)
+        return PoeBackend(psm)
     raise InvalidChoiceError("backend", name, BACKENDS)
 
 

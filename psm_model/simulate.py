@@ -159,14 +159,15 @@ class SimulationResult:
             out["kd_per_s"] = self.kd.tolist()
         return out
 
-    def summary(self) -> str:
-        """One line: the largest joint and tip errors."""
-        worst = np.abs(self.joint_error).max(axis=0)
+    def summary(self, joints=PSM_JOINTS) -> str:
+        """One line: the largest tip errors and the largest error among ``joints``."""
+        index = [PSM_JOINTS.index(name) for name in joints]
+        worst = np.abs(self.joint_error[:, index]).max(axis=0)
         j = int(np.argmax(worst))
         text = (f"{self.controller}: tip error max {self.tip_position_error.max():.3g} m "
                 f"(RMS {np.sqrt(np.mean(self.tip_position_error ** 2)):.3g} m), "
                 f"orientation max {self.tip_orientation_error.max():.3g} rad, "
-                f"largest joint error {worst[j]:.3g} ({PSM_JOINTS[j]})")
+                f"largest joint error {worst[j]:.3g} ({joints[j]})")
         if self.diverged_at is not None:
             text += f"; diverged at t = {self.diverged_at:.6g} s"
         return text

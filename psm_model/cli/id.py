@@ -1,8 +1,248 @@
-"""``psm-id``: placeholder until its issue lands."""
+"""``psm-id``: joint efforts along a joint trajectory, optionally checked by forward simulation.
 
+Reads a joints CSV (``psm-ik`` output: ``t``, the joint columns, ``jaw`` optional, optional
+``<joint>_vel`` / ``<joint>_acc``), computes the inverse dynamics of every sample in one batch
+and writes ``t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw[,jaw]`` efforts (N m; N for
+insertion; ``jaw`` when the input has it) with ``%.17g``, atomically, to ``-o FILE`` or else to
+stdout. Messages (the effort summary, the simulation summary) go to stdout when the CSV goes
+to a file, and to stderr when it goes to stdout. See docs/dynamics.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
 import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from psm_model.cli._common import add_model_options, add_verbosity, configure_logging, report_errors
+from psm_model.derivatives import JointReference
+from psm_model.errors import InputFileError
+from psm_model.inverse_dynamics import BACKENDS, effort_profile, make_backend
+from psm_model.io import ALL_JOINTS, ARM_JOINTS, format_rows, read_joint_trajectory, write_text_atomically
+from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel
+from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, simulate_tracking,
+                                step_grid)
+
+PROGRAM = "psm-id"
 
 
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"not finite: {text!r}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    value = _finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must not be negative: {text!r}")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be positive: {text!r}")
+    return value
+
+
+def _threads(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1: {text!r}")
+    return value
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``psm-id``."""
+    parser = argparse.ArgumentParser(
+        prog=PROGRAM,
+        description="Inverse dynamics of the da Vinci PSM along a joint trajectory: the joint efforts "
+                    "(N m; N for insertion) that make it follow the trajectory. Velocities and accelerations "
+                    "come from <joint>_vel / <joint>_acc columns when present, else from a quintic spline "
+                    "through the positions. Writes the efforts CSV to stdout unless -o is given.",
+        epilog="example: psm-ik crown -o j.csv && psm-id j.csv -o tau.csv --simulate r.json --plot tau.png",
+    )
+    parser.add_argument("joints", type=Path, metavar="JOINTS.csv",
+                        help="joint trajectory: t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw[,jaw] "
+                             "[rad, m] and optional <joint>_vel, <joint>_acc columns")
+    parser.add_argument("-o", "--output", type=Path, metavar="FILE",
+                        help="write the efforts CSV here (atomically) instead of stdout")
+    parser.add_argument("--backend", choices=BACKENDS, default="pinocchio",
+                        help="pinocchio: pin.rneaInParallel on the mimic model; poe: the hand-written batched "
+                             "Newton-Euler (default: pinocchio)")
+    add_model_options(parser)
+    parser.add_argument("--gravity", nargs=3, type=_finite_float, default=list(DEFAULT_GRAVITY),
+                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    parser.add_argument("--gravity-only", action="store_true",
+                        help="write the gravity-compensation efforts g(q) = rnea(q, 0, 0) instead")
+    parser.add_argument("--threads", type=_threads, default=2, metavar="N",
+                        help="threads of the pinocchio backend (default: 2)")
+    parser.add_argument("--plot", type=Path, metavar="PNG",
+                        help="plot the efforts per joint over time (and, with --simulate, the tracking errors)")
+    sim = parser.add_argument_group("forward simulation")
+    sim.add_argument("--simulate", type=Path, metavar="REPORT.json",
+                     help="integrate the forward dynamics under the feedforward efforts alone and under computed "
+                          "torque, and write the joint and tool-tip tracking errors here (JSON)")
+    sim.add_argument("--kp", nargs="+", type=_non_negative, default=[DEFAULT_KP], metavar="KP",
+                     help=f"computed-torque position gain [1/s^2], one value or 7 (default: {DEFAULT_KP:g})")
+    sim.add_argument("--kd", nargs="+", type=_non_negative, default=[DEFAULT_KD], metavar="KD",
+                     help=f"computed-torque velocity gain [1/s], one value or 7 (default: {DEFAULT_KD:g})")
+    sim.add_argument("--step", type=_positive, default=DEFAULT_MAX_STEP, metavar="S",
+                     help="largest Runge-Kutta 4 step [s]; each sample interval is split into equal steps "
+                          f"(default: {DEFAULT_MAX_STEP:g})")
+    add_verbosity(parser)
+    return parser
+
+
+def _check_output_folder(path: Path | None, what: str) -> None:
+    if path is None:
+        return
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputFileError(path, None, f"cannot write the {what}: no such folder {str(folder)!r}")
+    if path.is_dir():
+        raise InputFileError(path, None, f"cannot write the {what}: is a directory")
+
+
+def _report(args, trajectory, profile, results, joints) -> dict:
+    times, _ = step_grid(trajectory.t, args.step)
+    return {
+        "input": str(trajectory.path),
+        "samples": int(len(trajectory.t)),
+        "duration_s": float(trajectory.t[-1] - trajectory.t[0]),
+        "model": args.model,
+        "tool": args.tool,
+        "params": str(args.params),
+        "backend": args.backend,
+        "gravity_m_per_s2": [float(g) for g in args.gravity],
+        "rates": profile.rates,
+        "integrator": {"method": "runge-kutta 4, fixed steps", "max_step_s": args.step,
+                       "steps": int(len(times) - 1),
+                       "errors_measured_at": "every step point, against the piecewise-quintic reference"},
+        "joints": list(joints),
+        "units": {"joint_error": "rad (insertion: m)", "tip_position_error": "m", "tip_orientation_error": "rad"},
+        "feedforward": results["feedforward"].metrics(joints),
+        "computed_torque": results["computed_torque"].metrics(joints),
+    }
+
+
+def _plot(path: Path, profile, joints, results=None) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    rows = len(joints) + (1 if results else 0)
+    columns = 2 if results else 1
+    figure = Figure(figsize=(7 * columns, 1.6 * rows + 0.8), constrained_layout=True)
+    FigureCanvasAgg(figure)
+    grid = figure.add_gridspec(rows, columns)
+    units = {j: ("N" if j == "insertion" else "N m") for j in joints}
+    first = None
+    for r, joint in enumerate(joints):
+        k = PSM_JOINTS.index(joint)
+        axes = figure.add_subplot(grid[r, 0], sharex=first)
+        first = first or axes
+        axes.plot(profile.t, profile.effort[:, k], lw=1.2)
+        axes.set_ylabel(f"{joint}\n[{units[joint]}]")
+        axes.grid(alpha=0.3)
+        if r == 0:
+            axes.set_title("gravity-compensation efforts" if profile.gravity_only else "joint efforts")
+        if results:
+            error_axes = figure.add_subplot(grid[r, 1], sharex=first)
+            for name, result in results.items():
+                error_axes.semilogy(result.t, np.maximum(np.abs(result.joint_error[:, k]), 1e-18), lw=1,
+                                    label=name.replace("_", " "))
+            error_axes.set_ylabel("|error|\n[m]" if joint == "insertion" else "|error|\n[rad]")
+            error_axes.grid(alpha=0.3)
+            if r == 0:
+                error_axes.set_title("joint tracking error")
+                error_axes.legend(fontsize="small")
+    if results:
+        tip_axes = figure.add_subplot(grid[rows - 1, :], sharex=first)
+        for name, result in results.items():
+            tip_axes.semilogy(result.t, np.maximum(result.tip_position_error, 1e-18), lw=1,
+                              label=name.replace("_", " "))
+        tip_axes.axhline(1e-6, color="grey", ls="--", lw=0.8, label="1e-6 m")
+        tip_axes.set_ylabel("tip error\n[m]")
+        tip_axes.set_xlabel("t [s]")
+        tip_axes.legend(fontsize="small")
+        tip_axes.grid(alpha=0.3)
+    else:
+        figure.axes[-1].set_xlabel("t [s]")
+    folder = path.parent if str(path.parent) else Path(".")
+    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".png")
+    os.close(handle)
+    try:
+        figure.savefig(temporary, format="png", dpi=100)
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+
+
+@report_errors(PROGRAM)
 def main(argv=None) -> int:
-    print("psm-id: not implemented yet", file=sys.stderr)
-    return 1
+    """Run ``psm-id``; returns the exit code."""
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
+    for name in ("kp", "kd"):
+        if len(getattr(args, name)) not in (1, 7):
+            parser.error(f"--{name} takes one value or 7 (one per joint), got {len(getattr(args, name))}")
+    if args.gravity_only and args.simulate is not None:
+        parser.error("--simulate checks the full inverse dynamics; it cannot be combined with --gravity-only")
+    configure_logging(args.verbose)
+    _check_output_folder(args.output, "efforts CSV")
+    _check_output_folder(args.simulate, "report")
+    _check_output_folder(args.plot, "plot")
+
+    trajectory = read_joint_trajectory(args.joints)
+    psm = PsmModel.from_variant(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
+    backend = make_backend(args.backend, psm, threads=args.threads)
+    profile = effort_profile(backend, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
+                             gravity_only=args.gravity_only)
+    joints = ALL_JOINTS if trajectory.has_jaw else ARM_JOINTS
+    columns = [PSM_JOINTS.index(j) for j in joints]
+
+    results = None
+    if args.simulate is not None:
+        reference = JointReference(trajectory.t, trajectory.q, profile.velocity, profile.acceleration)
+        results = simulate_tracking(psm, reference, backend, max_step=args.step,
+                                    kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
+                                    kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0])
+
+    messages = sys.stderr if args.output is None else sys.stdout
+    text = format_rows(("t",) + joints, np.column_stack([profile.t, profile.effort[:, columns]]))
+    if args.output is None:
+        sys.stdout.write(text)
+    else:
+        write_text_atomically(args.output, text)
+    print(profile.summary(joints), file=messages)
+    if results is not None:
+        report = _report(args, trajectory, profile, results, joints)
+        write_text_atomically(args.simulate, json.dumps(report, indent=2, allow_nan=False) + "\n")
+        for result in results.values():
+            print(result.summary(joints), file=messages)
+        print(f"computed torque: {COMPUTED_TORQUE_LAW}; report: {args.simulate}", file=messages)
+    if args.plot is not None:
+        _plot(args.plot, profile, joints, results)
+    if args.output is not None:
+        print(f"wrote {args.output}" + (f", {args.plot}" if args.plot else ""), file=messages)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
