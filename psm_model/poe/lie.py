@@ -180,9 +180,10 @@ def log_rotation(rotation: np.ndarray) -> np.ndarray:
     single = rotation.ndim == 2
     R = rotation.reshape(-1, 3, 3)
     cos_angle = np.clip((np.trace(R, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos_angle)
-    out = np.zeros((len(R), 3))
     axis_sin = unskew(R)  # = omega sin(theta)
+    # atan2 keeps full precision near 0 and pi, where arccos of the trace does not
+    angle = np.arctan2(np.linalg.norm(axis_sin, axis=1), cos_angle)
+    out = np.zeros((len(R), 3))
     small = angle < SMALL_ANGLE
     out[small] = axis_sin[small]
     regular = (~small) & (angle < np.pi - 1e-6)
