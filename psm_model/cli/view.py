@@ -1,8 +1,140 @@
-"""``psm-view``: placeholder until its issue lands."""
+"""``psm-view``: show a joint trajectory on the PSM, live in the browser or as one HTML file."""
 
+from __future__ import annotations
+
+import argparse
+import contextlib
+import logging
+import signal
 import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from psm_model.cli._common import add_model_options, add_verbosity, configure_logging, report_errors
+from psm_model.io import read_joint_trajectory, read_targets
+from psm_model.model import load_model
+
+logger = logging.getLogger("psm_model.cli.view")
 
 
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (value > 0 and np.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be positive and finite, got {text!r}")
+    return value
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``psm-view``."""
+    parser = argparse.ArgumentParser(
+        prog="psm-view",
+        description="Show a joint trajectory (a psm-ik output CSV: t,yaw,pitch,insertion,roll,wrist_pitch,"
+                    "wrist_yaw[,jaw]) on the PSM with meshcat: live in a browser (a server on 127.0.0.1, "
+                    "until Ctrl-C), or with --html as one self-contained HTML animation.",
+        epilog="examples: psm-view joints.csv --targets circle.csv;  psm-view joints.csv --html arm.html "
+               "(open arm.html#t=2.5 to pause at t = 2.5 s)",
+    )
+    parser.add_argument("joints", type=Path, metavar="JOINTS.csv", help="the joint trajectory")
+    parser.add_argument("--html", type=Path, metavar="FILE",
+                        help="write one self-contained HTML animation here (atomically) instead of serving")
+    parser.add_argument("--targets", type=Path, metavar="CSV",
+                        help="also draw this target path (a psm-ik input CSV: t,x,y,z[,qx,qy,qz,qw])")
+    add_model_options(parser, params=False)
+    parser.add_argument("--speed", type=_positive, default=1.0, metavar="X",
+                        help="playback speed, 2 = twice real time (default: 1)")
+    parser.add_argument("--loop", action="store_true", help="repeat the playback (default: play once)")
+    parser.add_argument("--fps", type=_positive, default=30.0, metavar="N",
+                        help="animation frames (HTML) or updates (live) per second (default: 30)")
+    parser.add_argument("--no-wait", action="store_true",
+                        help="live: start playing at once instead of when a browser opens the page")
+    add_verbosity(parser)
+    return parser
+
+
+def _warn_outside_limits(psm, trajectory) -> None:
+    inside = psm.within_limits(trajectory.q, tolerance=1e-9)
+    if not np.all(inside):
+        k = int(np.flatnonzero(~inside)[0])
+        q = trajectory.q[k]
+        joint = next(i for i in range(psm.nq) if not psm.lower_limits[i] - 1e-9 <= q[i] <= psm.upper_limits[i] + 1e-9)
+        logger.warning("%s: %d of %d samples are outside the joint limits, the first at t = %g s (%s = %g, "
+                       "limits %g .. %g); shown as given", trajectory.path, int(np.sum(~inside)), len(inside),
+                       trajectory.t[k], psm.joint_names[joint], q[joint], psm.lower_limits[joint],
+                       psm.upper_limits[joint])
+
+
+@contextlib.contextmanager
+def _stop_signals_interrupt():
+    """Let SIGINT (Ctrl-C, even where a parent shell ignores it) and SIGTERM stop live mode
+    with a KeyboardInterrupt, so that the server child is shut down."""
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        previous = {signal.SIGINT: signal.signal(signal.SIGINT, signal.default_int_handler),
+                    signal.SIGTERM: signal.signal(signal.SIGTERM, interrupt)}
+    except ValueError:  # not the main thread: leave the handlers alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+def _serve(replay, trajectory, args) -> int:
+    from psm_model.viewer import MeshcatServer, build_scene, play
+
+    with _stop_signals_interrupt():
+        try:
+            with MeshcatServer() as server:
+                vis = server.visualizer
+                build_scene(vis, replay, animate=False)
+                print(server.web_url, flush=True)
+                if not args.no_wait:
+                    print("psm-view: open the URL above in a browser; playback starts when it connects "
+                          "(Ctrl-C to stop)", file=sys.stderr, flush=True)
+                    server.window.wait_for_browser()
+                print(f"psm-view: playing {trajectory.t[-1] - trajectory.t[0]:g} s at speed {args.speed:g}"
+                      f"{' in a loop' if args.loop else ''} (Ctrl-C to stop)", file=sys.stderr, flush=True)
+                play(vis, replay, trajectory.t, trajectory.q, loop=args.loop, rate=args.fps)
+                print("psm-view: done; serving the last pose until Ctrl-C", file=sys.stderr, flush=True)
+                while True:
+                    time.sleep(3600)
+        except KeyboardInterrupt:
+            print("psm-view: stopped", file=sys.stderr, flush=True)
+    return 0
+
+
+@report_errors("psm-view")
 def main(argv=None) -> int:
-    print("psm-view: not implemented yet", file=sys.stderr)
-    return 1
+    """Run ``psm-view``; returns the exit code."""
+    args = get_argument_parser().parse_args(argv)
+    configure_logging(args.verbose)
+    trajectory = read_joint_trajectory(args.joints)
+    targets = read_targets(args.targets) if args.targets is not None else None
+
+    from psm_model.viewer import ArmGeometry, prepare_replay, write_replay_html
+
+    psm = load_model(model=args.model, tool=args.tool)
+    _warn_outside_limits(psm, trajectory)
+    geometry = ArmGeometry(psm)
+    replay = prepare_replay(geometry, trajectory, None if targets is None else targets.position,
+                            fps=args.fps, speed=args.speed)
+    if args.html is None:
+        return _serve(replay, trajectory, args)
+    write_replay_html(args.html, replay, loop=args.loop, title=f"psm-view {args.joints.name}")
+    print(f"wrote {args.html} ({len(replay.q)} frames, {replay.duration:g} s at speed {args.speed:g}; "
+          f"open {args.html}#t=T to pause at trajectory time T)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

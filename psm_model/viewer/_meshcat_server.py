@@ -1,0 +1,61 @@
+"""meshcat's websocket server bound to one host (default 127.0.0.1); run as a script.
+
+meshcat's own ``meshcat-server`` binds its ZeroMQ socket to 127.0.0.1 but its web server to
+every interface. This script runs the same bridge with the web server bound to ``--host`` too,
+prints ``zmq_url=...`` and ``web_url=...`` on stdout, and exits when its standard input closes
+(so the server never outlives the process that started it) or on SIGTERM / SIGINT.
+
+It is run by path (``python _meshcat_server.py``), not as ``-m psm_model...``, so that it
+imports meshcat and tornado only.
+"""
+
+import argparse
+import signal
+import sys
+import threading
+
+import tornado.ioloop
+from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+
+class LocalBridge(ZMQWebSocketBridge):
+    """meshcat's bridge with the web server listening on ``host`` only."""
+
+    def make_app(self):
+        app = super().make_app()
+        listen = app.listen
+        host = self.host
+
+        def listen_on_host(port, **options):
+            options.setdefault("address", host)
+            return listen(port, **options)
+
+        app.listen = listen_on_host
+        return app
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--host", default="127.0.0.1")
+    args = parser.parse_args()
+    bridge = LocalBridge(host=args.host)
+    loop = tornado.ioloop.IOLoop.current()
+
+    def stop(*_):
+        loop.add_callback_from_signal(loop.stop)
+
+    def stop_at_end_of_input():
+        sys.stdin.buffer.read()
+        loop.add_callback(loop.stop)
+
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)
+    threading.Thread(target=stop_at_end_of_input, daemon=True).start()
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url={bridge.web_url}", flush=True)
+    bridge.run()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
