@@ -98,8 +98,13 @@ def stage_times(times: np.ndarray) -> np.ndarray:
 
 
 def _gains(value, name: str) -> np.ndarray:
-    gains = np.broadcast_to(np.asarray(value, dtype=float), (7,)).copy() if np.ndim(value) <= 1 else None
-    if gains is None or not np.all(np.isfinite(gains)) or np.any(gains < 0):
+    try:
+        gains = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        gains = None
+    if gains is not None and gains.shape in ((), (1,)):
+        gains = np.full(7, float(gains.reshape(-1)[0]))
+    if gains is None or gains.shape != (7,) or not np.all(np.isfinite(gains)) or np.any(gains < 0):
         raise InvalidChoiceError(name, value, ["one or 7 finite non-negative numbers"])
     return gains
 
