@@ -32,7 +32,7 @@ import pinocchio as pin
 from psm_model._arrays import as_batch, as_vector
 from psm_model.description.official import load_urdf_text_for_pinocchio
 from psm_model.description.render import Variant, urdf_path
-from psm_model.errors import DescriptionError, InvalidChoiceError, UnknownFrameError, UnknownJointError
+from psm_model.errors import DescriptionError, DimensionError, InvalidChoiceError, UnknownFrameError, UnknownJointError
 from psm_model.mimic import MimicMap, mimic_map
 
 logger = logging.getLogger(__name__)
@@ -318,8 +318,7 @@ class PsmModel:
         qb, single = as_batch(q, self.nq, "q")
         vb, _ = as_batch(v, self.nv, "v")
         ab, _ = as_batch(a, self.nv, "a")
-        if not (len(qb) == len(vb) == len(ab)):
-            raise InvalidChoiceError("batch sizes", (len(qb), len(vb), len(ab)), ["equal"])
+        _check_batch_sizes(qb, vb, ab)
         out = np.empty((len(qb), self.nv))
         for k in range(len(qb)):
             out[k] = pin.rnea(self.model, self.data, qb[k], vb[k], ab[k])
@@ -331,8 +330,7 @@ class PsmModel:
         vb, _ = as_batch(v, self.nv, "v")
         ab, _ = as_batch(a, self.nv, "a")
         count = len(qb)
-        if not (count == len(vb) == len(ab)):
-            raise InvalidChoiceError("batch sizes", (len(qb), len(vb), len(ab)), ["equal"])
+        _check_batch_sizes(qb, vb, ab)
         pool = self._pool(threads)
         tau = np.zeros((self.nv, count), order="F")
         pin.rneaInParallel(threads, pool, np.asfortranarray(qb.T), np.asfortranarray(vb.T),
@@ -395,6 +393,13 @@ class PsmModel:
     def total_mass(self) -> float:
         """Sum of the link masses, [kg]."""
         return float(pin.computeTotalMass(self.model))
+
+
+def _check_batch_sizes(q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+    if not (len(q) == len(v) == len(a)):
+        raise DimensionError(
+            f"q, v and a must hold the same number of samples, got {len(q)}, {len(v)} and {len(a)}"
+        )
 
 
 def _skew(w: np.ndarray) -> np.ndarray:

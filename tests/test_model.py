@@ -273,9 +273,9 @@ def test_bad_joint_vectors_raise_dimension_errors(full_psm, bad):
 
 
 def test_mismatched_batch_sizes_are_refused(full_psm):
-    with pytest.raises(InvalidChoiceError, match="batch sizes"):
+    with pytest.raises(DimensionError, match="same number of samples, got 3, 2 and 3"):
         full_psm.rnea(np.zeros((3, 7)), np.zeros((2, 7)), np.zeros((3, 7)))
-    with pytest.raises(InvalidChoiceError, match="batch sizes"):
+    with pytest.raises(DimensionError, match="same number of samples, got 3, 3 and 4"):
         full_psm.rnea_batch(np.zeros((3, 7)), np.zeros((3, 7)), np.zeros((4, 7)))
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
+import stat
 import tempfile
 from dataclasses import dataclass
 from importlib import metadata
@@ -114,11 +115,28 @@ def _render(variant: Variant) -> str:
     return document.toprettyxml(indent="  ")
 
 
+def _file_mode(path: Path) -> int:
+    """The permission bits for (re)writing ``path``: the existing file's, else 0o666 less the umask."""
+    try:
+        return stat.S_IMODE(os.stat(path).st_mode)
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
 def write_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
+    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename.
+
+    The file gets the permissions of the file it replaces, or those of a newly created file
+    (``tempfile.mkstemp`` alone would leave it readable by its owner only).
+    """
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    mode = _file_mode(path)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(handle, mode)
         with os.fdopen(handle, "w") as stream:
             stream.write(text)
         os.replace(temporary, path)

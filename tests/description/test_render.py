@@ -104,6 +104,22 @@ def test_write_atomically_leaves_no_partial_file(tmp_path):
     assert _files(target.parent) == ["psm.urdf"]
 
 
+def test_write_atomically_keeps_ordinary_permissions(tmp_path):
+    """A new file gets 0o666 less the umask (not mkstemp's 0o600); a replaced file keeps its mode."""
+    umask = os.umask(0o022)
+    try:
+        fresh = tmp_path / "fresh.urdf"
+        write_atomically(fresh, "x")
+        assert oct(fresh.stat().st_mode & 0o777) == oct(0o644)
+        kept = tmp_path / "kept.urdf"
+        kept.write_text("old")
+        kept.chmod(0o640)
+        write_atomically(kept, "new")
+        assert oct(kept.stat().st_mode & 0o777) == oct(0o640) and kept.read_text() == "new"
+    finally:
+        os.umask(umask)
+
+
 def test_invalid_variants_are_refused(empty_cache):
     for kwargs, match in (({"model": "half"}, "full, simplified"), ({"tool": "400007"}, "400006, 420006"),
                           ({"prefix": "PSM 1"}, "prefix"), ({"prefix": "<x>"}, "prefix"),
