@@ -1,0 +1,89 @@
+"""The result of an IK solve: joints, a status per sample, residuals and convergence history."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+
+from psm_model.errors import UnreachableError
+
+
+class IKStatus(IntEnum):
+    """Per-sample outcome of an IK solve (0 is success)."""
+
+    OK = 0
+    #: the target is within ``rcm_distance_min`` (1 mm) of the RCM.
+    NEAR_RCM = 1
+    #: the target needs insertion outside its limits (0 .. 0.24 m).
+    INSERTION_LIMIT = 2
+    #: another joint is outside its limits.
+    JOINT_LIMIT = 3
+    #: the iterative method did not reach its tolerance within its iteration cap.
+    NOT_CONVERGED = 4
+
+
+@dataclass
+class IKResult:
+    """Joint solutions for a batch of tool-tip targets.
+
+    Rows whose status is not ``OK`` still hold the solver's answer (the exact closed-form
+    solution outside the limits, or the iterative method's last iterate); they are never
+    clamped into the limits. Call :meth:`raise_for_status` to turn failures into an
+    :class:`~psm_model.errors.UnreachableError`.
+
+    Attributes:
+        q: arm joints (yaw, pitch, insertion, roll, wrist_pitch, wrist_yaw), (N, 6) [rad, m].
+        status: :class:`IKStatus` codes, (N,) int.
+        reasons: row index -> one-line reason, for every row whose status is not OK.
+        position_error: |p_target - p(q)| as the solver measured it [m], (N,).
+        orientation_error: rotation angle between target and achieved tip orientation [rad],
+            (N,); zeros for position-only solves.
+        method: ``"closed-form"`` or ``"iterative"``.
+        mode: ``"pose"`` or ``"position"``.
+        iterations: iterations used per sample (iterative method), else None.
+        history: per sample, the error norm before each iteration and after the last
+            (iterative method; the report's Fig. 8), else None.
+        t: sample times [s] when the targets had them, else None.
+    """
+
+    q: np.ndarray
+    status: np.ndarray
+    reasons: dict = field(default_factory=dict)
+    position_error: np.ndarray | None = None
+    orientation_error: np.ndarray | None = None
+    method: str = ""
+    mode: str = "pose"
+    iterations: np.ndarray | None = None
+    history: list | None = None
+    t: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.q)
+
+    @property
+    def ok(self) -> bool:
+        """Whether every sample succeeded."""
+        return not np.any(self.status)
+
+    @property
+    def failed_rows(self) -> np.ndarray:
+        """Indices (0-based) of the samples that failed."""
+        return np.flatnonzero(self.status)
+
+    def configurations(self, jaw: float = 0.0) -> np.ndarray:
+        """The solutions as full PsmModel configurations (N, 7), with a constant jaw [rad]."""
+        return np.column_stack([self.q, np.full(len(self.q), float(jaw))])
+
+    def raise_for_status(self) -> "IKResult":
+        """Return self when every sample succeeded.
+
+        Raises:
+            UnreachableError: listing the failed rows and their reasons.
+        """
+        rows = self.failed_rows
+        if rows.size:
+            raise UnreachableError([int(r) for r in rows], [self.reasons.get(int(r), "failed") for r in rows],
+                                   total=len(self.q))
+        return self
