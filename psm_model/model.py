@@ -151,6 +151,8 @@ class PsmModel:
         Raises:
             UnknownFrameError: no such frame; the message lists the links.
         """
+        if not isinstance(name, str):
+            raise UnknownFrameError(name, self.link_names)
         for candidate in (name, self.prefix + name):
             if self.model.existFrame(candidate):
                 return self.model.getFrameId(candidate)
@@ -162,6 +164,8 @@ class PsmModel:
         Raises:
             UnknownJointError: no such actuated joint; the message lists them.
         """
+        if not isinstance(name, str):
+            raise UnknownJointError(name, self.joint_names)
         for candidate in (name, self.prefix + name):
             if candidate in self.joint_names:
                 return self.joint_names.index(candidate)

@@ -259,6 +259,10 @@ def test_unknown_names_raise_clear_errors(full_psm):
             call()
     with pytest.raises(UnknownJointError, match="insertion"):
         full_psm.joint_index("elbow")
+    with pytest.raises(UnknownFrameError):
+        full_psm.forward_kinematics(q, 5)
+    with pytest.raises(UnknownJointError):
+        full_psm.joint_index(None)
     with pytest.raises(InvalidChoiceError, match="LOCAL_WORLD_ALIGNED"):
         full_psm.frame_jacobian(q, "tool_tip_link", "GLOBAL")
 

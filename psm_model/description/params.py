@@ -106,7 +106,14 @@ def resolve_parameter_set(name_or_path: str | os.PathLike | None) -> Path:
 
 def _number(path: Path, link: str, field: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterSetError(f"{path}: link {link!r}: {field} must be a number, got {value!r}")
+        hint = ""
+        if isinstance(value, str):
+            try:
+                float(value)
+                hint = " (YAML reads an exponent without a decimal point as text: write e.g. 1.0e-5, not 1e-5)"
+            except ValueError:
+                pass
+        raise ParameterSetError(f"{path}: link {link!r}: {field} must be a number, got {value!r}{hint}")
     value = float(value)
     if not np.isfinite(value):
         raise ParameterSetError(f"{path}: link {link!r}: {field} must be finite, got {value!r}")

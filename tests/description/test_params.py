@@ -216,6 +216,7 @@ BAD_SETS = {
         "wrist_yaw_link", "triangle inequality"),
     "non-numeric mass": (_set("pitch_link", "mass", "heavy"), "pitch_link", "must be a number"),
     "boolean mass": (_set("pitch_link", "mass", True), "pitch_link", "must be a number"),
+    "exponent without a point": (_set("roll_link", "inertia", "izz", "1e-5"), "roll_link", "write e.g. 1.0e-5"),
     "non-numeric inertia": (_set("roll_link", "inertia", "iyy", "big"), "roll_link", "inertia.iyy must be a number"),
     "non-finite com": (_set("roll_link", "com", [0.0, float("nan"), 0.0]), "roll_link", "finite"),
     "short com": (_set("roll_link", "com", [0.0, 0.0]), "roll_link", "com must be a list of 3"),
