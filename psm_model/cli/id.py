@@ -148,13 +148,24 @@ def _report(args, trajectory, profile, results, joints) -> dict:
     }
 
 
+def _envelope(t: np.ndarray, values: np.ndarray, points: int = 1500) -> tuple[np.ndarray, np.ndarray]:
+    """At most ``points`` (time, max |value|) pairs: the per-bin maximum keeps every peak visible."""
+    values = np.abs(values)
+    if len(t) <= points:
+        return t, values
+    edges = np.linspace(0, len(t), points + 1).astype(int)
+    return t[edges[:-1]], np.maximum.reduceat(values, edges[:-1])
+
+
 def _plot(path: Path, profile, joints, results=None) -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     rows = len(joints) + (1 if results else 0)
     columns = 2 if results else 1
-    figure = Figure(figsize=(7 * columns, 1.6 * rows + 0.8), constrained_layout=True)
+    figure = Figure(figsize=(7 * columns, 1.6 * rows + 0.8))
+    figure.subplots_adjust(left=1.25 / (7 * columns), right=0.99, bottom=0.6 / (1.6 * rows + 0.8),
+                           top=1 - 0.35 / (1.6 * rows + 0.8), wspace=0.24, hspace=0.35)
     FigureCanvasAgg(figure)
     grid = figure.add_gridspec(rows, columns)
     units = {j: ("N" if j == "insertion" else "N m") for j in joints}
@@ -171,8 +182,8 @@ def _plot(path: Path, profile, joints, results=None) -> None:
         if results:
             error_axes = figure.add_subplot(grid[r, 1], sharex=first)
             for name, result in results.items():
-                error_axes.semilogy(result.t, np.maximum(np.abs(result.joint_error[:, k]), 1e-18), lw=1,
-                                    label=name.replace("_", " "))
+                times, error = _envelope(result.t, result.joint_error[:, k])
+                error_axes.semilogy(times, np.maximum(error, 1e-18), lw=1, label=name.replace("_", " "))
             error_axes.set_ylabel("|error|\n[m]" if joint == "insertion" else "|error|\n[rad]")
             error_axes.grid(alpha=0.3)
             if r == 0:
@@ -181,8 +192,8 @@ def _plot(path: Path, profile, joints, results=None) -> None:
     if results:
         tip_axes = figure.add_subplot(grid[rows - 1, :], sharex=first)
         for name, result in results.items():
-            tip_axes.semilogy(result.t, np.maximum(result.tip_position_error, 1e-18), lw=1,
-                              label=name.replace("_", " "))
+            times, error = _envelope(result.t, result.tip_position_error)
+            tip_axes.semilogy(times, np.maximum(error, 1e-18), lw=1, label=name.replace("_", " "))
         tip_axes.axhline(1e-6, color="grey", ls="--", lw=0.8, label="1e-6 m")
         tip_axes.set_ylabel("tip error\n[m]")
         tip_axes.set_xlabel("t [s]")
