@@ -259,3 +259,26 @@ def test_console_script_bad_input(tmp_path):
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and f"{joints}:3:" in done.stderr and "Traceback" not in done.stderr
     assert done.stdout == "" and not (tmp_path / "tau.csv").exists()
+
+
+@pytest.mark.parametrize("path_name", ["crown", "circle", "line"])
+def test_tip_tracks_ik_paths_under_computed_torque(path_name, full_psm, tmp_path, capsys):
+    # The check on the default tip paths, solved by the closed-form IK (psm_model.ik).
+    from psm_model import ik, trajectory
+
+    path = getattr(trajectory, path_name)()
+    solution = ik.solve_path(full_psm, path)
+    solution.raise_for_status()
+    joints = tmp_path / "j.csv"
+    write_csv(joints, ["t", *ARM_JOINTS], np.column_stack([path.t, solution.q]))
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json")
+    assert code == 0, err
+    report = json.loads((tmp_path / "r.json").read_text())
+    ct = report["computed_torque"]
+    assert ct["diverged_at_s"] is None
+    assert ct["tip_position_error_max_m"] < 1e-6, ct
+    assert ct["tip_orientation_error_max_rad"] < 1e-6, ct
+    # The reference's tip is the IK target at the samples (IK residual), so the simulated tip
+    # is within 1e-6 m of the path itself.
+    assert_close(full_psm.forward_kinematics(np.column_stack([solution.q, np.zeros(len(path.t))]))[:, :3, 3],
+                 path.position, atol=1e-9, what=f"{path_name}: FK of the IK solution vs the path")
