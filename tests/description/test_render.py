@@ -174,3 +174,18 @@ def test_yourdfpy_loads_every_variant_and_agrees_with_dh(model, tool, rng):
         robot.update_cfg(q)
         assert_close(robot.get_transform("tool_tip_link", "rcm_link"), dh_tip(q, tool), atol=1e-9,
                      what=f"yourdfpy {model}/{tool} tip vs DH")
+
+
+def test_the_xacro_works_standalone():
+    """ROS users run xacro on the file directly: defaults give the same URDF as render_urdf, and
+    bad arguments stop with a message naming the valid choices."""
+    import xacro
+
+    source = str(urdf_directory() / "psm.urdf.xacro")
+    assert xacro.process_file(source).toprettyxml(indent="  ") == render_urdf("full", "400006")
+    standalone = xacro.process_file(source, mappings={"model": "simplified", "tool": "420006", "prefix": "PSM2_"})
+    assert standalone.toprettyxml(indent="  ") == render_urdf("simplified", "420006", prefix="PSM2_")
+    for mappings, match in (({"model": "half"}, "valid_choices_are_full_simplified"),
+                            ({"tool": "1"}, "valid_choices_are_400006_420006")):
+        with pytest.raises(xacro.XacroException, match=match):
+            xacro.process_file(source, mappings=mappings)
