@@ -190,7 +190,8 @@ def _accelerations(model, data, q, v, tau, q_r=None, v_r=None, kp=None, kd=None)
 
 
 def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0,
-              stage_q=None, stage_v=None, kp=None, kd=None) -> tuple[np.ndarray, np.ndarray, float | None]:
+              stage_q=None, stage_v=None, kp=None, kd=None,
+              progress=None) -> tuple[np.ndarray, np.ndarray, float | None]:
     """Runge-Kutta 4 of the forward dynamics on fixed step points.
 
     Args:
@@ -201,6 +202,7 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
         stage_q, stage_v: reference positions and velocities at the stage times (computed
             torque), or None (feedforward only).
         kp, kd: gains (7,), or None.
+        progress: called now and then with the fraction of steps done (0 to 1), or None.
     Returns:
         (q, v, diverged_at): states at the step points (M', 7) with M' = M unless the state
         stopped being finite at ``diverged_at`` [s].
@@ -214,7 +216,10 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
     q_out[0], v_out[0] = q, v
     closed = kp is not None
     ref = (lambda j: (stage_q[j], stage_v[j])) if closed else (lambda j: (None, None))
+    report_every = max(1, (count - 1) // 100)
     for i in range(count - 1):
+        if progress is not None and i % report_every == 0:
+            progress(i / (count - 1))
         h = times[i + 1] - times[i]
         j = 2 * i
         k1v = _accelerations(model, data, q, v, stage_effort[j], *ref(j), kp, kd)
@@ -231,6 +236,8 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
             logger.warning("simulation diverged at t = %.6g s", times[i + 1])
             return q_out[: i + 1], v_out[: i + 1], float(times[i + 1])
         q_out[i + 1], v_out[i + 1] = q, v
+    if progress is not None:
+        progress(1.0)
     return q_out, v_out, None
 
 
@@ -244,7 +251,8 @@ def _tip_errors(psm: PsmModel, q: np.ndarray, oMtip_reference: np.ndarray) -> tu
 
 
 def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_step: float = DEFAULT_MAX_STEP,
-                      kp=DEFAULT_KP, kd=DEFAULT_KD, controllers=CONTROLLERS) -> dict[str, SimulationResult]:
+                      kp=DEFAULT_KP, kd=DEFAULT_KD, controllers=CONTROLLERS,
+                      progress=None) -> dict[str, SimulationResult]:
     """Simulate the reference under feedforward and computed-torque control.
 
     Args:
@@ -256,6 +264,7 @@ def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_ste
         kp: position gain(s) [1/s^2], one or 7 values.
         kd: velocity gain(s) [1/s], one or 7 values.
         controllers: which of :data:`CONTROLLERS` to run.
+        progress: called now and then as ``progress(controller, fraction)``, or None.
     Returns:
         controller name -> :class:`SimulationResult`.
     """
@@ -278,7 +287,8 @@ def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_ste
         closed = controller == "computed_torque"
         q, v, diverged = integrate(psm, times, effort, q_ref[0], v_ref[0],
                                    q_s if closed else None, v_s if closed else None,
-                                   kp if closed else None, kd if closed else None)
+                                   kp if closed else None, kd if closed else None,
+                                   None if progress is None else (lambda f, c=controller: progress(c, f)))
         position, angle = _tip_errors(psm, q, oMtip_reference)
         results[controller] = SimulationResult(
             controller=controller, t=times[: len(q)], q=q, v=v, q_reference=q_ref[: len(q)],

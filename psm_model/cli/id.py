@@ -213,6 +213,25 @@ def _plot(path: Path, profile, joints, results=None) -> None:
         raise
 
 
+class _Progress:
+    """Progress of the simulation on stderr when it is a terminal; silent when piped."""
+
+    def __init__(self, stream):
+        self.stream = stream
+        self.enabled = hasattr(stream, "isatty") and stream.isatty()
+        self.last = None
+
+    def __call__(self, controller: str, fraction: float) -> None:
+        if not self.enabled:
+            return
+        shown = (controller, int(100 * fraction))
+        if shown != self.last:
+            self.last = shown
+            end = "\n" if fraction >= 1.0 else ""
+            self.stream.write(f"\r{PROGRAM}: simulating {controller.replace('_', ' ')}: {shown[1]:3d}%{end}")
+            self.stream.flush()
+
+
 @report_errors(PROGRAM)
 def main(argv=None) -> int:
     """Run ``psm-id``; returns the exit code."""
@@ -241,7 +260,8 @@ def main(argv=None) -> int:
         reference = JointReference(trajectory.t, trajectory.q, profile.velocity, profile.acceleration)
         results = simulate_tracking(psm, reference, backend, max_step=args.step,
                                     kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
-                                    kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0])
+                                    kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
+                                    progress=_Progress(sys.stderr))
 
     messages = sys.stderr if args.output is None else sys.stdout
     text = format_rows(("t",) + joints, np.column_stack([profile.t, profile.effort[:, columns]]))

@@ -192,3 +192,14 @@ def test_bad_gains_refused(full_psm):
         simulate_tracking(full_psm, reference, backend, kd=-1.0)
     with pytest.raises(InvalidChoiceError, match="controller"):
         simulate_tracking(full_psm, reference, backend, controllers=("pid",))
+
+
+def test_progress_is_reported_per_controller(full_psm):
+    calls = []
+    reference = sinusoid_reference(0.5)
+    simulate_tracking(full_psm, reference, make_backend("pinocchio", full_psm),
+                      progress=lambda controller, fraction: calls.append((controller, fraction)))
+    for controller in ("feedforward", "computed_torque"):
+        fractions = [f for c, f in calls if c == controller]
+        assert fractions[0] == 0.0 and fractions[-1] == 1.0 and np.all(np.diff(fractions) > 0), fractions
+        assert 50 <= len(fractions) <= 102
