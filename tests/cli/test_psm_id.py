@@ -262,23 +262,41 @@ def test_console_script_bad_input(tmp_path):
 
 
 @pytest.mark.parametrize("path_name", ["crown", "circle", "line"])
-def test_tip_tracks_ik_paths_under_computed_torque(path_name, full_psm, tmp_path, capsys):
-    # The check on the default tip paths, solved by the closed-form IK (psm_model.ik).
-    from psm_model import ik, trajectory
+def test_tip_tracks_psm_ik_paths_under_computed_torque(path_name, full_psm, tmp_path, capsys):
+    # The check: psm-ik NAME -o j.csv && psm-id j.csv --simulate r.json, on psm-ik's
+    # defaults (both commands in-process).
+    from psm_model.cli.ik import main as psm_ik
 
-    path = getattr(trajectory, path_name)()
-    solution = ik.solve_path(full_psm, path)
-    solution.raise_for_status()
     joints = tmp_path / "j.csv"
-    write_csv(joints, ["t", *ARM_JOINTS], np.column_stack([path.t, solution.q]))
+    assert psm_ik([path_name, "-o", str(joints)]) == 0, capsys.readouterr().err
+    capsys.readouterr()
     code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json")
     assert code == 0, err
     report = json.loads((tmp_path / "r.json").read_text())
     ct = report["computed_torque"]
-    assert ct["diverged_at_s"] is None
+    assert report["samples"] >= 100 and ct["diverged_at_s"] is None
     assert ct["tip_position_error_max_m"] < 1e-6, ct
     assert ct["tip_orientation_error_max_rad"] < 1e-6, ct
-    # The reference's tip is the IK target at the samples (IK residual), so the simulated tip
-    # is within 1e-6 m of the path itself.
-    assert_close(full_psm.forward_kinematics(np.column_stack([solution.q, np.zeros(len(path.t))]))[:, :3, 3],
-                 path.position, atol=1e-9, what=f"{path_name}: FK of the IK solution vs the path")
+    # Independent of psm-id: the efforts it wrote equal the reduced full tree's at the spline rates.
+    t, q = read_efforts(joints)[1:]
+    q = np.column_stack([q, np.zeros(len(t))]) if q.shape[1] == 6 else q
+    v, a = spline_rates(t, q)
+    tau = read_efforts(tmp_path / "tau.csv")[2]
+    assert_close(tau, reference_efforts(full_psm, q, v, a)[:, :tau.shape[1]], atol=1e-10, rtol=1e-10,
+                 what=f"{path_name} efforts")
+
+
+def test_psm_ik_then_psm_id_console_scripts(tmp_path):
+    # psm-ik crown -o j.csv && psm-id j.csv --simulate r.json --plot t.png, as installed.
+    ik_script = Path(sys.executable).parent / "psm-ik"
+    if not ik_script.exists():
+        pytest.skip(f"psm-ik not installed beside {sys.executable}")
+    done = subprocess.run([str(ik_script), "crown", "-o", str(tmp_path / "j.csv")], capture_output=True,
+                          text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr
+    done = subprocess.run([str(_script()), str(tmp_path / "j.csv"), "--simulate", str(tmp_path / "r.json"),
+                           "--plot", str(tmp_path / "t.png")], capture_output=True, text=True, timeout=300,
+                          check=False)
+    assert done.returncode == 0, done.stderr
+    assert json.loads((tmp_path / "r.json").read_text())["computed_torque"]["tip_position_error_max_m"] < 1e-6
+    assert (tmp_path / "t.png").read_bytes()[:4] == b"\x89PNG"
