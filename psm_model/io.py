@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from psm_model._files import write_text_atomically
 from psm_model.errors import InputFileError
 
 #: Joint columns of the joints and efforts formats, in order (jaw optional).
@@ -242,22 +242,6 @@ def format_rows(header, data: np.ndarray) -> str:
     lines = [",".join(header)]
     lines.extend(",".join("%.17g" % value for value in row) for row in np.asarray(data, dtype=float))
     return "\n".join(lines) + "\n"
-
-
-def write_text_atomically(path: str | os.PathLike, text: str) -> Path:
-    """Write text through a temporary file in the same folder, then rename."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w") as stream:
-            stream.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
-    return path
 
 
 def write_csv(path: str | os.PathLike, header, data: np.ndarray) -> Path:

@@ -12,14 +12,13 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
-import stat
-import tempfile
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 
 from psm_model.description.params import load_parameter_set
 from psm_model.description.resources import MAIN_XACRO, urdf_directory
+from psm_model._files import write_text_atomically as write_atomically
 from psm_model.errors import DescriptionError, InvalidChoiceError
 
 logger = logging.getLogger(__name__)
@@ -113,37 +112,6 @@ def _render(variant: Variant) -> str:
     except Exception as exc:  # xacro raises many types; report them as one
         raise DescriptionError(f"{source}: xacro failed: {str(exc).splitlines()[0]}") from None
     return document.toprettyxml(indent="  ")
-
-
-def _file_mode(path: Path) -> int:
-    """The permission bits for (re)writing ``path``: the existing file's, else 0o666 less the umask."""
-    try:
-        return stat.S_IMODE(os.stat(path).st_mode)
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
-def write_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename.
-
-    The file gets the permissions of the file it replaces, or those of a newly created file
-    (``tempfile.mkstemp`` alone would leave it readable by its owner only).
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    mode = _file_mode(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(handle, mode)
-        with os.fdopen(handle, "w") as stream:
-            stream.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
 
 
 def urdf_path(
