@@ -1,0 +1,214 @@
+"""psm-ik end to end: outputs checked through Pinocchio FK, options, plots, bad input, exit codes.
+
+``main(argv)`` runs in-process (capsys); two tests run the installed console script.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from helpers import assert_close
+from psm_model import load_model, trajectory
+from psm_model.cli.ik import main
+from psm_model.io import ARM_JOINTS, read_joint_trajectory, read_table, write_csv
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+HEADER = "t," + ",".join(ARM_JOINTS)
+
+
+def _fk(psm, joints):
+    return psm.forward_kinematics(joints.q)
+
+
+def _write_targets(path: Path, with_orientation: bool, count=30, rng=None):
+    psm = load_model("simplified")
+    rng = rng or np.random.default_rng(7)
+    q = psm.random_configuration(rng, count)
+    q[:, 2] = rng.uniform(0.08, 0.2, count)  # reachable with either tool
+    poses = psm.forward_kinematics(q)
+    columns = [np.arange(count) * 0.1, poses[:, :3, 3]]
+    header = ["t", "x", "y", "z"]
+    if with_orientation:
+        columns.append(Rotation.from_matrix(poses[:, :3, :3]).as_quat())
+        header += ["qx", "qy", "qz", "qw"]
+    write_csv(path, header, np.column_stack(columns))
+    return poses
+
+
+def test_crown_to_a_file_matches_the_crown_through_pinocchio_fk(tmp_path, capsys, full_psm):
+    out = tmp_path / "crown.csv"
+    assert main(["crown", "-o", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == ""
+    summary = captured.out.strip()
+    assert summary.startswith("psm-ik: crown (default): 200 samples, closed-form pose IK, worst residual")
+    assert "Pinocchio FK" in summary and summary.endswith(f"wrote {out}")
+    assert out.read_text().splitlines()[0] == HEADER
+    joints = read_joint_trajectory(out)
+    path = trajectory.crown()
+    assert_close(joints.t, path.t, atol=0, what="times")
+    achieved = _fk(full_psm, joints)
+    assert_close(achieved[:, :3, 3], path.position, atol=1e-12, what="crown positions through FK")
+    assert_close(achieved[:, :3, :3], path.rotation, atol=1e-12, what="crown orientations through FK")
+
+
+def test_without_output_the_csv_goes_to_stdout_and_the_summary_to_stderr(capsys, tmp_path, full_psm):
+    assert main(["line", "--samples", "7", "--duration", "2", "--tool", "400006", "--model", "simplified"]) == 0
+    captured = capsys.readouterr()
+    lines = captured.out.splitlines()
+    assert lines[0] == HEADER and len(lines) == 8
+    assert captured.err.count("\n") == 1 and "line: 7 samples" in captured.err
+    (tmp_path / "stdout.csv").write_text(captured.out)
+    joints = read_joint_trajectory(tmp_path / "stdout.csv")
+    assert_close(joints.t, np.linspace(0, 2, 7), atol=1e-15, what="line times")
+    assert_close(_fk(full_psm, joints)[:, :3, 3], trajectory.line(samples=7, duration=2).position, atol=1e-12,
+                 what="line through FK")
+
+
+@pytest.mark.parametrize("target", ["crown", "circle", "line"])
+def test_iterative_method_and_plot(tmp_path, capsys, target, full_psm):
+    out, png = tmp_path / "q.csv", tmp_path / "ik.png"
+    assert main([target, "--method", "iterative", "--samples", "40", "-o", str(out), "--plot", str(png)]) == 0
+    summary = capsys.readouterr().out
+    assert "iterative pose IK" in summary and "iterations per sample" in summary
+    assert png.read_bytes().startswith(PNG_MAGIC)
+    assert png.stat().st_size > 20000
+    path = trajectory.PATHS[target](samples=40)
+    achieved = _fk(full_psm, read_joint_trajectory(out))
+    assert_close(achieved[:, :3, 3], path.position, atol=1e-9, what="iterative positions through FK")
+
+
+def test_pose_csv_uses_the_closed_form_and_position_csv_the_iterative(tmp_path, capsys, full_psm):
+    poses_file, points_file = tmp_path / "poses.csv", tmp_path / "points.csv"
+    poses = _write_targets(poses_file, with_orientation=True)
+    _write_targets(points_file, with_orientation=False)
+    out = tmp_path / "out.csv"
+    assert main([str(poses_file), "-o", str(out), "--jaw", "0.25"]) == 0
+    assert "closed-form pose IK" in capsys.readouterr().out
+    table = read_table(out, ("t",) + ARM_JOINTS, ("jaw",))
+    assert table.header == ["t", *ARM_JOINTS, "jaw"]
+    assert_close(table.columns["jaw"], 0.25, atol=0, what="jaw column")
+    achieved = _fk(full_psm, read_joint_trajectory(out))
+    assert_close(achieved, poses, atol=1e-12, what="CSV poses through FK")
+    assert main([str(points_file), "-o", str(out)]) == 0
+    assert "iterative position IK" in capsys.readouterr().out
+    assert_close(_fk(full_psm, read_joint_trajectory(out))[:, :3, 3], poses[:, :3, 3], atol=1e-9,
+                 what="CSV positions through FK")
+    assert main([str(points_file), "-o", str(out), "--method", "closed-form"]) == 0
+    assert "closed-form position IK" in capsys.readouterr().out
+    assert_close(_fk(full_psm, read_joint_trajectory(out))[:, :3, 3], poses[:, :3, 3], atol=1e-12,
+                 what="closed-form positions through FK")
+    assert main([str(poses_file), "-o", str(out), "--position-only", "--tool", "420006"]) == 0
+    assert "iterative position IK" in capsys.readouterr().out
+    assert_close(_fk(load_model("full", "420006"), read_joint_trajectory(out))[:, :3, 3], poses[:, :3, 3],
+                 atol=1e-9, what="tool 420006, position only")
+
+
+@pytest.mark.parametrize("content,where,message", [
+    ("t,x,y\n0,0,0\n", ":1:", "missing column 'z'"),
+    ("t,x,y,z\n0,0.01,0.02,-0.1\n1,0.02,abc,-0.1\n", ":3:", "not a number"),
+    ("t,x,y,z\n0,0.01,nan,-0.1\n", ":2:", "not finite"),
+    ("t,x,y,z\n0,0.01,inf,-0.1\n", ":2:", "not finite"),
+    ("", "", "empty file"),
+    ("t,x,y,z\n0,0.01,0.02,-0.1\n1,0.02,0.02\n", ":3:", "short row"),
+    ("t,x,y,z,qx,qy,qz\n0,0,0,-0.1,0,0,0\n", ":1:", "qw"),
+])
+def test_malformed_csv_exits_2_with_one_line_and_no_output(tmp_path, capsys, content, where, message):
+    bad = tmp_path / "bad.csv"
+    bad.write_text(content)
+    out, png = tmp_path / "out.csv", tmp_path / "out.png"
+    assert main([str(bad), "-o", str(out), "--plot", str(png)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"psm-ik: error: {bad}{where}"), err
+    assert message in err and "Traceback" not in err
+    assert not out.exists() and not png.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
+
+
+def test_unreachable_targets_exit_3_naming_the_rows_and_write_nothing(tmp_path, capsys):
+    out, png = tmp_path / "out.csv", tmp_path / "out.png"
+    assert main(["crown", "--preset", "report", "-o", str(out), "--plot", str(png)]) == 3
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert err.startswith("psm-ik: error: 15 of 200 targets unreachable: sample 64: t=3.21608 s: needs pitch 0.958")
+    assert "(and 10 more)" in err
+    assert list(tmp_path.iterdir()) == []
+    targets = tmp_path / "near.csv"
+    targets.write_text("t,x,y,z\n0,0.0,0.0,-0.1\n1,0.0,0.0004,-0.0005\n2,0.0,0.0,-0.5\n")
+    assert main([str(targets), "-o", str(out)]) == 3
+    err = capsys.readouterr().err
+    assert "2 of 3 targets unreachable: sample 1: t=1 s: target 0.64 mm from the RCM" in err
+    assert "sample 2: t=2 s: not converged" in err and "insertion at its limit" in err
+    assert main([str(targets), "-o", str(out), "--method", "closed-form"]) == 3
+    assert "sample 2: t=2 s: needs insertion 0.4963 m outside 0..0.24" in capsys.readouterr().err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["crown", "--method", "newton"], "invalid choice: 'newton' (choose from 'closed-form', 'iterative')"),
+    (["crown", "--tool", "999"], "invalid choice: '999'"),
+    (["crown", "--preset", "huge"], "invalid choice: 'huge' (choose from 'default', 'report')"),
+    (["crown", "--bogus"], "unrecognized arguments: --bogus"),
+    (["crown", "--samples", "many"], "invalid int value"),
+])
+def test_bad_options_exit_2_with_the_valid_choices(capsys, argv, message):
+    with pytest.raises(SystemExit) as caught:
+        main(argv)
+    assert caught.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["TARGETS.csv", "--samples", "5"], "--samples applies to the generated paths"),
+    (["circle", "--preset", "report"], "unknown option for circle '--preset'"),
+    (["line", "--timing", "uniform"], "unknown option for line '--timing'"),
+    (["crown", "--samples", "1"], "samples must be an integer >= 2"),
+    (["crown", "--duration", "-1"], "duration must be positive"),
+    (["crown", "--tolerance", "0"], "--tolerance must be positive"),
+    (["crown", "--max-iterations", "0"], "--max-iterations must be >= 1"),
+    (["missing.csv"], "missing.csv: no such file"),
+])
+def test_bad_values_exit_2_with_one_line(tmp_path, capsys, argv, message):
+    assert main(argv + ["-o", str(tmp_path / "out.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def _installed_script() -> str:
+    return str(Path(sys.executable).with_name("psm-ik"))
+
+
+def test_installed_script_writes_the_crown(tmp_path, full_psm):
+    out = tmp_path / "joints.csv"
+    run = subprocess.run([_installed_script(), "crown", "-o", str(out), "--samples", "50"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "crown (default): 50 samples" in run.stdout
+    achieved = _fk(full_psm, read_joint_trajectory(out))
+    assert_close(achieved[:, :3, 3], trajectory.crown(samples=50).position, atol=1e-12, what="script output FK")
+    piped = subprocess.run([_installed_script(), "circle", "--samples", "300", "--method", "iterative"],
+                           capture_output=True, text=True, timeout=120)
+    assert piped.returncode == 0
+    assert "\r" not in piped.stderr  # no progress display when not on a terminal
+    assert piped.stdout.splitlines()[0] == HEADER and len(piped.stdout.splitlines()) == 301
+
+
+def test_installed_script_bad_csv_has_no_traceback(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x,y,z\n0,1,2\n")
+    run = subprocess.run([_installed_script(), str(bad), "-o", str(tmp_path / "o.csv")],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2
+    assert run.stderr == f"psm-ik: error: {bad}:2: short row: 3 values, the header has 4\n"
+    assert run.stdout == "" and not (tmp_path / "o.csv").exists()
+    unreachable = subprocess.run([_installed_script(), "crown", "--preset", "report"],
+                                 capture_output=True, text=True, timeout=120)
+    assert unreachable.returncode == 3 and unreachable.stdout == ""
+    assert unreachable.stderr.startswith("psm-ik: error: 15 of 200 targets unreachable")
