@@ -226,10 +226,18 @@ class _Progress:
             return
         shown = (controller, int(100 * fraction))
         if shown != self.last:
+            if self.last is not None and self.last[0] != controller:
+                self.stream.write("\n")
             self.last = shown
-            end = "\n" if fraction >= 1.0 else ""
-            self.stream.write(f"\r{PROGRAM}: simulating {controller.replace('_', ' ')}: {shown[1]:3d}%{end}")
+            self.stream.write(f"\r{PROGRAM}: simulating {controller.replace('_', ' ')}: {shown[1]:3d}%")
             self.stream.flush()
+
+    def finish(self) -> None:
+        """End the progress line, if one was written."""
+        if self.last is not None:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.last = None
 
 
 @report_errors(PROGRAM)
@@ -258,10 +266,14 @@ def main(argv=None) -> int:
     results = None
     if args.simulate is not None:
         reference = JointReference(trajectory.t, trajectory.q, profile.velocity, profile.acceleration)
-        results = simulate_tracking(psm, reference, backend, max_step=args.step,
-                                    kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
-                                    kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
-                                    progress=_Progress(sys.stderr))
+        progress = _Progress(sys.stderr)
+        try:
+            results = simulate_tracking(psm, reference, backend, max_step=args.step,
+                                        kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
+                                        kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
+                                        progress=progress)
+        finally:
+            progress.finish()
 
     messages = sys.stderr if args.output is None else sys.stdout
     text = format_rows(("t",) + joints, np.column_stack([profile.t, profile.effort[:, columns]]))
@@ -278,8 +290,9 @@ def main(argv=None) -> int:
         print(f"computed torque: {COMPUTED_TORQUE_LAW}; report: {args.simulate}", file=messages)
     if args.plot is not None:
         _plot(args.plot, profile, joints, results)
-    if args.output is not None:
-        print(f"wrote {args.output}" + (f", {args.plot}" if args.plot else ""), file=messages)
+    written = [str(p) for p in (args.output, args.simulate, args.plot) if p is not None]
+    if written:
+        print(f"wrote {', '.join(written)}", file=messages)
     return 0
 
 
