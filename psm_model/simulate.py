@@ -178,17 +178,6 @@ class SimulationResult:
         return text
 
 
-def _accelerations(model, data, q, v, tau, q_r=None, v_r=None, kp=None, kd=None) -> np.ndarray:
-    M = pin.crba(model, data, q, pin.Convention.WORLD)
-    h = pin.nonLinearEffects(model, data, q, v)
-    _, a, info = dposv(M, tau - h, lower=0)
-    if info != 0:
-        raise SimulationError(f"mass matrix not positive definite at q = {q.tolist()}")
-    if kp is not None:
-        a = a + kp * (q_r - q) + kd * (v_r - v)
-    return a
-
-
 def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0,
               stage_q=None, stage_v=None, kp=None, kd=None,
               progress=None) -> tuple[np.ndarray, np.ndarray, float | None]:
@@ -206,8 +195,11 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
     Returns:
         (q, v, diverged_at): states at the step points (M', 7) with M' = M unless the state
         stopped being finite at ``diverged_at`` [s].
+    Raises:
+        SimulationError: the mass matrix is not positive definite.
     """
     model, data = psm.model, psm.data
+    crba, nle, world = pin.crba, pin.nonLinearEffects, pin.Convention.WORLD
     count = len(times)
     q_out = np.empty((count, 7))
     v_out = np.empty((count, 7))
@@ -215,27 +207,43 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
     v = np.array(v0, dtype=float)
     q_out[0], v_out[0] = q, v
     closed = kp is not None
-    ref = (lambda j: (stage_q[j], stage_v[j])) if closed else (lambda j: (None, None))
+    if closed:
+        kp = np.asarray(kp, dtype=float)
+        kd = np.asarray(kd, dtype=float)
+        # The PD acceleration Kp (q_r - q) + Kd (v_r - v) = pd_reference[j] - (Kp q + Kd v).
+        pd_reference = kp * np.asarray(stage_q) + kd * np.asarray(stage_v)
+
+    def acceleration(qk, vk, j):
+        # M(q) a = tau_ff - h(q, v); dposv reads M's upper triangle only (crba fills that).
+        _, a, info = dposv(crba(model, data, qk, world), stage_effort[j] - nle(model, data, qk, vk), lower=0)
+        if info != 0:
+            raise SimulationError(f"mass matrix not positive definite at q = {qk.tolist()}")
+        if closed:
+            a += pd_reference[j] - kp * qk - kd * vk
+        return a
+
     report_every = max(1, (count - 1) // 100)
     for i in range(count - 1):
         if progress is not None and i % report_every == 0:
             progress(i / (count - 1))
         h = times[i + 1] - times[i]
+        half = 0.5 * h
         j = 2 * i
-        k1v = _accelerations(model, data, q, v, stage_effort[j], *ref(j), kp, kd)
-        k1q = v
-        q2, v2 = q + 0.5 * h * k1q, v + 0.5 * h * k1v
-        k2v = _accelerations(model, data, q2, v2, stage_effort[j + 1], *ref(j + 1), kp, kd)
-        q3, v3 = q + 0.5 * h * v2, v + 0.5 * h * k2v
-        k3v = _accelerations(model, data, q3, v3, stage_effort[j + 1], *ref(j + 1), kp, kd)
-        q4, v4 = q + h * v3, v + h * k3v
-        k4v = _accelerations(model, data, q4, v4, stage_effort[j + 2], *ref(j + 2), kp, kd)
-        q = q + (h / 6.0) * (k1q + 2.0 * v2 + 2.0 * v3 + v4)
-        v = v + (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+        k1 = acceleration(q, v, j)
+        q2, v2 = q + half * v, v + half * k1
+        k2 = acceleration(q2, v2, j + 1)
+        q3, v3 = q + half * v2, v + half * k2
+        k3 = acceleration(q3, v3, j + 1)
+        q4, v4 = q + h * v3, v + h * k3
+        k4 = acceleration(q4, v4, j + 2)
+        sixth = h / 6.0
+        q = q + sixth * (v + 2.0 * (v2 + v3) + v4)
+        v = v + sixth * (k1 + 2.0 * (k2 + k3) + k4)
+        if not math.isfinite(q.sum() + v.sum()):
             logger.warning("simulation diverged at t = %.6g s", times[i + 1])
             return q_out[: i + 1], v_out[: i + 1], float(times[i + 1])
-        q_out[i + 1], v_out[i + 1] = q, v
+        q_out[i + 1] = q
+        v_out[i + 1] = v
     if progress is not None:
         progress(1.0)
     return q_out, v_out, None
