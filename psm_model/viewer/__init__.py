@@ -19,7 +19,14 @@ Quick use::
 See docs/viewer.md.
 """
 
-from psm_model.viewer.camera import CameraView, frame_box
+import warnings
+
+with warnings.catch_warnings():
+    # meshcat 0.3.2 imports pyzmq's deprecated zmq.eventloop.ioloop; nothing here uses it
+    warnings.filterwarnings("ignore", message="zmq.eventloop.ioloop is deprecated", category=DeprecationWarning)
+    import meshcat  # noqa: F401
+
+from psm_model.viewer.camera import CameraView, frame_box, frame_points
 from psm_model.viewer.export import RecordingWindow, html_document, write_html, write_replay_html
 from psm_model.viewer.geometry import ArmGeometry, Shape
 from psm_model.viewer.live import play
@@ -57,6 +64,7 @@ __all__ = [
     "arm_animation",
     "build_scene",
     "frame_box",
+    "frame_points",
     "html_document",
     "interpolate_joints",
     "play",

@@ -153,11 +153,25 @@ class ArmGeometry:
         poses[..., cylinders, :, :] = poses[..., cylinders, :, :] @ CYLINDER_Y_TO_Z
         return poses
 
-    def bounding_box(self, q) -> tuple[np.ndarray, np.ndarray]:
-        """Axis-aligned box in the world frame holding every shape at every configuration.
+    def corner_points(self, q) -> np.ndarray:
+        """The corners of every shape's own bounding box, in the world frame.
 
-        Each shape contributes the corners of its own bounding box (so a cylinder counts as
-        its enclosing box; the result encloses the arm, slightly generously).
+        Args:
+            q: joint positions (nq,) or (N, nq).
+
+        Returns:
+            (N * S * 8, 3) points [m] (a cylinder counts as its enclosing box).
+        """
+        poses = self.placements(q).reshape(-1, len(self.shapes), 4, 4)
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+        half = np.array([s.half_extents for s in self.shapes])  # (S, 3)
+        corners = signs[None, :, :] * half[:, None, :]  # (S, 8, 3)
+        world = np.einsum("nsij,skj->nski", poses[..., :3, :3], corners) + poses[:, :, None, :3, 3]
+        return world.reshape(-1, 3)
+
+    def bounding_box(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned box in the world frame holding every shape at every configuration
+        (the box of :meth:`corner_points`, so slightly generous around cylinders).
 
         Args:
             q: joint positions (nq,) or (N, nq).
@@ -165,10 +179,5 @@ class ArmGeometry:
         Returns:
             ``(lower, upper)`` corners [m], each (3,).
         """
-        poses = self.placements(q).reshape(-1, len(self.shapes), 4, 4)
-        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-        half = np.array([s.half_extents for s in self.shapes])  # (S, 3)
-        corners = signs[None, :, :] * half[:, None, :]  # (S, 8, 3)
-        world = np.einsum("nsij,skj->nski", poses[..., :3, :3], corners) + poses[:, :, None, :3, 3]
-        points = world.reshape(-1, 3)
+        points = self.corner_points(q)
         return points.min(axis=0), points.max(axis=0)

@@ -27,7 +27,7 @@ import meshcat.path
 import numpy as np
 
 from psm_model.io import JointTrajectory
-from psm_model.viewer.camera import CameraView, frame_box
+from psm_model.viewer.camera import CameraView, frame_points
 from psm_model.viewer.geometry import ArmGeometry
 from psm_model.viewer.timeline import animation_times, interpolate_joints
 
@@ -61,7 +61,8 @@ class Replay:
         speed: playback speed relative to real time.
         tip_path: tool-tip positions at every trajectory sample, in rcm_link [m], (N, 3).
         target_path: target positions in rcm_link [m], (M, 3), or None.
-        view: the camera framing the arm over the whole trajectory.
+        view: the camera framing the arm over the whole trajectory (its shapes' corners at up
+            to 200 frames, and the targets).
         box: ``(lower, upper)`` corners [m] of the world box holding the arm over the
             trajectory (and the targets).
     """
@@ -104,13 +105,13 @@ def prepare_replay(geometry: ArmGeometry, trajectory: JointTrajectory, target_po
     tip_path = psm.forward_kinematics(trajectory.q, "tool_tip_link")[:, :3, 3]
     step = max(1, int(np.ceil(len(q) / _BOX_SAMPLES)))
     box_q = np.vstack([q[::step], q[-1:]])
-    lower, upper = geometry.bounding_box(box_q)
+    points = geometry.corner_points(box_q)
     targets = None
     if target_positions is not None:
         targets = np.asarray(target_positions, dtype=float).reshape(-1, 3)
-        lower = np.minimum(lower, targets.min(axis=0))
-        upper = np.maximum(upper, targets.max(axis=0))
-    view = frame_box(lower, upper, aspect=aspect)
+        points = np.vstack([points, targets])
+    lower, upper = points.min(axis=0), points.max(axis=0)
+    view = frame_points(points, aspect=aspect)
     logger.info("replay: %d samples over %.3f s shown as %d frames at %g fps, speed %g; arm box %s .. %s m",
                 len(trajectory.t), trajectory.t[-1] - trajectory.t[0], len(q), fps, speed,
                 np.round(lower, 3).tolist(), np.round(upper, 3).tolist())

@@ -51,9 +51,12 @@ class ServerWindow:
         self._process = process
         self._timeout = timeout
         self._context = zmq.Context()
+        self._connect()
+
+    def _connect(self) -> None:
         self._socket = self._context.socket(zmq.REQ)
         self._socket.setsockopt(zmq.LINGER, 0)
-        self._socket.connect(zmq_url)
+        self._socket.connect(self.zmq_url)
 
     def send(self, command) -> None:
         """Send one meshcat command and wait for the server's acknowledgement."""
@@ -69,6 +72,11 @@ class ServerWindow:
         """
         self._socket.send(b"wait")
         self._reply(None, poll_interval)
+        # meshcat's server answers "wait" outside its ZeroMQ stream, after which the stream
+        # ignores this connection's requests; a new connection works (as meshcat's own
+        # window does after asking for the URL)
+        self._socket.close(linger=0)
+        self._connect()
 
     def _reply(self, timeout: float | None, poll_interval: float = 0.2) -> bytes:
         start = time.monotonic()
