@@ -18,114 +18,134 @@ root; ``g`` the gravity vector in the world frame). Backward pass, children befo
     F_i   = G_i Vdot_i - [ad_{V_i}]^T G_i V_i + sum over children c of Ad_{T_{c,i}}^T F_c
     tau_i = A_i . F_i
 
-Twists are (omega, v) and wrenches (moment, force), angular first, in the body frames.
+Twists are (omega, v) and wrenches (moment, force), angular first, in the body frames. In the
+code, 6-vectors are rows of (N, 6) arrays, so ``Ad X`` is written ``X @ Ad^T``.
 
-The mass matrix is not taken from RNE but assembled independently from the bodies' Jacobians,
-``M(q) = sum_i J_i^T G_i J_i`` (Lynch & Park eq 8.53), with ``J_i`` the body Jacobian of body
-i, so ``M a = rnea(q, 0, a) - g(q)`` is a check between two algorithms.
+The mass matrix is not taken from RNE but assembled separately, as
+``M = sum_i J_i^T G_i J_i`` (Lynch & Park eq 8.53) evaluated in the world frame: with
+``S_k(q)`` the space screw of joint k (a column of the space Jacobian) and ``Ic_j`` the world
+inertia of body j and everything it carries, ``M[j, k] = S_j^T Ic_j S_k`` for every joint k
+that supports j. So ``M a = rnea(q, 0, a) - g(q)`` is a check between two algorithms.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from psm_model.poe.lie import adjoint, cross, inverse_transform
+from psm_model._arrays import as_batch
+from psm_model.poe.lie import ad, skew
 from psm_model.poe.tree import RigidBodyTree
 
 
-def _batch(x, n: int, name: str) -> tuple[np.ndarray, bool]:
-    from psm_model._arrays import as_batch
-
-    return as_batch(x, n, name)
-
-
-def _rotate_t(R: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """R^T x for (N, 3, 3) and (N, 3)."""
-    return np.einsum("nji,nj->ni", R, x)
+# Inside this module, batches are stored component-first for speed: a 3-vector per sample is a
+# (3, N) array, a 6-vector (6, N), a rotation (3, 3, N); every operation is then elementwise on
+# contiguous length-N rows, or a product with a constant 6 x 6 matrix.
 
 
 def _rotate(R: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """R x for (N, 3, 3) and (N, 3)."""
-    return np.einsum("nij,nj->ni", R, x)
+    """R x for R (3, 3, N) and x (..., 3, N)."""
+    return R[:, 0] * x[..., 0:1, :] + R[:, 1] * x[..., 1:2, :] + R[:, 2] * x[..., 2:3, :]
 
 
-def joint_transforms(tree: RigidBodyTree, q_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotations and translations of ``T_{p,i}(q) = M_{p,i} exp([A_i] q_i)`` for every body.
+def _rotate_t(R: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """R^T x for R (3, 3, N) and x (..., 3, N)."""
+    return R[0] * x[..., 0:1, :] + R[1] * x[..., 1:2, :] + R[2] * x[..., 2:3, :]
 
-    Args:
-        tree: the rigid-body tree.
-        q_full: (N, nb) joint values.
 
-    Returns:
-        ``R`` of shape (nb, N, 3, 3) and ``p`` of shape (nb, N, 3): body i's frame in its
-        parent's frame.
-    """
-    count = len(q_full)
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for (..., 3, N) arrays (broadcasting)."""
+    a0, a1, a2 = a[..., 0:1, :], a[..., 1:2, :], a[..., 2:3, :]
+    b0, b1, b2 = b[..., 0:1, :], b[..., 1:2, :], b[..., 2:3, :]
+    return np.concatenate([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-2)
+
+
+#: Batches are processed in chunks of this many samples, so the working arrays stay in cache.
+CHUNK = 2048
+
+
+class _Motion:
+    """Per-body joint transforms ``T_{p,i}(q) = M_{p,i} exp([A_i] q_i)`` of one batch, component-first."""
+
+    def __init__(self, tree: RigidBodyTree, q: np.ndarray):
+        count, nb = q.shape
+        self.rotation = np.empty((nb, 3, 3, count))  # R of T_{p,i}
+        self.translation = np.empty((nb, 3, count))  # p of T_{p,i}
+        angles = np.ascontiguousarray(q.T)
+        sin, cos = np.sin(angles), np.cos(angles)
+        for i in range(nb):
+            home_R, home_p = tree.home_in_parent[i, :3, :3], tree.home_in_parent[i, :3, 3]
+            omega, lin = tree.screws[i, :3], tree.screws[i, 3:]
+            theta = angles[i]
+            if not np.any(omega):  # prismatic: exp = (I, lin theta)
+                self.rotation[i] = home_R[:, :, None]
+                self.translation[i] = home_p[:, None] + (home_R @ lin)[:, None] * theta
+                continue
+            W = skew(omega)
+            W2 = W @ W
+            s = sin[i]
+            c1 = 1.0 - cos[i]
+            # R_M exp([w] t) = R_M + s R_M [w] + (1 - c) R_M [w]^2  (eq 2)
+            self.rotation[i] = home_R[:, :, None] + (home_R @ W)[:, :, None] * s + (home_R @ W2)[:, :, None] * c1
+            if np.any(lin):  # a screw off the frame origin (eq 4)
+                self.translation[i] = (home_p[:, None] + (home_R @ lin)[:, None] * theta
+                                       + (home_R @ W @ lin)[:, None] * c1 + (home_R @ W2 @ lin)[:, None] * (theta - s))
+            else:
+                self.translation[i] = home_p[:, None]
+
+
+def _forward_pass(tree: RigidBodyTree, motion: _Motion, v, a, gravity):
+    """Body twists and accelerations, (nb, 6, N) each; v and a are (nb, N)."""
+    count = v.shape[1]
     nb = tree.size
-    R = np.empty((nb, count, 3, 3))
-    p = np.empty((nb, count, 3))
-    for i in range(nb):
-        home = tree.home_in_parent[i]
-        omega, lin = tree.screws[i, :3], tree.screws[i, 3:]
-        theta = q_full[:, i]
-        if not np.any(omega):  # prismatic: exp = (I, lin theta)
-            R[i] = home[:3, :3]
-            p[i] = home[:3, 3] + np.outer(theta, home[:3, :3] @ lin)
-            continue
-        # Rodrigues on the home-rotated axis: R_M exp([w] t) = (I + s [w'] + (1 - c) [w']^2) R_M, w' = R_M w
-        s = np.sin(theta)[:, None, None]
-        c1 = (1.0 - np.cos(theta))[:, None, None]
-        W = _skew3(omega)
-        W2 = W @ W
-        rot = np.eye(3) + s * W + c1 * W2  # (N, 3, 3)
-        R[i] = home[:3, :3] @ rot
-        if np.any(lin):
-            trans = (theta[:, None] * lin + c1[:, :, 0] * (W @ lin) + (theta[:, None] - s[:, :, 0]) * (W2 @ lin))
-            p[i] = home[:3, 3] + trans @ home[:3, :3].T
-        else:
-            p[i] = home[:3, 3]
-    return R, p
-
-
-def _skew3(w: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def _forward_pass(tree, R, p, v, a, gravity):
-    """Body twists and accelerations (angular, linear halves), each a list of (N, 3) arrays."""
-    count = v.shape[0]
-    nb = tree.size
-    w_list, vl_list, dw_list, dv_list = [None] * nb, [None] * nb, [None] * nb, [None] * nb
-    zero = np.zeros((count, 3))
-    root_dv = np.broadcast_to(-np.asarray(gravity, dtype=float), (count, 3))
+    V = np.empty((nb, 6, count))
+    dV = np.empty((nb, 6, count))
+    minus_gravity = -np.asarray(gravity, dtype=float)
     for i, parent in enumerate(tree.parents):
-        Ri, pi = R[i], p[i]
-        A_w, A_v = tree.screws[i, :3], tree.screws[i, 3:]
-        qd = v[:, i : i + 1]
-        qdd = a[:, i : i + 1]
+        A = tree.screws[i][:, None]
+        qd = v[i]
+        qdd = a[i]
+        R, p = motion.rotation[i], motion.translation[i]
         if parent < 0:
-            # the root is still: Ad_{T_{i,0}} V_0 = 0; Vdot_0 = (0, -g)
-            w = zero + A_w * qd
-            vl = A_v * qd
-            dw = A_w * qdd
-            dv = _rotate_t(Ri, root_dv) + A_v * qdd
-            # [ad_V] A qd with V = A qd is zero
-        else:
-            wp, vp, dwp, dvp = w_list[parent], vl_list[parent], dw_list[parent], dv_list[parent]
-            # Ad_{T_{i,p}} (w, v) = (R^T w, R^T (v + w x p))
-            w_in = _rotate_t(Ri, wp)
-            v_in = _rotate_t(Ri, vp + cross(wp, pi))
-            dw_in = _rotate_t(Ri, dwp)
-            dv_in = _rotate_t(Ri, dvp + cross(dwp, pi))
-            w = w_in + A_w * qd
-            vl = v_in + A_v * qd
-            # [ad_V] (A qd) = (w x A_w qd, v x A_w qd + w x A_v qd); V x V = 0 so use V_in
-            Aw_qd = A_w * qd
-            Av_qd = A_v * qd
-            dw = dw_in + cross(w_in, Aw_qd) + A_w * qdd
-            dv = dv_in + cross(v_in, Aw_qd) + cross(w_in, Av_qd) + A_v * qdd
-        w_list[i], vl_list[i], dw_list[i], dv_list[i] = w, vl, dw, dv
-    return w_list, vl_list, dw_list, dv_list
+            # the root does not move: V_in = 0, Vdot_in = Ad_{T_{i,0}} (0, -g) = (0, R^T (-g)),
+            # and [ad_V] A qd = 0 for V = A qd
+            V[i] = A * qd
+            dV[i] = A * qdd
+            dV[i, 3:] += _rotate_t(R, np.broadcast_to(minus_gravity[:, None], (3, count)))
+            continue
+        # Ad_{T_{i,p}} (w, v) = (R^T w, R^T (v + w x p)), for the twist and its rate at once
+        parents = np.stack([V[parent], dV[parent]])  # (2, 6, N)
+        angular = parents[:, :3]
+        linear = parents[:, 3:] + _cross(angular, p)
+        V_in = np.concatenate([_rotate_t(R, angular), _rotate_t(R, linear)], axis=1)  # (2, 6, N)
+        V[i] = V_in[0] + A * qd
+        # [ad_{V_i}] A qd = [ad_{V_in}] A qd = -[ad_A] V_in qd  (the bracket of A with itself is zero)
+        dV[i] = V_in[1] + (-ad(tree.screws[i]) @ V_in[0]) * qd + A * qdd
+    return V, dV
+
+
+def _backward_pass(tree: RigidBodyTree, motion: _Motion, V, dV) -> np.ndarray:
+    nb = tree.size
+    count = V.shape[2]
+    wrench = np.zeros((nb, 6, count))  # children's wrenches, summed, in each body frame
+    tau = np.empty((nb, count))
+    for i in range(nb - 1, -1, -1):
+        G = tree.inertias[i]
+        momentum = G @ V[i]
+        w, lin = V[i, :3], V[i, 3:]
+        # F = G Vdot - [ad_V]^T G V + children,  -[ad_V]^T (Pw, Pv) = (w x Pw + v x Pv, w x Pv)
+        products = _cross(np.stack([w, lin, w]), np.stack([momentum[:3], momentum[3:], momentum[3:]]))
+        F = wrench[i] + G @ dV[i]
+        F[:3] += products[0] + products[1]
+        F[3:] += products[2]
+        tau[i] = tree.screws[i] @ F
+        parent = tree.parents[i]
+        if parent >= 0:
+            # Ad_{T_{i,p}}^T F_i, the wrench in the parent frame: f' = R f, m' = R m + p x f'
+            R, p = motion.rotation[i], motion.translation[i]
+            force = _rotate(R, F[3:])
+            wrench[parent, :3] += _rotate(R, F[:3]) + _cross(p, force)
+            wrench[parent, 3:] += force
+    return tau
 
 
 def inverse_dynamics(tree: RigidBodyTree, q_full, v_full, a_full, gravity) -> np.ndarray:
@@ -141,83 +161,90 @@ def inverse_dynamics(tree: RigidBodyTree, q_full, v_full, a_full, gravity) -> np
     Returns:
         (nb,) or (N, nb) efforts, [N m] for revolute and [N] for prismatic joints.
     """
-    q, single = _batch(q_full, tree.size, "q")
-    v, _ = _batch(v_full, tree.size, "v")
-    a, _ = _batch(a_full, tree.size, "a")
-    R, p = joint_transforms(tree, q)
-    tau = _rnea(tree, R, p, v, a, gravity)
+    q, single = as_batch(q_full, tree.size, "q")
+    v, _ = as_batch(v_full, tree.size, "v")
+    a, _ = as_batch(a_full, tree.size, "a")
+    tau = np.empty_like(q)
+    for start in range(0, len(q), CHUNK):
+        part = slice(start, start + CHUNK)
+        motion = _Motion(tree, q[part])
+        V, dV = _forward_pass(tree, motion, np.ascontiguousarray(v[part].T), np.ascontiguousarray(a[part].T), gravity)
+        tau[part] = _backward_pass(tree, motion, V, dV).T
     return tau[0] if single else tau
 
 
-def _rnea(tree, R, p, v, a, gravity):
-    w_list, vl_list, dw_list, dv_list = _forward_pass(tree, R, p, v, a, gravity)
-    nb = tree.size
-    count = v.shape[0]
-    moments = [None] * nb
-    forces = [None] * nb
-    tau = np.empty((count, nb))
-    for i in range(nb - 1, -1, -1):
-        G = tree.inertias[i]
-        w, vl, dw, dv = w_list[i], vl_list[i], dw_list[i], dv_list[i]
-        # momentum P = G V and G Vdot, angular blocks first
-        Pw = w @ G[:3, :3].T + vl @ G[:3, 3:].T
-        Pv = w @ G[3:, :3].T + vl @ G[3:, 3:].T
-        # F = G Vdot - ad_V^T P,  -ad_V^T (Pw, Pv) = (w x Pw + v x Pv, w x Pv)
-        m = dw @ G[:3, :3].T + dv @ G[:3, 3:].T + cross(w, Pw) + cross(vl, Pv)
-        f = dw @ G[3:, :3].T + dv @ G[3:, 3:].T + cross(w, Pv)
-        if moments[i] is not None:
-            m = m + moments[i]
-            f = f + forces[i]
-        tau[:, i] = m @ tree.screws[i, :3] + f @ tree.screws[i, 3:]
-        parent = tree.parents[i]
-        if parent >= 0:
-            # Ad_{T_{i,p}}^T F_i in the parent frame: f' = R f, m' = R m + p x f'
-            f_parent = _rotate(R[i], f)
-            m_parent = _rotate(R[i], m) + cross(p[i], f_parent)
-            if moments[parent] is None:
-                moments[parent], forces[parent] = m_parent, f_parent
-            else:
-                moments[parent] = moments[parent] + m_parent
-                forces[parent] = forces[parent] + f_parent
-    return tau
+def _world_poses(tree: RigidBodyTree, motion: _Motion) -> tuple[np.ndarray, np.ndarray]:
+    """World rotations (nb, 3, 3, N) and positions (nb, 3, N) of the body frames."""
+    R = np.empty_like(motion.rotation)
+    p = np.empty_like(motion.translation)
+    for i, parent in enumerate(tree.parents):
+        if parent < 0:
+            R[i], p[i] = motion.rotation[i], motion.translation[i]
+        else:
+            Rp = R[parent]
+            # R_p R_i, column by column
+            R[i] = np.stack([_rotate(Rp, motion.rotation[i][:, k]) for k in range(3)], axis=1)
+            p[i] = p[parent] + _rotate(Rp, motion.translation[i])
+    return R, p
 
 
-def body_jacobians(tree: RigidBodyTree, q_full) -> np.ndarray:
-    """Body Jacobians of every body frame in the full coordinates.
-
-    Args:
-        tree: the rigid-body tree.
-        q_full: (N, nb).
-
-    Returns:
-        (N, nb, 6, nb): ``J[:, i]`` maps joint rates to body i's twist in {i} (angular first);
-        columns of joints that do not move body i are zero.
-    """
-    from psm_model.poe.kinematics import body_poses
-
-    q = np.asarray(q_full, dtype=float)
-    poses = body_poses(tree, q)  # (N, nb, 4, 4)
-    Ad_world = adjoint(poses)  # (N, nb, 6, 6)
-    columns = np.einsum("nkij,kj->nik", Ad_world, tree.screws)  # space screws S_k(q): (N, 6, nb)
-    Ad_inv = adjoint(inverse_transform(poses))  # (N, nb, 6, 6)
-    J = np.einsum("nbij,njk->nbik", Ad_inv, columns)
-    return J * tree.support_mask[None, :, None, :]
+def _body_parameters(tree: RigidBodyTree):
+    """Mass (nb,), centre of mass in the body frame (nb, 3) and inertia about it (nb, 3, 3)."""
+    G = tree.inertias
+    mass = G[:, 5, 5]
+    first_moment = np.stack([G[:, 4, 2], G[:, 5, 0], G[:, 3, 1]], axis=1)  # G[3:, :3] = -m [c]
+    com = np.divide(first_moment, mass[:, None], out=np.zeros_like(first_moment), where=mass[:, None] > 0)
+    C = skew(com)
+    inertia_at_com = G[:, :3, :3] + mass[:, None, None] * (C @ C)  # I_o = I_c - m [c]^2
+    return mass, com, inertia_at_com
 
 
 def mass_matrix(tree: RigidBodyTree, q_full) -> np.ndarray:
-    """Joint-space inertia of the full tree, ``M = sum_i J_i^T G_i J_i``.
+    """Joint-space inertia of the full tree, ``M = sum_i J_i^T G_i J_i`` (see the module docstring).
 
     Args:
         tree: the rigid-body tree.
         q_full: (nb,) or (N, nb).
 
     Returns:
-        (nb, nb) or (N, nb, nb), symmetric.
+        (nb, nb) or (N, nb, nb) [kg m^2] / [kg m] / [kg].
     """
-    q, single = _batch(q_full, tree.size, "q")
-    J = body_jacobians(tree, q)
-    M = np.einsum("nbji,bjk,nbkl->nil", J, tree.inertias, J, optimize=True)
-    M = 0.5 * (M + np.swapaxes(M, -1, -2))
+    q, single = as_batch(q_full, tree.size, "q")
+    count, nb = q.shape
+    R, p = _world_poses(tree, _Motion(tree, q))
+    mass, com, inertia_at_com = _body_parameters(tree)
+    # each body's spatial inertia in the world frame, as (mass, first moment h = m c_w, rotational
+    # inertia about the world origin I_o = R I_c R^T - m [c_w]^2), summed into composites
+    comp_mass = np.broadcast_to(mass[:, None], (nb, count)).copy()
+    comp_h = np.empty((nb, 3, count))
+    comp_I = np.empty((nb, 3, 3, count))
+    screws = np.empty((nb, 6, count))  # S_k(q) = Ad_{T_k} A_k
+    for i in range(nb):
+        c_world = _rotate(R[i], com[i][:, None]) + p[i]
+        comp_h[i] = mass[i] * c_world
+        R_I = np.einsum("ijn,jk->ikn", R[i], inertia_at_com[i])
+        rotated = np.einsum("ikn,lkn->iln", R_I, R[i])
+        cc = np.einsum("in,jn->ijn", c_world, c_world)
+        comp_I[i] = rotated + mass[i] * (np.einsum("iin->n", cc) * np.eye(3)[:, :, None] - cc)  # - m [c]^2
+        w = _rotate(R[i], tree.screws[i, :3][:, None])
+        screws[i, :3] = w
+        screws[i, 3:] = _cross(p[i], w) + _rotate(R[i], tree.screws[i, 3:][:, None])
+    for i in range(nb - 1, -1, -1):
+        parent = tree.parents[i]
+        if parent >= 0:
+            comp_mass[parent] += comp_mass[i]
+            comp_h[parent] += comp_h[i]
+            comp_I[parent] += comp_I[i]
+    M = np.zeros((count, nb, nb))
+    for j in range(nb):
+        w, lin = screws[j, :3], screws[j, 3:]
+        # Ic S = (I_o w + h x v, m v - h x w)
+        F = np.concatenate([_rotate(comp_I[j], w) + _cross(comp_h[j], lin),
+                            comp_mass[j] * lin - _cross(comp_h[j], w)])
+        support = list(tree.supports[j])
+        values = np.einsum("in,kin->nk", F, screws[support])  # S_k . Ic_j S_j, k supporting j
+        M[:, j, support] = values
+        M[:, support, j] = values
     return M[0] if single else M
 
 
@@ -232,15 +259,12 @@ def kinetic_energy(tree: RigidBodyTree, q_full, v_full) -> np.ndarray:
     Returns:
         A float or an (N,) array.
     """
-    q, single = _batch(q_full, tree.size, "q")
-    v, _ = _batch(v_full, tree.size, "v")
-    R, p = joint_transforms(tree, q)
-    zeros = np.zeros_like(v)
-    w_list, vl_list, _, _ = _forward_pass(tree, R, p, v, zeros, np.zeros(3))
-    energy = np.zeros(len(q))
-    for i in range(tree.size):
-        V = np.concatenate([w_list[i], vl_list[i]], axis=1)
-        energy += 0.5 * np.einsum("ni,ij,nj->n", V, tree.inertias[i], V)
+    q, single = as_batch(q_full, tree.size, "q")
+    v, _ = as_batch(v_full, tree.size, "v")
+    motion = _Motion(tree, q)
+    rates = np.ascontiguousarray(v.T)
+    V, _ = _forward_pass(tree, motion, rates, np.zeros_like(rates), np.zeros(3))
+    energy = 0.5 * np.einsum("bin,bij,bjn->n", V, tree.inertias, V)
     return float(energy[0]) if single else energy
 
 
@@ -255,14 +279,12 @@ def potential_energy(tree: RigidBodyTree, q_full, gravity) -> np.ndarray:
     Returns:
         A float or an (N,) array.
     """
-    from psm_model.poe.kinematics import body_poses
-
-    q, single = _batch(q_full, tree.size, "q")
-    poses = body_poses(tree, q)
-    masses = tree.inertias[:, 5, 5]
-    # the lower-left block of G is -m [c]: m c = (G[4, 2], G[5, 0], G[3, 1])
-    first_moments = np.stack([tree.inertias[:, 4, 2], tree.inertias[:, 5, 0], tree.inertias[:, 3, 1]], axis=1)
-    com_world = np.einsum("nbij,bj->nbi", poses[..., :3, :3], first_moments) + masses[None, :, None] * poses[..., :3, 3]
-    energy = -com_world @ np.asarray(gravity, dtype=float)
-    energy = energy.sum(axis=1)
+    q, single = as_batch(q_full, tree.size, "q")
+    R, p = _world_poses(tree, _Motion(tree, q))
+    mass, com, _ = _body_parameters(tree)
+    energy = np.zeros(len(q))
+    gravity = np.asarray(gravity, dtype=float)
+    for i in range(tree.size):
+        c_world = _rotate(R[i], com[i][:, None]) + p[i]  # (3, N)
+        energy -= mass[i] * (gravity @ c_world)
     return float(energy[0]) if single else energy
