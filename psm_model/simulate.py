@@ -41,7 +41,7 @@ import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
 from psm_model.derivatives import JointReference
-from psm_model.errors import DimensionError, InvalidChoiceError, PsmModelError
+from psm_model.errors import DimensionError, InvalidChoiceError
 from psm_model.model import PSM_JOINTS, PsmModel
 
 logger = logging.getLogger(__name__)
@@ -58,8 +58,12 @@ CONTROLLERS = ("feedforward", "computed_torque")
 COMPUTED_TORQUE_LAW = "tau = tau_ff + M(q) (Kp (q_r - q) + Kd (v_r - v))"
 
 
-class SimulationError(PsmModelError):
-    """The forward dynamics could not be integrated (mass matrix not positive definite)."""
+#: A run whose joint positions [rad, m] or velocities exceed this has diverged.
+DIVERGENCE_BOUND = 1e6
+
+
+class _Diverged(Exception):
+    """Internal: the integration cannot go on (see :func:`integrate`)."""
 
 
 def step_grid(t, max_step: float = DEFAULT_MAX_STEP) -> tuple[np.ndarray, np.ndarray]:
@@ -122,8 +126,8 @@ class SimulationResult:
         tip_position_error: |p_tip(q) - p_tip(q_r)| in rcm_link [m], (M,).
         tip_orientation_error: angle of R_r^T R [rad], (M,).
         kp, kd: the gains [1/s^2], [1/s] (computed torque), else None.
-        diverged_at: the time [s] where the state stopped being finite (the arrays end there),
-            or None.
+        diverged_at: the time [s] where the run diverged (the arrays end there; see
+            :func:`integrate`), or None.
     """
 
     controller: str
@@ -193,10 +197,9 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
         kp, kd: gains (7,), or None.
         progress: called now and then with the fraction of steps done (0 to 1), or None.
     Returns:
-        (q, v, diverged_at): states at the step points (M', 7) with M' = M unless the state
-        stopped being finite at ``diverged_at`` [s].
-    Raises:
-        SimulationError: the mass matrix is not positive definite.
+        (q, v, diverged_at): states at the step points (M', 7) with M' = M unless the run
+        diverged at ``diverged_at`` [s]: a state entry not finite or beyond
+        :data:`DIVERGENCE_BOUND`, or the mass matrix not positive definite there.
     """
     model, data = psm.model, psm.data
     crba, nle, world = pin.crba, pin.nonLinearEffects, pin.Convention.WORLD
@@ -217,7 +220,7 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
         # M(q) a = tau_ff - h(q, v); dposv reads M's upper triangle only (crba fills that).
         _, a, info = dposv(crba(model, data, qk, world), stage_effort[j] - nle(model, data, qk, vk), lower=0)
         if info != 0:
-            raise SimulationError(f"mass matrix not positive definite at q = {qk.tolist()}")
+            raise _Diverged(f"mass matrix not positive definite at q = {qk.tolist()}")
         if closed:
             a += pd_reference[j] - kp * qk - kd * vk
         return a
@@ -229,18 +232,23 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
         h = times[i + 1] - times[i]
         half = 0.5 * h
         j = 2 * i
-        k1 = acceleration(q, v, j)
-        q2, v2 = q + half * v, v + half * k1
-        k2 = acceleration(q2, v2, j + 1)
-        q3, v3 = q + half * v2, v + half * k2
-        k3 = acceleration(q3, v3, j + 1)
-        q4, v4 = q + h * v3, v + h * k3
-        k4 = acceleration(q4, v4, j + 2)
+        try:
+            k1 = acceleration(q, v, j)
+            q2, v2 = q + half * v, v + half * k1
+            k2 = acceleration(q2, v2, j + 1)
+            q3, v3 = q + half * v2, v + half * k2
+            k3 = acceleration(q3, v3, j + 1)
+            q4, v4 = q + h * v3, v + h * k3
+            k4 = acceleration(q4, v4, j + 2)
+        except _Diverged as why:
+            logger.warning("simulation diverged at t = %.6g s: %s", times[i + 1], why)
+            return q_out[: i + 1], v_out[: i + 1], float(times[i + 1])
         sixth = h / 6.0
         q = q + sixth * (v + 2.0 * (v2 + v3) + v4)
         v = v + sixth * (k1 + 2.0 * (k2 + k3) + k4)
-        if not math.isfinite(q.sum() + v.sum()):
-            logger.warning("simulation diverged at t = %.6g s", times[i + 1])
+        size = max(abs(q).max(), abs(v).max())
+        if not size <= DIVERGENCE_BOUND:  # also catches NaN
+            logger.warning("simulation diverged at t = %.6g s: |state| = %g", times[i + 1], size)
             return q_out[: i + 1], v_out[: i + 1], float(times[i + 1])
         q_out[i + 1] = q
         v_out[i + 1] = v
