@@ -55,7 +55,7 @@ _PAGE = """<!DOCTYPE html>
 <style>
 body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-</style>
+{extra_style}</style>
 </head>
 <body>
 <div id="meshcat-pane"></div>
@@ -93,7 +93,7 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 
 
 def html_document(messages, *, title: str = "psm-model", t0: float = 0.0, speed: float = 1.0,
-                  duration: float = 0.0) -> str:
+                  duration: float = 0.0, controls: bool = True) -> str:
     """An HTML page that replays meshcat messages into meshcat's viewer.
 
     Args:
@@ -102,6 +102,7 @@ def html_document(messages, *, title: str = "psm-model", t0: float = 0.0, speed:
         t0: trajectory time of the animation's start [s] (for the ``#t=`` fragment).
         speed: playback speed of the animation (trajectory seconds per playback second).
         duration: playback duration of the animation [s].
+        controls: show meshcat's control panel ("Open Controls"); off for still pictures.
 
     Returns:
         The page's text.
@@ -110,7 +111,8 @@ def html_document(messages, *, title: str = "psm-model", t0: float = 0.0, speed:
     encoded = json.dumps([base64.b64encode(m).decode("ascii") for m in messages])
     clock = json.dumps({"t0": float(t0), "speed": float(speed), "duration": float(duration)})
     safe_title = title.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-    return _PAGE.format(title=safe_title, viewer=script, commands=encoded, clock=clock)
+    extra_style = "" if controls else ".dg.main { display: none; }\n"
+    return _PAGE.format(title=safe_title, viewer=script, commands=encoded, clock=clock, extra_style=extra_style)
 
 
 def write_html(path: str | os.PathLike, window: RecordingWindow, **document_options) -> Path:
@@ -119,7 +121,7 @@ def write_html(path: str | os.PathLike, window: RecordingWindow, **document_opti
 
 
 def write_replay_html(path: str | os.PathLike, replay, *, loop: bool = False, title: str = "psm-model",
-                      floor: bool = True) -> Path:
+                      floor: bool = True, controls: bool = True) -> Path:
     """Write a replay (:func:`psm_model.viewer.scene.prepare_replay`) as one HTML animation.
 
     Args:
@@ -128,6 +130,7 @@ def write_replay_html(path: str | os.PathLike, replay, *, loop: bool = False, ti
         loop: repeat the animation forever (else play once and hold the last pose).
         title: the page title.
         floor: show a floor grid under the arm.
+        controls: show meshcat's control panel.
 
     Returns:
         The path written.
@@ -137,4 +140,4 @@ def write_replay_html(path: str | os.PathLike, replay, *, loop: bool = False, ti
     window = RecordingWindow()
     build_scene(window.visualizer(), replay, animate=True, loop=loop, floor=floor)
     return write_html(path, window, title=title, t0=float(replay.trajectory_times[0]), speed=replay.speed,
-                      duration=replay.duration)
+                      duration=replay.duration, controls=controls)
