@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -128,6 +128,7 @@ class SimulationResult:
         kp, kd: the gains [1/s^2], [1/s] (computed torque), else None.
         diverged_at: the time [s] where the run diverged (the arrays end there; see
             :func:`integrate`), or None.
+        max_step: the largest Runge-Kutta step used [s].
     """
 
     controller: str
@@ -141,7 +142,6 @@ class SimulationResult:
     kd: np.ndarray | None = None
     diverged_at: float | None = None
     max_step: float = DEFAULT_MAX_STEP
-    extra: dict = field(default_factory=dict)
 
     @property
     def joint_error(self) -> np.ndarray:
