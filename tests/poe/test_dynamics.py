@@ -99,9 +99,15 @@ MODELS_FOR_IDENTITIES = [("full", "400006"), ("simplified", "420006")]
 def test_mass_matrix_is_symmetric_positive_definite_and_agrees_with_rne(model, tool, rng):
     poe = poe_psm(model, tool)
     q, v, a = random_state(poe, rng, 20)
-    M = poe.mass_matrix(q)
-    assert_close(M, np.swapaxes(M, 1, 2), atol=1e-15 * _scale(M), what="M - M^T")
+    M = poe.mass_matrix(q)  # composite inertias: symmetric by construction
+    # the columns M e_j = rnea(q, 0, e_j) - g(q) from RNE are not: their symmetry is a check
+    g = poe.gravity_torque(q)
+    zeros = np.zeros_like(v)
+    M_rne = np.stack([poe.rnea(q, zeros, np.broadcast_to(e, v.shape)) - g for e in np.eye(poe.nq)], axis=2)
+    assert_close(M_rne, np.swapaxes(M_rne, 1, 2), atol=1e-12 * _scale(M_rne), what="RNE M - M^T")
+    assert_close(M_rne, M, atol=1e-12 * _scale(M), what="RNE columns vs composite-inertia M")
     assert np.all(np.linalg.eigvalsh(M) > 0.0), "M not positive definite"
+    assert np.all(np.linalg.eigvalsh(0.5 * (M_rne + np.swapaxes(M_rne, 1, 2))) > 0.0), "RNE M not positive definite"
     # M from body Jacobians (sum J^T G J) against M a = rnea(q, 0, a) - g(q)
     Ma = np.einsum("nij,nj->ni", M, a)
     rne = poe.rnea(q, np.zeros_like(v), a) - poe.gravity_torque(q)
