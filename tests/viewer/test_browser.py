@@ -45,6 +45,7 @@ def pictures(tmp_path_factory, full_psm):
         "empty": screenshot(browser, empty, folder / "empty.png"),
         "start": screenshot(browser, page, folder / "start.png", "#t=0"),
         "quarter": screenshot(browser, page, folder / "quarter.png", "#t=0.75"),
+        "period": screenshot(browser, page, folder / "period.png", "#t=3.0"),
         "folder": folder,
     }
 
@@ -67,3 +68,7 @@ def test_the_arm_is_in_view(pictures):
 def test_the_arm_moves_between_two_times(pictures):
     moved = _changed(pictures["start"], pictures["quarter"]).mean()
     assert moved > 0.01, f"only {moved:.2%} of the picture changed between t = 0 and t = 0.75 s"
+    # the motion is periodic over its 3 s: the page seeks to trajectory times, so t = 3 s looks
+    # like t = 0 again
+    same = _changed(pictures["start"], pictures["period"]).mean()
+    assert same < 0.002, f"{same:.2%} of the picture differs between t = 0 and t = 3 s (one period)"

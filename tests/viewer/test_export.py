@@ -140,3 +140,8 @@ def test_document_replays_messages_in_order():
     commands = decode_html_commands(html_document(window.messages))
     assert [c["path"] for c in commands] == ["/meshcat/box0", "/meshcat/box1", "/meshcat/box2"]
     assert [c["matrix"][-1] for c in commands] == [1.0, 2.0, 3.0]
+
+
+def test_control_panel_can_be_hidden():
+    assert ".dg.main { display: none; }" in html_document([], controls=False)
+    assert ".dg.main { display: none; }" not in html_document([])

@@ -197,3 +197,19 @@ def test_ctrl_c_while_waiting_for_a_browser(joints):
     code, _, err = view.interrupt()
     assert code == 0 and "Traceback" not in err, err
     assert _gone(server), f"the meshcat server (pid {server}) survived psm-view"
+
+
+def test_server_library_is_quiet_and_reports_a_dead_server(capfd):
+    from psm_model.viewer import MeshcatServer, ViewerServerError
+
+    with MeshcatServer() as server:
+        assert server.web_url.startswith("http://127.0.0.1:")
+        server.visualizer["/meshcat/box"].set_transform(np.eye(4))
+        process = server.process
+        process.kill()
+        process.wait(10)
+        with pytest.raises(ViewerServerError, match="exited"):
+            server.visualizer["/meshcat/box"].set_transform(np.eye(4))
+    assert process.poll() is not None
+    captured = capfd.readouterr()
+    assert captured.out == "" and captured.err == "", "the library printed"
