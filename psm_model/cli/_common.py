@@ -20,6 +20,13 @@ EXIT_BAD_INPUT = 2
 EXIT_UNREACHABLE = 3
 
 
+class ArgumentParser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line on stderr (exit code 2), no usage block."""
+
+    def error(self, message: str):
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def add_model_options(parser: argparse.ArgumentParser, params: bool = True) -> None:
     """Add --model, --tool and (optionally) --params to a parser."""
     group = parser.add_argument_group("model")

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.cli._common import (EXIT_BAD_INPUT, add_model_options, add_verbosity, configure_logging,
+from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, configure_logging,
                                    report_errors)
 from psm_model.derivatives import JointReference
 from psm_model.errors import InputFileError
@@ -67,16 +67,10 @@ def _threads(text: str) -> int:
     return value
 
 
-class _OneLineErrorParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr (exit code 2), no usage block."""
-
-    def error(self, message: str):
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-id``."""
-    parser = _OneLineErrorParser(
+    parser = ArgumentParser(
         prog=PROGRAM,
         description="Inverse dynamics of the da Vinci PSM along a joint trajectory: the joint efforts "
                     "(N m; N for insertion) that make it follow the trajectory. Velocities and accelerations "

@@ -6,20 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from psm_model.cli._common import EXIT_BAD_INPUT, add_model_options, add_verbosity, configure_logging, report_errors
+from psm_model.cli._common import ArgumentParser, add_model_options, add_verbosity, configure_logging, report_errors
 from psm_model.description.render import render_urdf, write_atomically
 
-
-class _OneLineErrorParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr (exit code 2), no usage block."""
-
-    def error(self, message: str):
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-urdf``."""
-    parser = _OneLineErrorParser(
+    parser = ArgumentParser(
         prog="psm-urdf",
         description="Render the da Vinci PSM xacro to a URDF (loads in Pinocchio with mimic=True, "
                     "yourdfpy, ROS tools). Writes to stdout unless -o is given.",
