@@ -45,6 +45,8 @@ TARGET_PATH_COLOUR = 0x1F77B4
 
 #: At most this many configurations are used to size the camera's bounding box.
 _BOX_SAMPLES = 200
+#: More animation frames than this draw a warning about the HTML's size.
+_MANY_FRAMES = 20000
 
 
 @dataclass
@@ -102,6 +104,9 @@ def prepare_replay(geometry: ArmGeometry, trajectory: JointTrajectory, target_po
     psm = geometry.psm
     playback, times = animation_times(trajectory.t, fps, speed)
     q = interpolate_joints(trajectory.t, trajectory.q, times)
+    if len(q) > _MANY_FRAMES:
+        logger.warning("%d animation frames (%.0f s at %g fps): an HTML export will be large (about %.0f MB); "
+                       "a lower fps makes it smaller", len(q), playback[-1], fps, len(q) * 5e-3)
     tip_path = psm.forward_kinematics(trajectory.q, "tool_tip_link")[:, :3, 3]
     step = max(1, int(np.ceil(len(q) / _BOX_SAMPLES)))
     box_q = np.vstack([q[::step], q[-1:]])

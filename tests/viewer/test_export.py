@@ -73,7 +73,7 @@ def test_scene_objects(exported, arm):
 
 def test_animation_keyframes_are_the_forward_kinematics(exported, arm, full_psm):
     """Each keyframe's pose equals yourdfpy's FK at the joints interpolated at its time."""
-    commands, replay, trajectory = exported["commands"], exported["replay"], exported["trajectory"]
+    commands, trajectory = exported["commands"], exported["trajectory"]
     (animation,) = _by_type(commands, "set_animation")
     assert animation["options"] == {"play": True, "repetitions": 1}
     urdf = yourdfpy.URDF.load(str(full_psm.urdf_path), build_scene_graph=True, load_meshes=False)
