@@ -12,18 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.cli._common import EXIT_BAD_INPUT, add_model_options, add_verbosity, configure_logging, report_errors
+from psm_model.cli._common import ArgumentParser, add_model_options, add_verbosity, configure_logging, report_errors
 from psm_model.io import read_joint_trajectory, read_targets
 from psm_model.model import load_model
 
 logger = logging.getLogger("psm_model.cli.view")
-
-
-class _OneLineErrorParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr (exit code 2), no usage block."""
-
-    def error(self, message: str):
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def _positive(text: str) -> float:
@@ -38,7 +31,7 @@ def _positive(text: str) -> float:
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-view``."""
-    parser = _OneLineErrorParser(
+    parser = ArgumentParser(
         prog="psm-view",
         description="Show a joint trajectory (a psm-ik output CSV: t,yaw,pitch,insertion,roll,wrist_pitch,"
                     "wrist_yaw[,jaw]) on the PSM with meshcat: live in a browser (a server on 127.0.0.1, "
