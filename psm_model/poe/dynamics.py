@@ -30,6 +30,9 @@ that supports j. So ``M a = rnea(q, 0, a) - g(q)`` is a check between two algori
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from functools import lru_cache
+
 import numpy as np
 
 from psm_model._arrays import as_batch
@@ -63,34 +66,76 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 CHUNK = 2048
 
 
+@dataclass(frozen=True)
+class _BodyConstants:
+    """What the passes need of one body, computed once per tree."""
+
+    prismatic: bool
+    home_R: np.ndarray  # R of M_{p,i}, (3, 3, 1)
+    home_p: np.ndarray  # p of M_{p,i}, (3, 1)
+    R_W: np.ndarray  # R_M [w], (3, 3, 1)
+    R_W2: np.ndarray  # R_M [w]^2, (3, 3, 1)
+    lin_terms: tuple[np.ndarray, np.ndarray, np.ndarray] | None  # R_M v, R_M [w] v, R_M [w]^2 v, each (3, 1)
+    constant_p: bool  # p of T_{p,i} does not depend on q
+    minus_skew_p: np.ndarray  # -[p] for a constant p, so that w x p = -[p] w
+    screw: np.ndarray  # A_i, (6,)
+    screw_column: np.ndarray  # A_i, (6, 1)
+    bracket: np.ndarray  # -[ad_{A_i}], (6, 6): [ad_V] A = -[ad_A] V
+
+
+@lru_cache(maxsize=64)
+def _constants(tree: RigidBodyTree) -> tuple[_BodyConstants, ...]:
+    out = []
+    for i in range(tree.size):
+        home_R, home_p = tree.home_in_parent[i, :3, :3], tree.home_in_parent[i, :3, 3]
+        omega, lin = tree.screws[i, :3], tree.screws[i, 3:]
+        prismatic = not np.any(omega)
+        W = skew(omega)
+        W2 = W @ W
+        lin_terms = None
+        if prismatic or np.any(lin):
+            lin_terms = ((home_R @ lin)[:, None], (home_R @ W @ lin)[:, None], (home_R @ W2 @ lin)[:, None])
+        out.append(_BodyConstants(
+            prismatic=prismatic,
+            home_R=home_R[:, :, None].copy(),
+            home_p=home_p[:, None].copy(),
+            R_W=(home_R @ W)[:, :, None],
+            R_W2=(home_R @ W2)[:, :, None],
+            lin_terms=lin_terms,
+            constant_p=lin_terms is None,
+            minus_skew_p=-skew(home_p),
+            screw=tree.screws[i].copy(),
+            screw_column=tree.screws[i][:, None].copy(),
+            bracket=-ad(tree.screws[i]),
+        ))
+    return tuple(out)
+
+
 class _Motion:
     """Per-body joint transforms ``T_{p,i}(q) = M_{p,i} exp([A_i] q_i)`` of one batch, component-first."""
 
     def __init__(self, tree: RigidBodyTree, q: np.ndarray):
         count, nb = q.shape
+        self.constants = _constants(tree)
         self.rotation = np.empty((nb, 3, 3, count))  # R of T_{p,i}
         self.translation = np.empty((nb, 3, count))  # p of T_{p,i}
         angles = np.ascontiguousarray(q.T)
         sin, cos = np.sin(angles), np.cos(angles)
-        for i in range(nb):
-            home_R, home_p = tree.home_in_parent[i, :3, :3], tree.home_in_parent[i, :3, 3]
-            omega, lin = tree.screws[i, :3], tree.screws[i, 3:]
+        for i, body in enumerate(self.constants):
             theta = angles[i]
-            if not np.any(omega):  # prismatic: exp = (I, lin theta)
-                self.rotation[i] = home_R[:, :, None]
-                self.translation[i] = home_p[:, None] + (home_R @ lin)[:, None] * theta
+            if body.prismatic:  # exp = (I, v theta)
+                self.rotation[i] = body.home_R
+                np.add(body.home_p, body.lin_terms[0] * theta, out=self.translation[i])
                 continue
-            W = skew(omega)
-            W2 = W @ W
             s = sin[i]
             c1 = 1.0 - cos[i]
             # R_M exp([w] t) = R_M + s R_M [w] + (1 - c) R_M [w]^2  (eq 2)
-            self.rotation[i] = home_R[:, :, None] + (home_R @ W)[:, :, None] * s + (home_R @ W2)[:, :, None] * c1
-            if np.any(lin):  # a screw off the frame origin (eq 4)
-                self.translation[i] = (home_p[:, None] + (home_R @ lin)[:, None] * theta
-                                       + (home_R @ W @ lin)[:, None] * c1 + (home_R @ W2 @ lin)[:, None] * (theta - s))
-            else:
-                self.translation[i] = home_p[:, None]
+            np.add(body.home_R + body.R_W * s, body.R_W2 * c1, out=self.rotation[i])
+            if body.lin_terms is None:
+                self.translation[i] = body.home_p
+            else:  # a screw off the frame origin (eq 4)
+                Rv, RWv, RW2v = body.lin_terms
+                self.translation[i] = body.home_p + Rv * theta + RWv * c1 + RW2v * (theta - s)
 
 
 def _forward_pass(tree: RigidBodyTree, motion: _Motion, v, a, gravity):
@@ -99,27 +144,30 @@ def _forward_pass(tree: RigidBodyTree, motion: _Motion, v, a, gravity):
     nb = tree.size
     V = np.empty((nb, 6, count))
     dV = np.empty((nb, 6, count))
-    minus_gravity = -np.asarray(gravity, dtype=float)
+    minus_gravity = -np.asarray(gravity, dtype=float)[:, None]
     for i, parent in enumerate(tree.parents):
-        A = tree.screws[i][:, None]
+        body = motion.constants[i]
+        A = body.screw_column
         qd = v[i]
         qdd = a[i]
-        R, p = motion.rotation[i], motion.translation[i]
+        R = motion.rotation[i]
         if parent < 0:
             # the root does not move: V_in = 0, Vdot_in = Ad_{T_{i,0}} (0, -g) = (0, R^T (-g)),
             # and [ad_V] A qd = 0 for V = A qd
-            V[i] = A * qd
-            dV[i] = A * qdd
-            dV[i, 3:] += _rotate_t(R, np.broadcast_to(minus_gravity[:, None], (3, count)))
+            np.multiply(A, qd, out=V[i])
+            np.multiply(A, qdd, out=dV[i])
+            dV[i, 3:] += R[0] * minus_gravity[0] + R[1] * minus_gravity[1] + R[2] * minus_gravity[2]
             continue
         # Ad_{T_{i,p}} (w, v) = (R^T w, R^T (v + w x p)), for the twist and its rate at once
-        parents = np.stack([V[parent], dV[parent]])  # (2, 6, N)
-        angular = parents[:, :3]
-        linear = parents[:, 3:] + _cross(angular, p)
-        V_in = np.concatenate([_rotate_t(R, angular), _rotate_t(R, linear)], axis=1)  # (2, 6, N)
-        V[i] = V_in[0] + A * qd
+        parents = np.stack([V[parent], dV[parent]]).reshape(2, 2, 3, count)  # [twist/rate, angular/linear]
+        if body.constant_p:
+            parents[:, 1] += body.minus_skew_p @ parents[:, 0]
+        else:
+            parents[:, 1] += _cross(parents[:, 0], motion.translation[i])
+        moved = _rotate_t(R, parents).reshape(2, 6, count)
+        np.add(moved[0], A * qd, out=V[i])
         # [ad_{V_i}] A qd = [ad_{V_in}] A qd = -[ad_A] V_in qd  (the bracket of A with itself is zero)
-        dV[i] = V_in[1] + (-ad(tree.screws[i]) @ V_in[0]) * qd + A * qdd
+        np.add(moved[1], (body.bracket @ moved[0]) * qd + A * qdd, out=dV[i])
     return V, dV
 
 
@@ -129,22 +177,26 @@ def _backward_pass(tree: RigidBodyTree, motion: _Motion, V, dV) -> np.ndarray:
     wrench = np.zeros((nb, 6, count))  # children's wrenches, summed, in each body frame
     tau = np.empty((nb, count))
     for i in range(nb - 1, -1, -1):
+        body = motion.constants[i]
         G = tree.inertias[i]
         momentum = G @ V[i]
         w, lin = V[i, :3], V[i, 3:]
         # F = G Vdot - [ad_V]^T G V + children,  -[ad_V]^T (Pw, Pv) = (w x Pw + v x Pv, w x Pv)
         products = _cross(np.stack([w, lin, w]), np.stack([momentum[:3], momentum[3:], momentum[3:]]))
-        F = wrench[i] + G @ dV[i]
+        F = wrench[i]
+        F += G @ dV[i]
         F[:3] += products[0] + products[1]
         F[3:] += products[2]
-        tau[i] = tree.screws[i] @ F
+        tau[i] = body.screw @ F
         parent = tree.parents[i]
         if parent >= 0:
             # Ad_{T_{i,p}}^T F_i, the wrench in the parent frame: f' = R f, m' = R m + p x f'
-            R, p = motion.rotation[i], motion.translation[i]
-            force = _rotate(R, F[3:])
-            wrench[parent, :3] += _rotate(R, F[:3]) + _cross(p, force)
-            wrench[parent, 3:] += force
+            moved = _rotate(motion.rotation[i], F.reshape(2, 3, count))
+            if body.constant_p:
+                moved[0] -= body.minus_skew_p @ moved[1]
+            else:
+                moved[0] += _cross(motion.translation[i], moved[1])
+            wrench[parent] += moved.reshape(6, count)
     return tau
 
 

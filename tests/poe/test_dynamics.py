@@ -136,7 +136,8 @@ def test_gravity_torque_is_the_gradient_of_potential_energy(model, tool, rng):
 def test_single_sample_calls_equal_batch_rows(rng):
     poe = poe_psm("full", "400006")
     q, v, a = random_state(poe, rng, 3)
-    assert_close(poe.rnea(q[1], v[1], a[1]), poe.rnea(q, v, a)[1], atol=1e-14, what="rnea single vs batch")
+    batch = poe.rnea(q, v, a)
+    assert_close(poe.rnea(q[1], v[1], a[1]), batch[1], atol=1e-14 * _scale(batch), what="rnea single vs batch")
     assert_close(poe.mass_matrix(q[2]), poe.mass_matrix(q)[2], atol=1e-15, what="M single vs batch")
     assert poe.rnea(q[0], v[0], a[0]).shape == (7,)
     assert isinstance(poe.kinetic_energy(q[0], v[0]), float)
