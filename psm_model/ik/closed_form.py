@@ -34,7 +34,7 @@ import math
 import numpy as np
 
 from psm_model.errors import DimensionError
-from psm_model.ik.geometry import ARM_JOINTS, MathOps, NumpyOps, PsmGeometry, chain, cross3, dot3, shaft_axes
+from psm_model.ik.geometry import ARM_JOINTS, MathOps, PsmGeometry, chain
 from psm_model.ik.result import IKResult, IKStatus
 
 logger = logging.getLogger(__name__)
@@ -53,8 +53,7 @@ def as_poses(transform_tip_to_rcm, name: str = "transform_tip_to_rcm") -> tuple[
     """Check and return targets as an (N, 4, 4) array and whether a single (4, 4) was given.
 
     Raises:
-        DimensionError: wrong shape, a non-finite entry, or a rotation block that is not a
-            rotation (names the first bad sample).
+        DimensionError: wrong shape or a non-finite entry (names the first bad sample).
     """
     poses = np.asarray(transform_tip_to_rcm, dtype=float)
     single = poses.ndim == 2
@@ -62,25 +61,22 @@ def as_poses(transform_tip_to_rcm, name: str = "transform_tip_to_rcm") -> tuple[
         poses = poses[None]
     if poses.ndim != 3 or poses.shape[1:] != (4, 4):
         raise DimensionError(f"{name} must have shape (4, 4) or (N, 4, 4), got {np.shape(transform_tip_to_rcm)}")
-    finite = np.isfinite(poses).all(axis=(1, 2))
-    if not finite.all():
-        raise DimensionError(f"{name} has non-finite entries (sample {int(np.flatnonzero(~finite)[0])})")
+    if not np.isfinite(poses).all():
+        bad = int(np.flatnonzero(~np.isfinite(poses).all(axis=(1, 2)))[0])
+        raise DimensionError(f"{name} has non-finite entries (sample {bad})")
     return poses, single
 
 
-def _columns(poses: np.ndarray):
-    """x_tip, y_tip, z_tip, p as component tuples of (N,) arrays."""
-    block = np.ascontiguousarray(poses[:, :3, :].transpose(2, 1, 0))  # (column, row, N)
-    return tuple(tuple(block[c, r] for r in range(3)) for c in range(4))
-
-
 def _rotation_defect(x, y, z):
-    """Largest deviation of (x, y, z) from a right-handed orthonormal triple (floats or arrays)."""
-    terms = (dot3(x, x) - 1.0, dot3(y, y) - 1.0, dot3(z, z) - 1.0, dot3(x, y), dot3(x, z), dot3(y, z),
-             dot3(cross3(x, y), z) - 1.0)
-    if isinstance(x[0], float):
-        return max(abs(t) for t in terms)
-    return np.max(np.abs(np.stack(terms)), axis=0)
+    """Largest deviation of the columns (x, y, z) from a right-handed orthonormal triple.
+
+    Works on (3, N) blocks: |x|^2 - 1, |y|^2 - 1, |z|^2 - 1, x . y and (x X y) . z - 1 vanish
+    exactly for a rotation (with unit x, y orthogonal, those force z = x X y).
+    """
+    cross = np.stack([x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]])
+    terms = np.stack([(x * x).sum(0) - 1.0, (y * y).sum(0) - 1.0, (z * z).sum(0) - 1.0, (x * y).sum(0),
+                      (cross * z).sum(0) - 1.0])
+    return np.abs(terms).max(axis=0)
 
 
 def _previous_vector(q_previous):
@@ -92,60 +88,57 @@ def _previous_vector(q_previous):
     return q_previous[:6]
 
 
-def _wrist_yaw_point(geometry: PsmGeometry, x_tip, z_tip, p):
-    """P6, the wrist-yaw axis z6 and the component w of P6 perpendicular to z6."""
-    t = geometry.yaw_to_tip
-    p6 = (p[0] - t * z_tip[0], p[1] - t * z_tip[1], p[2] - t * z_tip[2])
-    z6 = (-x_tip[0], -x_tip[1], -x_tip[2])
-    along = dot3(p6, z6)
-    w = (p6[0] - along * z6[0], p6[1] - along * z6[1], p6[2] - along * z6[2])
-    return p6, z6, w
+def _kernel(geometry: PsmGeometry, x_tip, y_tip, z_tip, p6, x5, z4=None):
+    """Joints (6, N) for a chosen x5 (3, N), unit and perpendicular to z6 = -x_tip; also |P5|.
 
-
-def _joints(ops, geometry: PsmGeometry, x5, p6, z6, x6, z4=None):
-    """The six joints for a chosen x5 (steps 2-4 of the module docstring); also |P5|.
-
-    ``z4`` overrides the shaft direction (when P5 is at the RCM), with sigma = +1.
+    Steps 3-4 of the module docstring on (3, N) blocks, with the identities (x5 unit, x5 _|_ z6)
+    ``x5 . x4 = -z4 . z6`` and ``x6 . z5 = x5 . z_tip`` and the yaw/pitch frame written in
+    terms of z4, so that only five inverse trigonometric calls remain. ``z4`` (3, N)
+    overrides the shaft direction where P5 is at the RCM (sigma = +1, |P5| = 0).
     """
     a = geometry.pitch_to_yaw
-    p5 = (p6[0] - a * x5[0], p6[1] - a * x5[1], p6[2] - a * x5[2])
-    n5 = ops.sqrt(dot3(p5, p5))
+    alpha = -(p6 * x_tip).sum(0)  # P6 . z6
+    c = (x5 * p6).sum(0) - a  # x5 . P5
     if z4 is None:
-        sigma = ops.sign(dot3(x5, p5))
-        k = sigma / n5
-        z4 = (k * p5[0], k * p5[1], k * p5[2])
+        sigma = np.where(c >= 0.0, 1.0, -1.0)
+        n5 = np.sqrt(alpha * alpha + c * c)
+        z4 = (p6 - a * x5) * (sigma / n5)
+        q5 = np.arctan2(-sigma * alpha, np.abs(c))
     else:
         sigma = 1.0
-    q3 = sigma * n5 - geometry.shaft_offset
-    q2 = ops.asin(-z4[1])
-    q1 = ops.atan2(z4[0], -z4[2])
-    x3, y3, _ = shaft_axes(ops, q1, q2)
-    z5 = cross3(x5, z6)
-    q4 = ops.atan2(-dot3(z5, x3), dot3(z5, y3))
-    x4 = cross3(z5, z4)
-    q5 = ops.atan2(dot3(x5, x4), dot3(x5, z4))
-    q6 = ops.atan2(dot3(x6, x5), dot3(x6, z5))
-    return [q1, q2, q3, q4, q5, q6], n5
+        n5 = np.zeros(x5.shape[1])
+        q5 = None
+    q = np.empty((6, x5.shape[1]))
+    q[0] = np.arctan2(z4[0], -z4[2])
+    q[1] = np.arcsin(np.clip(-z4[1], -1.0, 1.0))
+    q[2] = sigma * n5 - geometry.shaft_offset
+    z5x = x_tip[1] * x5[2] - x_tip[2] * x5[1]  # z5 = x5 X z6 = x_tip X x5
+    z5y = x_tip[2] * x5[0] - x_tip[0] * x5[2]
+    z5z = x_tip[0] * x5[1] - x_tip[1] * x5[0]
+    x4x = z5y * z4[2] - z5z * z4[1]  # x4 = z5 X z4
+    x4z = z5x * z4[1] - z5y * z4[0]
+    # roll: atan2(y3 . x4, y3 . z5) with y3 = (z4z, 0, -z4x) / cos(pitch)
+    q[3] = np.arctan2(z4[2] * x4x - z4[0] * x4z, z4[2] * z5x - z4[0] * z5z)
+    if q5 is None:
+        x4y = z5z * z4[0] - z5x * z4[2]
+        q5 = np.arctan2(x5[0] * x4x + x5[1] * x4y + x5[2] * x4z, (x5 * z4).sum(0))
+    q[4] = q5
+    q[5] = np.arctan2(-(y_tip * x5).sum(0), (x5 * z_tip).sum(0))
+    return q, n5
 
 
-def _take(vector, rows):
-    return tuple(c[rows] for c in vector)
-
-
-def _solve_arrays(geometry: PsmGeometry, x5, p6, z6, x6, wrist_pitch_free):
-    """_joints over arrays, repairing rows whose P5 is at the RCM; returns (N, 6)."""
+def _kernel_repaired(geometry: PsmGeometry, x_tip, y_tip, z_tip, p6, x5, wrist_pitch_free):
+    """_kernel, then the rows whose P5 is at the RCM again with a kept wrist pitch."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        columns, n5 = _joints(NumpyOps, geometry, x5, p6, z6, x6)
-    q = np.column_stack(columns)
+        q, n5 = _kernel(geometry, x_tip, y_tip, z_tip, p6, x5)
     at_rcm = np.flatnonzero(n5 < SINGULAR_LENGTH)
     if at_rcm.size:
         # P5 at the RCM: the shaft may swing about the wrist-pitch axis; keep wrist pitch.
-        q5 = np.full(at_rcm.size, 0.0 if wrist_pitch_free is None else float(wrist_pitch_free))
-        c5, s5 = np.cos(q5), np.sin(q5)
-        x5r, z6r = _take(x5, at_rcm), _take(z6, at_rcm)
-        z4 = tuple(c5 * a - s5 * b for a, b in zip(x5r, z6r))
-        fixed, _ = _joints(NumpyOps, geometry, x5r, _take(p6, at_rcm), z6r, _take(x6, at_rcm), z4=z4)
-        q[at_rcm] = np.column_stack(fixed)
+        q5 = 0.0 if wrist_pitch_free is None else float(wrist_pitch_free)
+        rows = (slice(None), at_rcm)
+        z4 = math.cos(q5) * x5[rows] + math.sin(q5) * x_tip[rows]  # cos q5 x5 - sin q5 z6
+        fixed, _ = _kernel(geometry, x_tip[rows], y_tip[rows], z_tip[rows], p6[rows], x5[rows], z4=z4)
+        q[rows] = fixed
         logger.info("%d targets with the wrist-pitch point at the RCM (shaft direction free)", at_rcm.size)
     return q
 
@@ -161,22 +154,19 @@ def _roll_branches(q4, lower, upper, reference, path: bool):
     start = 0.0 if reference is None else reference
     if path:
         q4 = q4 + _TWO_PI * np.round((start - q4[0]) / _TWO_PI)
-    else:
+    elif reference is not None:
         q4 = q4 + _TWO_PI * np.round((start - q4) / _TWO_PI)
-    outside = (q4 < lower - LIMIT_SLACK) | (q4 > upper + LIMIT_SLACK)
-    if outside.any():
+    high = q4 > upper + LIMIT_SLACK
+    low = q4 < lower - LIMIT_SLACK
+    if high.any() or low.any():
         # Limits force a jump: take the turn nearest the continuous value that fits.
-        turns = np.array([-2.0, -1.0, 1.0, 2.0]) * _TWO_PI
-        for k in np.flatnonzero(outside):
-            options = q4[k] + turns
-            fits = options[(options >= lower - LIMIT_SLACK) & (options <= upper + LIMIT_SLACK)]
-            if fits.size:
-                q4[k] = fits[np.argmin(np.abs(fits - q4[k]))]
-        logger.info("roll jumps by 2 pi at %d samples to stay within its limits", int(outside.sum()))
+        q4 = q4 - _TWO_PI * np.where(high, np.ceil((q4 - upper - LIMIT_SLACK) / _TWO_PI), 0.0) \
+            + _TWO_PI * np.where(low, np.ceil((lower - LIMIT_SLACK - q4) / _TWO_PI), 0.0)
+        logger.info("roll jumps by 2 pi at %d samples to stay within its limits", int(high.sum() + low.sum()))
     return q4
 
 
-def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, path: bool = True,
+def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, path: bool = False,
                residuals: bool = True) -> IKResult:
     """Closed-form pose IK for a batch of tool-tip poses.
 
@@ -186,10 +176,11 @@ def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, pat
         q_previous: the arm joints (6,) before the first sample (roll branch, the wrist
             branch and the singular cases follow it); None starts roll on its principal
             value (-pi, pi].
-        path: whether the samples form a path (roll continuous from sample to sample); with
-            False each sample's roll is the turn nearest ``q_previous``'s roll (or principal).
-        residuals: compute position and orientation residuals through the forward
-            kinematics of ``geometry`` (cheap; skip for speed).
+        path: whether the samples form a path (roll continuous from sample to sample, as
+            :func:`psm_model.ik.solve_path` asks); with False (independent poses) each
+            sample's roll is the turn nearest ``q_previous``'s roll, or principal.
+        residuals: make ``position_error`` and ``orientation_error`` available (computed on
+            first access through the numpy FK of ``geometry``); False leaves them None.
 
     Returns:
         An :class:`IKResult` (method ``"closed-form"``, mode ``"pose"``); every row holds the
@@ -200,34 +191,38 @@ def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, pat
             ``q_previous``.
     """
     previous = _previous_vector(q_previous)
-    if isinstance(transform_tip_to_rcm, np.ndarray) and transform_tip_to_rcm.shape == (4, 4):
-        result = _solve_single(geometry, transform_tip_to_rcm, previous, residuals)
+    if type(transform_tip_to_rcm) is np.ndarray and transform_tip_to_rcm.shape == (4, 4):
+        result = _solve_single(geometry, transform_tip_to_rcm, previous)
         if result is not None:
+            if residuals:  # computed on first access (no reference cycle through result)
+                q_single, target = result.q, transform_tip_to_rcm[None].copy()
+                result._residuals = lambda: pose_residuals(geometry.forward_kinematics(q_single), target)
             return result
     poses, _ = as_poses(transform_tip_to_rcm)
     lower, upper = geometry.lower_limits, geometry.upper_limits
-    x_tip, y_tip, z_tip, p = _columns(poses)
+    block = np.ascontiguousarray(poses[:, :3, :].transpose(2, 1, 0))  # (column, row, N)
+    x_tip, y_tip, z_tip, p = block
     defect = _rotation_defect(x_tip, y_tip, z_tip)
     if not np.all(defect <= ROTATION_TOLERANCE):
         bad = int(np.flatnonzero(~(defect <= ROTATION_TOLERANCE))[0])
         raise DimensionError(f"transform_tip_to_rcm: sample {bad} is not a rotation (R^T R != I or det < 0)")
-    p6, z6, w = _wrist_yaw_point(geometry, x_tip, z_tip, p)
-    x6 = (-y_tip[0], -y_tip[1], -y_tip[2])
-    beta = np.sqrt(dot3(w, w))
+    p6 = p - geometry.yaw_to_tip * z_tip
+    w = p6 - (p6 * x_tip).sum(0) * x_tip  # the part of P6 perpendicular to z6 = -x_tip
+    beta = np.sqrt((w * w).sum(0))
     with np.errstate(invalid="ignore", divide="ignore"):
-        u = (w[0] / beta, w[1] / beta, w[2] / beta)
+        u = w / beta
     on_axis = beta < SINGULAR_LENGTH
     if on_axis.any():
-        _fill_free_x5(u, z6, on_axis, previous, geometry)
+        _fill_free_x5(u, x_tip, on_axis, previous, geometry)
     wrist_pitch_free = None if previous is None else previous[4]
-    q = _solve_arrays(geometry, u, p6, z6, x6, wrist_pitch_free)
+    q = _kernel_repaired(geometry, x_tip, y_tip, z_tip, p6, u, wrist_pitch_free).T
 
     # The second wrist branch exists only when P6 is within -shaft_offset of the RCM.
-    near = np.flatnonzero(np.sqrt(dot3(p6, p6)) < -geometry.shaft_offset + geometry.pitch_to_yaw)
+    near = np.flatnonzero((p6 * p6).sum(0) < _second_branch_radius(geometry) ** 2)
     if near.size:
-        minus_u = tuple(-c[near] for c in u)
-        alt = _solve_arrays(geometry, minus_u, _take(p6, near), _take(z6, near), _take(x6, near),
-                            wrist_pitch_free)
+        rows = (slice(None), near)
+        alt = _kernel_repaired(geometry, x_tip[rows], y_tip[rows], z_tip[rows], p6[rows], -u[rows],
+                               wrist_pitch_free).T
         primary_ok = _within(_principal_roll(q[near]), lower, upper)
         alt_ok = _within(_principal_roll(alt), lower, upper)
         if previous is not None:
@@ -238,58 +233,61 @@ def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, pat
         q[near[take]] = alt[take]
 
     q[:, 3] = _roll_branches(q[:, 3], lower[3], upper[3], None if previous is None else previous[3], path)
-    distance = np.sqrt(dot3(p, p))
-    status, reasons = _check(q, distance, geometry)
+    status, reasons = _check(q, np.sqrt((p * p).sum(0)), geometry)
     result = IKResult(q=q, status=status, reasons=reasons, method="closed-form", mode="pose")
     if residuals:
-        result.position_error, result.orientation_error = pose_residuals(geometry.forward_kinematics(q), poses)
+        result._residuals = lambda: pose_residuals(geometry.forward_kinematics(q), poses)
     return result
 
 
-def _solve_single(geometry: PsmGeometry, pose: np.ndarray, previous, residuals: bool):
-    """The regular single-pose case on Python floats; None when the batch path must decide."""
-    rows = pose.tolist()
-    x_tip = (rows[0][0], rows[1][0], rows[2][0])
-    y_tip = (rows[0][1], rows[1][1], rows[2][1])
-    z_tip = (rows[0][2], rows[1][2], rows[2][2])
-    p = (rows[0][3], rows[1][3], rows[2][3])
-    if not all(map(math.isfinite, x_tip + y_tip + z_tip + p)):
+def _solve_single(geometry: PsmGeometry, pose: np.ndarray, previous):
+    """The regular single-pose case on Python floats (the kernel's formulas, written flat);
+    None when the batch path must decide (singular, near the RCM, second wrist branch
+    possible, outside the limits, malformed)."""
+    (x0, y0, z0, p0), (x1, y1, z1, p1), (x2, y2, z2, p2) = pose.tolist()[:3]
+    if not math.isfinite(x0 + x1 + x2 + y0 + y1 + y2 + z0 + z1 + z2 + p0 + p1 + p2):
         return None
-    if not _rotation_defect(x_tip, y_tip, z_tip) <= ROTATION_TOLERANCE:
+    cx, cy, cz = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0
+    if max(abs(x0 * x0 + x1 * x1 + x2 * x2 - 1.0), abs(y0 * y0 + y1 * y1 + y2 * y2 - 1.0),
+           abs(z0 * z0 + z1 * z1 + z2 * z2 - 1.0), abs(x0 * y0 + x1 * y1 + x2 * y2),
+           abs(cx * z0 + cy * z1 + cz * z2 - 1.0)) > ROTATION_TOLERANCE:
         return None
-    distance = math.sqrt(dot3(p, p))
-    p6, z6, w = _wrist_yaw_point(geometry, x_tip, z_tip, p)
-    beta = math.sqrt(dot3(w, w))
-    if (distance < geometry.rcm_distance_min or beta < SINGULAR_LENGTH
-            or math.sqrt(dot3(p6, p6)) < -geometry.shaft_offset + geometry.pitch_to_yaw):
+    t, a = geometry.yaw_to_tip, geometry.pitch_to_yaw
+    e0, e1, e2 = p0 - t * z0, p1 - t * z1, p2 - t * z2  # P6
+    if (p0 * p0 + p1 * p1 + p2 * p2 < geometry.rcm_distance_min ** 2
+            or e0 * e0 + e1 * e1 + e2 * e2 < _second_branch_radius(geometry) ** 2):
         return None
-    u = (w[0] / beta, w[1] / beta, w[2] / beta)
-    x6 = (-y_tip[0], -y_tip[1], -y_tip[2])
-    q, n5 = _joints(MathOps, geometry, u, p6, z6, x6)
+    alpha = -(e0 * x0 + e1 * x1 + e2 * x2)
+    w0, w1, w2 = e0 + alpha * x0, e1 + alpha * x1, e2 + alpha * x2
+    beta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    if beta < SINGULAR_LENGTH:
+        return None
+    u0, u1, u2 = w0 / beta, w1 / beta, w2 / beta
+    c = beta - a
+    sigma = 1.0 if c >= 0.0 else -1.0
+    n5 = math.sqrt(alpha * alpha + c * c)
     if n5 < SINGULAR_LENGTH:
         return None
+    k = sigma / n5
+    a0, a1, a2 = (e0 - a * u0) * k, (e1 - a * u1) * k, (e2 - a * u2) * k  # z4
+    s0, s1, s2 = x1 * u2 - x2 * u1, x2 * u0 - x0 * u2, x0 * u1 - x1 * u0  # z5
+    x4x, x4z = s1 * a2 - s2 * a1, s0 * a1 - s1 * a0
+    roll = math.atan2(a2 * x4x - a0 * x4z, a2 * s0 - a0 * s2)
     reference = 0.0 if previous is None else float(previous[3])
-    q[3] += _TWO_PI * round((reference - q[3]) / _TWO_PI)
+    roll += _TWO_PI * round((reference - roll) / _TWO_PI)
+    q = (math.atan2(a0, -a2), math.asin(max(-1.0, min(1.0, -a1))), sigma * n5 - geometry.shaft_offset, roll,
+         math.atan2(-sigma * alpha, abs(c)), math.atan2(-(y0 * u0 + y1 * u1 + y2 * u2), u0 * z0 + u1 * z1 + u2 * z2))
     lower, upper = geometry.lower, geometry.upper
     for j in range(6):
         if not lower[j] - LIMIT_SLACK <= q[j] <= upper[j] + LIMIT_SLACK:
             return None
-    result = IKResult(q=np.array([q]), status=np.zeros(1, dtype=np.int8), reasons={},
-                      method="closed-form", mode="pose")
-    if residuals:
-        frames = chain(MathOps, geometry, *q)
-        dp = [a - b for a, b in zip(frames["p_tip"], p)]
-        # rotation angle of R_target^T R_achieved from its trace and skew part
-        axes = (frames["x_tip"], frames["y_tip"], frames["z_tip"])
-        targets = (x_tip, y_tip, z_tip)
-        trace = sum(dot3(a, b) for a, b in zip(targets, axes))
-        skew = [dot3(targets[2], axes[1]) - dot3(targets[1], axes[2]),
-                dot3(targets[0], axes[2]) - dot3(targets[2], axes[0]),
-                dot3(targets[1], axes[0]) - dot3(targets[0], axes[1])]
-        result.position_error = np.array([math.sqrt(sum(v * v for v in dp))])
-        result.orientation_error = np.array([math.atan2(math.sqrt(sum(v * v for v in skew)) / 2.0,
-                                                        (trace - 1.0) / 2.0)])
-    return result
+    return IKResult(q=np.array([q]), status=np.zeros(1, dtype=np.int8), reasons={}, method="closed-form",
+                    mode="pose")
+
+
+def _second_branch_radius(geometry: PsmGeometry) -> float:
+    """The second wrist branch needs |P6| below this [m] (0 when the shaft offset is positive)."""
+    return max(0.0, geometry.pitch_to_yaw - geometry.shaft_offset) if geometry.shaft_offset < 0 else 0.0
 
 
 def _principal_roll(q):
@@ -298,10 +296,12 @@ def _principal_roll(q):
     return q
 
 
-def _fill_free_x5(u, z6, rows, previous, geometry):
-    """x5 for targets whose wrist-yaw point is on the wrist-yaw axis line through the RCM."""
+def _fill_free_x5(u, x_tip, rows, previous, geometry):
+    """x5 (into u, (3, N)) for targets whose wrist-yaw point is on the wrist-yaw axis line
+    through the RCM: the previous sample's x5 made perpendicular to z6, else the one
+    pointing the shaft down."""
     for k in np.flatnonzero(rows):
-        axis = np.array([z6[0][k], z6[1][k], z6[2][k]])
+        axis = -x_tip[:, k]
         if previous is not None:
             guess = np.array(chain(MathOps, geometry, *map(float, previous))["x5"])
         else:
@@ -311,9 +311,7 @@ def _fill_free_x5(u, z6, rows, previous, geometry):
             if np.linalg.norm(guess) >= 1e-6:
                 break
             guess = np.cross(axis, fallback)
-        guess = guess / np.linalg.norm(guess)
-        for c in range(3):
-            u[c][k] = guess[c]
+        u[:, k] = guess / np.linalg.norm(guess)
     logger.info("%d targets at the wrist singularity (wrist-yaw point on its axis line through the RCM)",
                 int(rows.sum()))
 

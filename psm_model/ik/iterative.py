@@ -25,10 +25,12 @@ Along a path each sample starts from the previous sample's answer (warm start).
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv as _posv
 
 from psm_model.errors import DimensionError, InvalidChoiceError
 from psm_model.ik.geometry import ARM_JOINTS, HOME_CONFIGURATION
@@ -95,14 +97,22 @@ class IterativeOptions:
         return self
 
 
-def _projected_dls_step(j_arm, error, damping, q_arm, lower_arm, upper_arm):
-    """Eq 10, ``J^T (J J^T + D)^-1 e``, without the joints resting on a limit and pushed outwards."""
-    step = j_arm.T @ np.linalg.solve(j_arm @ j_arm.T + damping, error)
+def _dls_step(j_arm, error, shift):
+    """Eq 10: ``J^T (J J^T + D)^-1 e`` (Cholesky; least squares if J J^T + D is singular)."""
+    _, solution, info = _posv(j_arm @ j_arm.T + shift, error)
+    if info != 0:
+        solution = np.linalg.lstsq(j_arm @ j_arm.T + shift, error, rcond=None)[0]
+    return j_arm.T @ solution
+
+
+def _projected_dls_step(j_arm, error, shift, q_arm, lower_arm, upper_arm):
+    """:func:`_dls_step` without the joints resting on a limit and pushed outwards."""
+    step = _dls_step(j_arm, error, shift)
     blocked = ((q_arm <= lower_arm) & (step < 0.0)) | ((q_arm >= upper_arm) & (step > 0.0))
     if blocked.any():
         j_free = j_arm.copy()
         j_free[:, blocked] = 0.0
-        step = j_free.T @ np.linalg.solve(j_free @ j_free.T + damping, error)
+        step = _dls_step(j_free, error, shift)
     return step
 
 
@@ -152,17 +162,90 @@ def solve_iterative(psm, position, rotation=None, q_previous=None, options: Iter
     fid = psm.frame_id(frame)
     lower = model.lowerPositionLimit.copy()
     upper = model.upperPositionLimit.copy()
-    rows = 6 if pose_mode else 3
-    lower_arm, upper_arm = lower[:6] + 1e-12, upper[:6] - 1e-12
     arm = len(ARM_JOINTS)
+    rows = 6 if pose_mode else 3
+    lower_arm, upper_arm = lower[:arm] + 1e-12, upper[:arm] - 1e-12
     damping = float(options.damping) ** 2 * np.eye(rows)
-    tol_p, tol_w = float(options.position_tolerance), float(options.orientation_tolerance)
+    identity = np.eye(rows)
+    tol_p2, tol_w2 = float(options.position_tolerance) ** 2, float(options.orientation_tolerance) ** 2
     threshold = float(options.gradient_threshold)
     cap = int(options.max_iterations)
+    far_gradient = options.far_step == "gradient"
     reference = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     compute_jacobian = pin.computeFrameJacobian
     log3 = pin.log3
-    norm = np.linalg.norm
+    sqrt = math.sqrt
+
+    def evaluate(q, p_target, r_target):
+        """Jacobian (6, nv), error (rows,), squared position and orientation errors at q."""
+        jacobian = compute_jacobian(model, data, q, fid, reference)
+        placement = data.oMf[fid]
+        error = np.empty(rows)
+        error[:3] = p_target - placement.translation
+        e_p2 = error[:3] @ error[:3]
+        if r_target is None:
+            return jacobian, error, e_p2, 0.0
+        error[3:] = log3(r_target @ placement.rotation.T)
+        return jacobian, error, e_p2, error[3:] @ error[3:]
+
+    def attempt(q, p_target, r_target, trace):
+        """One run from q; returns (q, converged, iterations, e_p2, e_w2)."""
+        converged = False
+        mu = 0.0
+        jacobian, error, e_p2, e_w2 = evaluate(q, p_target, r_target)
+        size = sqrt(e_p2 + e_w2)
+        iteration = 0
+        while True:
+            if trace is not None:
+                trace.append(size)
+            if e_p2 <= tol_p2 and e_w2 <= tol_w2:
+                converged = True
+                break
+            if iteration == cap:
+                break
+            iteration += 1
+            far = size > threshold
+            j_arm = jacobian[:rows, :arm]
+            if far and far_gradient:
+                step = _projected_gradient_step(j_arm, error, q[:arm], lower_arm, upper_arm)
+            else:
+                if far:
+                    if mu == 0.0:
+                        mu = MU_START * float(np.einsum("ij,ij->", j_arm, j_arm)) / rows
+                    shift = mu * identity
+                else:
+                    shift = damping
+                step = _dls_step(j_arm, error, shift)
+            trial = q.copy()
+            trial[:arm] += step
+            if not ((trial >= lower).all() and (trial <= upper).all()):
+                if not (far and far_gradient):
+                    step = _projected_dls_step(j_arm, error, shift, q[:arm], lower_arm, upper_arm)
+                trial = q.copy()
+                trial[:arm] += step
+                np.clip(trial, lower, upper, out=trial)
+            evaluated = evaluate(trial, p_target, r_target)
+            trial_size = sqrt(evaluated[2] + evaluated[3])
+            if far and not far_gradient:
+                if trial_size >= size:  # the step did not help: damp more (towards gradient) and retry
+                    mu *= 4.0
+                    continue
+                mu /= 3.0
+            q = trial
+            jacobian, error, e_p2, e_w2 = evaluated
+            size = trial_size
+        return q, converged, iteration, e_p2, e_w2
+
+    def aimed_seed(p_target, roll):
+        """A restart seed: the straight tool aimed at the target, with the given roll."""
+        seed = start.copy()
+        distance = float(np.linalg.norm(p_target))
+        seed[0] = np.arctan2(p_target[0], -p_target[2])
+        seed[1] = np.arcsin(np.clip(-p_target[1] / distance, -1.0, 1.0))
+        seed[2] = distance
+        seed[3] = roll
+        seed[4:6] = 0.0
+        return np.clip(seed, lower, upper)
 
     count = len(targets_p)
     q_out = np.empty((count, arm))
@@ -171,80 +254,17 @@ def solve_iterative(psm, position, rotation=None, q_previous=None, options: Iter
     position_error = np.empty(count)
     orientation_error = np.zeros(count)
     history = [] if options.record_history else None
-    q = np.zeros(model.nq)
-    q[: len(seed)] = seed
-    np.clip(q, lower, upper, out=q)
-    start = q.copy()
-    identity = np.eye(rows)
-    far_gradient = options.far_step == "gradient"
-
-    def evaluate(q, p_target, r_target):
-        jacobian = compute_jacobian(model, data, q, fid, reference)
-        placement = data.oMf[fid]
-        error = np.empty(rows)
-        error[:3] = p_target - placement.translation
-        e_p = norm(error[:3])
-        e_w = 0.0
-        if r_target is not None:
-            error[3:] = log3(r_target @ placement.rotation.T)
-            e_w = norm(error[3:])
-        return jacobian, error, e_p, e_w, norm(error)
-
-    def attempt(q, p_target, r_target, trace):
-        """One damped-Newton run from q; returns (q, converged, iterations, e_p, e_w)."""
-        converged = False
-        mu = 0.0
-        jacobian, error, e_p, e_w, size = evaluate(q, p_target, r_target)
-        iteration = 0
-        while True:
-            if trace is not None:
-                trace.append(size)
-            if e_p <= tol_p and e_w <= tol_w:
-                converged = True
-                break
-            if iteration == cap:
-                break
-            iteration += 1
-            far = size > threshold
-            j_arm = jacobian[:rows, :arm]
-            if far:
-                if far_gradient:
-                    step = _projected_gradient_step(j_arm, error, q[:arm], lower_arm, upper_arm)
-                else:
-                    if mu == 0.0:
-                        mu = MU_START * float(np.einsum("ij,ij->", j_arm, j_arm)) / rows
-                    step = _projected_dls_step(j_arm, error, mu * identity, q[:arm], lower_arm, upper_arm)
-            else:
-                step = _projected_dls_step(j_arm, error, damping, q[:arm], lower_arm, upper_arm)
-            trial = q.copy()
-            trial[:arm] += step
-            np.clip(trial, lower, upper, out=trial)
-            evaluated = evaluate(trial, p_target, r_target)
-            if far and not far_gradient:
-                if evaluated[4] >= size:  # the step did not help: damp more (towards gradient) and retry
-                    mu *= 4.0
-                    continue
-                mu /= 3.0
-            q = trial
-            jacobian, error, e_p, e_w, size = evaluated
-        return q, converged, iteration, e_p, e_w
-
-    def aimed_seed(p_target, roll):
-        """A restart seed: the straight tool aimed at the target, with the given roll."""
-        seed = start.copy()
-        distance = norm(p_target)
-        seed[0] = np.arctan2(p_target[0], -p_target[2])
-        seed[1] = np.arcsin(np.clip(-p_target[1] / distance, -1.0, 1.0))
-        seed[2] = distance
-        seed[3] = roll
-        seed[4:6] = 0.0
-        return np.clip(seed, lower, upper)
+    start = np.zeros(model.nq)
+    start[: len(seed)] = seed
+    np.clip(start, lower, upper, out=start)
+    q = start.copy()
+    near_rcm = (targets_p * targets_p).sum(axis=1) < RCM_DISTANCE_MIN ** 2
 
     for k in range(count):
         if not options.warm_start:
             q = start.copy()
         p_target = targets_p[k]
-        if norm(p_target) < RCM_DISTANCE_MIN:
+        if near_rcm[k]:
             q_out[k] = q[:arm]
             status[k] = IKStatus.NEAR_RCM
             position_error[k] = np.nan
@@ -254,19 +274,19 @@ def solve_iterative(psm, position, rotation=None, q_previous=None, options: Iter
             continue
         r_target = targets_r[k] if pose_mode else None
         trace = [] if history is not None else None
-        q, converged, iteration, e_p, e_w = attempt(q, p_target, r_target, trace)
+        q, converged, iteration, e_p2, e_w2 = attempt(q, p_target, r_target, trace)
         for restart in range(options.restarts if not converged else 0):
             retry = aimed_seed(p_target, RESTART_ROLLS[restart % len(RESTART_ROLLS)])
             candidate = attempt(retry, p_target, r_target, trace)
             iteration += candidate[2]
-            if candidate[1] or candidate[3] + candidate[4] < e_p + e_w:
-                q, converged, _, e_p, e_w = candidate
+            if candidate[1] or candidate[3] + candidate[4] < e_p2 + e_w2:
+                q, converged, _, e_p2, e_w2 = candidate
             if converged:
                 break
         q_out[k] = q[:arm]
         iterations[k] = iteration
-        position_error[k] = e_p
-        orientation_error[k] = e_w
+        position_error[k] = sqrt(e_p2)
+        orientation_error[k] = sqrt(e_w2)
         if not converged:
             status[k] = IKStatus.NOT_CONVERGED
         if trace is not None:
@@ -277,7 +297,7 @@ def solve_iterative(psm, position, rotation=None, q_previous=None, options: Iter
     reasons = {}
     for k in np.flatnonzero(status):
         if status[k] == IKStatus.NEAR_RCM:
-            distance = norm(targets_p[k])
+            distance = float(np.linalg.norm(targets_p[k]))
             reasons[int(k)] = f"target {distance * 1000:.3g} mm from the RCM (minimum {RCM_DISTANCE_MIN * 1000:g} mm)"
             continue
         at_limit = [ARM_JOINTS[j] for j in range(arm)

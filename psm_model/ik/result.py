@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from enum import IntEnum
 
 import numpy as np
@@ -24,7 +23,6 @@ class IKStatus(IntEnum):
     NOT_CONVERGED = 4
 
 
-@dataclass
 class IKResult:
     """Joint solutions for a batch of tool-tip targets.
 
@@ -37,7 +35,8 @@ class IKResult:
         q: arm joints (yaw, pitch, insertion, roll, wrist_pitch, wrist_yaw), (N, 6) [rad, m].
         status: :class:`IKStatus` codes, (N,) int.
         reasons: row index -> one-line reason, for every row whose status is not OK.
-        position_error: |p_target - p(q)| as the solver measured it [m], (N,).
+        position_error: |p_target - p(q)| as the solver measured it [m], (N,) (the closed form
+            computes it on first access, through the numpy FK of its geometry).
         orientation_error: rotation angle between target and achieved tip orientation [rad],
             (N,); zeros for position-only solves.
         method: ``"closed-form"`` or ``"iterative"``.
@@ -48,20 +47,51 @@ class IKResult:
         t: sample times [s] when the targets had them, else None.
     """
 
-    q: np.ndarray
-    status: np.ndarray
-    reasons: dict = field(default_factory=dict)
-    position_error: np.ndarray | None = None
-    orientation_error: np.ndarray | None = None
-    method: str = ""
-    mode: str = "pose"
-    iterations: np.ndarray | None = None
-    history: list | None = None
-    t: np.ndarray | None = None
+    def __init__(self, q, status, reasons=None, position_error=None, orientation_error=None, method="",
+                 mode="pose", iterations=None, history=None, t=None, residuals=None):
+        self.q = q
+        self.status = status
+        self.reasons = {} if reasons is None else reasons
+        self._position_error = position_error
+        self._orientation_error = orientation_error
+        self._residuals = residuals
+        self.method = method
+        self.mode = mode
+        self.iterations = iterations
+        self.history = history
+        self.t = t
+
+    def _compute_residuals(self) -> None:
+        if self._residuals is not None and (self._position_error is None or self._orientation_error is None):
+            self._position_error, self._orientation_error = self._residuals()
+            self._residuals = None
+
+    @property
+    def position_error(self) -> np.ndarray | None:
+        """Position residual per sample [m], (N,)."""
+        self._compute_residuals()
+        return self._position_error
+
+    @position_error.setter
+    def position_error(self, value) -> None:
+        self._position_error = value
+
+    @property
+    def orientation_error(self) -> np.ndarray | None:
+        """Orientation residual per sample [rad], (N,)."""
+        self._compute_residuals()
+        return self._orientation_error
+
+    @orientation_error.setter
+    def orientation_error(self, value) -> None:
+        self._orientation_error = value
+
+    def __repr__(self) -> str:
+        return (f"IKResult(method={self.method!r}, mode={self.mode!r}, samples={len(self.q)}, "
+                f"failed={int(np.count_nonzero(self.status))})")
 
     def __len__(self) -> int:
         return len(self.q)
-
     @property
     def ok(self) -> bool:
         """Whether every sample succeeded."""

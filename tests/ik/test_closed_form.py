@@ -121,18 +121,21 @@ def test_roll_stays_on_the_branch_nearest_the_previous_sample(full_psm):
     geometry = geometry_of(full_psm)
     q = np.tile([0.2, -0.1, 0.12, 0.0, 0.3, -0.2], (60, 1))
     q[:, 3] = np.linspace(2.0, 4.4, 60)  # passes pi: the principal value would jump by 2 pi
-    result = solve_pose(geometry, geometry.forward_kinematics(q))
+    result = solve_pose(geometry, geometry.forward_kinematics(q), path=True)
     assert_close(result.q, q, atol=1e-10, what="roll continuous through pi")
-    backwards = solve_pose(geometry, geometry.forward_kinematics(q[::-1]), q_previous=q[-1])
+    independent = solve_pose(geometry, geometry.forward_kinematics(q))  # each roll principal
+    assert_close(independent.q[:, 3], np.where(q[:, 3] > np.pi, q[:, 3] - 2 * np.pi, q[:, 3]), atol=1e-10,
+                 what="independent poses: principal roll")
+    backwards = solve_pose(geometry, geometry.forward_kinematics(q[::-1]), q_previous=q[-1], path=True)
     assert_close(backwards.q, q[::-1], atol=1e-10, what="roll from q_previous")
     # beyond the roll limit (4.538) the branch jumps by 2 pi, exactly and within the limits
     q[:, 3] = np.linspace(4.0, 5.0, 60)
-    jumped = solve_pose(geometry, geometry.forward_kinematics(q), q_previous=q[0])
+    jumped = solve_pose(geometry, geometry.forward_kinematics(q), q_previous=q[0], path=True)
     assert jumped.ok
     expected = np.where(q[:, 3] > geometry.upper[3], q[:, 3] - 2 * np.pi, q[:, 3])
     assert_close(jumped.q[:, 3], expected, atol=1e-10, what="roll jumps only where the limit forces it")
     # without a previous sample the path starts on the principal value and stays continuous
-    principal = solve_pose(geometry, geometry.forward_kinematics(q))
+    principal = solve_pose(geometry, geometry.forward_kinematics(q), path=True)
     assert_close(principal.q[:, 3], q[:, 3] - 2 * np.pi, atol=1e-10, what="principal start, continuous")
 
 
