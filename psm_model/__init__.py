@@ -23,6 +23,7 @@ from psm_model.errors import (
     UnknownFrameError,
     UnknownJointError,
     UnreachableError,
+    ViewerServerError,
 )
 from psm_model.mimic import MimicMap
 from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel, load_model
@@ -47,6 +48,7 @@ __all__ = [
     "UnknownFrameError",
     "UnknownJointError",
     "UnreachableError",
+    "ViewerServerError",
     "available_parameter_sets",
     "load_model",
     "load_parameter_set",

@@ -94,3 +94,7 @@ class UnreachableError(PsmModelError):
         more = f" (and {len(self.rows) - 5} more)" if len(self.rows) > 5 else ""
         of = f" of {total}" if total is not None else ""
         super().__init__(f"{len(self.rows)}{of} targets unreachable: {shown}{more}")
+
+
+class ViewerServerError(PsmModelError):
+    """The meshcat server of the live viewer could not start or stopped answering."""

@@ -25,15 +25,11 @@ import meshcat
 import umsgpack
 import zmq
 
-from psm_model.errors import PsmModelError
+from psm_model.errors import ViewerServerError
 
 logger = logging.getLogger(__name__)
 
 _SCRIPT = Path(__file__).with_name("_meshcat_server.py")
-
-
-class ViewerServerError(PsmModelError):
-    """The meshcat server could not start or stopped answering."""
 
 
 class ServerWindow:
