@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from psm_model import trajectory
+from psm_model._files import _file_mode
 from psm_model.cli._common import add_model_options, add_verbosity, configure_logging, report_errors
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
 from psm_model.io import ARM_JOINTS, format_rows, read_targets, write_text_atomically
@@ -202,23 +203,19 @@ def main(argv=None) -> int:
 
 
 def _write_bytes_atomically(path: Path, payload: bytes) -> None:
-    folder = path.parent if str(path.parent) else Path(".")
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+    """Binary twin of :func:`psm_model._files.write_text_atomically` (same folder and mode rules)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    mode = _file_mode(path)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(handle, mode)
         with os.fdopen(handle, "wb") as stream:
             stream.write(payload)
-        os.chmod(temporary, 0o666 & ~_umask())
         os.replace(temporary, path)
     except BaseException:
         if os.path.exists(temporary):
             os.unlink(temporary)
         raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def _plot_png(label, target, achieved, position_residual, orientation_residual, result) -> bytes:

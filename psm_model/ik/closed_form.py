@@ -67,16 +67,20 @@ def as_poses(transform_tip_to_rcm, name: str = "transform_tip_to_rcm") -> tuple[
     return poses, single
 
 
-def _rotation_defect(x, y, z):
+def _rotation_defect(columns):
     """Largest deviation of the columns (x, y, z) from a right-handed orthonormal triple.
 
-    Works on (3, N) blocks: |x|^2 - 1, |y|^2 - 1, |z|^2 - 1, x . y and (x X y) . z - 1 vanish
-    exactly for a rotation (with unit x, y orthogonal, those force z = x X y).
+    ``columns`` is (3, 3, N) (column, row, sample). The Gram matrix must be the identity
+    and ``(x X y) . z = 1`` (with orthonormal columns the determinant is +-1).
     """
-    cross = np.stack([x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]])
-    terms = np.stack([(x * x).sum(0) - 1.0, (y * y).sum(0) - 1.0, (z * z).sum(0) - 1.0, (x * y).sum(0),
-                      (cross * z).sum(0) - 1.0])
-    return np.abs(terms).max(axis=0)
+    gram = np.einsum("cin,din->cdn", columns, columns)
+    gram[0, 0] -= 1.0
+    gram[1, 1] -= 1.0
+    gram[2, 2] -= 1.0
+    x, y, z = columns
+    determinant = (z[0] * (x[1] * y[2] - x[2] * y[1]) + z[1] * (x[2] * y[0] - x[0] * y[2])
+                   + z[2] * (x[0] * y[1] - x[1] * y[0]))
+    return np.maximum(np.abs(gram).reshape(9, -1).max(axis=0), np.abs(determinant - 1.0))
 
 
 def _previous_vector(q_previous):
@@ -202,7 +206,7 @@ def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, pat
     lower, upper = geometry.lower_limits, geometry.upper_limits
     block = np.ascontiguousarray(poses[:, :3, :].transpose(2, 1, 0))  # (column, row, N)
     x_tip, y_tip, z_tip, p = block
-    defect = _rotation_defect(x_tip, y_tip, z_tip)
+    defect = _rotation_defect(block[:3])
     if not np.all(defect <= ROTATION_TOLERANCE):
         bad = int(np.flatnonzero(~(defect <= ROTATION_TOLERANCE))[0])
         raise DimensionError(f"transform_tip_to_rcm: sample {bad} is not a rotation (R^T R != I or det < 0)")

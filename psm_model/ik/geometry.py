@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -63,15 +64,15 @@ class PsmGeometry:
     rcm_distance_min: float = 1e-3
     source: str = ""
 
-    @property
+    @cached_property
     def lower_limits(self) -> np.ndarray:
-        """Lower limits of the six arm joints, shape (6,)."""
-        return np.array(self.lower, dtype=float)
+        """Lower limits of the six arm joints, shape (6,) (read-only)."""
+        return _read_only(self.lower)
 
-    @property
+    @cached_property
     def upper_limits(self) -> np.ndarray:
-        """Upper limits of the six arm joints, shape (6,)."""
-        return np.array(self.upper, dtype=float)
+        """Upper limits of the six arm joints, shape (6,) (read-only)."""
+        return _read_only(self.upper)
 
     @classmethod
     def from_model(cls, psm, tolerance: float = 1e-9) -> "PsmGeometry":
@@ -180,6 +181,12 @@ def dot3(a, b):
 def cross3(a, b):
     """a x b"""
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _read_only(values) -> np.ndarray:
+    array = np.array(values, dtype=float)
+    array.setflags(write=False)
+    return array
 
 
 def shaft_axes(ops, yaw, pitch):
