@@ -63,7 +63,8 @@ class IterativeOptions:
             adaptive damping mu, which grows towards the gradient step ``J^T e / mu`` when a
             step fails and shrinks when it succeeds) or ``"gradient"`` (the report's plain
             gradient step, with the Cauchy length; slow from far away).
-        warm_start: start each sample from the previous answer (else from the seed).
+        warm_start: start each sample from the previous answer, extrapolated linearly from
+            the two before it when both converged (else every sample from the seed).
         restarts: when a sample does not converge, retry it this many times from the
             straight tool aimed at the target with roll 0, pi/2, -pi/2, pi (the attempt with
             the smallest final error is kept); 0 disables.
@@ -263,6 +264,11 @@ def solve_iterative(psm, position, rotation=None, q_previous=None, options: Iter
     for k in range(count):
         if not options.warm_start:
             q = start.copy()
+        elif k >= 2 and status[k - 1] == IKStatus.OK and status[k - 2] == IKStatus.OK:
+            # along a path, start from the linear extrapolation of the last two answers
+            q = q.copy()
+            q[:arm] += q_out[k - 1] - q_out[k - 2]
+            np.clip(q, lower, upper, out=q)
         p_target = targets_p[k]
         if near_rcm[k]:
             q_out[k] = q[:arm]
