@@ -214,7 +214,35 @@ def dynamics(full, simplified) -> dict:
     home = np.array([*HOME_CONFIGURATION, 0.0])
     return {"paths": paths, "weightless_line": open_loop["feedforward"],
             "gravity_home": {"q": home, "full": gravity_efforts(backend, home[None])[0],
-                             "simplified": gravity_efforts(simplified_backend, home[None])[0]}}
+                             "simplified": gravity_efforts(simplified_backend, home[None])[0],
+                             "full_pitch_by_body": pitch_gravity_by_body(full, home)}}
+
+
+def pitch_gravity_by_body(psm, q) -> dict:
+    """Each body's share of the gravity effort on ``pitch`` at q (7,): body -> (mass [kg], effort [N m]).
+
+    On the mimic-free tree with every other body's inertia zeroed, mapped to the actuated
+    joints by the mimic map (tau = G^T tau_full).
+    """
+    import pinocchio as pin
+
+    tree = psm.full_model
+    matrix = psm.mimic_map.matrix
+    q_full = matrix @ q + psm.mimic_map.offset
+    bodies = {}
+    for frame in tree.frames:  # the first body frame of each joint is its link (later ones are fixed children)
+        if frame.type == pin.FrameType.BODY:
+            bodies.setdefault(frame.parentJoint, frame.name)
+    pitch = psm.joint_names.index("pitch")
+    shares = {}
+    for joint in range(1, tree.njoints):
+        single = tree.copy()
+        for other in range(1, tree.njoints):
+            if other != joint:
+                single.inertias[other] = pin.Inertia.Zero()
+        effort = matrix.T @ pin.computeGeneralizedGravity(single, single.createData(), q_full)
+        shares[bodies.get(joint, tree.names[joint])] = (float(tree.inertias[joint].mass), float(effort[pitch]))
+    return shares
 
 
 # ------------------------------------------------------------------------------ tables (sections 3.1-3.2)
@@ -645,7 +673,10 @@ def summary(crown, report, dyn, tab, full) -> dict:
     gravity_home = dyn["gravity_home"]
     efforts["gravity_at_home"] = {"q": _floats(gravity_home["q"]),
                                   "full": dict(zip(joints, _floats(gravity_home["full"]))),
-                                  "simplified": dict(zip(joints, _floats(gravity_home["simplified"])))}
+                                  "simplified": dict(zip(joints, _floats(gravity_home["simplified"]))),
+                                  "full_pitch_by_body": {body: {"mass_kg": mass, "pitch_effort_N_m": effort}
+                                                         for body, (mass, effort) in
+                                                         gravity_home["full_pitch_by_body"].items()}}
     open_loop = dyn["weightless_line"]
     simulation["line_feedforward_gravity_off"] = open_loop.metrics()
     out["efforts"] = efforts

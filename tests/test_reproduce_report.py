@@ -224,3 +224,19 @@ def test_bad_output_folder_is_one_line_and_exit_2(repo_root, tmp_path):
     assert completed.stderr.count("\n") == 1 and "error" in completed.stderr and "a_file" in completed.stderr
     assert "Traceback" not in completed.stderr
     assert blocker.read_text() == "x"
+
+
+def test_pitch_gravity_shares_of_the_parallelogram_bodies(summary):
+    # The back and front bars carry their share of link 2's mass at the RCM (link 2's centre of
+    # mass) while turning about their pivots A and F, 0.5185 m and 0.4285 m from the RCM along
+    # the horizontal (dvrk_model pivots, docs/model.md): a weight on that lever at home.
+    home = summary["efforts"]["gravity_at_home"]
+    shares = home["full_pitch_by_body"]
+    for body, lever in (("back_bar_link", 0.5185), ("front_bar_link", 0.4285)):
+        assert_close(shares[body]["pitch_effort_N_m"], -shares[body]["mass_kg"] * 9.81 * lever, atol=1e-9,
+                     what=f"{body} gravity on pitch")
+    assert_close(sum(s["mass_kg"] for s in shares.values()), sum(REPORT_MASSES), atol=1e-12, what="total mass")
+    assert_close(sum(s["pitch_effort_N_m"] for s in shares.values()), home["full"]["pitch"], atol=1e-9,
+                 what="sum of the bodies' shares")
+    for body in ("carrier_link", "insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link", "jaw_link"):
+        assert abs(shares[body]["pitch_effort_N_m"]) < 1e-12, body  # turning about the RCM, centre of mass below it
