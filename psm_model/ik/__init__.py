@@ -58,9 +58,10 @@ def targets_of(targets):
     if hasattr(targets, "position"):
         position = np.asarray(targets.position, dtype=float)
         rotation = getattr(targets, "rotation", None)
-        quaternion = getattr(targets, "quaternion", None)
-        if rotation is None and quaternion is not None:
-            rotation = Rotation.from_quat(np.asarray(quaternion, dtype=float)).as_matrix()
+        if rotation is None:
+            quaternion = getattr(targets, "quaternion", None)
+            if quaternion is not None:
+                rotation = Rotation.from_quat(np.asarray(quaternion, dtype=float)).as_matrix()
         if rotation is not None:
             rotation = np.asarray(rotation, dtype=float)
     else:

@@ -15,7 +15,7 @@ Branches: ``x5 = +u`` is the only solution unless the wrist-yaw point is within
 ``-shaft_offset`` (15.6 mm, tool 400006) of the RCM; there ``x5 = -u`` is tried too, and the
 one within the limits (nearest the previous sample) wins. Roll has a second solution 2 pi
 away when ``|roll| > 2 pi - 4.538``; along a path roll stays on the branch nearest the
-previous sample (``numpy.unwrap``), jumping only when the limits force it.
+previous sample (unwrapped), jumping only when the limits force it.
 
 Singular targets (measure zero, both need insertion below 16 mm) are solved with the free
 parameter taken from the previous sample: ``P6`` on the wrist-yaw axis line through the RCM
@@ -154,7 +154,9 @@ def _within(q, lower, upper):
 def _roll_branches(q4, lower, upper, reference, path: bool):
     """Move roll by 2 pi turns: continuous along a path, nearest ``reference`` at its start."""
     if path and len(q4) > 1:
-        q4 = np.unwrap(q4)
+        # unwrap: each sample on the 2 pi turn nearest the previous one
+        q4 = q4.copy()
+        q4[1:] -= _TWO_PI * np.cumsum(np.round(np.diff(q4) / _TWO_PI))
     start = 0.0 if reference is None else reference
     if path:
         q4 = q4 + _TWO_PI * np.round((start - q4[0]) / _TWO_PI)
