@@ -233,13 +233,12 @@ def _world_poses(tree: RigidBodyTree, motion: _Motion) -> tuple[np.ndarray, np.n
         if parent < 0:
             R[i], p[i] = motion.rotation[i], motion.translation[i]
         else:
-            Rp = R[parent]
-            # R_p R_i, column by column
-            R[i] = np.stack([_rotate(Rp, motion.rotation[i][:, k]) for k in range(3)], axis=1)
-            p[i] = p[parent] + _rotate(Rp, motion.translation[i])
+            np.einsum("ijn,jkn->ikn", R[parent], motion.rotation[i], out=R[i])
+            np.add(p[parent], _rotate(R[parent], motion.translation[i]), out=p[i])
     return R, p
 
 
+@lru_cache(maxsize=64)
 def _body_parameters(tree: RigidBodyTree):
     """Mass (nb,), centre of mass in the body frame (nb, 3) and inertia about it (nb, 3, 3)."""
     G = tree.inertias
@@ -262,42 +261,43 @@ def mass_matrix(tree: RigidBodyTree, q_full) -> np.ndarray:
         (nb, nb) or (N, nb, nb) [kg m^2] / [kg m] / [kg].
     """
     q, single = as_batch(q_full, tree.size, "q")
-    count, nb = q.shape
+    M = np.empty((len(q), tree.size, tree.size))
+    for start in range(0, len(q), CHUNK):
+        part = slice(start, start + CHUNK)
+        M[part] = _mass_matrix(tree, q[part])
+    return M[0] if single else M
+
+
+def _mass_matrix(tree: RigidBodyTree, q: np.ndarray) -> np.ndarray:
+    nb = tree.size
     R, p = _world_poses(tree, _Motion(tree, q))
     mass, com, inertia_at_com = _body_parameters(tree)
-    # each body's spatial inertia in the world frame, as (mass, first moment h = m c_w, rotational
-    # inertia about the world origin I_o = R I_c R^T - m [c_w]^2), summed into composites
-    comp_mass = np.broadcast_to(mass[:, None], (nb, count)).copy()
-    comp_h = np.empty((nb, 3, count))
-    comp_I = np.empty((nb, 3, 3, count))
-    screws = np.empty((nb, 6, count))  # S_k(q) = Ad_{T_k} A_k
-    for i in range(nb):
-        c_world = _rotate(R[i], com[i][:, None]) + p[i]
-        comp_h[i] = mass[i] * c_world
-        R_I = np.einsum("ijn,jk->ikn", R[i], inertia_at_com[i])
-        rotated = np.einsum("ikn,lkn->iln", R_I, R[i])
-        cc = np.einsum("in,jn->ijn", c_world, c_world)
-        comp_I[i] = rotated + mass[i] * (np.einsum("iin->n", cc) * np.eye(3)[:, :, None] - cc)  # - m [c]^2
-        w = _rotate(R[i], tree.screws[i, :3][:, None])
-        screws[i, :3] = w
-        screws[i, 3:] = _cross(p[i], w) + _rotate(R[i], tree.screws[i, 3:][:, None])
+    # each body's spatial inertia in the world frame as (mass m, first moment h = m c_w,
+    # rotational inertia about the world origin I_o = R I_c R^T - m [c_w]^2), all bodies at once
+    c_world = np.einsum("bijn,bj->bin", R, com) + p
+    h = mass[:, None, None] * c_world
+    I_o = np.einsum("bikn,blkn->biln", np.einsum("bijn,bjk->bikn", R, inertia_at_com), R)
+    squared = np.einsum("bin,bin->bn", c_world, c_world)
+    I_o += mass[:, None, None, None] * (squared[:, None, None, :] * np.eye(3)[None, :, :, None]
+                                        - c_world[:, :, None, :] * c_world[:, None, :, :])
+    # composite inertias: each body plus everything it carries
+    comp_m = np.broadcast_to(mass[:, None], (nb, q.shape[0])).copy()
     for i in range(nb - 1, -1, -1):
         parent = tree.parents[i]
         if parent >= 0:
-            comp_mass[parent] += comp_mass[i]
-            comp_h[parent] += comp_h[i]
-            comp_I[parent] += comp_I[i]
-    M = np.zeros((count, nb, nb))
-    for j in range(nb):
-        w, lin = screws[j, :3], screws[j, 3:]
-        # Ic S = (I_o w + h x v, m v - h x w)
-        F = np.concatenate([_rotate(comp_I[j], w) + _cross(comp_h[j], lin),
-                            comp_mass[j] * lin - _cross(comp_h[j], w)])
-        support = list(tree.supports[j])
-        values = np.einsum("in,kin->nk", F, screws[support])  # S_k . Ic_j S_j, k supporting j
-        M[:, j, support] = values
-        M[:, support, j] = values
-    return M[0] if single else M
+            comp_m[parent] += comp_m[i]
+            h[parent] += h[i]
+            I_o[parent] += I_o[i]
+    # the space screws S_k(q) = Ad_{T_k} A_k = (R w, p x R w + R v)
+    w = np.einsum("bijn,bj->bin", R, tree.screws[:, :3])
+    v = _cross(p, w) + np.einsum("bijn,bj->bin", R, tree.screws[:, 3:])
+    # Ic_j S_j = (I_o w + h x v, m v - h x w)
+    F_w = np.einsum("bijn,bjn->bin", I_o, w) + _cross(h, v)
+    F_v = comp_m[:, None, :] * v - _cross(h, w)
+    # [j, k] = S_k . Ic_j S_j for every k supporting j; the rest follows by symmetry
+    pairs = np.einsum("jin,kin->njk", F_w, w) + np.einsum("jin,kin->njk", F_v, v)
+    lower = np.where(tree.support_mask, pairs, 0.0)
+    return lower + np.swapaxes(lower, 1, 2) - lower * np.eye(nb)
 
 
 def kinetic_energy(tree: RigidBodyTree, q_full, v_full) -> np.ndarray:
