@@ -60,6 +60,7 @@ class CartesianPath:
         acceleration: tip linear accelerations [m/s^2], (N, 3), or None.
         angular_velocity: tip angular velocities in rcm_link [rad/s], (N, 3), or None.
         name: what the path is, for messages and plots.
+        angular_acceleration: tip angular accelerations in rcm_link [rad/s^2], (N, 3), or None.
     """
 
     t: np.ndarray
@@ -69,6 +70,7 @@ class CartesianPath:
     acceleration: np.ndarray | None = None
     angular_velocity: np.ndarray | None = None
     name: str = "path"
+    angular_acceleration: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.t)
@@ -259,7 +261,8 @@ def _positive(value, name: str) -> float:
 def _fixed_orientation_path(t, position, velocity, acceleration, orientation, name) -> CartesianPath:
     rotation = np.broadcast_to(as_orientation(orientation), (len(t), 3, 3)).copy()
     return CartesianPath(t=t, position=position, rotation=rotation, velocity=velocity, acceleration=acceleration,
-                         angular_velocity=np.zeros_like(position), name=name)
+                         angular_velocity=np.zeros_like(position), name=name,
+                         angular_acceleration=np.zeros_like(position))
 
 
 def crown(samples: int = 200, duration: float = 10.0, radius: float | None = None, amplitude: float | None = None,
@@ -397,12 +400,13 @@ def cartesian_quintic(start, end, samples: int, duration: float, orientation=Non
     if end_orientation is None:
         return _fixed_orientation_path(t, position, velocity, acceleration, r0, name)
     r1 = as_orientation(end_orientation)
-    _, s, s_dot, _ = time_scaling(samples, duration, "quintic")
+    _, s, s_dot, s_ddot = time_scaling(samples, duration, "quintic")
     axis_angle = Rotation.from_matrix(r0.T @ r1).as_rotvec()
     rotation = r0 @ Rotation.from_rotvec(s[:, None] * axis_angle).as_matrix()
-    angular_velocity = (s_dot[:, None] * axis_angle) @ r0.T  # in rcm_link: R0 (s_dot w)
+    axis_in_rcm = r0 @ axis_angle  # R(s) w = R0 w: the axis does not turn
     return CartesianPath(t=t, position=position, rotation=rotation, velocity=velocity, acceleration=acceleration,
-                         angular_velocity=angular_velocity, name=name)
+                         angular_velocity=s_dot[:, None] * axis_in_rcm, name=name,
+                         angular_acceleration=s_ddot[:, None] * axis_in_rcm)
 
 
 #: Path generators by name, as ``psm-ik`` offers them.

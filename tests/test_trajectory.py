@@ -98,6 +98,8 @@ def test_cartesian_quintic_turns_on_the_geodesic():
     skew = np.einsum("nij,nkj->nik", d_rotation, path.rotation[1:-1])
     omega = np.stack([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], axis=1)
     assert_close(omega, path.angular_velocity[1:-1], atol=1e-6, what="angular velocity")
+    assert_close(path.angular_acceleration[1:-1], _central_difference(path.angular_velocity, path.t), atol=5e-6,
+                 what="angular acceleration")
     assert_close(path.quaternion, Rotation.from_matrix(path.rotation).as_quat(), atol=0, what="quaternions")
 
 

@@ -12,6 +12,8 @@ Quick use::
     psm.forward_kinematics(result.configurations())    # (N, 4, 4), back through Pinocchio
 
 Targets are tool-tip poses or positions in ``rcm_link``; see :func:`solve_path`.
+:func:`joint_path` adds the joint velocities and accelerations of a Cartesian path (through
+the tip Jacobian), e.g. as a reference trajectory for inverse dynamics.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from psm_model.errors import DimensionError, InvalidChoiceError
 from psm_model.ik.closed_form import pose_residuals, solve_pose, solve_position
 from psm_model.ik.geometry import ARM_JOINTS, HOME_CONFIGURATION, PsmGeometry
 from psm_model.ik.iterative import IterativeOptions, solve_iterative
+from psm_model.ik.rates import joint_path
 from psm_model.ik.result import IKResult, IKStatus
 
 #: Method names.
@@ -148,6 +151,7 @@ __all__ = [
     "MODES",
     "PsmGeometry",
     "geometry_of",
+    "joint_path",
     "pose_residuals",
     "solve_iterative",
     "solve_path",

@@ -12,7 +12,8 @@ Given the tip pose ``(R, p)`` in rcm_link (geometry in :mod:`psm_model.ik.geomet
    wrist yaw follow from ``x5`` in frame 4 and ``x6 = -y_tip`` in frame 5.
 
 Branches: ``x5 = +u`` is the only solution unless the wrist-yaw point is within
-``-shaft_offset`` (15.6 mm, tool 400006) of the RCM; there ``x5 = -u`` is tried too, and the
+``pitch_to_yaw - shaft_offset`` (24.7 mm, tool 400006; never for tool 420006, whose shaft
+offset is positive) of the RCM; there ``x5 = -u`` is tried too, and the
 one within the limits (nearest the previous sample) wins. Roll has a second solution 2 pi
 away when ``|roll| > 2 pi - 4.538``; along a path roll stays on the branch nearest the
 previous sample (unwrapped), jumping only when the limits force it.
@@ -86,6 +87,8 @@ def _rotation_defect(columns):
 def _previous_vector(q_previous):
     if q_previous is None:
         return None
+    if type(q_previous) is np.ndarray and q_previous.shape == (6,) and math.isfinite(sum(q_previous.tolist())):
+        return q_previous  # the common case along a path, checked cheaply
     q_previous = np.asarray(q_previous, dtype=float)
     if q_previous.ndim != 1 or q_previous.shape[0] not in (6, 7) or not np.all(np.isfinite(q_previous)):
         raise DimensionError(f"q_previous must be a finite (6,) or (7,) vector, got shape {q_previous.shape}")
@@ -223,7 +226,7 @@ def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, pat
     wrist_pitch_free = None if previous is None else previous[4]
     q = _kernel_repaired(geometry, x_tip, y_tip, z_tip, p6, u, wrist_pitch_free).T
 
-    # The second wrist branch exists only when P6 is within -shaft_offset of the RCM.
+    # The second wrist branch exists only when P6 is near the RCM (see the module docstring).
     near = np.flatnonzero((p6 * p6).sum(0) < _second_branch_radius(geometry) ** 2)
     if near.size:
         rows = (slice(None), near)

@@ -12,7 +12,8 @@ import pytest
 from helpers import assert_close
 from psm_model import DimensionError, InvalidChoiceError
 from psm_model import trajectory
-from psm_model.ik import IKStatus, IterativeOptions, geometry_of, pose_residuals, solve_iterative, solve_path
+from psm_model.ik import (IKStatus, IterativeOptions, geometry_of, pose_residuals, solve_iterative, solve_path,
+                          solve_pose)
 
 
 def _reachable_poses(psm, rng, count, min_insertion):
@@ -31,6 +32,12 @@ def test_cold_start_pose_ik_converges_over_random_reachable_poses(psm_loader, mo
     assert_close(position, 0.0, atol=1e-8, what="position residual [m]")
     assert_close(orientation, 0.0, atol=1e-8, what="orientation residual [rad]")
     assert ((result.q >= psm.lower_limits[:6]) & (result.q <= psm.upper_limits[:6])).all()
+    # the same joints as the closed form (up to 2 pi of roll) where the solution is unique
+    closed = solve_pose(geometry_of(psm), targets)
+    unique = closed.q[:, 2] > 0.03
+    difference = result.q - closed.q
+    difference[:, 3] = np.mod(difference[:, 3] + np.pi, 2 * np.pi) - np.pi
+    assert_close(difference[unique], 0.0, atol=1e-8, what="iterative vs closed-form joints")
 
 
 def test_every_sample_is_either_exact_or_flagged_over_the_whole_joint_range(full_psm, rng):
