@@ -240,3 +240,34 @@ def test_pitch_gravity_shares_of_the_parallelogram_bodies(summary):
                  what="sum of the bodies' shares")
     for body in ("carrier_link", "insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link", "jaw_link"):
         assert abs(shares[body]["pitch_effort_N_m"]) < 1e-12, body  # turning about the RCM, centre of mass below it
+
+
+def test_committed_outputs_and_docs_are_in_step_with_a_fresh_run(summary, repo_root):
+    # docs/figures/report is the script's default output, committed; docs/report.md quotes it.
+    folder = repo_root / "docs" / "figures" / "report"
+    page = repo_root / "docs" / "report.md"
+    if not (folder.is_dir() and page.is_file()):
+        pytest.skip("docs/ not present (not a source checkout)")
+    assert sorted(p.name for p in folder.iterdir()) == sorted(EXPECTED_FILES)
+    text = page.read_text()
+    for name in EXPECTED_FILES:
+        assert f"figures/report/{name}" in text, name
+    committed = json.loads((folder / "summary.json").read_text())
+    # the deterministic results (not the open-loop divergence, which amplifies rounding)
+    for key in ("unreachable_samples", "iterative_unreachable_samples", "unreachable_reasons"):
+        assert committed["crown_report_preset"][key] == summary["crown_report_preset"][key], key
+    assert committed["tables"]["report_3_1_3_S_differences"] == summary["tables"]["report_3_1_3_S_differences"]
+    for name in ("crown", "circle", "line"):
+        for joint in JOINTS:
+            assert_close(committed["efforts"][name]["peak"][joint], summary["efforts"][name]["peak"][joint],
+                         atol=1e-9, rtol=1e-9, what=f"committed {name} {joint} peak effort")
+    for joint in JOINTS:
+        assert_close(committed["efforts"]["gravity_at_home"]["full"][joint],
+                     summary["efforts"]["gravity_at_home"]["full"][joint], atol=1e-9, what=f"committed {joint} gravity")
+    # the page quotes the unreachable rows, the M7 miss and the full model's pitch gravity at home
+    first, last = summary["crown_report_preset"]["unreachable_runs"][0]
+    miss_mm = summary["tables"]["report_M7_printed_M67_tip_miss_m"] * 1000
+    pitch = summary["efforts"]["gravity_at_home"]["full"]["pitch"]
+    flat = " ".join(text.replace("*", "").split())
+    for phrase in (f"samples {first} to {last}", f"{miss_mm:.3g} mm", f"{pitch:.3g} N m"):
+        assert phrase in flat, phrase
