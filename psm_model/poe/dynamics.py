@@ -47,12 +47,12 @@ from psm_model.poe.tree import RigidBodyTree
 
 def _rotate(R: np.ndarray, x: np.ndarray) -> np.ndarray:
     """R x for R (3, 3, N) and x (..., 3, N)."""
-    return R[:, 0] * x[..., 0:1, :] + R[:, 1] * x[..., 1:2, :] + R[:, 2] * x[..., 2:3, :]
+    return np.einsum("ijn,...jn->...in", R, x)
 
 
 def _rotate_t(R: np.ndarray, x: np.ndarray) -> np.ndarray:
     """R^T x for R (3, 3, N) and x (..., 3, N)."""
-    return R[0] * x[..., 0:1, :] + R[1] * x[..., 1:2, :] + R[2] * x[..., 2:3, :]
+    return np.einsum("jin,...jn->...in", R, x)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -142,8 +142,9 @@ def _forward_pass(tree: RigidBodyTree, motion: _Motion, v, a, gravity):
     """Body twists and accelerations, (nb, 6, N) each; v and a are (nb, N)."""
     count = v.shape[1]
     nb = tree.size
-    V = np.empty((nb, 6, count))
-    dV = np.empty((nb, 6, count))
+    state = np.empty((nb, 2, 6, count))  # [body, twist / its rate, component, sample]
+    V = state[:, 0]
+    dV = state[:, 1]
     minus_gravity = -np.asarray(gravity, dtype=float)[:, None]
     for i, parent in enumerate(tree.parents):
         body = motion.constants[i]
@@ -159,7 +160,7 @@ def _forward_pass(tree: RigidBodyTree, motion: _Motion, v, a, gravity):
             dV[i, 3:] += R[0] * minus_gravity[0] + R[1] * minus_gravity[1] + R[2] * minus_gravity[2]
             continue
         # Ad_{T_{i,p}} (w, v) = (R^T w, R^T (v + w x p)), for the twist and its rate at once
-        parents = np.stack([V[parent], dV[parent]]).reshape(2, 2, 3, count)  # [twist/rate, angular/linear]
+        parents = state[parent].reshape(2, 2, 3, count).copy()  # [twist / rate, angular / linear]
         if body.constant_p:
             parents[:, 1] += body.minus_skew_p @ parents[:, 0]
         else:
@@ -171,6 +172,10 @@ def _forward_pass(tree: RigidBodyTree, motion: _Motion, v, a, gravity):
     return V, dV
 
 
+_W_V_W = [0, 1, 0]  # (w, v, w) out of a twist seen as (2, 3, N)
+_PW_PV_PV = [0, 1, 1]  # (Pw, Pv, Pv) out of a momentum
+
+
 def _backward_pass(tree: RigidBodyTree, motion: _Motion, V, dV) -> np.ndarray:
     nb = tree.size
     count = V.shape[2]
@@ -180,9 +185,8 @@ def _backward_pass(tree: RigidBodyTree, motion: _Motion, V, dV) -> np.ndarray:
         body = motion.constants[i]
         G = tree.inertias[i]
         momentum = G @ V[i]
-        w, lin = V[i, :3], V[i, 3:]
         # F = G Vdot - [ad_V]^T G V + children,  -[ad_V]^T (Pw, Pv) = (w x Pw + v x Pv, w x Pv)
-        products = _cross(np.stack([w, lin, w]), np.stack([momentum[:3], momentum[3:], momentum[3:]]))
+        products = _cross(V[i].reshape(2, 3, count)[_W_V_W], momentum.reshape(2, 3, count)[_PW_PV_PV])
         F = wrench[i]
         F += G @ dV[i]
         F[:3] += products[0] + products[1]
