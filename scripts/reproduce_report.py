@@ -86,8 +86,6 @@ REPORT_G_DIAGONALS = ((0.2458, 0.2458, 0.0150), (13.7647, 0.7060, 13.870), (0.09
                       (1.1920, 1.1920, 0.0009), (0.0008, 0.0028, 0.0028), (0.0002, 0.0002, 0.0002),
                       (0.0009, 0.0005, 0.0008))
 ROW_NAMES = ("w_x", "w_y", "w_z", "v_x", "v_y", "v_z")
-#: The iterative IK's first seed and the configuration the gravity efforts are compared at.
-HOME_CONFIGURATION = (0.0, 0.0, 0.12, 0.0, 0.0, 0.0)
 
 
 class _Progress:
@@ -211,7 +209,7 @@ def dynamics(full, simplified) -> dict:
     profile = effort_profile(weightless_backend, line["path"].t, line["profile"].q)
     reference = JointReference(line["path"].t, profile.q, profile.velocity, profile.acceleration)
     open_loop = simulate_tracking(weightless, reference, weightless_backend, controllers=("feedforward",))
-    home = np.array([*HOME_CONFIGURATION, 0.0])
+    home = np.array([*ik.HOME_CONFIGURATION, 0.0])  # the iterative IK's first seed, jaw closed
     return {"paths": paths, "weightless_line": open_loop["feedforward"],
             "gravity_home": {"q": home, "full": gravity_efforts(backend, home[None])[0],
                              "simplified": gravity_efforts(simplified_backend, home[None])[0],
