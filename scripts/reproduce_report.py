@@ -38,7 +38,6 @@ from __future__ import annotations
 import argparse
 import io
 import json
-import math
 import os
 import sys
 import tempfile
@@ -627,7 +626,6 @@ def summary(crown, report, dyn, tab, full) -> dict:
     }
     closed = report["closed"]
     failed = closed.failed_rows
-    ok = np.setdiff1d(np.arange(len(closed)), failed)
     theta = np.degrees(report["theta"][failed])
     out["crown_report_preset"] = {
         "samples": len(closed), "radius_m": 0.1, "amplitude_m": 0.05, "depth_m": 0.1,
@@ -657,7 +655,8 @@ def summary(crown, report, dyn, tab, full) -> dict:
             "samples": len(profile.t), "duration_s": float(profile.t[-1]),
             "peak": dict(zip(joints, _floats(profile.peak))), "rms": dict(zip(joints, _floats(profile.rms))),
             "gravity_peak": dict(zip(joints, _floats(np.abs(entry["gravity"]).max(axis=0)))),
-            "full_minus_simplified_max": dict(zip(joints, _floats(np.abs(profile.effort - entry["simplified"]).max(axis=0)))),
+            "full_minus_simplified_max": dict(zip(joints, _floats(
+                np.abs(profile.effort - entry["simplified"]).max(axis=0)))),
             "poe_vs_pinocchio_max_relative": float(np.abs(entry["poe"] - profile.effort).max() / scale),
         }
         results = entry["simulation"]
@@ -713,14 +712,16 @@ def tables_markdown(tab, summary_tables: dict) -> str:
         if not found:
             lines.append(f"| {section} | (none) | | |")
         for entry in found:
-            lines.append(f"| {section} | {entry['row']}, {entry['column']} | {entry['report']:g} | {entry['model']:g} |")
+            lines.append(f"| {section} | {entry['row']}, {entry['column']} | {entry['report']:g} "
+                         f"| {entry['model']:g} |")
+    t = summary_tables
     lines += [
-        f"| 3.1.3 M | largest entry difference | | {summary_tables['report_3_1_3_M_gap']:.1e} |",
-        f"| 3.1.2 M | origin | (0, 0, 0.0065) | gap {summary_tables['report_3_1_2_M_position_gap_m']:.1e} m |",
-        f"| 3.1.2 M | rotation | [[1,0,0],[0,0,-1],[0,1,0]] | gap {summary_tables['report_3_1_2_M_rotation_gap']:g}; "
-        f"after Rz(pi): {summary_tables['report_3_1_2_M_rotation_gap_after_rz_pi']:.1e} |",
-        f"| 3.2 M7 = M01...M67 | tip miss, M67 as printed | | {summary_tables['report_M7_printed_M67_tip_miss_m'] * 1000:.4g} mm |",
-        f"| 3.2 M7 = M01...M67 | tip miss, M67 corrected | | {summary_tables['report_M7_corrected_M67_tip_miss_m']:.1e} m |",
+        f"| 3.1.3 M | largest entry difference | | {t['report_3_1_3_M_gap']:.1e} |",
+        f"| 3.1.2 M | origin | (0, 0, 0.0065) | gap {t['report_3_1_2_M_position_gap_m']:.1e} m |",
+        f"| 3.1.2 M | rotation | [[1,0,0],[0,0,-1],[0,1,0]] | gap {t['report_3_1_2_M_rotation_gap']:g}; "
+        f"after Rz(pi): {t['report_3_1_2_M_rotation_gap_after_rz_pi']:.1e} |",
+        f"| 3.2 M7 = M01...M67 | tip miss, M67 as printed | | {t['report_M7_printed_M67_tip_miss_m'] * 1000:.4g} mm |",
+        f"| 3.2 M7 = M01...M67 | tip miss, M67 corrected | | {t['report_M7_corrected_M67_tip_miss_m']:.1e} m |",
         "", "## Link inertias (simplified model) against the report's G / 100", "",
         "| joint | mass report / model [kg] | sorted G / 100 [kg m^2] | model principal moments [kg m^2] |",
         "|---|---|---|---|"]
@@ -810,7 +811,8 @@ def main(argv=None) -> int:
           f"{crown['tip_position_residual_max_m']['simplified']:.2g} m (simplified), "
           f"{crown['tip_position_residual_max_m']['full']:.2g} m (full, same joints)")
     print(f"{PROGRAM}: report crown preset: samples {preset['unreachable_runs']} outside the limits "
-          f"({', '.join(preset['unreachable_reasons'])}), largest pitch needed {preset['largest_pitch_needed_rad']:.4g} rad")
+          f"({', '.join(preset['unreachable_reasons'])}), "
+          f"largest pitch needed {preset['largest_pitch_needed_rad']:.4g} rad")
     for name in ("crown", "circle", "line"):
         entry = result["simulation"][name]
         leaves = entry["feedforward_tip_error_exceeds_1e-3_m_at_s"]

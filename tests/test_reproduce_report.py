@@ -122,7 +122,8 @@ def test_computed_torque_tracks_within_the_bound_and_open_loop_drifts(summary):
         duration = summary["efforts"][name]["duration_s"]
         assert ct["steps"] == 199 * math.ceil(duration / 199 / 1e-3)  # 200 samples, equal steps of at most 1 ms
         # open loop under gravity: unstable, so it leaves the path, but only after a while
-        assert 0.1 < entry["feedforward_tip_error_exceeds_1e-6_m_at_s"] < entry["feedforward_tip_error_exceeds_1e-3_m_at_s"]
+        micrometre, millimetre = (entry[f"feedforward_tip_error_exceeds_{d}_m_at_s"] for d in ("1e-6", "1e-3"))
+        assert 0.1 < micrometre < millimetre
     weightless = summary["simulation"]["line_feedforward_gravity_off"]
     assert weightless["tip_position_error_max_m"] < bound
 
