@@ -33,6 +33,8 @@ PROGRAM = "psm-ik"
 PATH_NAMES = tuple(trajectory.PATHS)
 #: Show progress on a terminal for runs longer than this many samples.
 PROGRESS_MIN_SAMPLES = 200
+#: At most this many samples' convergence histories are drawn by --plot.
+PLOT_MAX_TRACES = 200
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -234,6 +236,7 @@ def _plot_png(label, target, achieved, position_residual, orientation_residual, 
     axes3d.set_ylabel("y [m]")
     axes3d.set_zlabel("z [m]")
     axes3d.set_aspect("equal")
+    axes3d.locator_params(nbins=4)
     axes3d.set_title(f"{label}: tip path in rcm_link")
     axes3d.legend(loc="upper left", fontsize="small")
 
@@ -250,13 +253,16 @@ def _plot_png(label, target, achieved, position_residual, orientation_residual, 
 
     if result.history is not None:
         history_axes = figure.add_subplot(1, panels, 3)
-        for k, trace in enumerate(result.history):
+        shown = np.unique(np.linspace(0, len(result.history) - 1, min(len(result.history), PLOT_MAX_TRACES)).astype(int))
+        for k in shown:
+            trace = result.history[k]
             if len(trace):
                 history_axes.semilogy(np.arange(len(trace)), np.maximum(trace, floor), color="C0",
                                       alpha=0.15 if k else 1.0, linewidth=1.5 if k == 0 else 0.8)
         history_axes.set_xlabel("iteration")
         history_axes.set_ylabel("|pose error| (m and rad)")
-        history_axes.set_title("convergence (first sample bold)")
+        more = f", {len(shown)} of {len(result.history)} samples" if len(shown) < len(result.history) else ""
+        history_axes.set_title(f"convergence (first sample bold{more})")
     buffer = _io.BytesIO()
     figure.savefig(buffer, format="png", dpi=110)
     return buffer.getvalue()
