@@ -18,8 +18,9 @@ root; ``g`` the gravity vector in the world frame). Backward pass, children befo
     F_i   = G_i Vdot_i - [ad_{V_i}]^T G_i V_i + sum over children c of Ad_{T_{c,i}}^T F_c
     tau_i = A_i . F_i
 
-Twists are (omega, v) and wrenches (moment, force), angular first, in the body frames. In the
-code, 6-vectors are rows of (N, 6) arrays, so ``Ad X`` is written ``X @ Ad^T``.
+Twists are (omega, v) and wrenches (moment, force), angular first, in the body frames. The
+adjoints are applied without forming 6 x 6 matrices: ``Ad_{T_{i,p}} (w, v) = (R^T w,
+R^T (v + w x p))`` and ``Ad_{T_{i,p}}^T (m, f) = (R m + p x R f, R f)`` for ``T_{p,i} = (R, p)``.
 
 The mass matrix is not taken from RNE but assembled separately, as
 ``M = sum_i J_i^T G_i J_i`` (Lynch & Park eq 8.53) evaluated in the world frame: with
