@@ -23,7 +23,7 @@ import weakref
 import numpy as np
 
 from psm_model.errors import DimensionError, InvalidChoiceError
-from psm_model.ik.closed_form import pose_residuals, solve_pose, solve_position
+from psm_model.ik.closed_form import _previous_vector, pose_residuals, solve_block, solve_pose, solve_position
 from psm_model.ik.geometry import ARM_JOINTS, HOME_CONFIGURATION, PsmGeometry
 from psm_model.ik.iterative import IterativeOptions, solve_iterative
 from psm_model.ik.rates import joint_path
@@ -124,11 +124,12 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
     if method == "closed-form":
         geometry = geometry_of(psm_or_geometry)
         if mode == "pose":
-            poses = np.zeros((len(position), 4, 4))
-            poses[:, :3, :3] = rotation
-            poses[:, :3, 3] = position
-            poses[:, 3, 3] = 1.0
-            result = solve_pose(geometry, poses, q_previous=q_previous, path=True)
+            if not (np.isfinite(position).all() and np.isfinite(rotation).all()):
+                raise DimensionError("targets have non-finite entries")
+            block = np.empty((4, 3, len(position)))
+            block[:3] = rotation.transpose(2, 1, 0)
+            block[3] = position.T
+            result = solve_block(geometry, block, _previous_vector(q_previous), path=True)
         else:
             result = solve_position(geometry, position, q_previous=q_previous)
     else:

@@ -208,8 +208,19 @@ def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, pat
                 result._residuals = lambda: pose_residuals(geometry.forward_kinematics(q_single), target)
             return result
     poses, _ = as_poses(transform_tip_to_rcm)
-    lower, upper = geometry.lower_limits, geometry.upper_limits
     block = np.ascontiguousarray(poses[:, :3, :].transpose(2, 1, 0))  # (column, row, N)
+    return solve_block(geometry, block, previous, path, residuals)
+
+
+def solve_block(geometry: PsmGeometry, block: np.ndarray, previous=None, path: bool = False,
+                residuals: bool = True) -> IKResult:
+    """:func:`solve_pose` on targets given as a (4, 3, N) block: the tip's x, y, z axes and
+    position in rcm_link, each (3, N) (column, row, sample). ``previous``: checked (6,) or None.
+
+    Raises:
+        DimensionError: a rotation block that is not a rotation.
+    """
+    lower, upper = geometry.lower_limits, geometry.upper_limits
     x_tip, y_tip, z_tip, p = block
     defect = _rotation_defect(block[:3])
     if not np.all(defect <= ROTATION_TOLERANCE):
@@ -245,8 +256,16 @@ def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, pat
     status, reasons = _check(q, np.sqrt((p * p).sum(0)), geometry)
     result = IKResult(q=q, status=status, reasons=reasons, method="closed-form", mode="pose")
     if residuals:
-        result._residuals = lambda: pose_residuals(geometry.forward_kinematics(q), poses)
+        result._residuals = lambda: pose_residuals(geometry.forward_kinematics(q), _poses_of(block))
     return result
+
+
+def _poses_of(block: np.ndarray) -> np.ndarray:
+    """(N, 4, 4) poses from a (4, 3, N) block."""
+    poses = np.zeros((block.shape[2], 4, 4))
+    poses[:, :3, :] = block.transpose(2, 1, 0)
+    poses[:, 3, 3] = 1.0
+    return poses
 
 
 def _solve_single(geometry: PsmGeometry, pose: np.ndarray, previous):
