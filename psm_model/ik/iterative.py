@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,7 +82,7 @@ class IterativeOptions:
     warm_start: bool = True
     restarts: int = 4
     record_history: bool = True
-    progress: object = None
+    progress: Callable[[int, int], None] | None = None
 
     def check(self) -> "IterativeOptions":
         """Raise DimensionError for a non-positive tolerance, cap or negative damping."""

@@ -212,3 +212,32 @@ def test_installed_script_bad_csv_has_no_traceback(tmp_path):
                                  capture_output=True, text=True, timeout=120)
     assert unreachable.returncode == 3 and unreachable.stdout == ""
     assert unreachable.stderr.startswith("psm-ik: error: 15 of 200 targets unreachable")
+
+
+def test_progress_is_shown_on_a_terminal(tmp_path):
+    import os
+    import pty
+
+    leader, follower = pty.openpty()
+    try:
+        run = subprocess.run([_installed_script(), "circle", "--samples", "300", "--method", "iterative",
+                              "-o", str(tmp_path / "q.csv")], stderr=follower, stdout=subprocess.PIPE, timeout=120)
+        os.close(follower)
+        follower = None
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(leader, 65536)
+            except OSError:  # EIO once the terminal has no writer left
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        if follower is not None:
+            os.close(follower)
+        os.close(leader)
+    terminal = b"".join(chunks).decode()
+    assert run.returncode == 0
+    assert "\rpsm-ik: 300/300 samples" in terminal
+    assert "circle: 300 samples" in run.stdout.decode()
