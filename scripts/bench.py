@@ -1,0 +1,699 @@
+#!/usr/bin/env python
+"""Benchmarks of psm-model against Pinocchio and, where installed, roboticstoolbox-python.
+
+Usage::
+
+    python scripts/bench.py [--json FILE] [--quick] [--scaling] [--rounds N]
+
+What is timed (all on the ``full`` model, tool 400006, the rbe501 inertial set):
+
+- single calls through the public API, Pinocchio backend (:class:`psm_model.PsmModel`)
+  against the hand-written one (:class:`psm_model.poe.PoeModel`): tip FK, tip Jacobian
+  (LOCAL_WORLD_ALIGNED), RNEA / RNE and the mass matrix (CRBA / the hand-written sum), plus
+  the bare Pinocchio calls under them, for the wrappers' overhead;
+- psm-id's code path (:func:`psm_model.inverse_dynamics.effort_profile`, file I/O excluded)
+  on a 10,000-sample trajectory (the closed-form IK of a crown), both backends, with the rates
+  given (as from ``<joint>_vel`` / ``<joint>_acc`` columns) and derived by the spline; and,
+  as the reference of issue 5, ``pin.rneaInParallel`` called directly on two threads;
+- IK along a 1,000-pose crown (uniform parameter timing): the closed form called pose by
+  pose (each call given the previous answer), the closed form on all poses at once, and the
+  iterative method warm-started along the path (``psm_model.ik.solve_path``, defaults);
+- with roboticstoolbox-python importable (optional, never a dependency): its C++ ``ik_LM`` on
+  the ETS of a ``DHRobot`` built from the dVRK modified-DH table, warm-started along the same
+  path, and its ``rne`` on the serial PSM (the ``simplified`` variant, whose link frames are
+  the DH frames) given the same inertial parameters; both are checked first (FK of every
+  ``ik_LM`` answer, ``rne`` against Pinocchio on the same variant).
+
+Every figure is the median over rounds (the minimum and quartiles are kept too); within one
+round every benchmark runs once, in a rotated order, so that the compared figures share the
+machine's load. Each timing repeats its call until it lasts at least 20 ms (2 ms quick), with
+the garbage collector off, after untimed warm-up calls (three for the calls that run
+``rneaInParallel``: its worker threads, asleep after other work, take milliseconds to wake). The table goes to stdout; progress goes to stderr on a terminal only.
+
+``--json FILE`` writes the figures (microseconds; keys ending in ``_us`` are per call,
+``_us_per_sample`` / ``_us_per_pose`` per sample), the ratios, the targets of issues 4 and 5,
+the checks and the machine, atomically. ``--quick`` uses small sizes and few rounds (a few
+seconds; for the tests). ``--scaling`` adds psm-ik and psm-id cost against trajectory length
+(1e2 .. 1e5 samples), through the library and through the command-line programs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+import psm_model
+from psm_model import ik, trajectory
+from psm_model.derivatives import spline_rates
+from psm_model.inverse_dynamics import effort_profile, make_backend
+from psm_model.io import write_text_atomically
+from psm_model.model import load_model
+
+#: Keys that every run writes (microseconds).
+REQUIRED_KEYS = (
+    "fk_pinocchio_us", "fk_poe_us", "jacobian_pinocchio_us", "jacobian_poe_us",
+    "rnea_pinocchio_us", "rne_poe_us", "crba_pinocchio_us", "mass_matrix_poe_us",
+    "id_batch_pinocchio_us_per_sample", "id_batch_poe_us_per_sample",
+    "ik_closed_form_us_per_pose", "ik_closed_form_batch_us_per_pose", "ik_iterative_us_per_pose",
+    "rnea_in_parallel_us_per_sample",
+)
+
+#: ik_LM convergence threshold on E = 1/2 e^T e (e: position [m] and angle-axis [rad] error):
+#: 1e-22 is |e| < 1.4e-11, the tolerance of psm-model's iterative method (1e-11 m and rad).
+IK_LM_TOLERANCE = 1e-22
+#: roboticstoolbox's own default threshold, timed as well for reference.
+IK_LM_DEFAULT_TOLERANCE = 1e-6
+#: Threads of pin.rneaInParallel (the reference of issue 5).
+THREADS = 2
+SEED = 20261212
+
+
+@dataclass
+class Sizes:
+    """Problem sizes and timing effort of a run."""
+
+    id_samples: int = 10_000
+    ik_poses: int = 1_000
+    rounds: int = 15
+    min_time: float = 0.02  # s per timed measurement
+    scaling: tuple = (100, 1_000, 10_000, 100_000)
+    scaling_repeats: int = 5
+
+
+QUICK = Sizes(id_samples=1_000, ik_poses=100, rounds=3, min_time=0.002, scaling=(100, 1_000), scaling_repeats=1)
+
+
+@dataclass
+class Benchmark:
+    """One timed call: ``function()`` does ``units`` units of work (calls, samples or poses)."""
+
+    key: str
+    label: str
+    function: object
+    units: int = 1
+    unit: str = "call"
+    warmup: int = 1
+    repeat: int = 1
+    samples: list = field(default_factory=list)
+
+    def calibrate(self, min_time: float) -> None:
+        """Warm up, then choose how many calls one measurement makes (at least ``min_time`` s)."""
+        self.function()
+        started = time.perf_counter()
+        self.function()
+        once = max(time.perf_counter() - started, 1e-7)
+        self.repeat = max(1, int(math.ceil(min_time / once)))
+
+    def measure(self) -> None:
+        """One measurement (after ``warmup`` untimed calls): microseconds per unit, appended to :attr:`samples`."""
+        function, repeat = self.function, self.repeat
+        for _ in range(self.warmup):
+            function()
+        started = time.perf_counter()
+        for _ in range(repeat):
+            function()
+        elapsed = time.perf_counter() - started
+        self.samples.append(elapsed / repeat / self.units * 1e6)
+
+    @property
+    def median(self) -> float:
+        return statistics.median(self.samples)
+
+    @property
+    def minimum(self) -> float:
+        return min(self.samples)
+
+    @property
+    def spread(self) -> tuple[float, float]:
+        """The lower and upper quartiles of the measurements [us]."""
+        if len(self.samples) < 4:
+            return min(self.samples), max(self.samples)
+        quartiles = statistics.quantiles(self.samples, n=4)
+        return quartiles[0], quartiles[2]
+
+
+class Progress:
+    """One ``\\r``-updated line on stderr when it is a terminal; nothing when piped."""
+
+    def __init__(self):
+        self.enabled = sys.stderr.isatty()
+
+    def __call__(self, text: str) -> None:
+        if self.enabled:
+            sys.stderr.write("\r\033[K" + text)
+            sys.stderr.flush()
+
+    def done(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\r\033[K")
+            sys.stderr.flush()
+
+
+def run_interleaved(benchmarks: list[Benchmark], sizes: Sizes, progress: Progress) -> None:
+    """Calibrate every benchmark, then measure them round-robin, ``sizes.rounds`` times."""
+    for k, bench in enumerate(benchmarks):
+        progress(f"bench: warm-up {k + 1}/{len(benchmarks)} ({bench.label})")
+        bench.calibrate(sizes.min_time)
+    enabled = gc.isenabled()
+    try:
+        for r in range(sizes.rounds):
+            shift = r % len(benchmarks)
+            for bench in benchmarks[shift:] + benchmarks[:shift]:
+                progress(f"bench: round {r + 1}/{sizes.rounds} ({bench.label})")
+                gc.collect()
+                gc.disable()
+                try:
+                    bench.measure()
+                finally:
+                    if enabled:
+                        gc.enable()
+    finally:
+        if enabled:
+            gc.enable()
+
+
+# ---------------------------------------------------------------------------------- machine
+def machine_description() -> dict:
+    """CPU, cores, load, operating system and library versions."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    description = {
+        "cpu": cpu,
+        "logical_cpus": os.cpu_count(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "pinocchio": pin.__version__,
+        "psm_model": psm_model.__version__,
+        "date_utc": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    }
+    if hasattr(os, "getloadavg"):
+        description["load_average_1min_at_start"] = round(os.getloadavg()[0], 2)
+    try:
+        import roboticstoolbox
+
+        description["roboticstoolbox"] = roboticstoolbox.__version__
+    except ImportError:
+        description["roboticstoolbox"] = None
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parent,
+                                capture_output=True, text=True, timeout=10)
+        if commit.returncode == 0:
+            description["git_commit"] = commit.stdout.strip()
+            status = subprocess.run(["git", "status", "--porcelain", "--", "psm_model"],
+                                    cwd=Path(__file__).resolve().parent, capture_output=True, text=True, timeout=10)
+            description["psm_model_sources_modified"] = bool(status.stdout.strip())
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return description
+
+
+# ---------------------------------------------------------------------------------- problems
+def ik_path(poses: int):
+    """The benchmark path: the default crown, uniform parameter timing (no crowding at the ends)."""
+    return trajectory.crown(samples=poses, timing="uniform")
+
+
+def joint_trajectory(psm, samples: int):
+    """t (N,), q (N, 7) of a crown solved by the closed form (what psm-ik writes), jaw at 0."""
+    path = trajectory.crown(samples=samples, duration=10.0)
+    result = ik.solve_path(psm, path)
+    result.raise_for_status()
+    q = np.zeros((samples, 7))
+    q[:, :6] = result.q
+    return np.asarray(path.t, dtype=float), q
+
+
+def rotation_angle(R_a: np.ndarray, R_b: np.ndarray) -> np.ndarray:
+    """Angle of R_a^T R_b [rad] for (N, 3, 3) batches."""
+    relative = np.einsum("nji,njk->nik", R_a, R_b)
+    trace = np.trace(relative, axis1=1, axis2=2)
+    skew = np.stack([relative[:, 2, 1] - relative[:, 1, 2], relative[:, 0, 2] - relative[:, 2, 0],
+                     relative[:, 1, 0] - relative[:, 0, 1]], axis=1)
+    return np.arctan2(np.linalg.norm(skew, axis=1) / 2.0, (trace - 1.0) / 2.0)
+
+
+def tip_residuals(psm, q6: np.ndarray, targets: np.ndarray) -> tuple[float, float]:
+    """Worst tip position [m] and orientation [rad] residual of arm joints (N, 6) through Pinocchio FK."""
+    q = np.zeros((len(q6), 7))
+    q[:, :6] = q6
+    achieved = psm.forward_kinematics(q)
+    position = np.linalg.norm(achieved[:, :3, 3] - targets[:, :3, 3], axis=1)
+    return float(position.max()), float(rotation_angle(targets[:, :3, :3], achieved[:, :3, :3]).max())
+
+
+# ---------------------------------------------------------------------------------- roboticstoolbox
+def rtb_robots(psm, simplified):
+    """The PSM as roboticstoolbox DHRobots from the modified-DH table, or None without the package.
+
+    Returns (arm, dynamic): ``arm`` the six DH rows and the fixed tip row as its tool (for
+    IK), ``dynamic`` the same rows plus the jaw (a seventh row, identity at zero, about the
+    wrist-yaw z axis) carrying the inertial parameters of the ``simplified`` variant.
+    """
+    try:
+        import roboticstoolbox as rtb
+        from spatialmath import SE3
+    except ImportError:
+        return None
+    half = math.pi / 2
+    lower, upper = psm.lower_limits, psm.upper_limits
+
+    def rows(with_jaw: bool, inertial: bool):
+        links = [rtb.RevoluteMDH(alpha=+half, a=0.0, d=0.0, offset=+half),
+                 rtb.RevoluteMDH(alpha=-half, a=0.0, d=0.0, offset=-half),
+                 rtb.PrismaticMDH(alpha=+half, a=0.0, theta=0.0, offset=-0.4318),
+                 rtb.RevoluteMDH(alpha=0.0, a=0.0, d=0.4162, offset=0.0),
+                 rtb.RevoluteMDH(alpha=-half, a=0.0, d=0.0, offset=-half),
+                 rtb.RevoluteMDH(alpha=-half, a=0.0091, d=0.0, offset=-half)]
+        if with_jaw:
+            links.append(rtb.RevoluteMDH(alpha=0.0, a=0.0, d=0.0, offset=0.0))
+        for k, link in enumerate(links):
+            link.qlim = [lower[k], upper[k]]
+            if inertial:
+                inertia = simplified.model.inertias[k + 1]  # body k+1's frame is DH frame k+1
+                link.m = inertia.mass
+                link.r = np.array(inertia.lever)
+                link.I = np.array(inertia.inertia)
+                link.Jm, link.B, link.Tc, link.G = 0.0, 0.0, [0.0, 0.0], 1.0
+        return links
+
+    tool = SE3.Rx(-half) * SE3.Rz(half) * SE3.Tz(0.0102)  # the tip row: alpha -pi/2, theta +pi/2, d 0.0102
+    arm = rtb.DHRobot(rows(False, False), tool=tool, name="PSM (dVRK modified DH)")
+    dynamic = rtb.DHRobot(rows(True, True), name="PSM serial, rbe501 inertias")
+    dynamic.gravity = simplified.gravity
+    return rtb, arm, dynamic
+
+
+def ik_lm_path(ets, poses: np.ndarray, q0: np.ndarray, tolerance: float):
+    """ik_LM along the path, each pose seeded with the previous answer: (q (N, 6), successes)."""
+    q = np.array(q0, dtype=float)
+    out = np.empty((len(poses), 6))
+    successes = 0
+    for k in range(len(poses)):
+        solution = ets.ik_LM(poses[k], q0=q, tol=tolerance)
+        q = solution.q
+        out[k] = q
+        successes += bool(solution.success)
+    return out, successes
+
+
+# ---------------------------------------------------------------------------------- main benchmark
+def build(sizes: Sizes):
+    """The benchmarks and the checks made while setting them up."""
+    rng = np.random.default_rng(SEED)
+    psm = load_model("full")
+    simplified = load_model("simplified")
+    poe_backend = make_backend("poe", psm)
+    pin_backend = make_backend("pinocchio", psm, threads=THREADS)
+    poe = poe_backend.model
+    model, data = psm.model, psm.data
+    tip = psm.frame_id("tool_tip_link")
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+    q = psm.random_configuration(rng)
+    v = rng.normal(size=7)
+    a = rng.normal(size=7)
+    checks = {}
+    checks["single_call_poe_vs_pinocchio_max_abs"] = float(max(
+        np.abs(poe.forward_kinematics(q) - psm.forward_kinematics(q)).max(),
+        np.abs(poe.frame_jacobian(q) - psm.frame_jacobian(q)).max(),
+        np.abs(poe.rnea(q, v, a) - psm.rnea(q, v, a)).max(),
+        np.abs(poe.mass_matrix(q) - psm.mass_matrix(q)).max()))
+
+    benchmarks = [
+        Benchmark("fk_pinocchio_us", "FK, PsmModel (Pinocchio)", lambda: psm.forward_kinematics(q)),
+        Benchmark("fk_poe_us", "FK, PoeModel", lambda: poe.forward_kinematics(q)),
+        Benchmark("fk_pinocchio_raw_us", "FK, bare pin calls",
+                  lambda: (pin.forwardKinematics(model, data, q), pin.updateFramePlacement(model, data, tip))),
+        Benchmark("jacobian_pinocchio_us", "Jacobian, PsmModel", lambda: psm.frame_jacobian(q)),
+        Benchmark("jacobian_poe_us", "Jacobian, PoeModel", lambda: poe.frame_jacobian(q)),
+        Benchmark("jacobian_pinocchio_raw_us", "Jacobian, bare pin call",
+                  lambda: pin.computeFrameJacobian(model, data, q, tip, lwa)),
+        Benchmark("rnea_pinocchio_us", "RNEA, PsmModel", lambda: psm.rnea(q, v, a)),
+        Benchmark("rne_poe_us", "RNE, PoeModel", lambda: poe.rnea(q, v, a)),
+        Benchmark("rnea_pinocchio_raw_us", "RNEA, bare pin call", lambda: pin.rnea(model, data, q, v, a)),
+        Benchmark("crba_pinocchio_us", "mass matrix, PsmModel (CRBA)", lambda: psm.mass_matrix(q)),
+        Benchmark("mass_matrix_poe_us", "mass matrix, PoeModel", lambda: poe.mass_matrix(q)),
+        Benchmark("crba_pinocchio_raw_us", "CRBA, bare pin call",
+                  lambda: pin.crba(model, data, q, pin.Convention.WORLD)),
+    ]
+
+    # psm-id's code path on a joint trajectory, and rneaInParallel on the same samples.
+    n = sizes.id_samples
+    t, Q = joint_trajectory(psm, n)
+    V, A = spline_rates(t, Q)
+    pool = pin.ModelPool(model, THREADS)
+    Qf, Vf, Af = (np.asfortranarray(x.T) for x in (Q, V, A))
+    tau = np.zeros((7, n), order="F")
+    pin.rneaInParallel(THREADS, pool, Qf, Vf, Af, tau)
+    pin_efforts = effort_profile(pin_backend, t, Q, V, A).effort
+    poe_efforts = effort_profile(poe_backend, t, Q, V, A).effort
+    scale = np.abs(tau.T).max(axis=0)
+    checks["id_batch_pinocchio_vs_rnea_in_parallel_max_abs"] = float(np.abs(pin_efforts - tau.T).max())
+    checks["id_batch_poe_vs_pinocchio_max_relative"] = float((np.abs(poe_efforts - pin_efforts) / scale).max())
+    benchmarks += [
+        Benchmark("rnea_in_parallel_us_per_sample", f"pin.rneaInParallel, {THREADS} threads",
+                  lambda: pin.rneaInParallel(THREADS, pool, Qf, Vf, Af, tau), n, "sample", warmup=3),
+        Benchmark("id_batch_pinocchio_us_per_sample", "psm-id path, pinocchio, rates given",
+                  lambda: effort_profile(pin_backend, t, Q, V, A), n, "sample", warmup=3),
+        Benchmark("id_batch_poe_us_per_sample", "psm-id path, poe, rates given",
+                  lambda: effort_profile(poe_backend, t, Q, V, A), n, "sample"),
+        Benchmark("id_batch_pinocchio_spline_us_per_sample", "psm-id path, pinocchio, spline rates",
+                  lambda: effort_profile(pin_backend, t, Q), n, "sample", warmup=3),
+        Benchmark("id_batch_poe_spline_us_per_sample", "psm-id path, poe, spline rates",
+                  lambda: effort_profile(poe_backend, t, Q), n, "sample"),
+    ]
+
+    # IK along a path.
+    path = ik_path(sizes.ik_poses)
+    poses = path.transforms
+    geometry = ik.geometry_of(psm)
+
+    def closed_form_single():
+        previous = None
+        for pose in poses:
+            previous = ik.solve_pose(geometry, pose, q_previous=previous).q[0]
+        return previous
+
+    batch = ik.solve_pose(geometry, poses)
+    checks["ik_closed_form_solve_path_vs_solve_pose_max_abs"] = float(np.abs(ik.solve_path(psm, path).q - batch.q).max())
+    iterative = ik.solve_path(psm, path, method="iterative")
+    single = np.array([ik.solve_pose(geometry, pose).q[0] for pose in poses])
+    checks["ik_closed_form_batch_residual_m_rad"] = tip_residuals(psm, batch.q, poses)
+    checks["ik_closed_form_single_residual_m_rad"] = tip_residuals(psm, single, poses)
+    checks["ik_iterative_residual_m_rad"] = tip_residuals(psm, iterative.q, poses)
+    checks["ik_iterative_converged"] = f"{int(np.count_nonzero(iterative.status == 0))}/{len(poses)}"
+    checks["ik_iterative_mean_iterations"] = float(iterative.iterations.mean())
+    benchmarks += [
+        Benchmark("ik_closed_form_us_per_pose", "closed-form IK, one call per pose", closed_form_single,
+                  len(poses), "pose"),
+        Benchmark("ik_closed_form_batch_us_per_pose", f"closed-form IK, {len(poses)} poses at once",
+                  lambda: ik.solve_pose(geometry, poses), len(poses), "pose"),
+        Benchmark("ik_closed_form_batch_solve_path_us_per_pose", "closed form, solve_path(CartesianPath)",
+                  lambda: ik.solve_path(psm, path), len(poses), "pose"),
+        Benchmark("ik_iterative_us_per_pose", "iterative IK, warm-started path",
+                  lambda: ik.solve_path(psm, path, method="iterative"), len(poses), "pose"),
+    ]
+
+    robots = rtb_robots(psm, simplified)
+    if robots is not None:
+        rtb, arm, dynamic = robots
+        ets = arm.ets()
+        seed = np.array(ik.HOME_CONFIGURATION)
+        for tolerance, key in ((IK_LM_TOLERANCE, "rtb_ik_LM"), (IK_LM_DEFAULT_TOLERANCE, "rtb_ik_LM_default_tol")):
+            answers, successes = ik_lm_path(ets, poses, seed, tolerance)
+            checks[f"{key}_residual_m_rad"] = tip_residuals(psm, answers, poses)
+            checks[f"{key}_successes"] = f"{successes}/{len(poses)}"
+            benchmarks.append(Benchmark(f"{key}_us_per_pose",
+                                        f"rtb ik_LM (tol {tolerance:g}), warm-started path",
+                                        lambda tolerance=tolerance: ik_lm_path(ets, poses, seed, tolerance),
+                                        len(poses), "pose"))
+        checks["rtb_arm_fk_vs_pinocchio_max_abs"] = float(np.abs(ets.eval(q[:6]) - psm.forward_kinematics(
+            np.r_[q[:6], 0.0])).max())
+        # rne on the serial variant against Pinocchio on the same variant.
+        qs = simplified.random_configuration(rng)
+        Qs, Vs, As = simplified.random_configuration(rng, n), rng.normal(size=(n, 7)), rng.normal(size=(n, 7))
+        reference = simplified.rnea(Qs, Vs, As)
+        checks["rtb_rne_vs_pinocchio_simplified_max_relative"] = float(
+            (np.abs(dynamic.rne(Qs, Vs, As) - reference) / np.abs(reference).max(axis=0)).max())
+        pool_s = pin.ModelPool(simplified.model, THREADS)
+        Qsf, Vsf, Asf = (np.asfortranarray(x.T) for x in (Qs, Vs, As))
+        tau_s = np.zeros((7, n), order="F")
+        model_s, data_s = simplified.model, simplified.data
+        benchmarks += [
+            Benchmark("rtb_rne_us", "rtb rne, serial PSM, one call", lambda: dynamic.rne(qs, v, a)),
+            Benchmark("rnea_pinocchio_simplified_us", "RNEA, PsmModel, simplified", lambda: simplified.rnea(qs, v, a)),
+            Benchmark("rnea_pinocchio_simplified_raw_us", "RNEA, bare pin call, simplified",
+                      lambda: pin.rnea(model_s, data_s, qs, v, a)),
+            Benchmark("rtb_rne_batch_us_per_sample", f"rtb rne, serial PSM, {n} rows", lambda: dynamic.rne(Qs, Vs, As),
+                      n, "sample"),
+            Benchmark("rnea_in_parallel_simplified_us_per_sample", f"pin.rneaInParallel, simplified",
+                      lambda: pin.rneaInParallel(THREADS, pool_s, Qsf, Vsf, Asf, tau_s), n, "sample", warmup=3),
+        ]
+    return benchmarks, checks
+
+
+def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
+    """Ratios between figures, and the targets of issues 4 and 5 with whether each is met."""
+    def ratio(a, b):
+        return figures[a] / figures[b] if a in figures and b in figures else None
+
+    ratios = {
+        "fk_poe_over_pinocchio": ratio("fk_poe_us", "fk_pinocchio_us"),
+        "jacobian_poe_over_pinocchio": ratio("jacobian_poe_us", "jacobian_pinocchio_us"),
+        "rne_poe_over_pinocchio": ratio("rne_poe_us", "rnea_pinocchio_us"),
+        "mass_matrix_poe_over_pinocchio": ratio("mass_matrix_poe_us", "crba_pinocchio_us"),
+        "fk_pinocchio_wrapper_over_raw": ratio("fk_pinocchio_us", "fk_pinocchio_raw_us"),
+        "jacobian_pinocchio_wrapper_over_raw": ratio("jacobian_pinocchio_us", "jacobian_pinocchio_raw_us"),
+        "rnea_pinocchio_wrapper_over_raw": ratio("rnea_pinocchio_us", "rnea_pinocchio_raw_us"),
+        "crba_pinocchio_wrapper_over_raw": ratio("crba_pinocchio_us", "crba_pinocchio_raw_us"),
+        "id_batch_pinocchio_over_rnea_in_parallel": ratio("id_batch_pinocchio_us_per_sample",
+                                                          "rnea_in_parallel_us_per_sample"),
+        "id_batch_poe_over_rnea_in_parallel": ratio("id_batch_poe_us_per_sample", "rnea_in_parallel_us_per_sample"),
+        "id_batch_pinocchio_spline_over_rnea_in_parallel": ratio("id_batch_pinocchio_spline_us_per_sample",
+                                                                 "rnea_in_parallel_us_per_sample"),
+        "id_batch_poe_spline_over_rnea_in_parallel": ratio("id_batch_poe_spline_us_per_sample",
+                                                           "rnea_in_parallel_us_per_sample"),
+        "ik_closed_form_single_over_batch": ratio("ik_closed_form_us_per_pose", "ik_closed_form_batch_us_per_pose"),
+        "ik_closed_form_over_rtb_ik_LM": ratio("ik_closed_form_us_per_pose", "rtb_ik_LM_us_per_pose"),
+        "rtb_ik_LM_over_ik_closed_form_batch": ratio("rtb_ik_LM_us_per_pose", "ik_closed_form_batch_us_per_pose"),
+        "ik_iterative_over_rtb_ik_LM": ratio("ik_iterative_us_per_pose", "rtb_ik_LM_us_per_pose"),
+        "ik_closed_form_over_rtb_ik_LM_default_tol": ratio("ik_closed_form_us_per_pose",
+                                                           "rtb_ik_LM_default_tol_us_per_pose"),
+        "rtb_ik_LM_default_tol_over_ik_closed_form_batch": ratio("rtb_ik_LM_default_tol_us_per_pose",
+                                                                 "ik_closed_form_batch_us_per_pose"),
+        "ik_iterative_over_rtb_ik_LM_default_tol": ratio("ik_iterative_us_per_pose",
+                                                         "rtb_ik_LM_default_tol_us_per_pose"),
+        "rtb_rne_over_pinocchio_simplified": ratio("rtb_rne_us", "rnea_pinocchio_simplified_us"),
+        "rtb_rne_over_pinocchio_simplified_raw": ratio("rtb_rne_us", "rnea_pinocchio_simplified_raw_us"),
+        "rtb_rne_batch_over_rnea_in_parallel_simplified": ratio("rtb_rne_batch_us_per_sample",
+                                                                "rnea_in_parallel_simplified_us_per_sample"),
+        "rne_poe_over_rtb_rne": ratio("rne_poe_us", "rtb_rne_us"),
+        "id_batch_poe_over_rtb_rne_batch": ratio("id_batch_poe_us_per_sample", "rtb_rne_batch_us_per_sample"),
+    }
+    ratios = {k: v for k, v in ratios.items() if v is not None}
+    specs = [
+        ("issue 5: psm-id pinocchio <= 1.5 x rneaInParallel (2 threads) per sample",
+         "id_batch_pinocchio_over_rnea_in_parallel", "<=", 1.5),
+        ("issue 5: psm-id poe <= 5 x rneaInParallel (2 threads) per sample",
+         "id_batch_poe_over_rnea_in_parallel", "<=", 5.0),
+        ("issue 4: closed form, single pose <= ik_LM per pose", "ik_closed_form_over_rtb_ik_LM", "<=", 1.0),
+        ("issue 4: closed form batched (1000 poses) >= 50 x faster than ik_LM per pose",
+         "rtb_ik_LM_over_ik_closed_form_batch", ">=", 50.0),
+        ("issue 4: iterative within 10 x of ik_LM per pose", "ik_iterative_over_rtb_ik_LM", "<=", 10.0),
+    ]
+    targets = {}
+    for text, key, sense, limit in specs:
+        value = ratios.get(key)
+        met = None if value is None else (value <= limit if sense == "<=" else value >= limit)
+        targets[text] = {"ratio": key, "value": value, "limit": f"{sense} {limit:g}", "met": met}
+    return ratios, targets
+
+
+# ---------------------------------------------------------------------------------- scaling
+def run_scaling(sizes: Sizes, progress: Progress) -> dict:
+    """psm-ik and psm-id cost against trajectory length, through the library and the programs."""
+    psm = load_model("full")
+    backends = {name: make_backend(name, psm, threads=THREADS) for name in ("pinocchio", "poe")}
+    rows = []
+
+    def timed(function, repeats, warmup=0):
+        # no pause between the calls: rneaInParallel's worker threads would fall asleep and take
+        # milliseconds to wake on a busy machine (psm-id pays that once; the programs' times show it)
+        gc.collect()
+        for _ in range(warmup):
+            function()
+        times = []
+        for _ in range(repeats):
+            started = time.perf_counter()
+            function()
+            times.append(time.perf_counter() - started)
+        return statistics.median(times)
+
+    # warm-up of every library call on a small problem (first-call costs are not per-sample costs)
+    path = trajectory.crown(samples=50)
+    ik.solve_path(psm, path)
+    ik.solve_path(psm, path, method="iterative")
+    t, Q = joint_trajectory(psm, 50)
+    for backend in backends.values():
+        effort_profile(backend, t, Q)
+    with tempfile.TemporaryDirectory(prefix="psm-bench-") as folder:
+        folder = Path(folder)
+        for n in sizes.scaling:
+            repeats = sizes.scaling_repeats if n <= 10_000 else max(1, sizes.scaling_repeats - 2)
+            program_repeats = max(1, sizes.scaling_repeats - 2)
+            row = {"samples": n}
+            progress(f"bench --scaling: {n} samples, library")
+            path = trajectory.crown(samples=n)
+            row["ik_closed_form_s"] = timed(lambda: ik.solve_path(psm, path), repeats, warmup=1)
+            row["ik_iterative_s"] = timed(lambda: ik.solve_path(psm, path, method="iterative"), repeats,
+                                          warmup=1 if n < 100_000 else 0)
+            t, Q = joint_trajectory(psm, n)
+            for name, backend in backends.items():
+                row[f"id_{name}_s"] = timed(lambda: effort_profile(backend, t, Q), repeats, warmup=3)
+            V, A = spline_rates(t, Q)
+            row["spline_rates_s"] = timed(lambda: spline_rates(t, Q), repeats, warmup=1)
+            for name, backend in backends.items():
+                row[f"id_{name}_rates_given_s"] = timed(lambda: effort_profile(backend, t, Q, V, A), repeats,
+                                                        warmup=3)
+            progress(f"bench --scaling: {n} samples, programs")
+            joints = folder / f"joints_{n}.csv"
+            efforts = folder / f"efforts_{n}.csv"
+            programs = {
+                "psm_ik_program_s": [sys.executable, "-m", "psm_model.cli.ik", "crown", "--samples", str(n),
+                                     "-o", str(joints)],
+                "psm_id_program_s": [sys.executable, "-m", "psm_model.cli.id", str(joints), "-o", str(efforts)],
+                "psm_id_poe_program_s": [sys.executable, "-m", "psm_model.cli.id", str(joints), "--backend", "poe",
+                                         "-o", str(efforts)],
+            }
+            for key, command in programs.items():
+                def run(command=command):
+                    done = subprocess.run(command, capture_output=True, text=True)
+                    if done.returncode != 0:
+                        raise RuntimeError(f"{' '.join(command)} failed: {done.stderr.strip()}")
+                row[key] = timed(run, program_repeats)
+            rows.append(row)
+        # interpreter start and imports: the programs' fixed cost
+        startup = [sys.executable, "-c", "import psm_model.cli.id, psm_model.cli.ik, psm_model.model"]
+        fixed = timed(lambda: subprocess.run(startup, check=True), sizes.scaling_repeats)
+    progress.done()
+    return {"rows": rows, "python_and_imports_s": fixed,
+            "ik_path": "crown (default preset, quintic timing) with N samples",
+            "id_trajectory": "the closed-form IK of that crown, jaw 0; rates from the spline unless 'rates_given'",
+            "programs": "wall time of `python -m psm_model.cli.ik crown --samples N -o j.csv` and "
+                        "`python -m psm_model.cli.id j.csv -o tau.csv`, interpreter start and CSV I/O included"}
+
+
+# ---------------------------------------------------------------------------------- output
+def format_table(benchmarks: list[Benchmark], ratios: dict, targets: dict, checks: dict) -> str:
+    lines = [f"{'benchmark':<46} {'median':>9} {'quartiles':>19} {'minimum':>9}  unit"]
+    for bench in benchmarks:
+        low, high = bench.spread
+        lines.append(f"{bench.label:<46} {bench.median:9.3f} {low:9.3f}..{high:<8.3f} {bench.minimum:9.3f}"
+                     f"  us/{bench.unit:<7} [{bench.key}]")
+    lines.append("")
+    lines.append("ratios")
+    for key, value in ratios.items():
+        lines.append(f"  {key:<56} {value:10.3f}")
+    lines.append("")
+    lines.append("targets")
+    for text, target in targets.items():
+        state = "n/a (roboticstoolbox not installed)" if target["met"] is None else \
+            f"{target['value']:.3f} ({'met' if target['met'] else 'MISSED'})"
+        lines.append(f"  {text}: {state}")
+    lines.append("")
+    lines.append("checks")
+    for key, value in checks.items():
+        lines.append(f"  {key}: {value}")
+    return "\n".join(lines)
+
+
+SCALING_COLUMNS = (
+    ("ik_closed_form_s", "psm-ik cf", "us"), ("ik_iterative_s", "psm-ik it", "us"),
+    ("id_pinocchio_s", "id pin", "us"), ("id_poe_s", "id poe", "us"), ("spline_rates_s", "spline", "us"),
+    ("id_pinocchio_rates_given_s", "id pin v,a", "us"), ("id_poe_rates_given_s", "id poe v,a", "us"),
+    ("psm_ik_program_s", "psm-ik prog", "s"), ("psm_id_program_s", "psm-id prog", "s"),
+    ("psm_id_poe_program_s", "poe prog", "s"),
+)
+
+
+def format_scaling(scaling: dict) -> str:
+    lines = ["cost against trajectory length: library calls in us per sample, programs in s (wall time)",
+             f"{'samples':>8} " + " ".join(f"{label:>11}" for _, label, _ in SCALING_COLUMNS)]
+    for row in scaling["rows"]:
+        cells = []
+        for key, _, unit in SCALING_COLUMNS:
+            cells.append(f"{row[key] / row['samples'] * 1e6:11.3f}" if unit == "us" else f"{row[key]:11.2f}")
+        lines.append(f"{row['samples']:>8} " + " ".join(cells))
+    lines.append(f"python start and imports of the programs: {scaling['python_and_imports_s']:.2f} s")
+    return "\n".join(lines)
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="bench.py", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--json", type=Path, metavar="FILE", help="write the figures here (atomically)")
+    parser.add_argument("--quick", action="store_true", help="small sizes and few rounds (seconds; for tests)")
+    parser.add_argument("--scaling", action="store_true",
+                        help="also measure psm-ik and psm-id against trajectory length (1e2 .. 1e5 samples)")
+    parser.add_argument("--rounds", type=int, metavar="N", help="interleaved rounds (default 15; quick 3)")
+    return parser
+
+
+def main(argv=None) -> int:
+    args = get_argument_parser().parse_args(argv)
+    sizes = QUICK if args.quick else Sizes()
+    if args.rounds is not None:
+        if args.rounds < 1:
+            print("bench.py: error: --rounds must be at least 1", file=sys.stderr)
+            return 2
+        sizes.rounds = args.rounds
+    if args.json is not None and not (args.json.parent if str(args.json.parent) else Path(".")).is_dir():
+        print(f"bench.py: error: no such folder for --json: {args.json.parent}", file=sys.stderr)
+        return 2
+    progress = Progress()
+    machine = machine_description()
+    started = time.perf_counter()
+    progress("bench: building the models and the problems")
+    benchmarks, checks = build(sizes)
+    run_interleaved(benchmarks, sizes, progress)
+    progress.done()
+    figures = {bench.key: bench.median for bench in benchmarks}
+    ratios, targets = ratios_and_targets(figures)
+    _, targets_on_minima = ratios_and_targets({bench.key: bench.minimum for bench in benchmarks})
+    print(f"psm-model benchmarks on {machine['cpu']} ({machine['logical_cpus']} logical CPUs), "
+          f"medians of {sizes.rounds} interleaved rounds" + (" (quick)" if args.quick else ""))
+    print(format_table(benchmarks, ratios, targets, checks))
+    print("the same targets on the minima (the least loaded rounds): " + "; ".join(
+        f"{target['value']:.3g}" for target in targets_on_minima.values() if target["value"] is not None))
+    scaling = None
+    if args.scaling:
+        scaling = run_scaling(sizes, progress)
+        print()
+        print(format_scaling(scaling))
+    if hasattr(os, "getloadavg"):
+        machine["load_average_1min_at_end"] = round(os.getloadavg()[0], 2)
+    if args.json is not None:
+        document = dict(figures)
+        document.update({
+            "quartiles_us": {bench.key: list(bench.spread) for bench in benchmarks},
+            "minimum_us": {bench.key: bench.minimum for bench in benchmarks},
+            "ratios": ratios,
+            "targets": targets,
+            "targets_on_minima": {text: target["value"] for text, target in targets_on_minima.items()},
+            "checks": checks,
+            "machine": machine,
+            "settings": {"quick": args.quick, "rounds": sizes.rounds, "min_time_s": sizes.min_time,
+                         "id_samples": sizes.id_samples, "ik_poses": sizes.ik_poses, "threads": THREADS,
+                         "ik_LM_tolerance": IK_LM_TOLERANCE, "ik_LM_default_tolerance": IK_LM_DEFAULT_TOLERANCE,
+                         "seed": SEED, "wall_time_s": round(time.perf_counter() - started, 1)},
+        })
+        if scaling is not None:
+            document["scaling"] = scaling
+        write_text_atomically(args.json, json.dumps(document, indent=2, allow_nan=False) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
