@@ -32,6 +32,16 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name):
+    # The hand-written backend imports yourdfpy; load it only when asked for.
+    if name == "PoeModel":
+        from psm_model.poe import PoeModel
+
+        return PoeModel
+    raise AttributeError(f"module 'psm_model' has no attribute {name!r}")
+
+
 __all__ = [
     "DEFAULT_GRAVITY",
     "MODELS",
@@ -43,6 +53,7 @@ __all__ = [
     "InvalidChoiceError",
     "MimicMap",
     "ParameterSetError",
+    "PoeModel",
     "PsmModel",
     "PsmModelError",
     "UnknownFrameError",
