@@ -448,7 +448,7 @@ def build(sizes: Sizes):
                       lambda: pin.rnea(model_s, data_s, qs, v, a)),
             Benchmark("rtb_rne_batch_us_per_sample", f"rtb rne, serial PSM, {n} rows", lambda: dynamic.rne(Qs, Vs, As),
                       n, "sample"),
-            Benchmark("rnea_in_parallel_simplified_us_per_sample", f"pin.rneaInParallel, simplified",
+            Benchmark("rnea_in_parallel_simplified_us_per_sample", "pin.rneaInParallel, simplified",
                       lambda: pin.rneaInParallel(THREADS, pool_s, Qsf, Vsf, Asf, tau_s), n, "sample", warmup=3),
         ]
     return benchmarks, checks
