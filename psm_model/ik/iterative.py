@@ -177,11 +177,16 @@ def solve_iterative(psm, position, rotation=None, q_previous=None, options: Iter
     compute_jacobian = pin.computeFrameJacobian
     log3 = pin.log3
     sqrt = math.sqrt
+    placements = data.oMf  # updated in place by computeFrameJacobian
+    bounds = list(zip(lower.tolist(), upper.tolist()))
+
+    def within(q):
+        return all(low <= value <= high for (low, high), value in zip(bounds, q.tolist()))
 
     def evaluate(q, p_target, r_target):
         """Jacobian (6, nv), error (rows,), squared position and orientation errors at q."""
         jacobian = compute_jacobian(model, data, q, fid, reference)
-        placement = data.oMf[fid]
+        placement = placements[fid]
         error = np.empty(rows)
         error[:3] = p_target - placement.translation
         e_p2 = error[:3] @ error[:3]
@@ -220,7 +225,7 @@ def solve_iterative(psm, position, rotation=None, q_previous=None, options: Iter
                 step = _dls_step(j_arm, error, shift)
             trial = q.copy()
             trial[:arm] += step
-            if not ((trial >= lower).all() and (trial <= upper).all()):
+            if not within(trial):
                 if not (far and far_gradient):
                     step = _projected_dls_step(j_arm, error, shift, q[:arm], lower_arm, upper_arm)
                 trial = q.copy()
