@@ -131,20 +131,10 @@ class PsmGeometry:
 
 
 class NumpyOps:
-    """Elementwise functions on arrays (the batch path)."""
+    """The functions :func:`chain` needs, on arrays (the batch path)."""
 
-    sqrt = staticmethod(np.sqrt)
     sin = staticmethod(np.sin)
     cos = staticmethod(np.cos)
-    atan2 = staticmethod(np.arctan2)
-
-    @staticmethod
-    def asin(value):
-        return np.arcsin(np.clip(value, -1.0, 1.0))
-
-    @staticmethod
-    def sign(value):
-        return np.where(value >= 0.0, 1.0, -1.0)
 
     @staticmethod
     def zeros_like(value):
@@ -152,20 +142,10 @@ class NumpyOps:
 
 
 class MathOps:
-    """The same functions on Python floats (the single-pose path, no numpy overhead)."""
+    """The same functions on Python floats (one configuration, no numpy overhead)."""
 
-    sqrt = staticmethod(math.sqrt)
     sin = staticmethod(math.sin)
     cos = staticmethod(math.cos)
-    atan2 = staticmethod(math.atan2)
-
-    @staticmethod
-    def asin(value):
-        return math.asin(min(1.0, max(-1.0, value)))
-
-    @staticmethod
-    def sign(value):
-        return 1.0 if value >= 0.0 else -1.0
 
     @staticmethod
     def zeros_like(value):
@@ -173,11 +153,6 @@ class MathOps:
 
 
 # 3-vectors below are tuples of three components (floats or equal-length arrays).
-def dot3(a, b):
-    """a . b"""
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
 def cross3(a, b):
     """a x b"""
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
