@@ -33,7 +33,8 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv as _posv
 
-from psm_model.errors import DimensionError, InvalidChoiceError
+from psm_model.errors import DescriptionError, DimensionError, InvalidChoiceError
+from psm_model.ik.closed_form import ROTATION_TOLERANCE, _rotation_defect
 from psm_model.ik.geometry import ARM_JOINTS, HOME_CONFIGURATION
 from psm_model.ik.result import IKResult, IKStatus
 
@@ -156,10 +157,19 @@ def solve_iterative(psm, position, rotation=None, q_previous=None, options: Iter
         if len(targets_r) != len(targets_p) or not np.all(np.isfinite(targets_r)):
             raise DimensionError(f"rotation must be finite with shape (N, 3, 3) matching position, "
                                  f"got {np.shape(rotation)}")
+        defect = _rotation_defect(targets_r.transpose(2, 1, 0))
+        if not np.all(defect <= ROTATION_TOLERANCE):
+            bad = int(np.flatnonzero(~(defect <= ROTATION_TOLERANCE))[0])
+            raise DimensionError(f"rotation: sample {bad} is not a rotation (R^T R != I or det < 0)")
     seed = np.array(HOME_CONFIGURATION if q_previous is None else q_previous, dtype=float).ravel()
     if seed.shape[0] not in (6, 7) or not np.all(np.isfinite(seed)):
         raise DimensionError(f"q_previous must be a finite (6,) or (7,) vector, got {seed.shape}")
 
+    names = tuple(name[len(psm.prefix):] if psm.prefix and name.startswith(psm.prefix) else name
+                  for name in psm.joint_names[: len(ARM_JOINTS)])
+    if names != ARM_JOINTS:
+        raise DescriptionError(f"{psm.source}: the iterative IK needs the joints {', '.join(ARM_JOINTS)} first, "
+                               f"got {', '.join(names)}")
     model, data = psm.model, psm.data
     fid = psm.frame_id(frame)
     lower = model.lowerPositionLimit.copy()

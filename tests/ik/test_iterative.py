@@ -160,7 +160,25 @@ def test_bad_targets_raise(full_psm):
         solve_iterative(full_psm, [[0.0, np.nan, -0.1]])
     with pytest.raises(DimensionError):
         solve_iterative(full_psm, [[0.0, 0.0, -0.1]], np.eye(3)[None].repeat(2, axis=0))
+    with pytest.raises(DimensionError, match="not a rotation"):
+        solve_iterative(full_psm, [[0.0, 0.0, -0.1]], np.diag([1.0, 1.0, -1.0]))
     with pytest.raises(InvalidChoiceError):
         solve_path(geometry_of(full_psm), trajectory.crown(samples=5), method="iterative")
     with pytest.raises(InvalidChoiceError):
         solve_path(full_psm, trajectory.crown(samples=5), method="newton")
+
+
+def test_iterative_ik_works_on_the_official_dvrk_urdf(official_urdf, rng):
+    # The closed form refuses this file (its rounded rpy values move the tip by ~1e-5 m);
+    # the iterative method only needs Pinocchio's FK and Jacobian.
+    from psm_model import PsmModel
+
+    psm = PsmModel.from_urdf(official_urdf, prefix="PSM1_")
+    q = psm.random_configuration(rng, 50)
+    q[:, 2] = rng.uniform(0.05, 0.2, len(q))
+    targets = psm.forward_kinematics(q)
+    result = solve_iterative(psm, targets[:, :3, 3], targets[:, :3, :3], options=IterativeOptions(warm_start=False))
+    assert result.ok
+    position, orientation = pose_residuals(psm.forward_kinematics(result.configurations()), targets)
+    assert_close(position, 0.0, atol=1e-8, what="official URDF: position residual")
+    assert_close(orientation, 0.0, atol=1e-8, what="official URDF: orientation residual")
