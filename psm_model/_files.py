@@ -23,11 +23,12 @@ def _file_mode(path: Path) -> int:
         return 0o666 & ~umask
 
 
-def write_text_atomically(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename.
+def write_bytes_atomically(path: str | os.PathLike, payload: bytes) -> Path:
+    """Write ``payload`` to ``path`` through a temporary file in the same folder and a rename.
 
-    The file gets the permissions of the file it replaces, or those of a newly created file
-    (``tempfile.mkstemp`` alone would leave it readable by its owner only).
+    Missing parent folders are created. The file gets the permissions of the file it replaces,
+    or those of a newly created file (``tempfile.mkstemp`` alone would leave it readable by its
+    owner only).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -35,11 +36,27 @@ def write_text_atomically(path: str | os.PathLike, text: str) -> Path:
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         os.fchmod(handle, mode)
-        with os.fdopen(handle, "w") as stream:
-            stream.write(text)
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(payload)
         os.replace(temporary, path)
     except BaseException:
         if os.path.exists(temporary):
             os.unlink(temporary)
         raise
     return path
+
+
+def write_text_atomically(path: str | os.PathLike, text: str) -> Path:
+    """Text twin of :func:`write_bytes_atomically` (UTF-8)."""
+    if not isinstance(text, str):
+        raise TypeError(f"text must be a str, got {type(text).__name__}")
+    return write_bytes_atomically(path, text.encode("utf-8"))
+
+
+def figure_png(figure, dpi: float = 100) -> bytes:
+    """A matplotlib figure rendered to PNG bytes (write them with :func:`write_bytes_atomically`)."""
+    import io
+
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=dpi)
+    return buffer.getvalue()

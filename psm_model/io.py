@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model._files import write_text_atomically
+from psm_model._files import write_bytes_atomically, write_text_atomically  # noqa: F401 (re-exported)
 from psm_model.errors import InputFileError
 
 #: Joint columns of the joints and efforts formats, in order (jaw optional).

@@ -38,9 +38,7 @@ from __future__ import annotations
 import argparse
 import io
 import json
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -734,18 +732,9 @@ def tables_markdown(tab, summary_tables: dict) -> str:
 
 # ------------------------------------------------------------------------------ writing
 def _write_atomically(path: Path, payload: bytes) -> None:
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(handle, 0o666 & ~umask)
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(payload)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+    from psm_model.io import write_bytes_atomically
+
+    write_bytes_atomically(path, payload)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:

@@ -13,9 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +23,7 @@ from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbos
 from psm_model.derivatives import JointReference
 from psm_model.errors import InputFileError
 from psm_model.inverse_dynamics import BACKENDS, effort_profile, make_backend
+from psm_model._files import figure_png, write_bytes_atomically
 from psm_model.io import ALL_JOINTS, ARM_JOINTS, format_rows, read_joint_trajectory, write_text_atomically
 from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel
 from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, simulate_tracking,
@@ -195,16 +194,7 @@ def _plot(path: Path, profile, joints, results=None) -> None:
         tip_axes.grid(alpha=0.3)
     else:
         figure.axes[-1].set_xlabel("t [s]")
-    folder = path.parent if str(path.parent) else Path(".")
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".png")
-    os.close(handle)
-    try:
-        figure.savefig(temporary, format="png", dpi=100)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+    write_bytes_atomically(path, figure_png(figure, dpi=100))
 
 
 class _Progress:

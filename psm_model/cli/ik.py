@@ -13,17 +13,14 @@ output file (CSV or plot) is written.
 from __future__ import annotations
 
 import argparse
-import io as _io
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 from psm_model import trajectory
-from psm_model._files import _file_mode
+from psm_model._files import figure_png, write_bytes_atomically
 from psm_model.cli._common import add_model_options, add_verbosity, configure_logging, report_errors
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
 from psm_model.io import ARM_JOINTS, format_rows, read_targets, write_text_atomically
@@ -190,34 +187,18 @@ def main(argv=None) -> int:
         sys.stdout.write(csv_text)
         sys.stdout.flush()
         if png is not None:
-            _write_bytes_atomically(args.plot, png)
+            write_bytes_atomically(args.plot, png)
         print(summary, file=sys.stderr)
     else:
         write_text_atomically(args.output, csv_text)
         if png is not None:
             try:
-                _write_bytes_atomically(args.plot, png)
+                write_bytes_atomically(args.plot, png)
             except BaseException:
                 args.output.unlink(missing_ok=True)
                 raise
         print(summary + f"; wrote {args.output}" + (f" and {args.plot}" if png is not None else ""))
     return 0
-
-
-def _write_bytes_atomically(path: Path, payload: bytes) -> None:
-    """Binary twin of :func:`psm_model._files.write_text_atomically` (same folder and mode rules)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    mode = _file_mode(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(handle, mode)
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(payload)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
 
 
 def _plot_png(label, target, achieved, position_residual, orientation_residual, result) -> bytes:
@@ -263,9 +244,7 @@ def _plot_png(label, target, achieved, position_residual, orientation_residual, 
         history_axes.set_ylabel("|pose error| (m and rad)")
         more = f", {len(shown)} of {len(result.history)} samples" if len(shown) < len(result.history) else ""
         history_axes.set_title(f"convergence (first sample bold{more})")
-    buffer = _io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110)
-    return buffer.getvalue()
+    return figure_png(figure, dpi=110)
 
 
 if __name__ == "__main__":  # pragma: no cover
