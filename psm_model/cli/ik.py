@@ -21,7 +21,7 @@ import numpy as np
 
 from psm_model import trajectory
 from psm_model._files import figure_png, write_bytes_atomically
-from psm_model.cli._common import add_model_options, add_verbosity, configure_logging, report_errors
+from psm_model.cli._common import ArgumentParser, add_model_options, add_verbosity, configure_logging, report_errors
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
 from psm_model.io import ARM_JOINTS, format_rows, read_targets, write_text_atomically
 
@@ -36,7 +36,7 @@ PLOT_MAX_TRACES = 200
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-ik``."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog=PROGRAM,
         description="Inverse kinematics of the da Vinci PSM: tool-tip targets in rcm_link -> joints "
                     "(yaw, pitch, insertion, roll, wrist_pitch, wrist_yaw). TARGET is crown, circle, line "
