@@ -689,7 +689,10 @@ def inverse_kinematics(ctx: Context) -> list[Row]:
             twist = np.hstack([path.velocity[k], path.angular_velocity[k]])
             err["rates"] = max(err["rates"], worst(full.frame_jacobian(joints.q[k]) @ joints.velocity[k], twist))
     unreachable = ik.solve_path(full, trajectory.crown(preset="report"))
-    failed = int(np.count_nonzero(unreachable.status != ik.IKStatus.OK))
+    failed = set(np.flatnonzero(unreachable.status != ik.IKStatus.OK).tolist())
+    pitch = unreachable.q[sorted(failed), 1]
+    clamped = int(np.count_nonzero(np.abs(pitch) <= full.upper_limits[1]))
+    mismatch = len(failed ^ set(range(64, 79))) + clamped
     pinocchio_fk = "Pinocchio FK"
     numpy_fk = "numpy FK of PsmGeometry (no Pinocchio)"
     cf, it = "ik/test_closed_form.py::", "ik/test_iterative.py::"
@@ -719,9 +722,10 @@ def inverse_kinematics(ctx: Context) -> list[Row]:
         Row("joint rates of joint_path: J qd", "the path's tip twist (v, w)",
             "ik/test_rates.py::test_joint_rates_map_to_the_tip_twist_and_match_finite_differences", 1e-12,
             err["rates"]),
-        Row("report crown preset: samples reported unreachable (pitch beyond its limit)", "15 of 200, never clamped",
+        Row("report crown preset: rows reported unreachable other than 64-78, or returned with pitch clamped",
+            "samples 64-78 (15 of 200) need pitch beyond 0.925",
             "test_trajectory.py::test_report_crown_preset_is_partly_outside_the_pitch_limit", 0.0,
-            float(abs(failed - 15)), "count - 15"),
+            float(mismatch), "count"),
     ]
 
 
