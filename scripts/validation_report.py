@@ -16,8 +16,8 @@ to be needed.
 
 ``--samples N`` (default 200) sets the random states per dynamics comparison; the IK uses
 10 N random poses per variant (2000 by default). The simulations (2 s sinusoids, the 5-10 s
-``psm-ik`` paths at 1 ms steps) do not depend on N. A run with the defaults takes about a
-minute on two cores.
+``psm-ik`` paths at 1 ms steps) do not depend on N. A run with the defaults takes about
+10 s on two cores.
 
 Output: the tables on stdout, then a line saying whether every figure is within its bound.
 Exit codes: 0 when every figure is within its bound, 1 when one is not, 2 for a bad option.
