@@ -326,7 +326,7 @@ def mimic_model(ctx: Context) -> list[Row]:
         Row("rnea, full and simplified", "G^T rnea_full(G q + b, G v, G a)",
             "test_model.py::test_rnea_equals_the_reduced_full_tree", 1e-10, err["rnea"]),
         Row("mass matrix (crba, WORLD convention)", reduced,
-            "test_model.py::test_mass_matrix_symmetric_positive_definite_and_reduced", 1e-10, err["M"]),
+            "test_model.py::test_mass_matrix_positive_definite_and_reduced", 1e-10, err["M"]),
         Row("Coriolis matrix", reduced, "test_model.py::test_coriolis_matrix", 1e-10, err["C"]),
         Row("dM/dt - 2 C: skew-symmetric (dM/dt by central differences)", "its negated transpose",
             "test_model.py::test_coriolis_matrix", 1e-6, err["skew"]),

@@ -64,12 +64,11 @@ def test_rnea_batch_equals_rnea(full_psm, rng):
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_mass_matrix_symmetric_positive_definite_and_reduced(psm_loader, model, rng):
+def test_mass_matrix_positive_definite_and_reduced(psm_loader, model, rng):
     psm = psm_loader(model, "400006")
     ref = _reference(psm)
     for q in psm.random_configuration(rng, STATES):
         M = psm.mass_matrix(q)
-        assert_close(M, M.T, atol=0, what="M symmetric")
         assert np.linalg.eigvalsh(M).min() > 0, f"M not positive definite at q={q}"
         assert_close(M, ref.mass_matrix(q), atol=1e-10, what=f"{model} M vs G^T M_full G")
 

@@ -223,14 +223,15 @@ def test_missing_file_and_unwritable_output(tmp_path, capsys):
     (["--backend", "matlab"], "invalid choice"),
     (["--gravity-only", "--simulate", "r.json"], "cannot be combined"),
 ])
-def test_bad_options_refused(argv, fragment, tmp_path, capsys):
+def test_bad_options_refused(argv, fragment, tmp_path, capsys, monkeypatch):
     joints = write_joints(tmp_path / "j.csv")
+    monkeypatch.chdir(tmp_path)  # relative outputs (r.json) would land here, and are checked for
     with pytest.raises(SystemExit) as exit_info:
         main([str(joints), "-o", str(tmp_path / "tau.csv"), *argv])
     err = capsys.readouterr().err
     assert exit_info.value.code == 2
     assert err.count("\n") == 1 and fragment in err, err
-    assert not (tmp_path / "tau.csv").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["j.csv"]
 
 
 def _script() -> Path:

@@ -112,7 +112,6 @@ def test_bad_backend_and_shapes(full_psm):
 
 @pytest.mark.parametrize("model", MODELS)
 def test_poe_backend_agrees_with_pinocchio(model, psm_loader, rng):
-    pytest.importorskip("psm_model.poe", reason="the hand-written PoE/RNE backend has not landed")
     psm = psm_loader(model, "400006")
     q, v, a = random_states(psm, rng, 50)
     tau_pin = inverse_dynamics(make_backend("pinocchio", psm), q, v, a)

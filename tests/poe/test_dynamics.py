@@ -35,7 +35,6 @@ def test_psm_dynamics_match_pinocchio(model, tool, psm_loader, rng):
     M = poe.mass_matrix(q)
     g = poe.gravity_torque(q)
     h = poe.nonlinear_effects(q, v)
-    accel = poe.forward_dynamics(q, v, tau + rng.normal(size=tau.shape))
     for k in range(SAMPLES):
         assert_scaled(tau[k], reference.rnea(q[k], v[k], a[k]), what=f"{model}/{tool} rnea, sample {k}")
         assert_scaled(M[k], reference.mass_matrix(q[k]), what=f"{model}/{tool} mass matrix, sample {k}")
@@ -116,7 +115,8 @@ def test_mass_matrix_is_symmetric_positive_definite_and_agrees_with_rne(model, t
     assert_close(poe.kinetic_energy(q, v), 0.5 * np.einsum("ni,nij,nj->n", v, M, v), atol=1e-12 * _scale(M),
                  what="kinetic energy")
     # h = C v + g, and RNE inverts forward dynamics
-    assert_close(poe.coriolis_torque(q, v) + poe.gravity_torque(q), poe.nonlinear_effects(q, v), atol=1e-12 * 100,
+    assert_close(poe.coriolis_torque(q, v) + poe.gravity_torque(q), poe.nonlinear_effects(q, v),
+                 atol=1e-12 * _scale(poe.nonlinear_effects(q, v)),
                  what="C v + g = h")
     tau = poe.rnea(q, v, a)
     assert_close(poe.forward_dynamics(q, v, tau), a, atol=1e-9 * _scale(a), what="fd(rnea(a)) = a")
