@@ -188,6 +188,15 @@ def run_interleaved(benchmarks: list[Benchmark], sizes: Sizes, progress: Progres
 
 
 # ---------------------------------------------------------------------------------- machine
+def _version(package: str):
+    try:
+        from importlib.metadata import version
+
+        return version(package)
+    except Exception:  # not installed, or no metadata
+        return None
+
+
 def machine_description() -> dict:
     """CPU, cores, load, operating system and library versions."""
     cpu = platform.processor() or platform.machine()
@@ -204,10 +213,20 @@ def machine_description() -> dict:
         "platform": platform.platform(),
         "python": platform.python_version(),
         "numpy": np.__version__,
+        "scipy": _version("scipy"),
         "pinocchio": pin.__version__,
         "psm_model": psm_model.__version__,
         "date_utc": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemTotal"):
+                description["memory_gib"] = round(int(line.split()[1]) / 2**20, 1)
+                break
+    except (OSError, ValueError, IndexError):
+        pass
+    description["thread_environment"] = {name: os.environ.get(name) for name in
+                                         ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "OMP_WAIT_POLICY")}
     if hasattr(os, "getloadavg"):
         description["load_average_1min_at_start"] = round(os.getloadavg()[0], 2)
     try:
