@@ -83,6 +83,8 @@ def test_the_timed_computations_agree_with_their_references(quick_run):
     if "rtb_ik_LM_residual_m_rad" in checks:  # roboticstoolbox installed: its anchors are checked too
         assert checks["rtb_arm_fk_vs_pinocchio_max_abs"] <= 1e-12, checks
         assert checks["rtb_rne_vs_pinocchio_simplified_max_relative"] <= 1e-9, checks
+        position, orientation = checks["rtb_ik_LM_residual_m_rad"]  # the anchor solves the same problem
+        assert position <= 1e-9 and orientation <= 1e-9, checks
 
 
 def test_quiet_when_piped_and_the_output_written_atomically(quick_run):
