@@ -16,7 +16,7 @@ def as_vector(value, size: int, name: str) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if array.shape != (size,):
         raise DimensionError(f"{name} must have shape ({size},), got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise DimensionError(f"{name} has non-finite entries: {array.tolist()}")
     return array
 
@@ -33,7 +33,7 @@ def as_batch(value, size: int, name: str) -> tuple[np.ndarray, bool]:
         array = array[None, :]
     if array.ndim != 2 or array.shape[1] != size:
         raise DimensionError(f"{name} must have shape ({size},) or (N, {size}), got {np.shape(value)}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         bad = int(np.argwhere(~np.isfinite(array))[0, 0])
         raise DimensionError(f"{name} has non-finite entries (sample {bad})")
     return array, single

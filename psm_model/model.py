@@ -352,8 +352,14 @@ class PsmModel:
     def mass_matrix(self, q) -> np.ndarray:
         """Joint-space inertia M(q), nv x nv, symmetric (CRBA with ``pin.Convention.WORLD``)."""
         q = as_vector(q, self.nq, "q")
-        M = pin.crba(self.model, self.data, q, pin.Convention.WORLD)
-        return np.triu(M) + np.triu(M, 1).T
+        M = pin.crba(self.model, self.data, q, pin.Convention.WORLD).copy()
+        lower = self._lower_indices
+        M[lower] = M.T[lower]  # crba fills the upper triangle only
+        return M
+
+    @cached_property
+    def _lower_indices(self):
+        return np.tril_indices(self.nv, -1)
 
     def gravity_torque(self, q) -> np.ndarray:
         """Generalized gravity g(q) = rnea(q, 0, 0), shape (nv,)."""
