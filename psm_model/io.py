@@ -143,7 +143,7 @@ def check_increasing_time(table: Table, name: str = "t") -> None:
     if bad.size:
         k = int(bad[0]) + 1
         raise InputFileError(table.path, int(table.lines[k]),
-                             f"t must increase strictly: {t[k]!r} follows {t[k - 1]!r}")
+                             f"t must increase strictly: {float(t[k])!r} follows {float(t[k - 1])!r}")
 
 
 @dataclass
@@ -205,12 +205,14 @@ class TargetPath:
         position: tip positions in rcm_link [m], (N, 3).
         quaternion: (N, 4) as (qx, qy, qz, qw), unit-normalised, or None (position-only).
         path: the file.
+        lines: the 1-based file line of each sample, (N,).
     """
 
     t: np.ndarray
     position: np.ndarray
     quaternion: np.ndarray | None
     path: Path
+    lines: np.ndarray | None = None
 
 
 def read_targets(path: str | os.PathLike) -> TargetPath:
@@ -234,7 +236,7 @@ def read_targets(path: str | os.PathLike) -> TargetPath:
             raise InputFileError(table.path, int(table.lines[bad[0]]), "zero quaternion")
         quaternion = quaternion / norms[:, None]
     return TargetPath(t=table.columns["t"], position=table.stack(TARGET_POSITION), quaternion=quaternion,
-                      path=table.path)
+                      path=table.path, lines=table.lines)
 
 
 def format_rows(header, data: np.ndarray) -> str:

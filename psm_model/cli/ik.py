@@ -154,7 +154,9 @@ def main(argv=None) -> int:
     elapsed = time.perf_counter() - started
     if not result.ok:
         rows = [int(r) for r in result.failed_rows]
-        reasons = [f"t={t[r]:g} s: {result.reasons.get(r, 'failed')}" for r in rows]
+        lines = getattr(targets, "lines", None)
+        where = (lambda r: f"line {lines[r]}, t={t[r]:g} s") if lines is not None else (lambda r: f"t={t[r]:g} s")
+        reasons = [f"{where(r)}: {result.reasons.get(r, 'failed')}" for r in rows]
         raise UnreachableError(rows, reasons, total=len(position))
 
     # Residuals through Pinocchio's forward kinematics (independent of the solver's own).

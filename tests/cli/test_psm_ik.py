@@ -143,10 +143,10 @@ def test_unreachable_targets_exit_3_naming_the_rows_and_write_nothing(tmp_path, 
     targets.write_text("t,x,y,z\n0,0.0,0.0,-0.1\n1,0.0,0.0004,-0.0005\n2,0.0,0.0,-0.5\n")
     assert main([str(targets), "-o", str(out)]) == 3
     err = capsys.readouterr().err
-    assert "2 of 3 targets unreachable: sample 1: t=1 s: target 0.64 mm from the RCM" in err
-    assert "sample 2: t=2 s: not converged" in err and "insertion at its limit" in err
+    assert "2 of 3 targets unreachable: sample 1: line 3, t=1 s: target 0.64 mm from the RCM" in err
+    assert "sample 2: line 4, t=2 s: not converged" in err and "insertion at its limit" in err
     assert main([str(targets), "-o", str(out), "--method", "closed-form"]) == 3
-    assert "sample 2: t=2 s: needs insertion 0.4963 m outside 0..0.24" in capsys.readouterr().err
+    assert "sample 2: line 4, t=2 s: needs insertion 0.4963 m outside 0..0.24" in capsys.readouterr().err
     assert not out.exists()
 
 
