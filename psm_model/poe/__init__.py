@@ -2,11 +2,13 @@
 
 Modules, one concept each:
 
-- :mod:`~psm_model.poe.lie`: skew, SO(3)/SE(3) exp and log, adjoint, Lie bracket, spatial inertia;
+- :mod:`~psm_model.poe.lie`: skew, SO(3)/SE(3) exp (one screw or a chain's at once) and log, adjoint,
+  Lie bracket, spatial inertia;
 - :mod:`~psm_model.poe.tree`: the rigid-body tree (parent indices, screws, home poses, inertias);
 - :mod:`~psm_model.poe.kinematics`: space/body FK, space/body/analytic Jacobians;
 - :mod:`~psm_model.poe.dynamics`: RNE, mass matrix, energies, on the full tree;
 - :mod:`~psm_model.poe.from_urdf`: the tree from a URDF parsed by yourdfpy (not Pinocchio);
+- :mod:`~psm_model.poe.coupling`: the mimic coupling ``q_full = G q + b`` by indexing (no BLAS);
 - :mod:`~psm_model.poe.model`: :class:`PoeModel`, the ``poe`` backend with mimic coupling;
 - :mod:`~psm_model.poe.report_models`: the RBE501 report's simplified and AMBF models.
 

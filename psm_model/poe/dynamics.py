@@ -80,6 +80,7 @@ class _BodyConstants:
     constant_p: bool  # p of T_{p,i} does not depend on q
     minus_skew_p: np.ndarray  # -[p] for a constant p, so that w x p = -[p] w
     screw: np.ndarray  # A_i, (6,)
+    screw_terms: tuple[tuple[int, float], ...]  # the non-zero components of A_i, for tau_i = A_i . F_i
     screw_column: np.ndarray  # A_i, (6, 1)
     bracket: np.ndarray  # -[ad_{A_i}], (6, 6): [ad_V] A = -[ad_A] V
 
@@ -106,6 +107,8 @@ def _constants(tree: RigidBodyTree) -> tuple[_BodyConstants, ...]:
             constant_p=lin_terms is None,
             minus_skew_p=-skew(home_p),
             screw=tree.screws[i].copy(),
+            screw_terms=tuple((int(k), float(tree.screws[i, k])) for k in np.flatnonzero(tree.screws[i]))
+            or ((0, 0.0),),
             screw_column=tree.screws[i][:, None].copy(),
             bracket=-ad(tree.screws[i]),
         ))
@@ -192,7 +195,12 @@ def _backward_pass(tree: RigidBodyTree, motion: _Motion, V, dV) -> np.ndarray:
         F += G @ dV[i]
         F[:3] += products[0] + products[1]
         F[3:] += products[2]
-        tau[i] = body.screw @ F
+        # A_i . F_i over A_i's non-zero components: a (6,) @ (6, N) product would be a BLAS
+        # call big enough to start OpenBLAS's threads
+        (k, component), rest = body.screw_terms[0], body.screw_terms[1:]
+        np.multiply(F[k], component, out=tau[i])
+        for k, component in rest:
+            tau[i] += F[k] * component
         parent = tree.parents[i]
         if parent >= 0:
             # Ad_{T_{i,p}}^T F_i, the wrench in the parent frame: f' = R f, m' = R m + p x f'

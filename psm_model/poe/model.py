@@ -18,7 +18,9 @@ are **angular first** (Lynch & Park). Pinocchio's frame Jacobians are linear fir
 and :meth:`PoeModel.frame_jacobian` returns them in Pinocchio's layout directly.
 
 Mimic coupling (the PSM's parallelogram): ``q_full = G q + b``, ``v_full = G v``,
-``a_full = G a``, ``tau = G^T tau_full``, ``M = G^T M_full G``, ``J = J_full G``.
+``a_full = G a``, ``tau = G^T tau_full``, ``M = G^T M_full G``, ``J = J_full G``. The
+configurations, rates and efforts go through :class:`psm_model.poe.coupling.IndexCoupling`
+(indexing, no BLAS: a batch's (N, nq) x (nq, nb) products would start OpenBLAS threads).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from psm_model._arrays import as_batch, as_vector
 from psm_model.errors import InvalidChoiceError, UnknownFrameError, UnknownJointError
 from psm_model.mimic import MimicMap
 from psm_model.poe import dynamics, kinematics
+from psm_model.poe.coupling import IndexCoupling
 from psm_model.poe.from_urdf import UrdfTree, build_tree, load_urdf
 from psm_model.poe.lie import adjoint, inverse_transform, swap_jacobian_rows
 from psm_model.poe.tree import RigidBodyTree
@@ -168,8 +171,17 @@ class PoeModel:
         raise UnknownJointError(name, self.joint_names)
 
     # ------------------------------------------------------------------ coupling
+    @cached_property
+    def _coupling(self) -> IndexCoupling:
+        return IndexCoupling(self.mimic_map.matrix, self.mimic_map.offset)
+
     def full_configuration(self, q) -> np.ndarray:
         """``q_full = G q + b``: (nq,) -> (nb,) or (N, nq) -> (N, nb)."""
+        q = np.asarray(q, dtype=float)
+        if q.ndim == 1:
+            return self._coupling.full_configuration(q[None])[0]
+        if q.ndim == 2:
+            return self._coupling.full_configuration(q)
         return self.mimic_map.full_configuration(q)
 
     def _inputs(self, *arrays_and_names):
@@ -282,10 +294,18 @@ class PoeModel:
             (3, nq) or (N, 3, nq).
         """
         (qb,), single = self._inputs((q, "q"))
-        J_s = self.space_jacobian(qb, link)
-        p = self.forward_kinematics(qb, link)[:, :3, 3]
+        J_s, p = self._space_jacobian_and_position(qb, link)
         J = kinematics.position_jacobian(J_s, p)
         return J[0] if single else J
+
+    def _space_jacobian_and_position(self, qb: np.ndarray, link: str) -> tuple[np.ndarray, np.ndarray]:
+        """The space Jacobian (N, 6, nq) and the link origin in the world (N, 3), from one pass."""
+        support, screws, home = self.link_chain(link)
+        q_full = self.full_configuration(qb)
+        J_chain, T = kinematics.space_jacobian_and_pose(screws, home, q_full[:, support])
+        J_full = np.zeros((len(qb), 6, self.tree.size))
+        J_full[:, :, support] = J_chain
+        return J_full @ self.mimic_map.matrix, T[:, :3, 3]
 
     def frame_jacobian(self, q, link: str = "tool_tip_link", reference: str = "LOCAL_WORLD_ALIGNED") -> np.ndarray:
         """A link Jacobian in **Pinocchio's layout** (rows linear first), as PsmModel.frame_jacobian.
@@ -305,8 +325,10 @@ class PoeModel:
             return swap_jacobian_rows(self.space_jacobian(q, link))
         if reference == "LOCAL":
             return swap_jacobian_rows(self.body_jacobian(q, link))
-        J_s = self.space_jacobian(q, link)
-        return np.concatenate([self.position_jacobian(q, link), J_s[..., :3, :]], axis=-2)
+        (qb,), single = self._inputs((q, "q"))
+        J_s, p = self._space_jacobian_and_position(qb, link)
+        J = np.concatenate([kinematics.position_jacobian(J_s, p), J_s[:, :3, :]], axis=1)
+        return J[0] if single else J
 
     def twist_to_world(self, q, link: str = "tool_tip_link") -> np.ndarray:
         """``Ad_T`` of the link pose: maps the body twist to the space twist, (6, 6) or (N, 6, 6)."""
@@ -329,10 +351,10 @@ class PoeModel:
             (nq,) or (N, nq) efforts, [N m] (revolute) / [N] (prismatic).
         """
         (qb, vb, ab), single = self._inputs((q, "q"), (v, "v"), (a, "a"))
-        G = self.mimic_map.matrix
-        tau_full = dynamics.inverse_dynamics(self.tree, self.full_configuration(qb), vb @ G.T, ab @ G.T,
-                                             self._gravity)
-        tau = tau_full @ G
+        coupling = self._coupling
+        tau_full = dynamics.inverse_dynamics(self.tree, coupling.full_configuration(qb), coupling.full_rate(vb),
+                                             coupling.full_rate(ab), self._gravity)
+        tau = coupling.reduce_effort(tau_full)
         return tau[0] if single else tau
 
     def mass_matrix(self, q) -> np.ndarray:
@@ -354,10 +376,10 @@ class PoeModel:
     def coriolis_torque(self, q, v) -> np.ndarray:
         """Coriolis and centrifugal efforts ``C(q, v) v = h(q, v) - g(q)``: (nq,) or (N, nq)."""
         (qb, vb), single = self._inputs((q, "q"), (v, "v"))
-        G = self.mimic_map.matrix
-        tau_full = dynamics.inverse_dynamics(self.tree, self.full_configuration(qb), vb @ G.T,
+        coupling = self._coupling
+        tau_full = dynamics.inverse_dynamics(self.tree, coupling.full_configuration(qb), coupling.full_rate(vb),
                                              np.zeros((len(qb), self.tree.size)), np.zeros(3))
-        tau = tau_full @ G
+        tau = coupling.reduce_effort(tau_full)
         return tau[0] if single else tau
 
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
@@ -377,7 +399,7 @@ class PoeModel:
     def kinetic_energy(self, q, v) -> np.ndarray:
         """``sum_i 1/2 V_i^T G_i V_i`` over the bodies, [J]: a float or (N,)."""
         (qb, vb), single = self._inputs((q, "q"), (v, "v"))
-        energy = dynamics.kinetic_energy(self.tree, self.full_configuration(qb), vb @ self.mimic_map.matrix.T)
+        energy = dynamics.kinetic_energy(self.tree, self.full_configuration(qb), self._coupling.full_rate(vb))
         return float(energy[0]) if single else energy
 
     def potential_energy(self, q) -> np.ndarray:
