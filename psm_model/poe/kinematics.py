@@ -13,6 +13,10 @@ sample without a Python loop over samples:
 - :func:`body_jacobian`: ``J_b = Ad_{T^-1} J_s``, the body twist ``V_b = J_b(q) qdot``;
 - :func:`position_jacobian`: the analytic Jacobian of the frame origin,
   ``pdot = J_a qdot`` with ``J_a = J_v - [p] J_w`` (eq 9).
+- :func:`space_jacobian_and_pose`: ``J_s`` and ``T`` from one pass over the chain.
+
+The exponentials of a chain are evaluated together (:func:`psm_model.poe.lie.exp_screws`,
+whose per-screw constants are cached), then multiplied out.
 
 Twists and Jacobian rows are **angular first**. Pinocchio's frame Jacobians are linear first:
 
@@ -30,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from psm_model.poe.lie import adjoint, exp_screw, inverse_transform, skew
+from psm_model.poe.lie import adjoint, cross, exp_screws, inverse_transform, skew
 from psm_model.poe.tree import RigidBodyTree
 
 
@@ -39,6 +43,21 @@ def _batch(q, n: int) -> tuple[np.ndarray, bool]:
     single = q.ndim == 1
     q = q.reshape(-1, n) if single else q
     return q, single
+
+
+def _product(factors: np.ndarray) -> np.ndarray:
+    """``factors[:, 0] @ factors[:, 1] @ ...`` for (N, n, 4, 4) with n >= 1: (N, 4, 4)."""
+    T = factors[:, 0]
+    for i in range(1, factors.shape[1]):
+        T = T @ factors[:, i]
+    return T
+
+
+def _moved_screw(T: np.ndarray, screw: np.ndarray) -> np.ndarray:
+    """``Ad_T S = (R w, p x R w + R v)`` for poses T (N, 4, 4) and a screw S (6,): (N, 6)."""
+    rotated = T[:, :3, :3] @ screw.reshape(2, 3).T  # (N, 3, 2): R w, R v
+    w = rotated[:, :, 0]
+    return np.concatenate([w, cross(T[:, :3, 3], w) + rotated[:, :, 1]], axis=1)
 
 
 def body_screws(space_screws: np.ndarray, home: np.ndarray) -> np.ndarray:
@@ -59,10 +78,11 @@ def forward_kinematics_space(space_screws: np.ndarray, home: np.ndarray, q) -> n
     """
     space_screws = np.asarray(space_screws, dtype=float)
     q, single = _batch(q, len(space_screws))
-    T = np.broadcast_to(np.eye(4), (len(q), 4, 4))
-    for i, screw in enumerate(space_screws):
-        T = T @ exp_screw(screw, q[:, i])
-    T = T @ home
+    home = np.asarray(home, dtype=float)
+    if len(space_screws):
+        T = _product(exp_screws(space_screws, q)) @ home
+    else:
+        T = np.repeat(home[None], len(q), axis=0)
     return T[0] if single else T
 
 
@@ -79,9 +99,11 @@ def forward_kinematics_body(body_screw_axes: np.ndarray, home: np.ndarray, q) ->
     """
     body_screw_axes = np.asarray(body_screw_axes, dtype=float)
     q, single = _batch(q, len(body_screw_axes))
-    T = np.broadcast_to(np.asarray(home, dtype=float), (len(q), 4, 4))
-    for i, screw in enumerate(body_screw_axes):
-        T = T @ exp_screw(screw, q[:, i])
+    home = np.asarray(home, dtype=float)
+    if len(body_screw_axes):
+        T = home @ _product(exp_screws(body_screw_axes, q))
+    else:
+        T = np.repeat(home[None], len(q), axis=0)
     return T[0] if single else T
 
 
@@ -96,14 +118,43 @@ def space_jacobian(space_screws: np.ndarray, q) -> np.ndarray:
         (6, n) or (N, 6, n).
     """
     space_screws = np.asarray(space_screws, dtype=float)
-    n = len(space_screws)
-    q, single = _batch(q, n)
-    J = np.empty((len(q), 6, n))
-    T = np.broadcast_to(np.eye(4), (len(q), 4, 4))
-    for i, screw in enumerate(space_screws):
-        J[:, :, i] = adjoint(T) @ screw if i else screw
-        T = T @ exp_screw(screw, q[:, i])
+    q, single = _batch(q, len(space_screws))
+    J, _ = _space_jacobian_and_product(space_screws, q)
     return J[0] if single else J
+
+
+def _space_jacobian_and_product(space_screws: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """J_s (N, 6, n) and ``exp([S_1] q_1) ... exp([S_n] q_n)`` (N, 4, 4) (None for n = 0)."""
+    n = len(space_screws)
+    J = np.empty((len(q), 6, n))
+    if n == 0:
+        return J, None
+    factors = exp_screws(space_screws, q)
+    J[:, :, 0] = space_screws[0]
+    T = factors[:, 0]
+    for i in range(1, n):
+        J[:, :, i] = _moved_screw(T, space_screws[i])
+        T = T @ factors[:, i]
+    return J, T
+
+
+def space_jacobian_and_pose(space_screws: np.ndarray, home: np.ndarray, q) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`space_jacobian` and :func:`forward_kinematics_space` from one pass over the chain.
+
+    Args:
+        space_screws: (n, 6) screw axes in the world frame at zero joints.
+        home: (4, 4) home pose ``M``.
+        q: (n,) or (N, n).
+
+    Returns:
+        ``(J_s, T)``: (6, n) and (4, 4), or (N, 6, n) and (N, 4, 4).
+    """
+    space_screws = np.asarray(space_screws, dtype=float)
+    q, single = _batch(q, len(space_screws))
+    home = np.asarray(home, dtype=float)
+    J, product = _space_jacobian_and_product(space_screws, q)
+    T = np.repeat(home[None], len(q), axis=0) if product is None else product @ home
+    return (J[0], T[0]) if single else (J, T)
 
 
 def body_jacobian(body_screw_axes: np.ndarray, q) -> np.ndarray:
@@ -122,10 +173,13 @@ def body_jacobian(body_screw_axes: np.ndarray, q) -> np.ndarray:
     n = len(body_screw_axes)
     q, single = _batch(q, n)
     J = np.empty((len(q), 6, n))
-    T = np.broadcast_to(np.eye(4), (len(q), 4, 4))  # exp(-B_{i+1} q_{i+1}) ... accumulated from the tip
-    for i in range(n - 1, -1, -1):
-        J[:, :, i] = adjoint(T) @ body_screw_axes[i] if i < n - 1 else body_screw_axes[i]
-        T = T @ exp_screw(-body_screw_axes[i], q[:, i])
+    if n:
+        factors = exp_screws(-body_screw_axes, q)  # exp(-[B_i] q_i)
+        J[:, :, n - 1] = body_screw_axes[n - 1]
+        T = factors[:, n - 1]  # exp(-[B_n] q_n) ... exp(-[B_{i+1}] q_{i+1}), accumulated from the tip
+        for i in range(n - 2, -1, -1):
+            J[:, :, i] = _moved_screw(T, body_screw_axes[i])
+            T = T @ factors[:, i]
     return J[0] if single else J
 
 
@@ -155,7 +209,7 @@ def body_poses(tree: RigidBodyTree, q_full) -> np.ndarray:
     """
     q, single = _batch(q_full, tree.size)
     out = np.empty((len(q), tree.size, 4, 4))
+    local = tree.home_in_parent @ exp_screws(tree.screws, q)  # M_{p,i} exp([A_i] q_i), (N, nb, 4, 4)
     for i, parent in enumerate(tree.parents):
-        local = tree.home_in_parent[i] @ exp_screw(tree.screws[i], q[:, i])
-        out[:, i] = local if parent < 0 else out[:, parent] @ local
+        out[:, i] = local[:, i] if parent < 0 else out[:, parent] @ local[:, i]
     return out[0] if single else out

@@ -19,10 +19,17 @@ an (N, 3) array, a (4, 4) pose or an (N, 4, 4) array, and so on; results keep th
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
+
+from psm_model.errors import DimensionError
 
 #: Below this rotation angle [rad] the logarithms use their series expansions.
 SMALL_ANGLE = 1e-9
+
+_EYE3 = np.eye(3)
+_EYE3.flags.writeable = False
 
 
 def skew(omega: np.ndarray) -> np.ndarray:
@@ -111,6 +118,55 @@ def exp_rotation(omega: np.ndarray, angle) -> np.ndarray:
     return np.eye(3) + s * W + (1.0 - c) * (W @ W)
 
 
+@lru_cache(maxsize=256)
+def _screw_terms(screw_bytes: bytes) -> tuple[np.ndarray, ...]:
+    """Per-screw constants of the exponential, for n screws given as the bytes of an (n, 6) array.
+
+    Returns ``[omega]`` and ``[omega]^2`` (n, 3, 3) and ``v``, ``[omega] v``, ``[omega]^2 v``
+    (n, 3), read-only; ``[omega]`` is zero for a prismatic screw (``|omega| < SMALL_ANGLE``).
+    """
+    screws = np.frombuffer(screw_bytes, dtype=float).reshape(-1, 6)
+    omega = screws[:, :3].copy()
+    omega[np.linalg.norm(omega, axis=1) < SMALL_ANGLE] = 0.0
+    v = screws[:, 3:].copy()
+    W = skew(omega)
+    W2 = W @ W
+    terms = (W, W2, v, np.einsum("nij,nj->ni", W, v), np.einsum("nij,nj->ni", W2, v))
+    for term in terms:
+        term.flags.writeable = False
+    return terms
+
+
+def exp_screws(screws: np.ndarray, q) -> np.ndarray:
+    """The poses ``exp([S_i] q_i)`` of n screw axes at once (eq 4, 5; see :func:`exp_screw`).
+
+    The per-screw constants (``[omega]``, its square and their products with ``v``) are
+    computed once per set of screws and cached.
+
+    Args:
+        screws: (n, 6) screw axes, angular part first.
+        q: joint values, [rad] / [m], shape (..., n).
+
+    Returns:
+        (..., n, 4, 4): entry i is ``exp([S_i] q[..., i])``.
+    """
+    screws = np.ascontiguousarray(screws, dtype=float)
+    if screws.ndim != 2 or screws.shape[1] != 6:
+        raise DimensionError(f"screws must have shape (n, 6), got {screws.shape}")
+    W, W2, v, Wv, W2v = _screw_terms(screws.tobytes())
+    q = np.asarray(q, dtype=float)
+    s = np.sin(q)
+    c1 = 1.0 - np.cos(q)
+    out = np.empty(q.shape + (4, 4))
+    # R = I + sin [w] + (1 - cos) [w]^2;  p = theta v + (1 - cos) [w] v + (theta - sin) [w]^2 v
+    # (a prismatic screw has [w] = 0: R = I, p = theta v)
+    np.add(_EYE3 + s[..., None, None] * W, c1[..., None, None] * W2, out=out[..., :3, :3])
+    np.add(q[..., None] * v + c1[..., None] * Wv, (q - s)[..., None] * W2v, out=out[..., :3, 3])
+    out[..., 3, :3] = 0.0
+    out[..., 3, 3] = 1.0
+    return out
+
+
 def exp_screw(screw: np.ndarray, theta) -> np.ndarray:
     """The pose ``exp([S] theta)`` of a screw axis moved by joint value(s) ``theta`` (eq 4, 5).
 
@@ -125,21 +181,8 @@ def exp_screw(screw: np.ndarray, theta) -> np.ndarray:
     Returns:
         (4, 4) or (N, 4, 4).
     """
-    screw = np.asarray(screw, dtype=float)
-    omega, v = screw[:3], screw[3:]
-    theta = np.asarray(theta, dtype=float)
-    out = np.zeros(theta.shape + (4, 4))
-    out[..., 3, 3] = 1.0
-    if np.linalg.norm(omega) < SMALL_ANGLE:  # prismatic
-        out[..., :3, :3] = np.eye(3)
-        out[..., :3, 3] = theta[..., None] * v
-        return out
-    W = skew(omega)
-    W2 = W @ W
-    s, c = np.sin(theta), np.cos(theta)
-    out[..., :3, :3] = np.eye(3) + s[..., None, None] * W + (1.0 - c)[..., None, None] * W2
-    out[..., :3, 3] = theta[..., None] * v + (1.0 - c)[..., None] * (W @ v) + (theta - s)[..., None] * (W2 @ v)
-    return out
+    screw = np.asarray(screw, dtype=float).reshape(1, 6)
+    return exp_screws(screw, np.asarray(theta, dtype=float)[..., None])[..., 0, :, :]
 
 
 def exp_twist(twist: np.ndarray) -> np.ndarray:
