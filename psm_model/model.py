@@ -184,12 +184,21 @@ class PsmModel:
 
     @property
     def velocity_limits(self) -> np.ndarray:
-        """Velocity limits from the URDF, shape (nv,)."""
+        """Velocity limits as declared in the URDF, shape (nv,).
+
+        For the packaged PSM these are placeholders (0.4 on every joint, as in the official
+        dvrk_model URDF), not the hardware's limits, which no public source gives per joint;
+        nothing in psm-model enforces them.
+        """
         return self.model.velocityLimit.copy()
 
     @property
     def effort_limits(self) -> np.ndarray:
-        """Effort limits from the URDF, shape (nv,)."""
+        """Effort limits as declared in the URDF, shape (nv,).
+
+        For the packaged PSM these are placeholders (1000 on every joint, as in the official
+        dvrk_model URDF); nothing in psm-model enforces them.
+        """
         return self.model.effortLimit.copy()
 
     def within_limits(self, q, tolerance: float = 0.0) -> np.ndarray:

@@ -26,6 +26,9 @@
   <xacro:property name="wrist_limit" value="1.39626"/>
   <xacro:property name="jaw_lower" value="-0.698132"/>
   <xacro:property name="jaw_upper" value="1.39626"/>
+  <!-- effort and velocity: NOT the hardware's. No public source gives them per joint; these are
+       the placeholders the official dvrk_model URDF declares on every joint (effort="1000"
+       velocity=".4"). Nothing in psm-model enforces them. -->
   <xacro:property name="effort_limit" value="1000"/>
   <xacro:property name="velocity_limit" value="0.4"/>
 

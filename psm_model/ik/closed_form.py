@@ -370,6 +370,9 @@ def solve_position(geometry: PsmGeometry, position, q_previous=None) -> IKResult
     q[:, 2] = distance - geometry.shaft_offset - geometry.pitch_to_yaw - geometry.yaw_to_tip
     q[:, 3] = 0.0 if previous is None else previous[3]
     status, reasons = _check(q, distance, geometry)
+    for k in reasons:
+        if status[k] != IKStatus.NEAR_RCM:
+            reasons[k] += " with the wrist straight (the iterative method may reach it with the wrist bent)"
     achieved = geometry.forward_kinematics(q)[:, :3, 3]
     return IKResult(q=q, status=status, reasons=reasons, method="closed-form", mode="position",
                     position_error=np.linalg.norm(achieved - points, axis=1),
