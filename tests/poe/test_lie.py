@@ -37,6 +37,16 @@ def test_skew_is_the_cross_product_and_unskew_inverts_it(rng):
     assert_close(lie.skew(a) + np.swapaxes(lie.skew(a), -1, -2), 0.0, what="skew symmetry")
 
 
+def test_twist_matrix_is_pinocchios_se3_hat_and_untwist_inverts_it(rng):
+    twists = rng.normal(size=(20, 6))  # (omega, v), angular first
+    for twist, matrix in zip(twists, lie.twist_matrix(twists)):
+        hat = np.zeros((4, 4))
+        hat[:3, :3] = pin.skew(twist[:3])
+        hat[:3, 3] = twist[3:]
+        assert_close(matrix, hat, atol=0.0, what="[V] as in Pinocchio's skew and the linear part")
+    assert_close(lie.untwist_matrix(lie.twist_matrix(twists)), twists, atol=0.0, what="untwist([V])")
+
+
 def test_exp_rotation_matches_pinocchio_exp3(rng):
     axis = _unit(rng.normal(size=3))
     angles = rng.uniform(-4, 4, size=20)
