@@ -7,6 +7,7 @@ leave it readable by its owner only).
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 import tempfile
@@ -26,21 +27,36 @@ def _file_mode(path: Path) -> int:
 def write_bytes_atomically(path: str | os.PathLike, payload: bytes) -> Path:
     """Write ``payload`` to ``path`` through a temporary file in the same folder and a rename.
 
-    Missing parent folders are created. The file gets the permissions of the file it replaces,
-    or those of a newly created file (``tempfile.mkstemp`` alone would leave it readable by its
-    owner only).
+    The folder must exist (it is not created). The file gets the permissions of the file it
+    replaces, or those of a newly created file (``tempfile.mkstemp`` alone would leave it
+    readable by its owner only).
+
+    Raises:
+        OSError: whose ``filename`` is ``path`` (never the temporary file): ``path`` is a
+            directory, its folder is missing or not a folder, or the write fails.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    folder = path.parent
+    if path.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "is a directory", str(path))
+    if not folder.is_dir():
+        reason = "not a folder" if folder.exists() else "no such folder"
+        raise FileNotFoundError(errno.ENOENT if reason == "no such folder" else errno.ENOTDIR,
+                                f"{reason} {str(folder)!r}", str(path))
     mode = _file_mode(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    temporary = None
     try:
+        handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
         os.fchmod(handle, mode)
         with os.fdopen(handle, "wb") as stream:
             stream.write(payload)
         os.replace(temporary, path)
+    except OSError as exc:
+        if temporary is not None and os.path.exists(temporary):
+            os.unlink(temporary)
+        raise type(exc)(exc.errno, exc.strerror or str(exc), str(path)) from None
     except BaseException:
-        if os.path.exists(temporary):
+        if temporary is not None and os.path.exists(temporary):
             os.unlink(temporary)
         raise
     return path

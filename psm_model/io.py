@@ -72,7 +72,7 @@ def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")  # a leading byte-order mark is dropped
     except FileNotFoundError:
         raise InputFileError(path, None, "no such file") from None
     except IsADirectoryError:
@@ -99,7 +99,8 @@ def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False
             hint = " (the first row must be a header)"
         except ValueError:
             hint = ""
-        raise InputFileError(path, header_line, f"missing column {missing[0]!r}; required: {','.join(required)}{hint}")
+        raise InputFileError(path, header_line, f"missing column {missing[0]!r}; required: {','.join(required)}; "
+                             f"read header {header!r}{hint}")
     if not allow_extra:
         known = set(required) | set(optional)
         unknown = [name for name in header if name not in known]
@@ -122,6 +123,8 @@ def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False
             offset += len(cell) + 1
             stripped = cell.strip()
             try:
+                if "_" in stripped:  # float() accepts 1_0
+                    raise ValueError(stripped)
                 number = float(stripped)
             except ValueError:
                 raise InputFileError(path, line_no, f"column {header[c]!r}: not a number: {stripped!r}", column) from None
@@ -157,6 +160,7 @@ class JointTrajectory:
         acceleration: (N, 7) when every ``_acc`` column is present, else None.
         has_jaw: whether the file had a jaw column.
         path: the file.
+        lines: the 1-based file line of each sample, (N,), or None (not read from a file).
     """
 
     t: np.ndarray
@@ -165,6 +169,7 @@ class JointTrajectory:
     acceleration: np.ndarray | None
     has_jaw: bool
     path: Path
+    lines: np.ndarray | None = None
 
 
 def read_joint_trajectory(path: str | os.PathLike) -> JointTrajectory:
@@ -193,7 +198,7 @@ def read_joint_trajectory(path: str | os.PathLike) -> JointTrajectory:
                                  f"rate columns must be given for every joint: missing {absent[0]!r}")
         found[kind] = np.column_stack([table.columns[n] if n in table.columns else np.zeros(count) for n in names])
     return JointTrajectory(t=table.columns["t"], q=q, velocity=found["vel"], acceleration=found["acc"],
-                           has_jaw=has_jaw, path=table.path)
+                           has_jaw=has_jaw, path=table.path, lines=table.lines)
 
 
 @dataclass
@@ -230,10 +235,17 @@ def read_targets(path: str | os.PathLike) -> TargetPath:
             absent = [n for n in TARGET_QUATERNION if n not in table.columns]
             raise InputFileError(table.path, 1, f"orientation needs all of qx,qy,qz,qw: missing {absent[0]!r}")
         quaternion = table.stack(TARGET_QUATERNION)
-        norms = np.linalg.norm(quaternion, axis=1)
-        bad = np.flatnonzero(norms < 1e-9)
+        # Scale by the largest |component| first: the norm of (1e200, ...) would overflow.
+        scale = np.abs(quaternion).max(axis=1)
+        zero = np.flatnonzero(scale == 0)
+        if zero.size:
+            raise InputFileError(table.path, int(table.lines[zero[0]]), "zero quaternion")
+        quaternion = quaternion / scale[:, None]
+        norms = np.linalg.norm(quaternion, axis=1)  # in [1, 2]
+        bad = np.flatnonzero(~np.isfinite(norms) | (scale * norms < 1e-9))
         if bad.size:
-            raise InputFileError(table.path, int(table.lines[bad[0]]), "zero quaternion")
+            raise InputFileError(table.path, int(table.lines[bad[0]]),
+                                 f"zero quaternion (norm {float(scale[bad[0]] * norms[bad[0]]):g})")
         quaternion = quaternion / norms[:, None]
     return TargetPath(t=table.columns["t"], position=table.stack(TARGET_POSITION), quaternion=quaternion,
                       path=table.path, lines=table.lines)

@@ -58,12 +58,32 @@ CONTROLLERS = ("feedforward", "computed_torque")
 COMPUTED_TORQUE_LAW = "tau = tau_ff + M(q) (Kp (q_r - q) + Kd (v_r - v))"
 
 
+#: At most this many Runge-Kutta steps per run (about 1.2 kB of memory and 0.1 ms of time per
+#: step for the two controllers); :func:`step_grid` refuses more.
+MAX_STEPS = 1_000_000
+
 #: A run whose joint positions [rad, m] or velocities exceed this has diverged.
 DIVERGENCE_BOUND = 1e6
 
 
 class _Diverged(Exception):
     """Internal: the integration cannot go on (see :func:`integrate`)."""
+
+
+def step_count(t, max_step: float = DEFAULT_MAX_STEP) -> float:
+    """The number of Runge-Kutta steps :func:`step_grid` makes, computed without making them.
+
+    Args:
+        t: sample times [s], strictly increasing, (N,).
+        max_step: the largest step [s], > 0.
+    Returns:
+        The step count, as a float (it may be too large for an integer array).
+    """
+    t = np.asarray(t, dtype=float)
+    if len(t) < 2:
+        return 0.0
+    with np.errstate(over="ignore"):
+        return float(np.sum(np.maximum(1.0, np.ceil(np.diff(t) / max_step * (1 - 1e-12)))))
 
 
 def step_grid(t, max_step: float = DEFAULT_MAX_STEP) -> tuple[np.ndarray, np.ndarray]:
@@ -75,12 +95,18 @@ def step_grid(t, max_step: float = DEFAULT_MAX_STEP) -> tuple[np.ndarray, np.nda
     Returns:
         (times, sample_index): the step points (M,), starting at t[0] and ending at t[-1], and
         the index in ``times`` of each sample (N,).
+    Raises:
+        DimensionError: more than :data:`MAX_STEPS` steps.
     """
     t = np.asarray(t, dtype=float)
     if not (isinstance(max_step, (int, float)) and math.isfinite(max_step) and max_step > 0):
         raise InvalidChoiceError("integration step", max_step, ["a positive number of seconds"])
     if len(t) < 2:
         return t.copy(), np.zeros(len(t), dtype=int)
+    count = step_count(t, max_step)
+    if not count <= MAX_STEPS:
+        raise DimensionError(f"{count:.4g} Runge-Kutta steps of at most {max_step:g} s over {t[-1] - t[0]:g} s: "
+                             f"more than {MAX_STEPS}; use a larger step")
     dt = np.diff(t)
     counts = np.maximum(1, np.ceil(dt / max_step * (1 - 1e-12)).astype(int))
     sample_index = np.concatenate([[0], np.cumsum(counts)])

@@ -59,6 +59,7 @@ import pinocchio as pin
 
 import psm_model
 from psm_model import ik, trajectory
+from psm_model.cli._common import Progress
 from psm_model.derivatives import spline_rates
 from psm_model.inverse_dynamics import effort_profile, make_backend
 from psm_model.io import write_text_atomically
@@ -147,34 +148,17 @@ class Benchmark:
         return quartiles[0], quartiles[2]
 
 
-class Progress:
-    """One ``\\r``-updated line on stderr when it is a terminal; nothing when piped."""
-
-    def __init__(self):
-        self.enabled = sys.stderr.isatty()
-
-    def __call__(self, text: str) -> None:
-        if self.enabled:
-            sys.stderr.write("\r\033[K" + text)
-            sys.stderr.flush()
-
-    def done(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\r\033[K")
-            sys.stderr.flush()
-
-
 def run_interleaved(benchmarks: list[Benchmark], sizes: Sizes, progress: Progress) -> None:
     """Calibrate every benchmark, then measure them round-robin, ``sizes.rounds`` times."""
     for k, bench in enumerate(benchmarks):
-        progress(f"bench: warm-up {k + 1}/{len(benchmarks)} ({bench.label})")
+        progress.update(f"bench: warm-up {k + 1}/{len(benchmarks)} ({bench.label})")
         bench.calibrate(sizes.min_time)
     enabled = gc.isenabled()
     try:
         for r in range(sizes.rounds):
             shift = r % len(benchmarks)
             for bench in benchmarks[shift:] + benchmarks[:shift]:
-                progress(f"bench: round {r + 1}/{sizes.rounds} ({bench.label})")
+                progress.update(f"bench: round {r + 1}/{sizes.rounds} ({bench.label})")
                 gc.collect()
                 gc.disable()
                 try:
@@ -563,7 +547,7 @@ def run_scaling(sizes: Sizes, progress: Progress) -> dict:
             repeats = sizes.scaling_repeats if n <= 10_000 else max(1, sizes.scaling_repeats - 2)
             program_repeats = max(1, sizes.scaling_repeats - 2)
             row = {"samples": n}
-            progress(f"bench --scaling: {n} samples, library")
+            progress.update(f"bench --scaling: {n} samples, library")
             path = trajectory.crown(samples=n)
             row["ik_closed_form_s"] = timed(lambda: ik.solve_path(psm, path), repeats, warmup=1)
             row["ik_iterative_s"] = timed(lambda: ik.solve_path(psm, path, method="iterative"), repeats,
@@ -576,7 +560,7 @@ def run_scaling(sizes: Sizes, progress: Progress) -> dict:
             for name, backend in backends.items():
                 row[f"id_{name}_rates_given_s"] = timed(lambda: effort_profile(backend, t, Q, V, A), repeats,
                                                         warmup=3)
-            progress(f"bench --scaling: {n} samples, programs")
+            progress.update(f"bench --scaling: {n} samples, programs")
             joints = folder / f"joints_{n}.csv"
             efforts = folder / f"efforts_{n}.csv"
             programs = {
@@ -596,7 +580,7 @@ def run_scaling(sizes: Sizes, progress: Progress) -> dict:
         # interpreter start and imports: the programs' fixed cost
         startup = [sys.executable, "-c", "import psm_model.cli.id, psm_model.cli.ik, psm_model.model"]
         fixed = timed(lambda: subprocess.run(startup, check=True), sizes.scaling_repeats)
-    progress.done()
+    progress.close()
     return {"rows": rows, "python_and_imports_s": fixed,
             "ik_path": "crown (default preset, quintic timing) with N samples",
             "id_trajectory": "the closed-form IK of that crown, jaw 0; rates from the spline unless 'rates_given'",
@@ -673,10 +657,10 @@ def main(argv=None) -> int:
     progress = Progress()
     machine = machine_description()
     started = time.perf_counter()
-    progress("bench: building the models and the problems")
+    progress.update("bench: building the models and the problems")
     benchmarks, checks = build(sizes)
     run_interleaved(benchmarks, sizes, progress)
-    progress.done()
+    progress.close()
     figures = {bench.key: bench.median for bench in benchmarks}
     ratios, targets = ratios_and_targets(figures)
     _, targets_on_minima = ratios_and_targets({bench.key: bench.minimum for bench in benchmarks})

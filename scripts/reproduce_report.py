@@ -85,18 +85,6 @@ REPORT_G_DIAGONALS = ((0.2458, 0.2458, 0.0150), (13.7647, 0.7060, 13.870), (0.09
 ROW_NAMES = ("w_x", "w_y", "w_z", "v_x", "v_y", "v_z")
 
 
-class _Progress:
-    """Stage messages on stderr when it is a terminal; silent when piped."""
-
-    def __init__(self):
-        self.enabled = sys.stderr.isatty()
-        self.started = time.perf_counter()
-
-    def __call__(self, message: str) -> None:
-        if self.enabled:
-            print(f"{PROGRAM}: [{time.perf_counter() - self.started:5.1f} s] {message}", file=sys.stderr, flush=True)
-
-
 def _pose(rotation, position) -> np.ndarray:
     out = np.eye(4)
     out[:3, :3] = rotation
@@ -751,8 +739,15 @@ def run(out: Path) -> dict:
     matplotlib.use("Agg")
     import psm_model
 
-    progress = _Progress()
+    from psm_model.cli._common import Progress
+
+    status = Progress(PROGRAM)
     started = time.perf_counter()
+
+    def progress(message: str) -> None:
+        """A stage message on stderr when it is a terminal; silent when piped."""
+        status.line(f"[{time.perf_counter() - started:5.1f} s] {message}")
+
     progress("loading the full and simplified models")
     full = psm_model.load_model("full")
     simplified = psm_model.load_model("simplified")

@@ -18,16 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, configure_logging,
-                                   report_errors)
+from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, add_verbosity, check_outputs,
+                                   configure_logging, first_non_finite, limits_warning, report_errors)
 from psm_model.derivatives import JointReference
-from psm_model.errors import InputFileError
+from psm_model.errors import DimensionError
 from psm_model.inverse_dynamics import BACKENDS, effort_profile, make_backend
 from psm_model._files import figure_png, write_bytes_atomically
 from psm_model.io import ALL_JOINTS, ARM_JOINTS, format_rows, read_joint_trajectory, write_text_atomically
 from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel
-from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, simulate_tracking,
-                                step_grid)
+from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, MAX_STEPS,
+                                simulate_tracking, step_count, step_grid)
 
 PROGRAM = "psm-id"
 
@@ -109,16 +109,6 @@ def get_argument_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _check_output_folder(path: Path | None, what: str) -> None:
-    if path is None:
-        return
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputFileError(path, None, f"cannot write the {what}: no such folder {str(folder)!r}")
-    if path.is_dir():
-        raise InputFileError(path, None, f"cannot write the {what}: is a directory")
-
-
 def _report(args, trajectory, profile, results, joints) -> dict:
     times, _ = step_grid(trajectory.t, args.step)
     return {
@@ -197,33 +187,6 @@ def _plot(path: Path, profile, joints, results=None) -> None:
     write_bytes_atomically(path, figure_png(figure, dpi=100))
 
 
-class _Progress:
-    """Progress of the simulation on stderr when it is a terminal; silent when piped."""
-
-    def __init__(self, stream):
-        self.stream = stream
-        self.enabled = hasattr(stream, "isatty") and stream.isatty()
-        self.last = None
-
-    def __call__(self, controller: str, fraction: float) -> None:
-        if not self.enabled:
-            return
-        shown = (controller, int(100 * fraction))
-        if shown != self.last:
-            if self.last is not None and self.last[0] != controller:
-                self.stream.write("\n")
-            self.last = shown
-            self.stream.write(f"\r{PROGRAM}: simulating {controller.replace('_', ' ')}: {shown[1]:3d}%")
-            self.stream.flush()
-
-    def finish(self) -> None:
-        """End the progress line, if one was written."""
-        if self.last is not None:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.last = None
-
-
 @report_errors(PROGRAM)
 def main(argv=None) -> int:
     """Run ``psm-id``; returns the exit code."""
@@ -235,29 +198,44 @@ def main(argv=None) -> int:
     if args.gravity_only and args.simulate is not None:
         parser.error("--simulate checks the full inverse dynamics; it cannot be combined with --gravity-only")
     configure_logging(args.verbose)
-    _check_output_folder(args.output, "efforts CSV")
-    _check_output_folder(args.simulate, "report")
-    _check_output_folder(args.plot, "plot")
+    params_file = Path(args.params) if Path(args.params).is_file() else None
+    check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot)],
+                  [("the joints file", args.joints), ("the --params file", params_file)])
 
     trajectory = read_joint_trajectory(args.joints)
+    if args.simulate is not None:
+        _check_step_count(trajectory.t, args.step)
     psm = PsmModel.from_variant(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
     backend = make_backend(args.backend, psm, threads=args.threads)
     profile = effort_profile(backend, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
                              gravity_only=args.gravity_only)
     joints = ALL_JOINTS if trajectory.has_jaw else ARM_JOINTS
     columns = [PSM_JOINTS.index(j) for j in joints]
+    first_non_finite(profile.effort[:, columns], trajectory.t, trajectory.lines, trajectory.path, "effort", joints)
+    warning = limits_warning(psm, trajectory.q, trajectory.t, trajectory.lines, trajectory.path,
+                             "efforts computed as given")
+    if warning is not None:
+        print(f"{PROGRAM}: warning: {warning}", file=sys.stderr)
 
     results = None
     if args.simulate is not None:
         reference = JointReference(trajectory.t, trajectory.q, profile.velocity, profile.acceleration)
-        progress = _Progress(sys.stderr)
+        progress = Progress(PROGRAM)
+        last = [None]
+
+        def show(controller, fraction):
+            if last[0] not in (None, controller):
+                progress.keep()
+            last[0] = controller
+            progress.update(f"simulating {controller.replace('_', ' ')}: {int(100 * fraction):3d}%")
+
         try:
             results = simulate_tracking(psm, reference, backend, max_step=args.step,
                                         kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
                                         kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
-                                        progress=progress)
+                                        progress=show)
         finally:
-            progress.finish()
+            progress.keep()
 
     messages = sys.stderr if args.output is None else sys.stdout
     text = format_rows(("t",) + joints, np.column_stack([profile.t, profile.effort[:, columns]]))
@@ -265,19 +243,33 @@ def main(argv=None) -> int:
         sys.stdout.write(text)
     else:
         write_text_atomically(args.output, text)
-    print(profile.summary(joints), file=messages)
+    print(f"{PROGRAM}: {profile.summary(joints)}", file=messages)
     if results is not None:
         report = _report(args, trajectory, profile, results, joints)
         write_text_atomically(args.simulate, json.dumps(report, indent=2, allow_nan=False) + "\n")
         for result in results.values():
-            print(result.summary(joints), file=messages)
-        print(f"computed torque: {COMPUTED_TORQUE_LAW}; report: {args.simulate}", file=messages)
+            print(f"{PROGRAM}: {result.summary(joints)}", file=messages)
+        print(f"{PROGRAM}: computed torque: {COMPUTED_TORQUE_LAW}; report: {args.simulate}", file=messages)
     if args.plot is not None:
         _plot(args.plot, profile, joints, results)
     written = [str(p) for p in (args.output, args.simulate, args.plot) if p is not None]
     if written:
-        print(f"wrote {', '.join(written)}", file=messages)
+        print(f"{PROGRAM}: wrote {', '.join(written)}", file=messages)
     return 0
+
+
+def _check_step_count(t: np.ndarray, step: float) -> None:
+    """Refuse a simulation of more than MAX_STEPS Runge-Kutta steps, before any work."""
+    count = step_count(t, step)
+    if count <= MAX_STEPS:
+        return
+    duration = float(t[-1] - t[0])
+    if len(t) - 1 > MAX_STEPS // 2:
+        raise DimensionError(f"--simulate would take {count:.4g} Runge-Kutta steps, more than {MAX_STEPS}: "
+                             f"the trajectory has {len(t)} samples; simulate a shorter or sparser one")
+    raise DimensionError(f"--simulate would take {count:.4g} Runge-Kutta steps ({duration:g} s at --step {step:g}), "
+                         f"more than {MAX_STEPS}: use a larger --step (at least about "
+                         f"{duration / (MAX_STEPS - len(t)):.3g} s) or a shorter trajectory")
 
 
 if __name__ == "__main__":  # pragma: no cover

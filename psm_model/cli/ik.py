@@ -21,8 +21,10 @@ import numpy as np
 
 from psm_model import trajectory
 from psm_model._files import figure_png, write_bytes_atomically
-from psm_model.cli._common import ArgumentParser, add_model_options, add_verbosity, configure_logging, report_errors
+from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, add_verbosity, check_outputs,
+                                   configure_logging, report_errors)
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
+from psm_model.ik.iterative import IterativeOptions
 from psm_model.io import ARM_JOINTS, format_rows, read_targets, write_text_atomically
 
 PROGRAM = "psm-ik"
@@ -66,7 +68,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
     iterative.add_argument("--tolerance", type=float, metavar="TOL", default=1e-11,
                            help="convergence tolerance on the position [m] and orientation [rad] error (default 1e-11)")
     iterative.add_argument("--max-iterations", type=int, metavar="N", default=100,
-                           help="iteration cap per sample (default 100)")
+                           help="iteration cap per attempt; a sample that fails is retried from up to "
+                                f"{IterativeOptions().restarts} more seeds (default 100)")
     parser.add_argument("--plot", type=Path, metavar="PNG",
                         help="also write a PNG: target and achieved tip paths in 3-D, residual per sample and, "
                              "for the iterative method, the error over iterations")
@@ -102,27 +105,6 @@ def _load_targets(args):
     return read_targets(args.target), args.target
 
 
-class _Progress:
-    """``\\r``-updated sample counter on stderr, only on a terminal."""
-
-    def __init__(self, total: int):
-        self.enabled = total >= PROGRESS_MIN_SAMPLES and sys.stderr.isatty()
-        self.total = total
-        self.last = 0.0
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled:
-            return
-        now = time.monotonic()
-        if now - self.last > 0.1 or done == total:
-            self.last = now
-            print(f"\r{PROGRAM}: {done}/{total} samples", end="", file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        if self.enabled:
-            print("\r" + " " * 40 + "\r", end="", file=sys.stderr, flush=True)
-
-
 @report_errors(PROGRAM)
 def main(argv=None) -> int:
     """Run ``psm-ik``; returns the exit code."""
@@ -137,15 +119,19 @@ def main(argv=None) -> int:
         raise DimensionError(f"--max-iterations must be >= 1, got {args.max_iterations}")
     if args.jaw is not None and not np.isfinite(args.jaw):
         raise DimensionError(f"--jaw must be finite, got {args.jaw!r}")
+    target_file = None if args.target in PATH_NAMES else Path(args.target)
+    check_outputs([("-o", args.output), ("--plot", args.plot)], [("the targets file", target_file)])
     targets, label = _load_targets(args)
     t, position, rotation = ik.targets_of(targets)
     mode = "position" if (args.position_only or rotation is None) else "pose"
     method = args.method or ("closed-form" if mode == "pose" else "iterative")
     psm = load_model(model=args.model, tool=args.tool)
 
-    progress = _Progress(len(position))
+    progress = Progress(PROGRAM, enabled=len(position) >= PROGRESS_MIN_SAMPLES, min_interval=0.1)
     options = ik.IterativeOptions(position_tolerance=args.tolerance, orientation_tolerance=args.tolerance,
-                                  max_iterations=args.max_iterations, progress=progress)
+                                  max_iterations=args.max_iterations,
+                                  progress=lambda done, total: progress.update(f"{done}/{total} samples",
+                                                                               force=done == total))
     started = time.perf_counter()
     try:
         result = ik.solve_path(psm, targets, method=method, mode=mode, options=options)

@@ -6,15 +6,17 @@ import argparse
 import sys
 from pathlib import Path
 
-from psm_model.cli._common import ArgumentParser, add_model_options, add_verbosity, configure_logging, report_errors
+from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
+                                   configure_logging, report_errors)
 from psm_model.description.render import render_urdf, write_atomically
 
+PROGRAM = "psm-urdf"
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-urdf``."""
     parser = ArgumentParser(
-        prog="psm-urdf",
+        prog=PROGRAM,
         description="Render the da Vinci PSM xacro to a URDF (loads in Pinocchio with mimic=True, "
                     "yourdfpy, ROS tools). Writes to stdout unless -o is given.",
         epilog="example: psm-urdf --model simplified --tool 420006 -o psm.urdf",
@@ -28,17 +30,19 @@ def get_argument_parser() -> argparse.ArgumentParser:
     return parser
 
 
-@report_errors("psm-urdf")
+@report_errors(PROGRAM)
 def main(argv=None) -> int:
     """Run ``psm-urdf``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
+    params_file = Path(args.params) if Path(args.params).is_file() else None
+    check_outputs([("-o", args.output)], [("the --params file", params_file)])
     text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params)
     if args.output is None:
         sys.stdout.write(text)
     else:
         write_atomically(args.output, text)
-        print(f"wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params})", file=sys.stderr)
+        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params})", file=sys.stderr)
     return 0
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import logging
 import signal
 import sys
 import time
@@ -12,11 +11,14 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.cli._common import ArgumentParser, add_model_options, add_verbosity, configure_logging, report_errors
+from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
+                                   configure_logging, first_non_finite, limits_warning, report_errors)
+from psm_model.errors import DimensionError
 from psm_model.io import read_joint_trajectory, read_targets
 from psm_model.model import load_model
+from psm_model.viewer.timeline import MAX_FRAMES, frame_count
 
-logger = logging.getLogger("psm_model.cli.view")
+PROGRAM = "psm-view"
 
 
 def _positive(text: str) -> float:
@@ -32,7 +34,7 @@ def _positive(text: str) -> float:
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-view``."""
     parser = ArgumentParser(
-        prog="psm-view",
+        prog=PROGRAM,
         description="Show a joint trajectory (a psm-ik output CSV: t,yaw,pitch,insertion,roll,wrist_pitch,"
                     "wrist_yaw[,jaw]) on the PSM with meshcat: live in a browser (a server on 127.0.0.1, "
                     "until Ctrl-C), or with --html as one self-contained HTML animation.",
@@ -56,16 +58,15 @@ def get_argument_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _warn_outside_limits(psm, trajectory) -> None:
-    inside = psm.within_limits(trajectory.q, tolerance=1e-9)
-    if not np.all(inside):
-        k = int(np.flatnonzero(~inside)[0])
-        q = trajectory.q[k]
-        joint = next(i for i in range(psm.nq) if not psm.lower_limits[i] - 1e-9 <= q[i] <= psm.upper_limits[i] + 1e-9)
-        logger.warning("%s: %d of %d samples are outside the joint limits, the first at t = %g s (%s = %g, "
-                       "limits %g .. %g); shown as given", trajectory.path, int(np.sum(~inside)), len(inside),
-                       trajectory.t[k], psm.joint_names[joint], q[joint], psm.lower_limits[joint],
-                       psm.upper_limits[joint])
+def _check_frame_count(trajectory, args) -> None:
+    """Refuse more than MAX_FRAMES animation frames, before any work."""
+    count = frame_count(trajectory.t, args.fps, args.speed)
+    if count <= MAX_FRAMES:
+        return
+    duration = float(trajectory.t[-1] - trajectory.t[0]) / args.speed
+    raise DimensionError(f"--fps {args.fps:g} would make {count:.4g} animation frames ({duration:g} s of playback "
+                         f"at --speed {args.speed:g}), more than {MAX_FRAMES}: use a lower --fps (at most about "
+                         f"{max(MAX_FRAMES - 2, 1) / duration:.3g}) or a higher --speed")
 
 
 @contextlib.contextmanager
@@ -113,25 +114,33 @@ def _serve(replay, trajectory, args) -> int:
     return 0
 
 
-@report_errors("psm-view")
+@report_errors(PROGRAM)
 def main(argv=None) -> int:
     """Run ``psm-view``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
+    check_outputs([("--html", args.html)], [("the joints file", args.joints), ("the --targets file", args.targets)])
     trajectory = read_joint_trajectory(args.joints)
     targets = read_targets(args.targets) if args.targets is not None else None
+    _check_frame_count(trajectory, args)
 
     from psm_model.viewer import ArmGeometry, prepare_replay, write_replay_html
 
     psm = load_model(model=args.model, tool=args.tool)
-    _warn_outside_limits(psm, trajectory)
+    tip = psm.forward_kinematics(trajectory.q, "tool_tip_link")[:, :3, 3]
+    # meshcat draws in single precision: a tip beyond its range cannot be shown.
+    first_non_finite(tip.astype(np.float32), trajectory.t, trajectory.lines, trajectory.path, "tool-tip position",
+                     ("x", "y", "z"), reason="in single precision, as meshcat draws it; a joint value is too large")
+    warning = limits_warning(psm, trajectory.q, trajectory.t, trajectory.lines, trajectory.path, "shown as given")
+    if warning is not None:
+        print(f"{PROGRAM}: warning: {warning}", file=sys.stderr)
     geometry = ArmGeometry(psm)
     replay = prepare_replay(geometry, trajectory, None if targets is None else targets.position,
                             fps=args.fps, speed=args.speed)
     if args.html is None:
         return _serve(replay, trajectory, args)
     write_replay_html(args.html, replay, loop=args.loop, title=f"psm-view {args.joints.name}")
-    print(f"wrote {args.html} ({len(replay.q)} frames, {replay.duration:g} s at speed {args.speed:g}; "
+    print(f"{PROGRAM}: wrote {args.html} ({len(replay.q)} frames, {replay.duration:g} s at speed {args.speed:g}; "
           f"open {args.html}#t=T to pause at trajectory time T)", file=sys.stderr)
     return 0
 

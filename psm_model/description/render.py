@@ -57,6 +57,7 @@ class Variant:
 
         Raises:
             InvalidChoiceError: an unknown model, tool or parameter-set name.
+            DescriptionError: a prefix with spaces or XML characters.
             ParameterSetError: a parameter file that is not physical.
         """
         if model not in MODELS:
@@ -65,7 +66,8 @@ class Variant:
         if tool not in TOOLS:
             raise InvalidChoiceError("tool", tool, TOOLS)
         if not isinstance(prefix, str) or any(c.isspace() or c in "<>&\"'" for c in prefix):
-            raise InvalidChoiceError("prefix", prefix, ["a string without spaces or XML characters"])
+            raise DescriptionError(f"invalid prefix {prefix!r}: link and joint name prefixes cannot hold "
+                                   "spaces or any of < > & \" '")
         parameter_set = load_parameter_set(params)
         return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path)
 
@@ -138,6 +140,7 @@ def urdf_path(
         logger.debug("URDF cache hit: %s", path)
         return path
     logger.info("rendering %s (model=%s, tool=%s) to %s", MAIN_XACRO, variant.model, variant.tool, path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     write_atomically(path, _render(variant))
     return path
 

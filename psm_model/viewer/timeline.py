@@ -12,6 +12,9 @@ import numpy as np
 
 from psm_model.errors import DimensionError
 
+#: At most this many animation frames per replay (an HTML export takes about 5 kB per frame).
+MAX_FRAMES = 100_000
+
 
 def interpolate_joints(t: np.ndarray, q: np.ndarray, times) -> np.ndarray:
     """Joint positions at ``times`` by linear interpolation of the samples.
@@ -34,6 +37,13 @@ def interpolate_joints(t: np.ndarray, q: np.ndarray, times) -> np.ndarray:
     return np.column_stack([np.interp(times, t, q[:, j]) for j in range(q.shape[1])])
 
 
+def frame_count(t: np.ndarray, fps: float, speed: float = 1.0) -> float:
+    """The number of frames :func:`animation_times` makes (a float: it may be huge)."""
+    t = np.asarray(t, dtype=float)
+    with np.errstate(over="ignore"):
+        return float(np.floor((t[-1] - t[0]) / speed * fps + 1e-9)) + 2.0 if len(t) > 1 else 1.0
+
+
 def animation_times(t: np.ndarray, fps: float, speed: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """A uniform frame grid over a trajectory.
 
@@ -47,12 +57,19 @@ def animation_times(t: np.ndarray, fps: float, speed: float = 1.0) -> tuple[np.n
         and shows the trajectory at ``trajectory[k] = t_0 + speed * playback[k]``; the last
         frame is the last sample (so its playback time may be less than 1/fps after the one
         before).
+
+    Raises:
+        DimensionError: a non-positive fps or speed, or more than :data:`MAX_FRAMES` frames.
     """
     if not (fps > 0 and np.isfinite(fps)):
         raise DimensionError(f"fps must be positive and finite, got {fps!r}")
     if not (speed > 0 and np.isfinite(speed)):
         raise DimensionError(f"speed must be positive and finite, got {speed!r}")
     t = np.asarray(t, dtype=float)
+    frames = frame_count(t, fps, speed)
+    if not frames <= MAX_FRAMES:
+        raise DimensionError(f"about {frames:.4g} animation frames at {fps:g} fps over {t[-1] - t[0]:g} s at speed "
+                             f"{speed:g}: more than {MAX_FRAMES}; use a lower fps or a higher speed")
     duration = (t[-1] - t[0]) / speed
     count = int(np.floor(duration * fps + 1e-9)) + 1
     playback = np.arange(count) / fps

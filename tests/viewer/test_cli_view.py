@@ -11,6 +11,7 @@ import pytest
 from helpers import assert_close
 
 from psm_model.cli.view import main
+from psm_model.errors import DimensionError
 from psm_model.io import write_csv
 from psm_model.viewer.scene import ARM_PATH, TARGET_PATH
 
@@ -63,15 +64,44 @@ def test_simplified_model_and_no_jaw_column(tmp_path, capsys):
     assert f"{ARM_PATH}/pitch_link_0" in paths and f"{ARM_PATH}/back_bar_link_0" not in paths
 
 
-def test_outside_limits_is_shown_with_a_warning(tmp_path, caplog):
+def test_outside_limits_is_shown_with_a_warning(tmp_path, capsys):
     t, q = sinusoidal_joints(duration=1.0, rate=10.0)
     q[4, 1] = 1.2  # pitch beyond 0.925 rad
     joints = write_joints(tmp_path / "wide.csv", t, q)
     assert main([str(joints), "--html", str(tmp_path / "wide.html")]) == 0
-    (record,) = [r for r in caplog.records if r.levelname == "WARNING"]
-    message = record.getMessage()
-    assert "wide.csv: 1 of 11 samples are outside the joint limits" in message
-    assert f"t = {t[4]:g} s (pitch = 1.2, limits -0.925025 .. 0.925025)" in message
+    (warning,) = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
+    # the header is line 1, so sample 4 is line 6
+    assert warning.startswith(f"psm-view: warning: {joints}:6: 1 of 11 samples are outside the joint limits")
+    assert f"t = {t[4]:g} s (pitch = 1.2, limits -0.925025 .. 0.925025); shown as given" in warning
+
+
+def test_absurd_insertion_is_refused_without_numpy_warnings(tmp_path, capsys):
+    t, q = sinusoidal_joints(duration=1.0, rate=10.0)
+    q[3, 2] = 1e300
+    joints = write_joints(tmp_path / "far.csv", t, q)
+    out = tmp_path / "far.html"
+    assert main([str(joints), "--html", str(out)]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert f"{joints}:5: the tool-tip position of" in line and "not finite (in single precision" in line, line
+    assert not out.exists()
+
+
+def test_frame_count_is_capped_before_any_work(joints_csv, tmp_path, capsys):
+    from psm_model.viewer.timeline import MAX_FRAMES, animation_times, frame_count
+
+    out = tmp_path / "many.html"
+    # 1.5 s at 1e5 fps: 150001 frames
+    assert main([str(joints_csv), "--html", str(out), "--fps", "100000"]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert f"more than {MAX_FRAMES}: use a lower --fps" in line and "1.5e+05 animation frames" in line, line
+    assert not out.exists()
+    # a higher speed brings it under the cap; frame_count bounds the frames animation_times makes
+    t = np.linspace(0.0, 1.5, 31)
+    for fps, speed in ((30.0, 1.0), (1e5, 2.0), (7.0, 0.3)):
+        count = len(animation_times(t, fps, speed)[0])
+        assert count <= frame_count(t, fps, speed) <= count + 1, (fps, speed)
+    with pytest.raises(DimensionError, match="more than 100000"):
+        animation_times(t, 1e5)
 
 
 @pytest.mark.parametrize("content, expected", [
@@ -123,3 +153,19 @@ def test_console_script(joints_csv, tmp_path):
     bad = subprocess.run([str(script), str(tmp_path / "absent.csv")], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2
     _one_error_line(bad.stderr)
+
+
+@pytest.mark.parametrize("case", ["input", "targets", "directory", "no folder", "stdout"])
+def test_bad_html_path_is_refused_before_any_work(case, joints_csv, tmp_path, capsys):
+    targets = tmp_path / "targets.csv"
+    targets.write_text("t,x,y,z\n0,0,0,-0.1\n")
+    html, fragment = {"input": (joints_csv, "--html names the same file as the joints file"),
+                      "targets": (targets, "--html names the same file as the --targets file"),
+                      "directory": (tmp_path, "is a directory"),
+                      "no folder": (tmp_path / "no" / "a.html", "no such folder"),
+                      "stdout": ("-", "--html needs a file name")}[case]
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    assert main([str(joints_csv), "--html", str(html), "--targets", str(targets)]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert line.startswith(f"psm-view: error: {html}: ") and fragment in line, line
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
