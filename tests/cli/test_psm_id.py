@@ -301,3 +301,98 @@ def test_psm_ik_then_psm_id_console_scripts(tmp_path):
     assert done.returncode == 0, done.stderr
     assert json.loads((tmp_path / "r.json").read_text())["computed_torque"]["tip_position_error_max_m"] < 1e-6
     assert (tmp_path / "t.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def _only_line(err: str) -> str:
+    assert err.count("\n") == 1 and err.startswith("psm-id: error: ") and "Traceback" not in err, err
+    assert "Warning" not in err, err
+    return err.strip()
+
+
+def test_non_finite_efforts_are_refused_naming_the_line_and_joint(tmp_path, capsys):
+    joints = tmp_path / "far.csv"
+    joints.write_text("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw\n0,0,0,0.1,0,0,0\n"
+                      "0.1,0,0,1e300,0,0,0\n0.2,0,0,0.1,0,0,0\n")
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--plot", tmp_path / "t.png")
+    assert code == 2 and out == ""
+    line = _only_line(err)
+    assert f"{joints}:2: the effort of yaw at t = 0 s is not finite" in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["far.csv"]
+    # with the rates given, the first non-finite effort is the fast sample's own (v^2 overflows)
+    joints.write_text("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw," + ",".join(
+        f"{j}_{k}" for k in ("vel", "acc") for j in ARM_JOINTS) + "\n" + "\n".join(
+        f"{t},0,0.3,0.1,0,0,0,0,{v},0,0,0,0," + ",".join(["0"] * 6) for t, v in ((0, 0), (0.1, 1e200), (0.2, 0)))
+        + "\n")
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv")
+    assert code == 2 and f"{joints}:3: the effort of" in _only_line(err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["far.csv"]
+
+
+def test_joints_outside_the_limits_draw_one_warning(full_psm, tmp_path, capsys):
+    t, q, v, a = sinusoid()
+    q[7, 1] = 1.2  # pitch beyond its 0.925 rad limit
+    header = ["t", *ALL_JOINTS, *(f"{j}_vel" for j in ALL_JOINTS), *(f"{j}_acc" for j in ALL_JOINTS)]
+    joints = tmp_path / "wide.csv"
+    write_csv(joints, header, np.column_stack([t, q, v, a]))
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv")
+    assert code == 0, err
+    assert err == (f"psm-id: warning: {joints}:9: 1 of 101 samples are outside the joint limits, the first at "
+                   f"t = {t[7]:g} s (pitch = 1.2, limits -0.925025 .. 0.925025); efforts computed as given\n")
+    tau = read_efforts(tmp_path / "tau.csv")[2]
+    assert_close(tau, reference_efforts(full_psm, q, v, a), atol=1e-10, rtol=1e-10, what="efforts, as given")
+
+
+@pytest.mark.parametrize("samples, step, count", [
+    ("0,0,0,0.1,0,0,0\n1e6,0,0,0.1,0,0,0\n", "1e-3", "1e+09"),
+    ("".join(f"{k},0,0,0.1,0,0,0\n" for k in range(11)), "1e-6", "1e+07"),
+])
+def test_runge_kutta_step_count_is_capped_before_any_work(samples, step, count, tmp_path, capsys):
+    from psm_model.simulate import MAX_STEPS, step_count, step_grid
+
+    joints = tmp_path / "long.csv"
+    joints.write_text("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw\n" + samples)
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json",
+                         "--step", step)
+    assert code == 2 and out == ""
+    line = _only_line(err)
+    assert f"--simulate would take {count} Runge-Kutta steps" in line and f"more than {MAX_STEPS}" in line, line
+    assert "use a larger --step" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["long.csv"]
+    # step_count is the number of steps step_grid makes
+    t = np.array([0.0, 0.3, 0.31, 1.0, 1.0004])
+    for max_step in (1e-3, 0.01, 0.05, 1.0):
+        assert step_count(t, max_step) == len(step_grid(t, max_step)[0]) - 1, max_step
+
+
+@pytest.mark.parametrize("case", ["-o is the input", "-o is --simulate", "--plot is -o", "--simulate -",
+                                  "-o -", "-o a folder", "-o under a file", "-o no folder"])
+def test_bad_output_paths_are_refused_before_any_work(case, tmp_path, capsys):
+    joints = write_joints(tmp_path / "j.csv", duration=0.2)
+    s, j = tmp_path / "s", joints
+    argv, named, fragment = {
+        "-o is the input": (["-o", j], j, "-o names the same file as the joints file"),
+        "-o is --simulate": (["-o", s, "--simulate", tmp_path / "." / "s"], tmp_path / "." / "s",
+                             "--simulate names the same file as -o"),
+        "--plot is -o": (["-o", s, "--plot", s], s, "--plot names the same file as -o"),
+        "--simulate -": (["--simulate", "-"], "-", "--simulate needs a file name"),
+        "-o -": (["-o", "-"], "-", "-o needs a file name; leave -o out to write to stdout"),
+        "-o a folder": (["-o", tmp_path], tmp_path, "is a directory"),
+        "-o under a file": (["-o", j / "x.csv"], j / "x.csv", "is not a folder"),
+        "-o no folder": (["-o", tmp_path / "no" / "x.csv"], tmp_path / "no" / "x.csv", "no such folder"),
+    }[case]
+    before = joints.read_bytes()
+    code, out, err = run(capsys, joints, *argv)
+    assert code == 2 and out == ""
+    line = _only_line(err)
+    assert line.startswith(f"psm-id: error: {named}: ") and fragment in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["j.csv"] and joints.read_bytes() == before
+
+
+def test_every_message_line_names_the_program(tmp_path, capsys):
+    joints = write_joints(tmp_path / "j.csv", duration=0.2)
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json",
+                         "--plot", tmp_path / "t.png")
+    assert code == 0 and err == "", err
+    lines = out.splitlines()
+    assert len(lines) == 5 and all(line.startswith("psm-id: ") for line in lines), out
+    assert lines[-1] == f"psm-id: wrote {tmp_path / 'tau.csv'}, {tmp_path / 'r.json'}, {tmp_path / 't.png'}"

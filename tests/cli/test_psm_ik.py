@@ -241,3 +241,75 @@ def test_progress_is_shown_on_a_terminal(tmp_path):
     assert run.returncode == 0
     assert "\rpsm-ik: 300/300 samples" in terminal
     assert "circle: 300 samples" in run.stdout.decode()
+
+
+def _one_error(err: str) -> str:
+    assert err.count("\n") == 1 and err.startswith("psm-ik: error: ") and "Traceback" not in err, err
+    assert "Warning" not in err, err
+    return err.strip()
+
+
+def test_a_quaternion_with_huge_entries_is_normalised(tmp_path, capsys, full_psm):
+    pose = full_psm.forward_kinematics(np.array([0.1, -0.2, 0.12, 0.3, 0.2, -0.1, 0.0]))
+    unit = Rotation.from_matrix(pose[:3, :3]).as_quat()
+    huge = unit / np.abs(unit).max() * 1.5e308
+    with np.errstate(over="ignore"):
+        assert np.isinf(np.sqrt(np.sum(huge ** 2))), "its norm overflows a double"
+    targets = tmp_path / "big.csv"
+    targets.write_text("t,x,y,z,qx,qy,qz,qw\n0,0,0,-0.1,1e200,0,0,1\n"
+                       f"1,{','.join(repr(float(c)) for c in [*pose[:3, 3], *huge])}\n")
+    out = tmp_path / "q.csv"
+    assert main([str(targets), "-o", str(out)]) == 0, capsys.readouterr().err
+    achieved = _fk(full_psm, read_joint_trajectory(out))
+    expected = np.stack([Rotation.from_quat([1.0, 0, 0, 0]).as_matrix(), pose[:3, :3]])
+    assert_close(achieved[:, :3, :3], expected, atol=1e-12, what="orientations of the huge quaternions through FK")
+    assert_close(achieved[:, :3, 3], [[0, 0, -0.1], pose[:3, 3]], atol=1e-12, what="positions through FK")
+    targets.write_text("t,x,y,z,qx,qy,qz,qw\n0,0,0,-0.1,1e200,0,0,1\n1,0,0,-0.1,0,0,0,0\n")
+    assert main([str(targets), "-o", str(out)]) == 2
+    assert _one_error(capsys.readouterr().err) == f"psm-ik: error: {targets}:3: zero quaternion"
+
+
+@pytest.mark.parametrize("method", ["iterative", "closed-form"])
+def test_absurd_targets_are_unreachable_without_numpy_warnings(method, tmp_path, capsys):
+    targets = tmp_path / "far.csv"
+    targets.write_text("t,x,y,z\n0,0,0,-0.1\n1,1e300,0,-0.1\n")
+    assert main([str(targets), "-o", str(tmp_path / "q.csv"), "--method", method]) == 3
+    line = _one_error(capsys.readouterr().err)
+    assert "1 of 2 targets unreachable: sample 1: line 3, t=1 s" in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["far.csv"]
+
+
+@pytest.mark.parametrize("argv, named, fragment", [
+    (["crown", "-o", "a", "--plot", "a"], "a", "--plot names the same file as -o"),
+    (["crown", "-o", "./a", "--plot", "sub/../a"], "sub/../a", "--plot names the same file as -o"),
+    (["t.csv", "-o", "t.csv"], "t.csv", "-o names the same file as the targets file"),
+    (["crown", "--plot", "-"], "-", "--plot needs a file name"),
+    (["crown", "-o", "-"], "-", "leave -o out to write to stdout"),
+    (["crown", "-o", "."], ".", "is a directory"),
+    (["crown", "-o", "t.csv/x.csv"], "t.csv/x.csv", "is not a folder"),
+    (["crown", "--plot", "no/x.png"], "no/x.png", "no such folder 'no'"),
+])
+def test_bad_output_paths_exit_2_before_any_work(argv, named, fragment, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "t.csv").write_text("t,x,y,z\n0,0,0,-0.1\n")
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    line = _one_error(captured.err)
+    assert captured.out == "" and line.startswith(f"psm-ik: error: {named}: ") and fragment in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sub", "t.csv"]
+    assert (tmp_path / "t.csv").read_text() == "t,x,y,z\n0,0,0,-0.1\n"
+
+
+def test_max_iterations_help_counts_the_retries(capsys):
+    from psm_model.ik import IterativeOptions
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    restarts = IterativeOptions().restarts
+    assert restarts >= 1
+    assert f"iteration cap per attempt; a sample that fails is retried from up to {restarts} more seeds" in text
+    docs = " ".join((Path(__file__).resolve().parents[2] / "docs" / "cli.md").read_text().split())
+    assert f"iteration cap per attempt; a sample that fails is retried from up to {restarts} more seeds" in docs
+    assert f"up to {restarts + 1} times this many iterations" in docs

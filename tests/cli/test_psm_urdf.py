@@ -148,3 +148,38 @@ def test_console_script(tmp_path, rng):
     assert bad.returncode == 2
     assert "--tool" in _one_error_line(bad.stderr)
     assert bad.stdout == ""
+
+
+@pytest.mark.parametrize("prefix", ["a b", "PSM<1", "x&y", "tab\there"])
+def test_an_invalid_prefix_is_called_invalid(prefix, tmp_path, capsys):
+    assert main(["--prefix", prefix, "-o", str(tmp_path / "psm.urdf")]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert line.startswith(f"psm-urdf: error: invalid prefix {prefix!r}: ") and "unknown" not in line, line
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("output, fragment", [
+    ("no/psm.urdf", "no such folder 'no'"), (".", "is a directory"), ("params.yaml", "same file as the --params"),
+    ("params.yaml/x.urdf", "is not a folder"), ("-", "leave -o out to write to stdout"),
+])
+def test_bad_output_paths_are_refused(output, fragment, tmp_path, capsys, monkeypatch):
+    from psm_model.description.params import available_parameter_sets, load_parameter_set
+
+    monkeypatch.chdir(tmp_path)
+    shipped = load_parameter_set(available_parameter_sets()[0]).path
+    (tmp_path / "params.yaml").write_bytes(Path(shipped).read_bytes())
+    assert main(["--params", "params.yaml", "-o", output]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert line.startswith(f"psm-urdf: error: {output}: ") and fragment in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["params.yaml"]
+    assert (tmp_path / "params.yaml").read_bytes() == Path(shipped).read_bytes()
+
+
+def test_the_urdf_cache_creates_its_own_folder(tmp_path, capsys, monkeypatch):
+    cache = tmp_path / "new" / "cache"
+    monkeypatch.setenv("PSM_MODEL_CACHE", str(cache))
+    out = tmp_path / "psm.urdf"
+    assert main(["-o", str(out)]) == 0, capsys.readouterr().err
+    (cached,) = cache.iterdir()
+    assert cached.read_text() == out.read_text() and "<robot" in cached.read_text()
+    assert capsys.readouterr().err == f"psm-urdf: wrote {out} (model=full, tool=400006, params=rbe501)\n"
