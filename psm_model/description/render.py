@@ -29,6 +29,16 @@ MODELS = ("full", "simplified")
 TOOLS = ("400006", "420006")
 
 
+class _InvalidPrefixError(InvalidChoiceError):
+    """A link and joint name prefix with spaces or XML characters (an InvalidChoiceError whose
+    message says "invalid", as there is no list of valid prefixes)."""
+
+    def __init__(self, prefix: object):
+        super().__init__("prefix", prefix, ["a string without spaces or XML characters"])
+        self.args = (f"invalid prefix {prefix!r}: link and joint name prefixes cannot hold spaces or any of "
+                     "< > & \" '",)
+
+
 @dataclass(frozen=True)
 class Variant:
     """The xacro arguments that select one URDF.
@@ -57,7 +67,7 @@ class Variant:
 
         Raises:
             InvalidChoiceError: an unknown model, tool or parameter-set name.
-            DescriptionError: a prefix with spaces or XML characters.
+            InvalidChoiceError: also a prefix with spaces or XML characters ("invalid prefix ...").
             ParameterSetError: a parameter file that is not physical.
         """
         if model not in MODELS:
@@ -66,8 +76,7 @@ class Variant:
         if tool not in TOOLS:
             raise InvalidChoiceError("tool", tool, TOOLS)
         if not isinstance(prefix, str) or any(c.isspace() or c in "<>&\"'" for c in prefix):
-            raise DescriptionError(f"invalid prefix {prefix!r}: link and joint name prefixes cannot hold "
-                                   "spaces or any of < > & \" '")
+            raise _InvalidPrefixError(prefix)
         parameter_set = load_parameter_set(params)
         return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path)
 

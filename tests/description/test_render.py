@@ -93,6 +93,7 @@ def test_a_bad_params_file_leaves_nothing_in_the_cache(empty_cache, tmp_path):
 
 def test_write_atomically_leaves_no_partial_file(tmp_path):
     target = tmp_path / "out" / "psm.urdf"
+    target.parent.mkdir()  # write_atomically creates no folders
     write_atomically(target, "first")
     assert target.read_text() == "first"
     with pytest.raises(TypeError):
