@@ -242,7 +242,7 @@ def read_targets(path: str | os.PathLike) -> TargetPath:
             raise InputFileError(table.path, int(table.lines[zero[0]]), "zero quaternion")
         quaternion = quaternion / scale[:, None]
         norms = np.linalg.norm(quaternion, axis=1)  # in [1, 2]
-        bad = np.flatnonzero(~np.isfinite(norms) | (scale * norms < 1e-9))
+        bad = np.flatnonzero(~np.isfinite(norms) | (norms < 1e-9 / scale))  # |q| < 1e-9, without overflow
         if bad.size:
             raise InputFileError(table.path, int(table.lines[bad[0]]),
                                  f"zero quaternion (norm {float(scale[bad[0]] * norms[bad[0]]):g})")

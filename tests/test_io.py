@@ -56,7 +56,8 @@ def test_joint_trajectory_carries_the_file_lines(tmp_path):
     assert trajectory.lines.tolist() == [3, 5]
 
 
-@pytest.mark.parametrize("scale", [1e-200, 1e-5, 1.0, 3e150, 1e200, 1e307])
+@pytest.mark.parametrize("scale", [1e-200, 1e-5, 1.0, 3e150, 1e200, 1e307, 1.7e308])
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 def test_quaternions_of_any_finite_size_are_normalised(scale, tmp_path):
     rng = np.random.default_rng(11)
     unit = Rotation.random(5, random_state=rng).as_quat()

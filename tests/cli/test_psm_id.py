@@ -309,6 +309,7 @@ def _only_line(err: str) -> str:
     return err.strip()
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # numpy warnings would raise
 def test_non_finite_efforts_are_refused_naming_the_line_and_joint(tmp_path, capsys):
     joints = tmp_path / "far.csv"
     joints.write_text("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw\n0,0,0,0.1,0,0,0\n"
@@ -396,3 +397,15 @@ def test_every_message_line_names_the_program(tmp_path, capsys):
     lines = out.splitlines()
     assert len(lines) == 5 and all(line.startswith("psm-id: ") for line in lines), out
     assert lines[-1] == f"psm-id: wrote {tmp_path / 'tau.csv'}, {tmp_path / 'r.json'}, {tmp_path / 't.png'}"
+
+
+def test_console_script_absurd_input_is_one_line(tmp_path):
+    joints = tmp_path / "far.csv"
+    joints.write_text("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw\n0,0,0,0.1,0,0,0\n"
+                      "0.1,0,0,1e300,0,0,0\n0.2,0,0,0.1,0,0,0\n")
+    done = subprocess.run([str(_script()), str(joints), "-o", str(tmp_path / "tau.csv")], capture_output=True,
+                          text=True, timeout=300, check=False)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr == f"psm-id: error: {joints}:2: the effort of yaw at t = 0 s is not finite " \
+                          "(the input's joints or rates are too large)\n", done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["far.csv"]

@@ -249,6 +249,7 @@ def _one_error(err: str) -> str:
     return err.strip()
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # numpy warnings would raise
 def test_a_quaternion_with_huge_entries_is_normalised(tmp_path, capsys, full_psm):
     pose = full_psm.forward_kinematics(np.array([0.1, -0.2, 0.12, 0.3, 0.2, -0.1, 0.0]))
     unit = Rotation.from_matrix(pose[:3, :3]).as_quat()
@@ -269,6 +270,7 @@ def test_a_quaternion_with_huge_entries_is_normalised(tmp_path, capsys, full_psm
     assert _one_error(capsys.readouterr().err) == f"psm-ik: error: {targets}:3: zero quaternion"
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # numpy warnings would raise
 @pytest.mark.parametrize("method", ["iterative", "closed-form"])
 def test_absurd_targets_are_unreachable_without_numpy_warnings(method, tmp_path, capsys):
     targets = tmp_path / "far.csv"

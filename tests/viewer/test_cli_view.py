@@ -75,6 +75,7 @@ def test_outside_limits_is_shown_with_a_warning(tmp_path, capsys):
     assert f"t = {t[4]:g} s (pitch = 1.2, limits -0.925025 .. 0.925025); shown as given" in warning
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # numpy warnings would raise
 def test_absurd_insertion_is_refused_without_numpy_warnings(tmp_path, capsys):
     t, q = sinusoidal_joints(duration=1.0, rate=10.0)
     q[3, 2] = 1e300
