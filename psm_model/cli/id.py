@@ -243,7 +243,7 @@ def main(argv=None) -> int:
         sys.stdout.write(text)
     else:
         write_text_atomically(args.output, text)
-    print(f"{PROGRAM}: {profile.summary(joints)}", file=messages)
+    print(f"{PROGRAM}: {args.joints}: {profile.summary(joints)}", file=messages)
     if results is not None:
         report = _report(args, trajectory, profile, results, joints)
         write_text_atomically(args.simulate, json.dumps(report, indent=2, allow_nan=False) + "\n")

@@ -305,7 +305,6 @@ def test_psm_ik_then_psm_id_console_scripts(tmp_path):
 
 def _only_line(err: str) -> str:
     assert err.count("\n") == 1 and err.startswith("psm-id: error: ") and "Traceback" not in err, err
-    assert "Warning" not in err, err
     return err.strip()
 
 

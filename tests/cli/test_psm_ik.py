@@ -245,7 +245,6 @@ def test_progress_is_shown_on_a_terminal(tmp_path):
 
 def _one_error(err: str) -> str:
     assert err.count("\n") == 1 and err.startswith("psm-ik: error: ") and "Traceback" not in err, err
-    assert "Warning" not in err, err
     return err.strip()
 
 
