@@ -37,3 +37,11 @@ def as_batch(value, size: int, name: str) -> tuple[np.ndarray, bool]:
         bad = int(np.argwhere(~np.isfinite(array))[0, 0])
         raise DimensionError(f"{name} has non-finite entries (sample {bad})")
     return array, single
+
+
+def root_mean_square(values, axis=0) -> np.ndarray:
+    """sqrt(mean(values^2)) along ``axis``, scaled by the largest magnitude so it cannot overflow."""
+    values = np.asarray(values, dtype=float)
+    scale = np.max(np.abs(values), axis=axis, keepdims=True)
+    safe = np.where(scale > 0, scale, 1.0)
+    return (np.squeeze(safe, axis=axis) * np.sqrt(np.mean((values / safe) ** 2, axis=axis)))

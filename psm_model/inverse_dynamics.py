@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from psm_model._arrays import as_batch, as_vector
+from psm_model._arrays import as_batch, as_vector, root_mean_square
 from psm_model.derivatives import complete_rates
 from psm_model.errors import DimensionError, InvalidChoiceError
 from psm_model.model import PSM_JOINTS, PsmModel
@@ -144,7 +144,7 @@ class EffortProfile:
     @property
     def rms(self) -> np.ndarray:
         """Root mean square effort per joint, (7,)."""
-        return np.sqrt(np.mean(self.effort ** 2, axis=0))
+        return root_mean_square(self.effort, axis=0)
 
     def summary(self, joints=PSM_JOINTS) -> str:
         """One line: the sample count, then peak and RMS effort per joint."""

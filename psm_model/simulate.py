@@ -40,6 +40,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
+from psm_model._arrays import root_mean_square
 from psm_model.derivatives import JointReference
 from psm_model.errors import DimensionError, InvalidChoiceError
 from psm_model.model import PSM_JOINTS, PsmModel
@@ -181,11 +182,11 @@ class SimulationResult:
             "controller": self.controller,
             "steps": int(len(self.t) - 1),
             "joint_error_max": {j: float(error[:, PSM_JOINTS.index(j)].max()) for j in joints},
-            "joint_error_rms": {j: float(np.sqrt(np.mean(error[:, PSM_JOINTS.index(j)] ** 2))) for j in joints},
+            "joint_error_rms": {j: float(root_mean_square(error[:, PSM_JOINTS.index(j)])) for j in joints},
             "tip_position_error_max_m": float(self.tip_position_error.max()),
-            "tip_position_error_rms_m": float(np.sqrt(np.mean(self.tip_position_error ** 2))),
+            "tip_position_error_rms_m": float(root_mean_square(self.tip_position_error)),
             "tip_orientation_error_max_rad": float(self.tip_orientation_error.max()),
-            "tip_orientation_error_rms_rad": float(np.sqrt(np.mean(self.tip_orientation_error ** 2))),
+            "tip_orientation_error_rms_rad": float(root_mean_square(self.tip_orientation_error)),
             "diverged_at_s": self.diverged_at,
         }
         if self.controller == "computed_torque":

@@ -300,3 +300,13 @@ def test_total_mass(psm_loader, model):
     assert_close(psm.total_mass(), 17.0, atol=1e-12, what="total mass")
     inertias = [psm.model.inertias[i].mass for i in range(1, psm.model.njoints)]
     assert_close(sum(inertias), 17.0, atol=1e-12, what="sum of joint-body masses")
+
+
+def test_root_mean_square_matches_the_definition_and_does_not_overflow(rng):
+    from psm_model._arrays import root_mean_square
+
+    values = rng.normal(size=(40, 3))
+    assert_close(root_mean_square(values), np.sqrt(np.mean(values ** 2, axis=0)), atol=1e-15, what="rms")
+    assert_close(root_mean_square(np.array([3e200, -4e200])), 2.5e200 * np.sqrt(2.0), rtol=1e-15, atol=0,
+                 what="rms of huge values")
+    assert_close(root_mean_square(np.zeros((5, 2))), [0.0, 0.0], atol=0, what="rms of zeros")
