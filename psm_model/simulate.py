@@ -156,6 +156,9 @@ class SimulationResult:
         diverged_at: the time [s] where the run diverged (the arrays end there; see
             :func:`integrate`), or None.
         max_step: the largest Runge-Kutta step used [s].
+        left_limits_at: the first step time [s] at which a simulated joint is outside the joint
+            limits (the plant does not enforce them), or None.
+        left_limits_joint: the joint that left its limits first, or None.
     """
 
     controller: str
@@ -169,6 +172,8 @@ class SimulationResult:
     kd: np.ndarray | None = None
     diverged_at: float | None = None
     max_step: float = DEFAULT_MAX_STEP
+    left_limits_at: float | None = None
+    left_limits_joint: str | None = None
 
     @property
     def joint_error(self) -> np.ndarray:
@@ -188,6 +193,8 @@ class SimulationResult:
             "tip_orientation_error_max_rad": float(self.tip_orientation_error.max()),
             "tip_orientation_error_rms_rad": float(root_mean_square(self.tip_orientation_error)),
             "diverged_at_s": self.diverged_at,
+            "left_joint_limits_at_s": self.left_limits_at,
+            "left_joint_limits_joint": self.left_limits_joint,
         }
         if self.controller == "computed_torque":
             out["law"] = COMPUTED_TORQUE_LAW
@@ -201,9 +208,11 @@ class SimulationResult:
         worst = np.abs(self.joint_error[:, index]).max(axis=0)
         j = int(np.argmax(worst))
         text = (f"{self.controller}: tip error max {self.tip_position_error.max():.3g} m "
-                f"(RMS {np.sqrt(np.mean(self.tip_position_error ** 2)):.3g} m), "
+                f"(RMS {root_mean_square(self.tip_position_error):.3g} m), "
                 f"orientation max {self.tip_orientation_error.max():.3g} rad, "
                 f"largest joint error {worst[j]:.3g} ({joints[j]})")
+        if self.left_limits_at is not None:
+            text += f"; {self.left_limits_joint} left its limits at t = {self.left_limits_at:.6g} s"
         if self.diverged_at is not None:
             text += f"; diverged at t = {self.diverged_at:.6g} s"
         return text
@@ -293,6 +302,16 @@ def _tip_errors(psm: PsmModel, q: np.ndarray, oMtip_reference: np.ndarray) -> tu
     return position, angle
 
 
+def _first_outside_limits(psm: PsmModel, times: np.ndarray, q: np.ndarray) -> tuple[float | None, str | None]:
+    """The first step time and joint at which q is outside the model's joint limits."""
+    outside = (q < psm.lower_limits) | (q > psm.upper_limits)
+    rows = np.flatnonzero(outside.any(axis=1))
+    if rows.size == 0:
+        return None, None
+    first = int(rows[0])
+    return float(times[first]), PSM_JOINTS[int(np.flatnonzero(outside[first])[0])]
+
+
 def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_step: float = DEFAULT_MAX_STEP,
                       kp=DEFAULT_KP, kd=DEFAULT_KD, controllers=CONTROLLERS,
                       progress=None) -> dict[str, SimulationResult]:
@@ -333,8 +352,10 @@ def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_ste
                                    kp if closed else None, kd if closed else None,
                                    None if progress is None else (lambda f, c=controller: progress(c, f)))
         position, angle = _tip_errors(psm, q, oMtip_reference)
+        left_at, left_joint = _first_outside_limits(psm, times[: len(q)], q)
         results[controller] = SimulationResult(
             controller=controller, t=times[: len(q)], q=q, v=v, q_reference=q_ref[: len(q)],
             tip_position_error=position, tip_orientation_error=angle,
-            kp=kp if closed else None, kd=kd if closed else None, diverged_at=diverged, max_step=max_step)
+            kp=kp if closed else None, kd=kd if closed else None, diverged_at=diverged, max_step=max_step,
+            left_limits_at=left_at, left_limits_joint=left_joint)
     return results

@@ -203,3 +203,27 @@ def test_progress_is_reported_per_controller(full_psm):
         fractions = [f for c, f in calls if c == controller]
         assert fractions[0] == 0.0 and fractions[-1] == 1.0 and np.all(np.diff(fractions) > 0), fractions
         assert 50 <= len(fractions) <= 102
+
+
+def test_open_loop_run_reports_when_it_leaves_the_joint_limits(full_psm):
+    """Feedforward alone drifts (the hanging arm is unstable); the report says when a joint
+    first leaves its limits, checked here against the simulated states themselves."""
+    from psm_model.derivatives import JointReference
+    from psm_model.inverse_dynamics import make_backend
+    from psm_model.simulate import simulate_tracking
+
+    t = np.linspace(0.0, 3.0, 61)
+    q = np.tile([0.1, 0.2, 0.12, 0.0, 0.0, 0.0, 0.0], (len(t), 1))  # hold still
+    reference = JointReference(t, q, np.zeros_like(q), np.zeros_like(q))
+    runs = simulate_tracking(full_psm, reference, make_backend("pinocchio", full_psm))
+    for name, run in runs.items():
+        outside = ((run.q < full_psm.lower_limits) | (run.q > full_psm.upper_limits)).any(axis=1)
+        metrics = run.metrics()
+        if outside.any():
+            first = int(np.flatnonzero(outside)[0])
+            assert metrics["left_joint_limits_at_s"] == run.t[first]
+            assert metrics["left_joint_limits_joint"] in full_psm.joint_names
+        else:
+            assert metrics["left_joint_limits_at_s"] is None and metrics["left_joint_limits_joint"] is None
+    assert runs["computed_torque"].metrics()["left_joint_limits_at_s"] is None
+    assert runs["feedforward"].metrics()["left_joint_limits_at_s"] is not None
