@@ -30,6 +30,9 @@ from psm_model.io import ARM_JOINTS, format_rows, read_targets, write_text_atomi
 PROGRAM = "psm-ik"
 #: Generated paths by name.
 PATH_NAMES = tuple(trajectory.PATHS)
+#: The largest --samples accepted for a generated path (each sample costs a few kB).
+MAX_SAMPLES = 1_000_000
+
 #: Show progress on a terminal for runs longer than this many samples.
 PROGRESS_MIN_SAMPLES = 200
 #: At most this many samples' convergence histories are drawn by --plot.
@@ -119,6 +122,10 @@ def main(argv=None) -> int:
         raise DimensionError(f"--max-iterations must be >= 1, got {args.max_iterations}")
     if args.jaw is not None and not np.isfinite(args.jaw):
         raise DimensionError(f"--jaw must be finite, got {args.jaw!r}")
+    if args.samples is not None and not 2 <= args.samples <= MAX_SAMPLES:
+        raise DimensionError(f"--samples must be an integer >= 2 and at most {MAX_SAMPLES:,}, got {args.samples}")
+    if args.duration is not None and not (np.isfinite(args.duration) and args.duration > 0):
+        raise DimensionError(f"--duration must be positive [s], got {args.duration!r}")
     target_file = None if args.target in PATH_NAMES else Path(args.target)
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the targets file", target_file)])
     targets, label = _load_targets(args)
@@ -126,6 +133,11 @@ def main(argv=None) -> int:
     mode = "position" if (args.position_only or rotation is None) else "pose"
     method = args.method or ("closed-form" if mode == "pose" else "iterative")
     psm = load_model(model=args.model, tool=args.tool)
+    if args.jaw is not None:
+        jaw = psm.joint_index("jaw")
+        lower, upper = psm.lower_limits[jaw], psm.upper_limits[jaw]
+        if not lower <= args.jaw <= upper:
+            raise DimensionError(f"--jaw {args.jaw:g} is outside the jaw limits {lower:g} .. {upper:g} rad")
 
     progress = Progress(PROGRAM, enabled=len(position) >= PROGRESS_MIN_SAMPLES, min_interval=0.1)
     options = ik.IterativeOptions(position_tolerance=args.tolerance, orientation_tolerance=args.tolerance,
