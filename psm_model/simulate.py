@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -156,9 +156,9 @@ class SimulationResult:
         diverged_at: the time [s] where the run diverged (the arrays end there; see
             :func:`integrate`), or None.
         max_step: the largest Runge-Kutta step used [s].
-        left_limits_at: the first step time [s] at which a simulated joint is outside the joint
-            limits (the plant does not enforce them), or None.
-        left_limits_joint: the joint that left its limits first, or None.
+        left_limits: joint name -> the first step time [s] at which that simulated joint is
+            outside its limits (the plant does not enforce them); joints that stayed inside are
+            absent.
     """
 
     controller: str
@@ -172,8 +172,7 @@ class SimulationResult:
     kd: np.ndarray | None = None
     diverged_at: float | None = None
     max_step: float = DEFAULT_MAX_STEP
-    left_limits_at: float | None = None
-    left_limits_joint: str | None = None
+    left_limits: dict[str, float] = field(default_factory=dict)
 
     @property
     def joint_error(self) -> np.ndarray:
@@ -193,14 +192,21 @@ class SimulationResult:
             "tip_orientation_error_max_rad": float(self.tip_orientation_error.max()),
             "tip_orientation_error_rms_rad": float(root_mean_square(self.tip_orientation_error)),
             "diverged_at_s": self.diverged_at,
-            "left_joint_limits_at_s": self.left_limits_at,
-            "left_joint_limits_joint": self.left_limits_joint,
         }
+        out["left_joint_limits_at_s"], out["left_joint_limits_joint"] = self.first_outside_limits(joints)
         if self.controller == "computed_torque":
             out["law"] = COMPUTED_TORQUE_LAW
             out["kp_per_s2"] = self.kp.tolist()
             out["kd_per_s"] = self.kd.tolist()
         return out
+
+    def first_outside_limits(self, joints=PSM_JOINTS) -> tuple[float | None, str | None]:
+        """The earliest time [s] one of ``joints`` left its limits, and that joint (or None, None)."""
+        left = {name: t for name, t in self.left_limits.items() if name in joints}
+        if not left:
+            return None, None
+        name = min(left, key=lambda j: (left[j], PSM_JOINTS.index(j)))
+        return left[name], name
 
     def summary(self, joints=PSM_JOINTS) -> str:
         """One line: the largest tip errors and the largest error among ``joints``."""
@@ -211,8 +217,9 @@ class SimulationResult:
                 f"(RMS {root_mean_square(self.tip_position_error):.3g} m), "
                 f"orientation max {self.tip_orientation_error.max():.3g} rad, "
                 f"largest joint error {worst[j]:.3g} ({joints[j]})")
-        if self.left_limits_at is not None:
-            text += f"; {self.left_limits_joint} left its limits at t = {self.left_limits_at:.6g} s"
+        left_at, left_joint = self.first_outside_limits(joints)
+        if left_at is not None:
+            text += f"; {left_joint} left its limits at t = {left_at:.6g} s"
         if self.diverged_at is not None:
             text += f"; diverged at t = {self.diverged_at:.6g} s"
         return text
@@ -302,14 +309,11 @@ def _tip_errors(psm: PsmModel, q: np.ndarray, oMtip_reference: np.ndarray) -> tu
     return position, angle
 
 
-def _first_outside_limits(psm: PsmModel, times: np.ndarray, q: np.ndarray) -> tuple[float | None, str | None]:
-    """The first step time and joint at which q is outside the model's joint limits."""
+def _first_outside_limits(psm: PsmModel, times: np.ndarray, q: np.ndarray) -> dict[str, float]:
+    """Joint name -> the first step time at which q leaves the model's limits (joints that do)."""
     outside = (q < psm.lower_limits) | (q > psm.upper_limits)
-    rows = np.flatnonzero(outside.any(axis=1))
-    if rows.size == 0:
-        return None, None
-    first = int(rows[0])
-    return float(times[first]), PSM_JOINTS[int(np.flatnonzero(outside[first])[0])]
+    return {PSM_JOINTS[j]: float(times[int(np.argmax(outside[:, j]))])
+            for j in range(outside.shape[1]) if outside[:, j].any()}
 
 
 def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_step: float = DEFAULT_MAX_STEP,
@@ -352,10 +356,9 @@ def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_ste
                                    kp if closed else None, kd if closed else None,
                                    None if progress is None else (lambda f, c=controller: progress(c, f)))
         position, angle = _tip_errors(psm, q, oMtip_reference)
-        left_at, left_joint = _first_outside_limits(psm, times[: len(q)], q)
         results[controller] = SimulationResult(
             controller=controller, t=times[: len(q)], q=q, v=v, q_reference=q_ref[: len(q)],
             tip_position_error=position, tip_orientation_error=angle,
             kp=kp if closed else None, kd=kd if closed else None, diverged_at=diverged, max_step=max_step,
-            left_limits_at=left_at, left_limits_joint=left_joint)
+            left_limits=_first_outside_limits(psm, times[: len(q)], q))
     return results

@@ -216,14 +216,17 @@ def test_open_loop_run_reports_when_it_leaves_the_joint_limits(full_psm):
     q = np.tile([0.1, 0.2, 0.12, 0.0, 0.0, 0.0, 0.0], (len(t), 1))  # hold still
     reference = JointReference(t, q, np.zeros_like(q), np.zeros_like(q))
     runs = simulate_tracking(full_psm, reference, make_backend("pinocchio", full_psm))
+    arm = full_psm.joint_names[:6]
     for name, run in runs.items():
-        outside = ((run.q < full_psm.lower_limits) | (run.q > full_psm.upper_limits)).any(axis=1)
-        metrics = run.metrics()
-        if outside.any():
-            first = int(np.flatnonzero(outside)[0])
-            assert metrics["left_joint_limits_at_s"] == run.t[first]
-            assert metrics["left_joint_limits_joint"] in full_psm.joint_names
-        else:
-            assert metrics["left_joint_limits_at_s"] is None and metrics["left_joint_limits_joint"] is None
+        for joints in (full_psm.joint_names, arm):
+            index = [full_psm.joint_names.index(j) for j in joints]
+            outside = ((run.q < full_psm.lower_limits) | (run.q > full_psm.upper_limits))[:, index]
+            metrics = run.metrics(joints)
+            if outside.any():
+                first = int(np.flatnonzero(outside.any(axis=1))[0])
+                assert metrics["left_joint_limits_at_s"] == run.t[first]
+                assert metrics["left_joint_limits_joint"] in [j for j, o in zip(joints, outside[first]) if o]
+            else:
+                assert metrics["left_joint_limits_at_s"] is None and metrics["left_joint_limits_joint"] is None
     assert runs["computed_torque"].metrics()["left_joint_limits_at_s"] is None
     assert runs["feedforward"].metrics()["left_joint_limits_at_s"] is not None
