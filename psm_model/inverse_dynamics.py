@@ -151,7 +151,8 @@ class EffortProfile:
         index = [PSM_JOINTS.index(j) for j in joints]
         parts = [f"{j} {self.peak[i]:.4g}/{self.rms[i]:.4g}" for j, i in zip(joints, index)]
         kind = "gravity efforts" if self.gravity_only else "efforts"
-        return f"{len(self.t)} samples; {kind} peak/RMS [N m, N for insertion]: " + ", ".join(parts)
+        count = f"{len(self.t)} sample{'s' if len(self.t) != 1 else ''}"
+        return f"{count}; {kind} peak/RMS [N m, N for insertion]: " + ", ".join(parts)
 
 
 def inverse_dynamics(backend, q, v, a) -> np.ndarray:

@@ -216,7 +216,7 @@ class SimulationResult:
         text = (f"{self.controller}: tip error max {self.tip_position_error.max():.3g} m "
                 f"(RMS {root_mean_square(self.tip_position_error):.3g} m), "
                 f"orientation max {self.tip_orientation_error.max():.3g} rad, "
-                f"largest joint error {worst[j]:.3g} ({joints[j]})")
+                f"largest joint error {worst[j]:.3g} {'m' if joints[j] == 'insertion' else 'rad'} ({joints[j]})")
         left_at, left_joint = self.first_outside_limits(joints)
         if left_at is not None:
             text += f"; {left_joint} left its limits at t = {left_at:.6g} s"

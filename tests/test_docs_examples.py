@@ -1,4 +1,5 @@
-"""The Python examples in the README and docs/api.md run as written."""
+"""The Python examples in the README and the docs run as written (docs/viewer.md's live example
+waits for a browser, and its export is run by tests/viewer)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PAGES = ["README.md", "docs/api.md", "docs/index.md"]
+PAGES = ["README.md", "docs/api.md", "docs/index.md", "docs/model.md", "docs/poe.md", "docs/ik.md",
+         "docs/dynamics.md"]
 
 
 def _python_blocks(page: str) -> list[str]:
@@ -18,7 +20,11 @@ def _python_blocks(page: str) -> list[str]:
 
 
 @pytest.mark.parametrize("page", PAGES)
-def test_python_examples_run(page, capsys):
+def test_python_examples_run(page, capsys, tmp_path, monkeypatch):
+    from psm_model.cli.ik import main as psm_ik
+
+    monkeypatch.chdir(tmp_path)  # the examples read the Quick start's crown_joints.csv
+    assert psm_ik(["crown", "-o", "crown_joints.csv"]) == 0
     blocks = _python_blocks(page)
     assert blocks, f"{page} has no python example"
     for number, source in enumerate(blocks, start=1):

@@ -177,7 +177,7 @@ def main(argv=None) -> int:
     png = _plot_png(label, position, achieved[:, :3, 3], position_residual, orientation_residual, result) \
         if args.plot is not None else None
 
-    summary = (f"{PROGRAM}: {label}: {len(position)} samples, {method} {mode} IK, worst residual "
+    summary = (f"{PROGRAM}: {label}: {len(position)} sample{'s' if len(position) != 1 else ''}, {method} {mode} IK, worst residual "
                f"{position_residual.max():.3g} m"
                + (f", {orientation_residual.max():.3g} rad" if orientation_residual is not None else "")
                + f" (Pinocchio FK), {elapsed * 1000:.3g} ms")
