@@ -1,6 +1,6 @@
 """A meshcat server on 127.0.0.1, owned by this process, and a window that talks to it.
 
-:class:`MeshcatServer` starts ``_meshcat_server.py`` (meshcat's ZeroMQ-to-websocket bridge,
+:class:`MeshcatServer` starts ``psm_model/cli/_meshcat_server.py`` (meshcat's ZeroMQ-to-websocket bridge,
 with both its sockets bound to 127.0.0.1) as a child process and stops it on
 :meth:`~MeshcatServer.close` or when leaving a ``with`` block, Ctrl-C included. The child also
 exits by itself when its standard input closes, so it cannot outlive this process even if this
@@ -29,7 +29,7 @@ from psm_model.errors import ViewerServerError
 
 logger = logging.getLogger(__name__)
 
-_SCRIPT = Path(__file__).with_name("_meshcat_server.py")
+_SCRIPT = Path(__file__).resolve().parents[1] / "cli" / "_meshcat_server.py"  # a program: it prints its URLs
 
 
 class ServerWindow:
