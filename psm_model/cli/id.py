@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, add_verbosity, check_outputs,
-                                   configure_logging, first_non_finite, limits_warning, report_errors)
+                                   configure_logging, finite_float, first_non_finite, limits_warning,
+                                   non_negative_float, positive_float, report_errors)
 from psm_model.derivatives import JointReference
 from psm_model.errors import DimensionError
 from psm_model.inverse_dynamics import BACKENDS, effort_profile, make_backend
@@ -30,30 +30,6 @@ from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEF
                                 simulate_tracking, step_count, step_grid)
 
 PROGRAM = "psm-id"
-
-
-def _finite_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"not finite: {text!r}")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    value = _finite_float(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must not be negative: {text!r}")
-    return value
-
-
-def _positive(text: str) -> float:
-    value = _finite_float(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be positive: {text!r}")
-    return value
 
 
 def _threads(text: str) -> int:
@@ -86,7 +62,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="pinocchio: pin.rneaInParallel on the mimic model; poe: the hand-written batched "
                              "Newton-Euler (default: pinocchio)")
     add_model_options(parser)
-    parser.add_argument("--gravity", nargs=3, type=_finite_float, default=list(DEFAULT_GRAVITY),
+    parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                         metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     parser.add_argument("--gravity-only", action="store_true",
                         help="write the gravity-compensation efforts g(q) = rnea(q, 0, 0) instead")
@@ -98,11 +74,11 @@ def get_argument_parser() -> argparse.ArgumentParser:
     sim.add_argument("--simulate", type=Path, metavar="REPORT.json",
                      help="integrate the forward dynamics under the feedforward efforts alone and under computed "
                           "torque, and write the joint and tool-tip tracking errors here (JSON)")
-    sim.add_argument("--kp", nargs="+", type=_non_negative, default=[DEFAULT_KP], metavar="KP",
+    sim.add_argument("--kp", nargs="+", type=non_negative_float, default=[DEFAULT_KP], metavar="KP",
                      help=f"computed-torque position gain [1/s^2], one value or 7 (default: {DEFAULT_KP:g})")
-    sim.add_argument("--kd", nargs="+", type=_non_negative, default=[DEFAULT_KD], metavar="KD",
+    sim.add_argument("--kd", nargs="+", type=non_negative_float, default=[DEFAULT_KD], metavar="KD",
                      help=f"computed-torque velocity gain [1/s], one value or 7 (default: {DEFAULT_KD:g})")
-    sim.add_argument("--step", type=_positive, default=DEFAULT_MAX_STEP, metavar="S",
+    sim.add_argument("--step", type=positive_float, default=DEFAULT_MAX_STEP, metavar="S",
                      help="largest Runge-Kutta 4 step [s]; each sample interval is split into equal steps "
                           f"(default: {DEFAULT_MAX_STEP:g})")
     add_verbosity(parser)

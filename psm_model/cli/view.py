@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
+from psm_model.cli._common import (ArgumentParser, positive_float, add_model_options, add_verbosity, check_outputs,
                                    configure_logging, first_non_finite, limits_warning, report_errors)
 from psm_model.errors import DimensionError
 from psm_model.io import read_joint_trajectory, read_targets
@@ -19,16 +19,6 @@ from psm_model.model import load_model
 from psm_model.viewer.timeline import MAX_FRAMES, frame_count
 
 PROGRAM = "psm-view"
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (value > 0 and np.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"must be positive and finite, got {text!r}")
-    return value
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -47,10 +37,10 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--targets", type=Path, metavar="CSV",
                         help="also draw this target path (a psm-ik input CSV: t,x,y,z[,qx,qy,qz,qw])")
     add_model_options(parser, params=False)
-    parser.add_argument("--speed", type=_positive, default=1.0, metavar="X",
+    parser.add_argument("--speed", type=positive_float, default=1.0, metavar="X",
                         help="playback speed, 2 = twice real time (default: 1)")
     parser.add_argument("--loop", action="store_true", help="repeat the playback (default: play once)")
-    parser.add_argument("--fps", type=_positive, default=30.0, metavar="N",
+    parser.add_argument("--fps", type=positive_float, default=30.0, metavar="N",
                         help="animation frames (HTML) or updates (live) per second (default: 30)")
     parser.add_argument("--no-wait", action="store_true",
                         help="live: start playing at once instead of when a browser opens the page")

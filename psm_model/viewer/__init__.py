@@ -11,7 +11,7 @@ Quick use::
     viewer.write_replay_html("arm.html", replay)          # open arm.html, or arm.html#t=2.5
 
     with viewer.MeshcatServer() as server:                 # live, on 127.0.0.1
-        print(server.web_url)
+        url = server.web_url                               # open it in a browser
         viewer.build_scene(server.visualizer, replay, animate=False)
         server.window.wait_for_browser()
         viewer.play(server.visualizer, replay, trajectory.t, trajectory.q)
