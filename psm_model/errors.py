@@ -56,7 +56,11 @@ class DescriptionError(PsmModelError, ValueError):
 
 
 class DimensionError(PsmModelError, ValueError):
-    """An array argument has the wrong shape or holds non-finite values."""
+    """An array argument has the wrong shape, or batch sizes that disagree."""
+
+
+class InvalidValueError(PsmModelError, ValueError):
+    """A value has the right shape but is out of its domain (non-finite, negative, too large)."""
 
 
 class InputFileError(PsmModelError, ValueError):

@@ -1,0 +1,26 @@
+"""The one home of psm-model's named constants (joint names, frames, gravity).
+
+Generic layers (inverse dynamics, simulation, IK over any model) use ``model.joint_names`` and
+``model.nq``; these constants name the packaged PSM's joints and frames and the defaults.
+"""
+
+from __future__ import annotations
+
+#: The PSM's actuated joints in configuration order: yaw, pitch [rad], insertion [m], then the
+#: instrument's roll, wrist pitch, wrist yaw and jaw [rad] (the dVRK's order).
+PSM_JOINTS: tuple[str, ...] = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw", "jaw")
+
+#: The arm and wrist joints that place the tool tip (every joint but the jaw).
+ARM_JOINTS: tuple[str, ...] = PSM_JOINTS[:6]
+
+#: Number of PSM joints.
+PSM_NQ: int = len(PSM_JOINTS)
+
+#: The root frame: the dVRK base frame at the remote centre of motion.
+ROOT_FRAME = "rcm_link"
+
+#: The tool-tip frame of the report and of dvrk_model (0.0102 m beyond the wrist-yaw axis).
+TIP_FRAME = "tool_tip_link"
+
+#: Default gravity in the root (rcm_link) frame, [m/s^2].
+DEFAULT_GRAVITY: tuple[float, float, float] = (0.0, 0.0, -9.81)
