@@ -1,113 +1,73 @@
-"""scripts/validation_report.py in a subprocess, with few samples.
+"""scripts/validation_report.py as a command: thin over psm_model.validation.
 
-Checked independently of the script's own verdict: every section and row is printed, every
-figure parses and lies on the right side of its stated bound, every test the table names
-exists, and docs/validation.md holds the same rows (quantity, reference, test, tolerance).
+The checks themselves run in tests/validation/; here the script is run in a subprocess: a
+subset of checks prints its section and rows with figures within their bounds, ``--check``
+accepts the committed page and names the row of a stale one, ``--write`` refuses a partial
+report or a page without its markers, and bad options are one line with exit code 2.
 """
 
 from __future__ import annotations
 
-import math
-import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-SCRIPT = ROOT / "scripts" / "validation_report.py"
-SECTIONS = [
-    "URDF kinematics",
-    "Pinocchio with mimic joints",
-    "Hand-written PoE / RNE against Pinocchio",
-    "Hand-written PoE / RNE: identities without Pinocchio",
-    "The report's own models",
-    "Inverse kinematics",
-    "Inverse dynamics and simulation",
-]
-#: Rows per section (a new check must be added to the doc as well).
-ROW_COUNTS = [8, 21, 15, 10, 7, 12, 17]
-TOLERANCE = re.compile(r"^(<=|>) ([0-9.e+-]+)( \(.*\))?$")
+from conftest import REPO_ROOT
+from psm_model import validation
+from psm_model.validation import report
+
+SCRIPT = REPO_ROOT / "scripts" / "validation_report.py"
+pytestmark = pytest.mark.skipif(not SCRIPT.is_file(), reason="scripts/validation_report.py not present")
 
 
-def _cells(line: str) -> list[str]:
-    """Cells of a markdown table row, splitting on unescaped pipes."""
-    return [cell.strip().replace("\\|", "|") for cell in re.split(r"(?<!\\)\|", line.strip())[1:-1]]
+def _run(*args, timeout=300):
+    return subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True, timeout=timeout,
+                          cwd=REPO_ROOT)
 
 
-def _tables(text: str) -> dict[str, list[list[str]]]:
-    """Section title -> data rows (header and separator dropped), in order."""
-    tables: dict[str, list[list[str]]] = {}
-    current = None
-    for line in text.splitlines():
-        if line.startswith("#"):
-            current = line[4:].strip() if line.startswith("### ") else None
-            if current is not None:
-                tables.setdefault(current, [])
-        elif current is not None and line.startswith("| ") and not line.startswith("| quantity "):
-            tables[current].append(_cells(line))
-    return tables
+def test_a_subset_prints_its_rows_within_their_bounds():
+    done = _run("--only", "report.*", "--samples", "3", "--seed", "1")
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert done.stderr == ""  # piped: no progress
+    assert done.stdout.startswith("Command: `python scripts/validation_report.py --samples 3 --seed 1 --only")
+    assert done.stdout.rstrip().endswith("Every figure is within its bound.")
+    tables = report.parse_tables(done.stdout)
+    expected = validation.checks("report.*")
+    assert list(tables) == ["The report's own models"]
+    rows = tables["The report's own models"]
+    assert [row[4].strip("`") for row in rows] == [item.id for item in expected]
+    for row, item in zip(rows, expected):
+        assert row[2] == str(item.tolerance) and item.tolerance.accepts(float(row[3])), row
 
 
-@pytest.fixture(scope="module")
-def run():
-    done = subprocess.run([sys.executable, str(SCRIPT), "--samples", "12", "--seed", "3"], capture_output=True,
-                          text=True, timeout=900, cwd=ROOT)
-    return done
+def test_check_accepts_the_committed_page_and_names_a_stale_row(tmp_path):
+    done = _run("--check")
+    assert done.returncode == 0, done.stderr
+    assert f"lists the {len(validation.checks())} checks" in done.stdout
+    stale = tmp_path / "validation.md"
+    first = validation.checks()[0]
+    stale.write_text((REPO_ROOT / "docs" / "validation.md").read_text().replace(f"`{first.id}`", "`urdf.renamed`"))
+    done = _run("--check", str(stale))
+    assert done.returncode == 1 and done.stdout == ""
+    assert done.stderr.count("\n") == 1 and "row 1" in done.stderr and "--write" in done.stderr, done.stderr
 
 
-def test_runs_and_every_row_is_printed(run):
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    assert run.stdout.startswith("Command: `python scripts/validation_report.py --samples 12 --seed 3`")
-    assert run.stdout.rstrip().splitlines()[-1].startswith("Every figure is within its bound")
-    tables = _tables(run.stdout)
-    assert list(tables) == SECTIONS
-    assert [len(rows) for rows in tables.values()] == ROW_COUNTS
-    for rows in tables.values():
-        assert all(len(row) == 5 for row in rows), [row for row in rows if len(row) != 5]
-
-
-def test_every_figure_is_within_its_stated_bound(run):
-    checked = 0
-    for title, rows in _tables(run.stdout).items():
-        for quantity, _, _, tolerance, figure in rows:
-            match = TOLERANCE.match(tolerance)
-            assert match, f"{title}: {quantity}: tolerance {tolerance!r}"
-            if figure.startswith("skipped: "):
-                assert "official" in quantity, f"only the official-URDF rows may skip: {quantity}"
-                continue
-            sign, bound, value = match.group(1), float(match.group(2)), float(figure)
-            assert math.isfinite(value), f"{title}: {quantity}: {figure}"
-            if sign == "<=":
-                assert value <= bound, f"{title}: {quantity}: {value:g} above its tolerance {bound:g}"
-            else:
-                assert value > bound, f"{title}: {quantity}: {value:g}, the gap should exceed {bound:g}"
-            checked += 1
-    assert checked >= sum(ROW_COUNTS) - 3
-
-
-def test_every_named_test_exists(run):
-    for rows in _tables(run.stdout).values():
-        for row in rows:
-            for reference in row[2].strip("`").split("; "):
-                path, name = reference.split("::")
-                name = name.split(" ")[0]
-                source = (ROOT / "tests" / path).read_text()
-                assert re.search(rf"^def {re.escape(name)}\(", source, flags=re.M), f"no {name} in tests/{path}"
-
-
-def test_the_docs_hold_the_same_rows(run):
-    documented = _tables((ROOT / "docs" / "validation.md").read_text())
-    for title, rows in _tables(run.stdout).items():
-        assert title in documented, f"docs/validation.md has no section '### {title}'"
-        assert [row[:4] for row in documented[title]] == [row[:4] for row in rows], \
-            f"docs/validation.md, '{title}': rows differ from the script's; paste its output again"
+def test_write_refuses_a_partial_report_and_a_page_without_markers(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text(f"before\n{report.BEGIN}\nold\n{report.END}\nafter\n")
+    done = _run("--write", str(page), "--only", "report.*")
+    assert done.returncode == 2 and "--write needs every check" in done.stderr  # a partial page is refused
+    assert page.read_text().count("old") == 1
+    (tmp_path / "nomarkers.md").write_text("no block here\n")
+    done = _run("--write", str(tmp_path / "nomarkers.md"))
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "markers" in done.stderr, done.stderr
 
 
 def test_bad_option_is_one_line_and_exit_2():
-    done = subprocess.run([sys.executable, str(SCRIPT), "--samples", "0"], capture_output=True, text=True,
-                          timeout=120, cwd=ROOT)
-    assert done.returncode == 2
-    assert done.stdout == ""
-    assert done.stderr.count("\n") == 1 and "--samples must be >= 1" in done.stderr, done.stderr
+    for args, message in ((("--samples", "0"), "--samples must be >= 1"), (("--only", "nothing.*"), "matches no check"),
+                          (("--samples", "x"), "invalid int value"), (("--check", "/no/such/file.md"), "no/such")):
+        done = _run(*args, timeout=120)
+        assert done.returncode == 2, (args, done)
+        assert done.stdout == ""
+        assert done.stderr.count("\n") == 1 and message in done.stderr and "Traceback" not in done.stderr, done.stderr
