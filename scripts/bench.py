@@ -7,14 +7,17 @@ Usage::
 
 What is timed (all on the ``full`` model, tool 400006, the rbe501 inertial set):
 
-- single calls through the public API, Pinocchio backend (:class:`psm_model.PsmModel`)
-  against the hand-written one (:class:`psm_model.poe.PoeModel`): tip FK, tip Jacobian
-  (LOCAL_WORLD_ALIGNED), RNEA / RNE and the mass matrix (CRBA / the hand-written sum), plus
-  the bare Pinocchio calls under them, for the wrappers' overhead;
+- single-call overheads: one sample through the public API of the Pinocchio backend
+  (:class:`psm_model.PsmModel`) and of the hand-written one (:class:`psm_model.PoeModel`),
+  each against the bare Pinocchio call computing the same thing on the same model and data:
+  tip FK (``forwardKinematics`` + ``updateFramePlacement``), tip Jacobian
+  (``computeFrameJacobian``, LOCAL_WORLD_ALIGNED), RNEA (``rnea``), the mass matrix
+  (``crba``, WORLD convention) and gravity (``computeGeneralizedGravity``), printed as ratios
+  to the bare call; the target is PsmModel at most 2 x the bare call;
 - psm-id's code path (:func:`psm_model.inverse_dynamics.effort_profile`, file I/O excluded)
   on a 10,000-sample trajectory (the closed-form IK of a crown), both backends, with the rates
-  given (as from ``<joint>_vel`` / ``<joint>_acc`` columns) and derived by the spline; and,
-  as the reference of issue 5, ``pin.rneaInParallel`` called directly on two threads;
+  given (as from ``<joint>_vel`` / ``<joint>_acc`` columns) and derived by the spline; and, as
+  its reference, ``pin.rneaInParallel`` called directly on two threads;
 - IK along a 1,000-pose crown (uniform parameter timing): the closed form called pose by
   pose (each call given the previous answer), the closed form on all poses at once, and the
   iterative method warm-started along the path (``psm_model.ik.solve_path``, defaults);
@@ -28,18 +31,23 @@ Every figure is the median over rounds (the minimum and quartiles are kept too);
 round every benchmark runs once, in a rotated order, so that the compared figures share the
 machine's load. Each timing repeats its call until it lasts at least 20 ms (2 ms quick), with
 the garbage collector off, after untimed warm-up calls (three for the calls that run
-``rneaInParallel``: its worker threads, asleep after other work, take milliseconds to wake). The table goes to stdout; progress goes to stderr on a terminal only.
+``rneaInParallel``: its worker threads, asleep after other work, take milliseconds to wake).
+The table goes to stdout; progress goes to stderr on a terminal only.
 
 ``--json FILE`` writes the figures (microseconds; keys ending in ``_us`` are per call,
-``_us_per_sample`` / ``_us_per_pose`` per sample), the ratios, the targets of issues 4 and 5,
-the checks and the machine, atomically. ``--quick`` uses small sizes and few rounds (a few
-seconds; for the tests). ``--scaling`` adds psm-ik and psm-id cost against trajectory length
-(1e2 .. 1e5 samples), through the library and through the command-line programs.
+``_us_per_sample`` / ``_us_per_pose`` per sample), the ratios, the targets, the checks and the
+machine, atomically. ``--quick`` uses small sizes and few rounds (a few seconds).
+``--scaling`` adds psm-ik and psm-id cost against trajectory length (1e2 .. 1e5 samples),
+through the library and through the command-line programs. ``--check`` runs everything once
+at tiny sizes (about a second of timing) and exits 1 when a check of what is timed fails
+(psm-id against ``pin.rneaInParallel``, PoeModel against PsmModel, IK answers through FK, each
+to the tolerance in :data:`CHECK_TOLERANCES`); speed is never a pass/fail criterion. Targets
+are reported as met or missed. Exit codes: 0, 1 (``--check`` found a wrong result), 2 (a bad
+option).
 """
 
 from __future__ import annotations
 
-import argparse
 import gc
 import json
 import math
@@ -58,17 +66,28 @@ import numpy as np
 import pinocchio as pin
 
 import psm_model
-from psm_model import ik, trajectory
-from psm_model.cli._common import Progress
+from psm_model import PoeModel, ik, inverse_dynamics, load_model, trajectory
+from psm_model.cli import ArgumentParser, Progress
 from psm_model.derivatives import spline_rates
-from psm_model.inverse_dynamics import effort_profile, make_backend
+from psm_model.inverse_dynamics import effort_profile
 from psm_model.io import write_text_atomically
-from psm_model.model import load_model
+from psm_model.validation.dh_table import DH_ROWS, TIP_ROW, TOOL_SHAFT
+
+PROGRAM = "bench.py"
+
+#: The single calls compared: (name, bare Pinocchio key, PsmModel key, PoeModel key) [us].
+SINGLE_CALLS = (
+    ("FK", "fk_pinocchio_raw_us", "fk_pinocchio_us", "fk_poe_us"),
+    ("frame Jacobian", "jacobian_pinocchio_raw_us", "jacobian_pinocchio_us", "jacobian_poe_us"),
+    ("RNEA", "rnea_pinocchio_raw_us", "rnea_pinocchio_us", "rne_poe_us"),
+    ("mass matrix", "crba_pinocchio_raw_us", "crba_pinocchio_us", "mass_matrix_poe_us"),
+    ("gravity", "gravity_pinocchio_raw_us", "gravity_pinocchio_us", "gravity_poe_us"),
+)
+#: The single-call target: PsmModel at most this many times the bare Pinocchio call.
+SINGLE_CALL_TARGET = 2.0
 
 #: Keys that every run writes (microseconds).
-REQUIRED_KEYS = (
-    "fk_pinocchio_us", "fk_poe_us", "jacobian_pinocchio_us", "jacobian_poe_us",
-    "rnea_pinocchio_us", "rne_poe_us", "crba_pinocchio_us", "mass_matrix_poe_us",
+REQUIRED_KEYS = tuple(key for _, *keys in SINGLE_CALLS for key in keys) + (
     "id_batch_pinocchio_us_per_sample", "id_batch_poe_us_per_sample",
     "ik_closed_form_us_per_pose", "ik_closed_form_batch_us_per_pose", "ik_iterative_us_per_pose",
     "rnea_in_parallel_us_per_sample",
@@ -79,7 +98,7 @@ REQUIRED_KEYS = (
 IK_LM_TOLERANCE = 1e-22
 #: roboticstoolbox's own default threshold, timed as well for reference.
 IK_LM_DEFAULT_TOLERANCE = 1e-6
-#: Threads of pin.rneaInParallel (the reference of issue 5).
+#: Threads of pin.rneaInParallel (psm-id's reference).
 THREADS = 2
 SEED = 20261212
 
@@ -97,6 +116,22 @@ class Sizes:
 
 
 QUICK = Sizes(id_samples=1_000, ik_poses=100, rounds=3, min_time=0.002, scaling=(100, 1_000), scaling_repeats=1)
+#: ``--check``: every benchmark runs, at sizes that take about a second of timing.
+CHECK = Sizes(id_samples=200, ik_poses=20, rounds=2, min_time=0.0005, scaling=(100,), scaling_repeats=1)
+
+#: What ``--check`` requires of the computations it times (the same check names as the JSON's
+#: ``checks``): the largest difference allowed [N m, N for efforts; m, rad for the IK residuals].
+CHECK_TOLERANCES = {
+    "single_call_poe_vs_pinocchio_max_abs": 1e-9,
+    "id_batch_pinocchio_vs_rnea_in_parallel_max_abs": 1e-12,
+    "id_batch_poe_vs_pinocchio_max_relative": 1e-8,
+    "ik_closed_form_batch_residual_m_rad": 1e-10,
+    "ik_closed_form_single_residual_m_rad": 1e-10,
+    "ik_iterative_residual_m_rad": 1e-8,
+    "rtb_ik_LM_residual_m_rad": 1e-9,
+    "rtb_arm_fk_vs_pinocchio_max_abs": 1e-12,
+    "rtb_rne_vs_pinocchio_simplified_max_relative": 1e-9,
+}
 
 
 @dataclass
@@ -239,31 +274,32 @@ def ik_path(poses: int):
 
 
 def joint_trajectory(psm, samples: int):
-    """t (N,), q (N, 7) of a crown solved by the closed form (what psm-ik writes), jaw at 0."""
+    """t (N,), q (N, nq) of a crown solved by the closed form (what psm-ik writes), jaw at 0."""
     path = trajectory.crown(samples=samples, duration=10.0)
     result = ik.solve_path(psm, path)
     result.raise_for_status()
-    q = np.zeros((samples, 7))
+    q = np.zeros((samples, psm.nq))
     q[:, :6] = result.q
     return np.asarray(path.t, dtype=float), q
 
 
-def rotation_angle(R_a: np.ndarray, R_b: np.ndarray) -> np.ndarray:
-    """Angle of R_a^T R_b [rad] for (N, 3, 3) batches."""
-    relative = np.einsum("nji,njk->nik", R_a, R_b)
-    trace = np.trace(relative, axis1=1, axis2=2)
-    skew = np.stack([relative[:, 2, 1] - relative[:, 1, 2], relative[:, 0, 2] - relative[:, 2, 0],
-                     relative[:, 1, 0] - relative[:, 0, 1]], axis=1)
-    return np.arctan2(np.linalg.norm(skew, axis=1) / 2.0, (trace - 1.0) / 2.0)
-
-
 def tip_residuals(psm, q6: np.ndarray, targets: np.ndarray) -> tuple[float, float]:
     """Worst tip position [m] and orientation [rad] residual of arm joints (N, 6) through Pinocchio FK."""
-    q = np.zeros((len(q6), 7))
+    q = np.zeros((len(q6), psm.nq))
     q[:, :6] = q6
-    achieved = psm.forward_kinematics(q)
-    position = np.linalg.norm(achieved[:, :3, 3] - targets[:, :3, 3], axis=1)
-    return float(position.max()), float(rotation_angle(targets[:, :3, :3], achieved[:, :3, :3]).max())
+    position, orientation = ik.pose_residuals(psm.forward_kinematics(q), targets)
+    return float(position.max()), float(orientation.max())
+
+
+def effort_model(model):
+    """What :func:`psm_model.inverse_dynamics.effort_profile` takes for a model."""
+    if hasattr(inverse_dynamics, "make_backend"):  # the API before the one-model interface
+        if isinstance(model, PoeModel):
+            backend = object.__new__(inverse_dynamics.PoeBackend)
+            backend.model = model
+            return backend
+        return inverse_dynamics.make_backend("pinocchio", model, threads=THREADS)
+    return model
 
 
 # ---------------------------------------------------------------------------------- roboticstoolbox
@@ -279,16 +315,16 @@ def rtb_robots(psm, simplified):
         from spatialmath import SE3
     except ImportError:
         return None
-    half = math.pi / 2
     lower, upper = psm.lower_limits, psm.upper_limits
 
     def rows(with_jaw: bool, inertial: bool):
-        links = [rtb.RevoluteMDH(alpha=+half, a=0.0, d=0.0, offset=+half),
-                 rtb.RevoluteMDH(alpha=-half, a=0.0, d=0.0, offset=-half),
-                 rtb.PrismaticMDH(alpha=+half, a=0.0, theta=0.0, offset=-0.4318),
-                 rtb.RevoluteMDH(alpha=0.0, a=0.0, d=0.4162, offset=0.0),
-                 rtb.RevoluteMDH(alpha=-half, a=0.0, d=0.0, offset=-half),
-                 rtb.RevoluteMDH(alpha=-half, a=0.0091, d=0.0, offset=-half)]
+        links = []
+        for alpha, a, d, offset, kind in DH_ROWS:  # psm_model.validation.dh_table, tool 400006
+            if kind == "prismatic":
+                links.append(rtb.PrismaticMDH(alpha=alpha, a=a, theta=offset, offset=d))
+            else:
+                links.append(rtb.RevoluteMDH(alpha=alpha, a=a, d=TOOL_SHAFT["400006"] if d is None else d,
+                                             offset=offset))
         if with_jaw:
             links.append(rtb.RevoluteMDH(alpha=0.0, a=0.0, d=0.0, offset=0.0))
         for k, link in enumerate(links):
@@ -301,7 +337,8 @@ def rtb_robots(psm, simplified):
                 link.Jm, link.B, link.Tc, link.G = 0.0, 0.0, [0.0, 0.0], 1.0
         return links
 
-    tool = SE3.Rx(-half) * SE3.Rz(half) * SE3.Tz(0.0102)  # the tip row: alpha -pi/2, theta +pi/2, d 0.0102
+    alpha, a, d, theta = TIP_ROW
+    tool = SE3.Rx(alpha) * SE3.Tx(a) * SE3.Rz(theta) * SE3.Tz(d)  # the fixed tip row
     arm = rtb.DHRobot(rows(False, False), tool=tool, name="PSM (dVRK modified DH)")
     dynamic = rtb.DHRobot(rows(True, True), name="PSM serial, rbe501 inertias")
     dynamic.gravity = simplified.gravity
@@ -327,22 +364,32 @@ def build(sizes: Sizes):
     rng = np.random.default_rng(SEED)
     psm = load_model("full")
     simplified = load_model("simplified")
-    poe_backend = make_backend("poe", psm)
-    pin_backend = make_backend("pinocchio", psm, threads=THREADS)
-    poe = poe_backend.model
-    model, data = psm.model, psm.data
-    tip = psm.frame_id("tool_tip_link")
+    poe = PoeModel.from_urdf(psm.urdf_path, gravity=psm.gravity)
+    pin_efforts_model, poe_efforts_model = effort_model(psm), effort_model(poe)
+    model = psm.model
+    data = model.createData()  # the bare calls' own Data
+    tip = model.getFrameId("tool_tip_link")
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    world = pin.Convention.WORLD
 
     q = psm.random_configuration(rng)
-    v = rng.normal(size=7)
-    a = rng.normal(size=7)
+    v = rng.normal(size=psm.nv)
+    a = rng.normal(size=psm.nv)
     checks = {}
     checks["single_call_poe_vs_pinocchio_max_abs"] = float(max(
         np.abs(poe.forward_kinematics(q) - psm.forward_kinematics(q)).max(),
         np.abs(poe.frame_jacobian(q) - psm.frame_jacobian(q)).max(),
         np.abs(poe.rnea(q, v, a) - psm.rnea(q, v, a)).max(),
-        np.abs(poe.mass_matrix(q) - psm.mass_matrix(q)).max()))
+        np.abs(poe.mass_matrix(q) - psm.mass_matrix(q)).max(),
+        np.abs(poe.gravity_torque(q) - psm.gravity_torque(q)).max()))
+    pin.forwardKinematics(model, data, q)
+    bare_mass = pin.crba(model, data, q, world)
+    checks["single_call_pinocchio_vs_bare_max_abs"] = float(max(
+        np.abs(pin.updateFramePlacement(model, data, tip).homogeneous - psm.forward_kinematics(q)).max(),
+        np.abs(pin.computeFrameJacobian(model, data, q, tip, lwa) - psm.frame_jacobian(q)).max(),
+        np.abs(pin.rnea(model, data, q, v, a) - psm.rnea(q, v, a)).max(),
+        np.abs(np.triu(bare_mass) + np.triu(bare_mass, 1).T - psm.mass_matrix(q)).max(),
+        np.abs(pin.computeGeneralizedGravity(model, data, q) - psm.gravity_torque(q)).max()))
 
     benchmarks = [
         Benchmark("fk_pinocchio_us", "FK, PsmModel (Pinocchio)", lambda: psm.forward_kinematics(q)),
@@ -358,8 +405,11 @@ def build(sizes: Sizes):
         Benchmark("rnea_pinocchio_raw_us", "RNEA, bare pin call", lambda: pin.rnea(model, data, q, v, a)),
         Benchmark("crba_pinocchio_us", "mass matrix, PsmModel (CRBA)", lambda: psm.mass_matrix(q)),
         Benchmark("mass_matrix_poe_us", "mass matrix, PoeModel", lambda: poe.mass_matrix(q)),
-        Benchmark("crba_pinocchio_raw_us", "CRBA, bare pin call",
-                  lambda: pin.crba(model, data, q, pin.Convention.WORLD)),
+        Benchmark("crba_pinocchio_raw_us", "CRBA, bare pin call", lambda: pin.crba(model, data, q, world)),
+        Benchmark("gravity_pinocchio_us", "gravity, PsmModel", lambda: psm.gravity_torque(q)),
+        Benchmark("gravity_poe_us", "gravity, PoeModel", lambda: poe.gravity_torque(q)),
+        Benchmark("gravity_pinocchio_raw_us", "gravity, bare pin call",
+                  lambda: pin.computeGeneralizedGravity(model, data, q)),
     ]
 
     # psm-id's code path on a joint trajectory, and rneaInParallel on the same samples.
@@ -368,10 +418,10 @@ def build(sizes: Sizes):
     V, A = spline_rates(t, Q)
     pool = pin.ModelPool(model, THREADS)
     Qf, Vf, Af = (np.asfortranarray(x.T) for x in (Q, V, A))
-    tau = np.zeros((7, n), order="F")
+    tau = np.zeros((psm.nv, n), order="F")
     pin.rneaInParallel(THREADS, pool, Qf, Vf, Af, tau)
-    pin_efforts = effort_profile(pin_backend, t, Q, V, A).effort
-    poe_efforts = effort_profile(poe_backend, t, Q, V, A).effort
+    pin_efforts = effort_profile(pin_efforts_model, t, Q, V, A).effort
+    poe_efforts = effort_profile(poe_efforts_model, t, Q, V, A).effort
     scale = np.abs(tau.T).max(axis=0)
     checks["id_batch_pinocchio_vs_rnea_in_parallel_max_abs"] = float(np.abs(pin_efforts - tau.T).max())
     checks["id_batch_poe_vs_pinocchio_max_relative"] = float((np.abs(poe_efforts - pin_efforts) / scale).max())
@@ -379,13 +429,13 @@ def build(sizes: Sizes):
         Benchmark("rnea_in_parallel_us_per_sample", f"pin.rneaInParallel, {THREADS} threads",
                   lambda: pin.rneaInParallel(THREADS, pool, Qf, Vf, Af, tau), n, "sample", warmup=3),
         Benchmark("id_batch_pinocchio_us_per_sample", "psm-id path, pinocchio, rates given",
-                  lambda: effort_profile(pin_backend, t, Q, V, A), n, "sample", warmup=3),
+                  lambda: effort_profile(pin_efforts_model, t, Q, V, A), n, "sample", warmup=3),
         Benchmark("id_batch_poe_us_per_sample", "psm-id path, poe, rates given",
-                  lambda: effort_profile(poe_backend, t, Q, V, A), n, "sample"),
+                  lambda: effort_profile(poe_efforts_model, t, Q, V, A), n, "sample"),
         Benchmark("id_batch_pinocchio_spline_us_per_sample", "psm-id path, pinocchio, spline rates",
-                  lambda: effort_profile(pin_backend, t, Q), n, "sample", warmup=3),
+                  lambda: effort_profile(pin_efforts_model, t, Q), n, "sample", warmup=3),
         Benchmark("id_batch_poe_spline_us_per_sample", "psm-id path, poe, spline rates",
-                  lambda: effort_profile(poe_backend, t, Q), n, "sample"),
+                  lambda: effort_profile(poe_efforts_model, t, Q), n, "sample"),
     ]
 
     # IK along a path.
@@ -400,7 +450,8 @@ def build(sizes: Sizes):
         return previous
 
     batch = ik.solve_pose(geometry, poses)
-    checks["ik_closed_form_solve_path_vs_solve_pose_max_abs"] = float(np.abs(ik.solve_path(psm, path).q - batch.q).max())
+    checks["ik_closed_form_solve_path_vs_solve_pose_max_abs"] = float(
+        np.abs(ik.solve_path(psm, path).q - batch.q).max())
     iterative = ik.solve_path(psm, path, method="iterative")
     single = np.array([ik.solve_pose(geometry, pose).q[0] for pose in poses])
     checks["ik_closed_form_batch_residual_m_rad"] = tip_residuals(psm, batch.q, poses)
@@ -436,13 +487,14 @@ def build(sizes: Sizes):
             np.r_[q[:6], 0.0])).max())
         # rne on the serial variant against Pinocchio on the same variant.
         qs = simplified.random_configuration(rng)
-        Qs, Vs, As = simplified.random_configuration(rng, n), rng.normal(size=(n, 7)), rng.normal(size=(n, 7))
+        Qs = simplified.random_configuration(rng, n)
+        Vs, As = rng.normal(size=(n, simplified.nv)), rng.normal(size=(n, simplified.nv))
         reference = simplified.rnea(Qs, Vs, As)
         checks["rtb_rne_vs_pinocchio_simplified_max_relative"] = float(
             (np.abs(dynamic.rne(Qs, Vs, As) - reference) / np.abs(reference).max(axis=0)).max())
         pool_s = pin.ModelPool(simplified.model, THREADS)
         Qsf, Vsf, Asf = (np.asfortranarray(x.T) for x in (Qs, Vs, As))
-        tau_s = np.zeros((7, n), order="F")
+        tau_s = np.zeros((simplified.nv, n), order="F")
         model_s, data_s = simplified.model, simplified.data
         benchmarks += [
             Benchmark("rtb_rne_us", "rtb rne, serial PSM, one call", lambda: dynamic.rne(qs, v, a)),
@@ -458,7 +510,7 @@ def build(sizes: Sizes):
 
 
 def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
-    """Ratios between figures, and the targets of issues 4 and 5 with whether each is met."""
+    """Ratios between figures, and the targets with whether each is met (None: not measured)."""
     def ratio(a, b):
         return figures[a] / figures[b] if a in figures and b in figures else None
 
@@ -471,6 +523,13 @@ def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
         "jacobian_pinocchio_wrapper_over_raw": ratio("jacobian_pinocchio_us", "jacobian_pinocchio_raw_us"),
         "rnea_pinocchio_wrapper_over_raw": ratio("rnea_pinocchio_us", "rnea_pinocchio_raw_us"),
         "crba_pinocchio_wrapper_over_raw": ratio("crba_pinocchio_us", "crba_pinocchio_raw_us"),
+        "gravity_pinocchio_wrapper_over_raw": ratio("gravity_pinocchio_us", "gravity_pinocchio_raw_us"),
+        "fk_poe_over_raw": ratio("fk_poe_us", "fk_pinocchio_raw_us"),
+        "jacobian_poe_over_raw": ratio("jacobian_poe_us", "jacobian_pinocchio_raw_us"),
+        "rne_poe_over_raw": ratio("rne_poe_us", "rnea_pinocchio_raw_us"),
+        "mass_matrix_poe_over_raw": ratio("mass_matrix_poe_us", "crba_pinocchio_raw_us"),
+        "gravity_poe_over_raw": ratio("gravity_poe_us", "gravity_pinocchio_raw_us"),
+        "gravity_poe_over_pinocchio": ratio("gravity_poe_us", "gravity_pinocchio_us"),
         "id_batch_pinocchio_over_rnea_in_parallel": ratio("id_batch_pinocchio_us_per_sample",
                                                           "rnea_in_parallel_us_per_sample"),
         "id_batch_poe_over_rnea_in_parallel": ratio("id_batch_poe_us_per_sample", "rnea_in_parallel_us_per_sample"),
@@ -496,15 +555,18 @@ def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
         "id_batch_poe_over_rtb_rne_batch": ratio("id_batch_poe_us_per_sample", "rtb_rne_batch_us_per_sample"),
     }
     ratios = {k: v for k, v in ratios.items() if v is not None}
-    specs = [
-        ("issue 5: psm-id pinocchio <= 1.5 x rneaInParallel (2 threads) per sample",
+    specs = [(f"PsmModel single call <= {SINGLE_CALL_TARGET:g} x the bare pin call: {name}",
+              f"{wrapper[:-3]}_wrapper_over_raw", "<=", SINGLE_CALL_TARGET)
+             for name, _, wrapper, _ in SINGLE_CALLS]
+    specs += [
+        ("psm-id pinocchio <= 1.5 x rneaInParallel (2 threads) per sample",
          "id_batch_pinocchio_over_rnea_in_parallel", "<=", 1.5),
-        ("issue 5: psm-id poe <= 5 x rneaInParallel (2 threads) per sample",
+        ("psm-id poe <= 5 x rneaInParallel (2 threads) per sample",
          "id_batch_poe_over_rnea_in_parallel", "<=", 5.0),
-        ("issue 4: closed form, single pose <= ik_LM per pose", "ik_closed_form_over_rtb_ik_LM", "<=", 1.0),
-        ("issue 4: closed form batched (1000 poses) >= 50 x faster than ik_LM per pose",
+        ("closed-form IK, single pose <= ik_LM per pose", "ik_closed_form_over_rtb_ik_LM", "<=", 1.0),
+        ("closed-form IK batched (1000 poses) >= 50 x faster than ik_LM per pose",
          "rtb_ik_LM_over_ik_closed_form_batch", ">=", 50.0),
-        ("issue 4: iterative within 10 x of ik_LM per pose", "ik_iterative_over_rtb_ik_LM", "<=", 10.0),
+        ("iterative IK within 10 x of ik_LM per pose", "ik_iterative_over_rtb_ik_LM", "<=", 10.0),
     ]
     targets = {}
     for text, key, sense, limit in specs:
@@ -518,7 +580,8 @@ def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
 def run_scaling(sizes: Sizes, progress: Progress) -> dict:
     """psm-ik and psm-id cost against trajectory length, through the library and the programs."""
     psm = load_model("full")
-    backends = {name: make_backend(name, psm, threads=THREADS) for name in ("pinocchio", "poe")}
+    backends = {"pinocchio": effort_model(psm),
+                "poe": effort_model(PoeModel.from_urdf(psm.urdf_path, gravity=psm.gravity))}
     rows = []
 
     def timed(function, repeats, warmup=0):
@@ -612,6 +675,31 @@ def format_table(benchmarks: list[Benchmark], ratios: dict, targets: dict, check
     return "\n".join(lines)
 
 
+def format_single_calls(figures: dict) -> str:
+    """The single-call overheads: each call's time and its ratio to the bare Pinocchio call."""
+    lines = [f"single-call overheads (one sample, us per call; ratios to the bare pin call, "
+             f"target PsmModel <= {SINGLE_CALL_TARGET:g})",
+             f"  {'call':<16} {'bare pin':>9} {'PsmModel':>9} {'ratio':>7} {'PoeModel':>9} {'ratio':>7}"]
+    for name, raw, wrapper, poe in SINGLE_CALLS:
+        bare = figures[raw]
+        lines.append(f"  {name:<16} {bare:9.2f} {figures[wrapper]:9.2f} {figures[wrapper] / bare:7.2f}"
+                     f" {figures[poe]:9.2f} {figures[poe] / bare:7.2f}"
+                     + ("" if figures[wrapper] / bare <= SINGLE_CALL_TARGET else "  (above the target)"))
+    return "\n".join(lines)
+
+
+def failed_checks(checks: dict) -> list[str]:
+    """The checks above their tolerance in :data:`CHECK_TOLERANCES` (pairs: both parts checked)."""
+    failed = []
+    for key, tolerance in CHECK_TOLERANCES.items():
+        if key not in checks:
+            continue
+        values = checks[key] if isinstance(checks[key], (tuple, list)) else (checks[key],)
+        if not all(math.isfinite(value) and value <= tolerance for value in values):
+            failed.append(f"{key} = {checks[key]} (tolerance {tolerance:g})")
+    return failed
+
+
 SCALING_COLUMNS = (
     ("ik_closed_form_s", "psm-ik cf", "us"), ("ik_iterative_s", "psm-ik it", "us"),
     ("id_pinocchio_s", "id pin", "us"), ("id_poe_s", "id poe", "us"), ("spline_rates_s", "spline", "us"),
@@ -633,10 +721,12 @@ def format_scaling(scaling: dict) -> str:
     return "\n".join(lines)
 
 
-def get_argument_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="bench.py", description=__doc__.split("\n\n")[0])
+def get_argument_parser() -> ArgumentParser:
+    parser = ArgumentParser(prog=PROGRAM, description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", type=Path, metavar="FILE", help="write the figures here (atomically)")
-    parser.add_argument("--quick", action="store_true", help="small sizes and few rounds (seconds; for tests)")
+    parser.add_argument("--quick", action="store_true", help="small sizes and few rounds (seconds)")
+    parser.add_argument("--check", action="store_true",
+                        help="tiny sizes; exit 1 if a check of what is timed fails (never judges speed)")
     parser.add_argument("--scaling", action="store_true",
                         help="also measure psm-ik and psm-id against trajectory length (1e2 .. 1e5 samples)")
     parser.add_argument("--rounds", type=int, metavar="N", help="interleaved rounds (default 15; quick 3)")
@@ -644,16 +734,15 @@ def get_argument_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    args = get_argument_parser().parse_args(argv)
-    sizes = QUICK if args.quick else Sizes()
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
+    sizes = CHECK if args.check else QUICK if args.quick else Sizes()
     if args.rounds is not None:
         if args.rounds < 1:
-            print("bench.py: error: --rounds must be at least 1", file=sys.stderr)
-            return 2
+            parser.error("--rounds must be at least 1")
         sizes.rounds = args.rounds
     if args.json is not None and not (args.json.parent if str(args.json.parent) else Path(".")).is_dir():
-        print(f"bench.py: error: no such folder for --json: {args.json.parent}", file=sys.stderr)
-        return 2
+        parser.error(f"no such folder for --json: {args.json.parent}")
     progress = Progress()
     machine = machine_description()
     started = time.perf_counter()
@@ -664,8 +753,11 @@ def main(argv=None) -> int:
     figures = {bench.key: bench.median for bench in benchmarks}
     ratios, targets = ratios_and_targets(figures)
     _, targets_on_minima = ratios_and_targets({bench.key: bench.minimum for bench in benchmarks})
+    mode = " (check)" if args.check else " (quick)" if args.quick else ""
     print(f"psm-model benchmarks on {machine['cpu']} ({machine['logical_cpus']} logical CPUs), "
-          f"medians of {sizes.rounds} interleaved rounds" + (" (quick)" if args.quick else ""))
+          f"medians of {sizes.rounds} interleaved rounds{mode}")
+    print(format_single_calls(figures))
+    print()
     print(format_table(benchmarks, ratios, targets, checks))
     print("the same targets on the minima (the least loaded rounds): " + "; ".join(
         f"{target['value']:.3g}" for target in targets_on_minima.values() if target["value"] is not None))
@@ -676,6 +768,7 @@ def main(argv=None) -> int:
         print(format_scaling(scaling))
     if hasattr(os, "getloadavg"):
         machine["load_average_1min_at_end"] = round(os.getloadavg()[0], 2)
+    failed = failed_checks(checks)
     if args.json is not None:
         document = dict(figures)
         document.update({
@@ -685,16 +778,24 @@ def main(argv=None) -> int:
             "targets": targets,
             "targets_on_minima": {text: target["value"] for text, target in targets_on_minima.items()},
             "checks": checks,
+            "check_tolerances": {key: value for key, value in CHECK_TOLERANCES.items() if key in checks},
+            "checks_failed": failed,
             "machine": machine,
-            "settings": {"quick": args.quick, "rounds": sizes.rounds, "min_time_s": sizes.min_time,
-                         "id_samples": sizes.id_samples, "ik_poses": sizes.ik_poses, "threads": THREADS,
-                         "ik_LM_tolerance": IK_LM_TOLERANCE, "ik_LM_default_tolerance": IK_LM_DEFAULT_TOLERANCE,
-                         "seed": SEED, "wall_time_s": round(time.perf_counter() - started, 1)},
+            "settings": {"quick": args.quick, "check": args.check, "rounds": sizes.rounds,
+                         "min_time_s": sizes.min_time, "id_samples": sizes.id_samples, "ik_poses": sizes.ik_poses,
+                         "threads": THREADS, "ik_LM_tolerance": IK_LM_TOLERANCE,
+                         "ik_LM_default_tolerance": IK_LM_DEFAULT_TOLERANCE, "seed": SEED,
+                         "wall_time_s": round(time.perf_counter() - started, 1)},
         })
         if scaling is not None:
             document["scaling"] = scaling
         write_text_atomically(args.json, json.dumps(document, indent=2, allow_nan=False) + "\n")
         print(f"wrote {args.json}")
+    if failed:
+        print(f"{PROGRAM}: {len(failed)} check(s) of what is timed failed: " + "; ".join(failed), file=sys.stderr)
+        return 1
+    if args.check:
+        print(f"every check of what is timed holds ({len([k for k in CHECK_TOLERANCES if k in checks])} checks)")
     return 0
 
 

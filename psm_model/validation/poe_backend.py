@@ -117,7 +117,8 @@ _row(AGAINST_PINOCCHIO, _psm, "h", "h, 4 variants", "Pinocchio nonLinearEffects"
 _row(AGAINST_PINOCCHIO, _psm, "fd", "forward dynamics, 4 variants", "PsmModel.forward_dynamics",
      at_most(1e-9, SCALED), DYNAMICS + "psm_dynamics_match_pinocchio")
 _row(AGAINST_PINOCCHIO, _psm, "batch", "batched RNEA, 10 N states, v x 2, a x 10", "PsmModel.rnea on the batch",
-     at_most(1e-10, "over each sample's max |tau|"), DYNAMICS + "batched_rnea_on_the_full_psm_matches_pinocchio_to_1e_10")
+     at_most(1e-10, "over each sample's max |tau|"),
+     DYNAMICS + "batched_rnea_on_the_full_psm_matches_pinocchio_to_1e_10")
 _row(AGAINST_PINOCCHIO, _robots, "fk", "FK of every body, ur5 / panda / allegro / baxter", "Pinocchio",
      at_most(1e-9, SCALED), KINEMATICS + "other_robots_kinematics_match_pinocchio")
 _row(AGAINST_PINOCCHIO, _robots, "J", "J_s, J_b of every body, 4 robots", "Pinocchio WORLD, LOCAL",
