@@ -1,4 +1,4 @@
-"""scripts/model_tables.py: its numbers against the facts file, and docs/model.md in sync with it.
+"""The report's S and M tables (psm_model.validation.screw_tables) against the facts file; docs/model.md in step.
 
 The expected screw axes are typed from ../shared/reference/dvrk_psm_facts.md (space frame
 rcm_link, q = 0, angular part first): w = (0,-1,0), (-1,0,0), -, (0,0,-1), (-1,0,0), (0,-1,0);
@@ -6,7 +6,6 @@ insertion v = (0,0,-1); wrist_pitch v = (0,-0.0156,0); wrist_yaw v = (0.0065,0,0
 turns about the wrist-yaw axis; a rotation about the tip z axis is w = (0,0,-1), v = 0.
 """
 
-import importlib.util
 import subprocess
 import sys
 
@@ -28,14 +27,11 @@ EXPECTED_S = np.array([
 
 
 @pytest.fixture(scope="module")
-def script(repo_root):
-    path = repo_root / "scripts" / "model_tables.py"
-    if not path.is_file():
-        pytest.skip(f"{path} not present (not a source checkout)")
-    spec = importlib.util.spec_from_file_location("model_tables", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def script():
+    """The library module scripts/model_tables.py prints from."""
+    from psm_model.validation import screw_tables
+
+    return screw_tables
 
 
 @pytest.mark.parametrize("model", ["full", "simplified"])
@@ -79,3 +75,8 @@ def test_docs_hold_the_script_output(repo_root):
         pytest.skip("docs/model.md or scripts/model_tables.py not present (not a source checkout)")
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, check=True, timeout=120)
     assert done.stdout.strip() in docs.read_text(), "docs/model.md is out of date: paste scripts/model_tables.py's output"
+    done = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout == "" and done.stderr == "", done
+    done = subprocess.run([sys.executable, str(script), "--check", "--tool", "420006"], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 1 and done.stderr.count("\n") == 1 and "docs/model.md" in done.stderr, done
