@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Regenerate the RBE501 report's results from this project's model, in one command.
 
-Usage: ``python scripts/reproduce_report.py [--out DIR]`` (default ``docs/figures/report``).
+Usage: ``python scripts/reproduce_report.py [--out DIR] [--check]`` (default ``docs/figures/report``).
 
 What it computes (docs/report.md sets each result beside the report's claim):
 
@@ -21,7 +21,7 @@ What it computes (docs/report.md sets each result beside the report's claim):
 - **Figs. 9 and 14, tracking under simulation.** The efforts integrated by the forward
   dynamics (RK4, 1 ms) under feedforward alone and under computed torque, for the crown, the
   circle and the line: tip paths and tip errors over time.
-- **Sections 3.1-3.2, tables.** The S and M tables (``scripts/model_tables.py``), the
+- **Sections 3.1-3.2, tables.** The S and M tables (``psm_model.validation.screw_tables``), the
   report's printed ones and their differences, the report's M01..M67 product with its
   printed and corrected M67, and the link inertias against the report's G (/100).
 
@@ -29,8 +29,11 @@ Outputs in DIR: ``fig06_08_crown_ik.png``, ``crown_report_preset.png``,
 ``fig10_efforts_circle_line.png``, ``fig09_14_simulated_tracking.png``, ``tables.md`` and
 ``summary.json`` (the key numbers). Everything is computed and rendered first and written
 only at the end, each file to a temporary name and renamed, so a failed run writes nothing.
-Progress goes to stderr on a terminal only; the summary lines go to stdout. Exit codes: 0,
-or 2 with one line on stderr for a bad ``--out`` or a library error.
+Progress goes to stderr on a terminal only; the summary lines go to stdout. ``--check`` writes
+nothing: it computes the summary and the tables (not the figures) and compares them with
+``summary.json`` and ``tables.md`` in DIR (numbers to 1e-9 + 1e-6 relative, the rest exactly).
+Exit codes: 0; 1 when ``--check`` finds DIR out of date (one line naming the first
+difference); 2 with one line on stderr for a bad option, a bad ``--out`` or a library error.
 """
 
 from __future__ import annotations
@@ -169,12 +172,10 @@ def dynamics(full, simplified) -> dict:
     import psm_model
     from psm_model import ik, trajectory
     from psm_model.derivatives import JointReference
-    from psm_model.inverse_dynamics import effort_profile, gravity_efforts, make_backend
-    from psm_model.simulate import simulate_tracking
+    from psm_model.inverse_dynamics import effort_profile, gravity_efforts
 
-    backend = make_backend("pinocchio", full)
-    simplified_backend = make_backend("pinocchio", simplified)
-    poe_backend = make_backend("poe", full)
+    backend, simplified_backend = _effort_model(full), _effort_model(simplified)
+    poe_backend = _effort_model(psm_model.PoeModel.from_urdf(full.urdf_path, gravity=full.gravity))
     paths = {}
     for name in ("crown", "circle", "line"):
         path = trajectory.PATHS[name]()
@@ -186,19 +187,41 @@ def dynamics(full, simplified) -> dict:
             "gravity": gravity_efforts(backend, joints),
             "simplified": effort_profile(simplified_backend, path.t, joints).effort,
             "poe": effort_profile(poe_backend, path.t, joints).effort,
-            "simulation": simulate_tracking(full, reference, backend),
+            "simulation": _simulate_tracking(full, reference),
         }
     weightless = psm_model.load_model("full", gravity=(0.0, 0.0, 0.0))
-    weightless_backend = make_backend("pinocchio", weightless)
+    weightless_backend = _effort_model(weightless)
     line = paths["line"]
     profile = effort_profile(weightless_backend, line["path"].t, line["profile"].q)
     reference = JointReference(line["path"].t, profile.q, profile.velocity, profile.acceleration)
-    open_loop = simulate_tracking(weightless, reference, weightless_backend, controllers=("feedforward",))
+    open_loop = _simulate_tracking(weightless, reference, controllers=("feedforward",))
     home = np.array([*ik.HOME_CONFIGURATION, 0.0])  # the iterative IK's first seed, jaw closed
     return {"paths": paths, "weightless_line": open_loop["feedforward"],
             "gravity_home": {"q": home, "full": gravity_efforts(backend, home[None])[0],
                              "simplified": gravity_efforts(simplified_backend, home[None])[0],
                              "full_pitch_by_body": pitch_gravity_by_body(full, home)}}
+
+
+def _effort_model(model):
+    """What psm_model.inverse_dynamics takes for a model."""
+    from psm_model import PoeModel, inverse_dynamics
+
+    if not hasattr(inverse_dynamics, "make_backend"):
+        return model
+    if isinstance(model, PoeModel):  # the API before the one-model interface
+        backend = object.__new__(inverse_dynamics.PoeBackend)
+        backend.model = model
+        return backend
+    return inverse_dynamics.make_backend("pinocchio", model)
+
+
+def _simulate_tracking(model, reference, **options):
+    from psm_model import inverse_dynamics
+    from psm_model.simulate import simulate_tracking
+
+    if not hasattr(inverse_dynamics, "make_backend"):
+        return simulate_tracking(model, reference, **options)
+    return simulate_tracking(model, reference, _effort_model(model), **options)
 
 
 def pitch_gravity_by_body(psm, q) -> dict:
@@ -254,12 +277,9 @@ def report_link_frames() -> dict:
 
 
 def tables(full, simplified) -> dict:
-    """S and M from the model (scripts/model_tables.py), against the report's printed ones."""
-    sys.path.insert(0, str(SCRIPT_DIR))
-    try:
-        import model_tables
-    finally:
-        sys.path.remove(str(SCRIPT_DIR))
+    """S and M from the model (psm_model.validation.screw_tables), against the report's printed ones."""
+    from psm_model.validation import screw_tables as model_tables
+
     zero = np.zeros(7)
     screws = model_tables.space_screws(full)
     screws_simplified = model_tables.space_screws(simplified)
@@ -586,7 +606,7 @@ def _runs(rows) -> list[list[int]]:
 def summary(crown, report, dyn, tab, full) -> dict:
     """The key numbers, JSON-ready."""
     import psm_model
-    from psm_model.model import PSM_JOINTS
+    from psm_model.constants import PSM_JOINTS
 
     iterative, cold, path = crown["iterative"], crown["cold"], crown["path"]
     out = {
@@ -726,20 +746,66 @@ def _write_atomically(path: Path, payload: bytes) -> None:
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
+    from psm_model.cli import ArgumentParser
+
+    parser = ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
                         help=f"output folder, created if missing (default: {DEFAULT_OUT.relative_to(REPO_ROOT)})")
+    parser.add_argument("--check", action="store_true",
+                        help="write nothing: compare the computed summary.json and tables.md with those in DIR")
     return parser
+
+
+def differences(computed, committed, path: str = "summary") -> list[str]:
+    """Where two JSON trees differ: numbers beyond 1e-9 + 1e-6 |committed|, anything else at all."""
+    if isinstance(computed, dict) and isinstance(committed, dict):
+        if set(computed) != set(committed):
+            return [f"{path}: keys {sorted(set(computed) ^ set(committed))} in one only"]
+        return [d for key in computed for d in differences(computed[key], committed[key], f"{path}.{key}")]
+    if isinstance(computed, list) and isinstance(committed, list):
+        if len(computed) != len(committed):
+            return [f"{path}: {len(computed)} entries, committed {len(committed)}"]
+        return [d for k, (a, b) in enumerate(zip(computed, committed)) for d in differences(a, b, f"{path}[{k}]")]
+    numbers = (int, float)
+    if isinstance(computed, numbers) and isinstance(committed, numbers) and not isinstance(computed, bool) \
+            and not isinstance(committed, bool):
+        return [] if abs(computed - committed) <= 1e-9 + 1e-6 * abs(committed) else \
+            [f"{path}: computed {computed!r}, committed {committed!r}"]
+    return [] if computed == committed else [f"{path}: computed {computed!r}, committed {committed!r}"]
+
+
+def check(out: Path) -> int:
+    """Compute the summary and tables (no figures) and compare them with the files in ``out``."""
+    result, tables_md = compute(figures=False)
+    committed = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    found = differences(json.loads(json.dumps(result, allow_nan=False)), committed)
+    if tables_md != (out / "tables.md").read_text(encoding="utf-8"):
+        found.append("tables.md differs")
+    if found:
+        print(f"{PROGRAM}: {out} is out of date ({len(found)} differences; first: {found[0]}); "
+              f"regenerate it: python scripts/reproduce_report.py --out {out}", file=sys.stderr)
+        return 1
+    print(f"{PROGRAM}: {out / 'summary.json'} and tables.md are current")
+    return 0
 
 
 def run(out: Path) -> dict:
     """Compute everything, then write every output into ``out``; returns the summary."""
+    result, payloads = compute(figures=True)
+    out.mkdir(parents=True, exist_ok=True)
+    for name in OUTPUTS:
+        _write_atomically(out / name, payloads[name])
+    return result
+
+
+def compute(figures: bool = True):
+    """(summary, payloads by file name), or (summary, tables.md text) when ``figures`` is False."""
     import matplotlib
 
     matplotlib.use("Agg")
     import psm_model
 
-    from psm_model.cli._common import Progress
+    from psm_model.cli import Progress
 
     status = Progress(PROGRAM)
     started = time.perf_counter()
@@ -759,6 +825,10 @@ def run(out: Path) -> dict:
     dyn = dynamics(full, simplified)
     progress("tables")
     tab = tables(full, simplified)
+    result = summary(crown, report, dyn, tab, full)
+    if not figures:
+        progress(f"done in {time.perf_counter() - started:.1f} s")
+        return result, tables_markdown(tab, result["tables"])
     progress("figures")
     payloads = {
         "fig06_08_crown_ik.png": figure_crown(crown, full, simplified),
@@ -766,14 +836,10 @@ def run(out: Path) -> dict:
         "fig10_efforts_circle_line.png": figure_efforts(dyn),
         "fig09_14_simulated_tracking.png": figure_tracking(dyn, full),
     }
-    result = summary(crown, report, dyn, tab, full)
     payloads["tables.md"] = tables_markdown(tab, result["tables"]).encode()
     payloads["summary.json"] = (json.dumps(result, indent=1, allow_nan=False) + "\n").encode()
-    out.mkdir(parents=True, exist_ok=True)
-    for name in OUTPUTS:
-        _write_atomically(out / name, payloads[name])
     progress(f"done in {time.perf_counter() - started:.1f} s")
-    return result
+    return result, payloads
 
 
 def main(argv=None) -> int:
@@ -786,6 +852,8 @@ def main(argv=None) -> int:
 
     started = time.perf_counter()
     try:
+        if args.check:
+            return check(out)
         result = run(out)
     except (PsmModelError, OSError) as error:
         print(f"{PROGRAM}: error: {error}", file=sys.stderr)

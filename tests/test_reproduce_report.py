@@ -2,7 +2,7 @@
 
 The script runs once (a subprocess, output piped, into a temporary folder). Its summary is
 then checked against references that do not come from the script: the modified-DH table of
-``tests/dh_reference.py`` (home pose and, by central differences, the space screw axes), the
+``psm_model.validation.dh_table`` (home pose and, by central differences, the space screw axes), the
 report's own figures typed here (masses, G / 100, lengths, the M67 sign), the closed-form IK
 and Pinocchio's centre of mass for the reachability and gravity claims, and the project's
 tracking bound (computed torque keeps the tip within 1e-6 m).
@@ -18,8 +18,10 @@ import sys
 import numpy as np
 import pytest
 
-from dh_reference import TIP_HOME_POSITION, TIP_HOME_ROTATION, dh_tip
+from conftest import REPO_ROOT
 from helpers import assert_close
+from psm_model.constants import PSM_JOINTS
+from psm_model.validation.dh_table import TIP_HOME_POSITION, TIP_HOME_ROTATION, dh_tip
 
 #: The files the script promises (its docstring and docs/report.md).
 EXPECTED_FILES = ("fig06_08_crown_ik.png", "crown_report_preset.png", "fig10_efforts_circle_line.png",
@@ -27,7 +29,7 @@ EXPECTED_FILES = ("fig06_08_crown_ik.png", "crown_report_preset.png", "fig10_eff
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 #: Committed figures stay small.
 PNG_MAX_BYTES = 250_000
-JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw", "jaw")
+JOINTS = PSM_JOINTS
 #: The report's section 3.2, as printed: masses [kg] and the G diagonals (x10-scaled model).
 REPORT_MASSES = (5, 5, 2, 1, 1, 1, 2)
 REPORT_G = ((0.2458, 0.2458, 0.0150), (13.7647, 0.7060, 13.870), (0.09508, 0.2877, 0.2418),
@@ -225,6 +227,25 @@ def test_bad_output_folder_is_one_line_and_exit_2(repo_root, tmp_path):
     assert completed.stderr.count("\n") == 1 and "error" in completed.stderr and "a_file" in completed.stderr
     assert "Traceback" not in completed.stderr
     assert blocker.read_text() == "x"
+
+
+def test_check_accepts_a_fresh_run_and_names_a_changed_number(run, tmp_path):
+    completed, out = run
+    script = REPO_ROOT / "scripts" / "reproduce_report.py"
+    done = subprocess.run([sys.executable, str(script), "--check", "--out", str(out)], capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0 and done.stderr == "" and "are current" in done.stdout, done
+    stale = tmp_path / "stale"
+    stale.mkdir()
+    summary = json.loads((out / "summary.json").read_text())
+    summary["efforts"]["line"]["peak"]["pitch"] *= 1.001
+    (stale / "summary.json").write_text(json.dumps(summary))
+    (stale / "tables.md").write_text((out / "tables.md").read_text())
+    done = subprocess.run([sys.executable, str(script), "--check", "--out", str(stale)], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 1 and done.stdout == "", done
+    assert done.stderr.count("\n") == 1 and "summary.efforts.line.peak.pitch" in done.stderr, done.stderr
+    assert sorted(p.name for p in stale.iterdir()) == ["summary.json", "tables.md"]  # nothing written
 
 
 def test_pitch_gravity_shares_of_the_parallelogram_bodies(summary):
