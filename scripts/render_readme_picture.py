@@ -6,48 +6,77 @@ screenshot of the page in headless Chromium (software WebGL, network off) at one
 time (the page's ``#t=`` fragment), without meshcat's control panel.
 
     python scripts/render_readme_picture.py [--time 2.5] [--size 960x600] [-o docs/figures/psm_arm.png]
+    python scripts/render_readme_picture.py --check
 
-Needs Chromium (Debian: ``apt-get install chromium``).
+``--check`` renders to a temporary file and writes nothing: it checks that Chromium produced
+a PNG of the requested size. Needs Chromium (Debian: ``apt-get install chromium``). Exit codes:
+0; 1 when Chromium fails or its picture is not the requested PNG; 2 for a bad option or no
+Chromium.
 """
 
 from __future__ import annotations
 
-import argparse
+import contextlib
+import io
+import re
 import shutil
+import struct
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
+from psm_model import load_model
+from psm_model.cli import ArgumentParser, report_errors
 from psm_model.cli.ik import main as psm_ik
-from psm_model.io import read_joint_trajectory
-from psm_model.model import load_model
+from psm_model.io import read_joint_trajectory, write_bytes_atomically
 from psm_model.viewer import ArmGeometry, prepare_replay, write_replay_html
 
-REPO = Path(__file__).resolve().parents[1]
+PROGRAM = "render_readme_picture.py"
+DEFAULT_OUTPUT = Path(__file__).resolve().parents[1] / "docs" / "figures" / "psm_arm.png"
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 
 
-def find_browser() -> str:
-    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
-        found = shutil.which(name)
-        if found:
-            return found
-    sys.exit("render_readme_picture: no chromium on PATH (Debian: apt-get install chromium)")
+def picture_size(text: str) -> tuple[int, int]:
+    """argparse type: ``WxH`` in pixels, each 16 .. 8192."""
+    import argparse
+
+    match = re.fullmatch(r"(\d+)[xX](\d+)", text.strip())
+    if not match or not all(16 <= int(v) <= 8192 for v in match.groups()):
+        raise argparse.ArgumentTypeError(f"not WxH with 16 .. 8192 pixels each: {text!r}")
+    return int(match.group(1)), int(match.group(2))
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--time", type=float, default=2.5, help="trajectory time shown [s] (default: 2.5)")
-    parser.add_argument("--size", default="960x600", help="picture size WxH [px] (default: 960x600)")
-    parser.add_argument("-o", "--output", type=Path, default=REPO / "docs" / "figures" / "psm_arm.png")
-    args = parser.parse_args()
-    width, height = (int(v) for v in args.size.lower().split("x"))
-    browser = find_browser()
+def get_argument_parser() -> ArgumentParser:
+    from psm_model.cli import non_negative_float
+
+    parser = ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
+    parser.add_argument("--time", type=non_negative_float, default=2.5,
+                        help="trajectory time shown [s] (default: 2.5)")
+    parser.add_argument("--size", type=picture_size, default=(960, 600),
+                        help="picture size WxH [px] (default: 960x600)")
+    parser.add_argument("-o", "--output", type=Path, default=DEFAULT_OUTPUT, help="the PNG (default: %(default)s)")
+    parser.add_argument("--check", action="store_true", help="render to a temporary file, check it, write nothing")
+    return parser
+
+
+def png_size(payload: bytes) -> tuple[int, int] | None:
+    """Width and height of a PNG, or None when ``payload`` is not one."""
+    if not payload.startswith(PNG_SIGNATURE) or payload[12:16] != b"IHDR":
+        return None
+    return struct.unpack(">II", payload[16:24])
+
+
+def render(browser: str, time: float, width: int, height: int) -> bytes:
+    """The PNG of psm-ik's circle at ``time`` [s], ``width`` x ``height`` pixels."""
     with tempfile.TemporaryDirectory(prefix="psm-readme-") as folder:
         folder = Path(folder)
         joints = folder / "circle_joints.csv"
-        if psm_ik(["circle", "-o", str(joints)]) != 0:
-            return 1
+        with contextlib.redirect_stdout(io.StringIO()):  # psm-ik's summary line
+            status = psm_ik(["circle", "-o", str(joints)])
+        if status != 0:
+            raise RuntimeError("psm-ik circle failed")
         trajectory = read_joint_trajectory(joints)
         replay = prepare_replay(ArmGeometry(load_model()), trajectory, aspect=width / height)
         page = write_replay_html(folder / "arm.html", replay, controls=False, title="PSM")
@@ -55,13 +84,34 @@ def main() -> int:
         command = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
                    "--disable-background-networking", "--host-resolver-rules=MAP * ~NOTFOUND",
                    f"--user-data-dir={folder / 'profile'}", "--hide-scrollbars", f"--window-size={width},{height}",
-                   "--virtual-time-budget=5000", f"--screenshot={picture}",
-                   f"{page.as_uri()}#t={args.time!r}"]
+                   "--virtual-time-budget=5000", f"--screenshot={picture}", f"{page.as_uri()}#t={time!r}"]
         result = subprocess.run(command, capture_output=True, text=True, timeout=300)
         if result.returncode != 0 or not picture.is_file():
-            sys.exit(f"render_readme_picture: chromium failed ({result.returncode}): {result.stderr[-2000:]}")
-        args.output.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(picture, args.output)
+            raise RuntimeError(f"chromium failed ({result.returncode}): {result.stderr.strip()[-300:]}")
+        return picture.read_bytes()
+
+
+@report_errors(PROGRAM)
+def main(argv=None) -> int:
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
+    browser = next((found for found in map(shutil.which, BROWSERS) if found), None)
+    if browser is None:
+        parser.error("no chromium on PATH (Debian: apt-get install chromium)")
+    width, height = args.size
+    try:
+        payload = render(browser, args.time, width, height)
+    except RuntimeError as exc:
+        print(f"{PROGRAM}: {exc}", file=sys.stderr)
+        return 1
+    if png_size(payload) != (width, height):
+        print(f"{PROGRAM}: chromium's picture is not a {width} x {height} PNG (size {png_size(payload)})",
+              file=sys.stderr)
+        return 1
+    if args.check:
+        print(f"{PROGRAM}: chromium rendered a {width} x {height} PNG ({len(payload)} bytes); nothing written")
+        return 0
+    write_bytes_atomically(args.output, payload)
     print(f"wrote {args.output} ({width} x {height}, t = {args.time:g} s of psm-ik's circle)", file=sys.stderr)
     return 0
 
