@@ -5,19 +5,21 @@ Quick use::
     import numpy as np
     import psm_model
 
-    psm = psm_model.load_model("full")            # Pinocchio, parallelogram as mimic joints
+    psm = psm_model.load_model("full")            # Pinocchio (backend="poe": the hand-written one)
     oMtip = psm.forward_kinematics(np.zeros(7))   # tool tip in rcm_link, 4 x 4
     tau = psm.rnea(np.zeros(7), np.zeros(7), np.zeros(7))
 """
 
 import logging
 
+from psm_model.constants import DEFAULT_GRAVITY, PSM_JOINTS
 from psm_model.description import MODELS, TOOLS, available_parameter_sets, load_parameter_set, render_urdf, urdf_path
 from psm_model.errors import (
     DescriptionError,
     DimensionError,
     InputFileError,
     InvalidChoiceError,
+    InvalidValueError,
     ParameterSetError,
     PsmModelError,
     UnknownFrameError,
@@ -26,7 +28,8 @@ from psm_model.errors import (
     ViewerServerError,
 )
 from psm_model.mimic import MimicMap
-from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel, load_model
+from psm_model.model import PsmModel
+from psm_model.robot_model import BACKENDS, RobotModel, load_model
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
@@ -43,6 +46,7 @@ def __getattr__(name):
 
 
 __all__ = [
+    "BACKENDS",
     "DEFAULT_GRAVITY",
     "MODELS",
     "PSM_JOINTS",
@@ -51,11 +55,13 @@ __all__ = [
     "DimensionError",
     "InputFileError",
     "InvalidChoiceError",
+    "InvalidValueError",
     "MimicMap",
     "ParameterSetError",
     "PoeModel",
     "PsmModel",
     "PsmModelError",
+    "RobotModel",
     "UnknownFrameError",
     "UnknownJointError",
     "UnreachableError",

@@ -2,22 +2,89 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from psm_model.errors import DimensionError
+from psm_model.errors import DimensionError, InvalidValueError
+
+_FLOAT = np.dtype(float)
+_ZEROS: dict[int, np.ndarray] = {}
+
+
+def _all_finite(flat: np.ndarray) -> bool:
+    """Whether a 1-D float array is all finite.
+
+    Small arrays (the single-sample calls) by one dot product with zeros: 0 * x is 0 for finite
+    x and NaN for inf or NaN, it cannot overflow (no warning, unlike x . x) and it costs a third
+    of ``np.isfinite(x).all()``. Large ones by ``np.isfinite``, which starts no BLAS threads
+    (a long dot product would wake OpenBLAS workers, which stall ``rneaInParallel``).
+    """
+    if flat.size > 64:
+        return bool(np.isfinite(flat).all())
+    zeros = _ZEROS.get(flat.size)
+    if zeros is None:
+        zeros = _ZEROS[flat.size] = np.zeros(flat.size)
+    return math.isfinite(flat.dot(zeros))
+
+
+def is_sample(value, size: int) -> bool:
+    """Whether ``value`` is already a finite float64 ndarray of shape (size,): the fast path.
+
+    A cheap test (no copy) for the single-sample calls of the models; anything else (lists,
+    batches, other dtypes, non-finite entries) takes the checked path of :func:`as_batch`.
+    """
+    if type(value) is not np.ndarray or value.shape != (size,) or value.dtype != _FLOAT:
+        return False
+    return _all_finite(value)
+
+
+def as_batches(size: int, *values_and_names) -> tuple[list[np.ndarray], bool]:
+    """Several arguments as (N, size) batches by :func:`as_batch`, checked to agree.
+
+    Returns:
+        The batches and whether the arguments were single (size,) vectors.
+    Raises:
+        DimensionError: a wrong shape, a mix of single and batched arguments, or batch sizes
+            that differ.
+    """
+    batches, singles = [], []
+    for value, name in values_and_names:
+        batch, single = as_batch(value, size, name)
+        batches.append(batch)
+        singles.append(single)
+    if len(set(singles)) > 1 or len({len(b) for b in batches}) > 1:
+        shapes = ", ".join(f"{name} {np.shape(value)}" for value, name in values_and_names)
+        raise DimensionError(f"the arguments must all be single samples or batches of one size, got {shapes}")
+    return batches, singles[0]
+
+
+def finite_result(values: np.ndarray, what: str) -> np.ndarray:
+    """Return ``values`` after checking that every entry is finite.
+
+    Raises:
+        InvalidValueError: an entry overflowed (the inputs were finite but too large to be
+            physical, e.g. velocities of 1e308).
+    """
+    if not _all_finite(values.ravel()):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(values))[0])
+        where = f" (sample {bad[0]})" if values.ndim > 1 else ""
+        raise InvalidValueError(f"{what} are not finite{where}: the inputs are too large to be physical", bad)
+    return values
 
 
 def as_vector(value, size: int, name: str) -> np.ndarray:
     """Return ``value`` as a finite float vector of length ``size``.
 
     Raises:
-        DimensionError: wrong shape or a NaN / inf entry (the message names ``name``).
+        DimensionError: wrong shape (the message names ``name``).
+        InvalidValueError: a NaN / inf entry.
     """
     array = np.asarray(value, dtype=float)
     if array.shape != (size,):
         raise DimensionError(f"{name} must have shape ({size},), got {array.shape}")
     if not np.isfinite(array).all():
-        raise DimensionError(f"{name} has non-finite entries: {array.tolist()}")
+        raise InvalidValueError(f"{name} has non-finite entries: {array.tolist()}")
     return array
 
 
@@ -25,7 +92,8 @@ def as_batch(value, size: int, name: str) -> tuple[np.ndarray, bool]:
     """Return ``value`` as a finite (N, size) array and whether it was a single (size,) vector.
 
     Raises:
-        DimensionError: wrong shape or a NaN / inf entry.
+        DimensionError: wrong shape.
+        InvalidValueError: a NaN / inf entry.
     """
     array = np.asarray(value, dtype=float)
     single = array.ndim == 1
@@ -35,7 +103,7 @@ def as_batch(value, size: int, name: str) -> tuple[np.ndarray, bool]:
         raise DimensionError(f"{name} must have shape ({size},) or (N, {size}), got {np.shape(value)}")
     if not np.isfinite(array).all():
         bad = int(np.argwhere(~np.isfinite(array))[0, 0])
-        raise DimensionError(f"{name} has non-finite entries (sample {bad})")
+        raise InvalidValueError(f"{name} has non-finite entries (sample {bad})")
     return array, single
 
 

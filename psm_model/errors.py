@@ -60,7 +60,16 @@ class DimensionError(PsmModelError, ValueError):
 
 
 class InvalidValueError(PsmModelError, ValueError):
-    """A value has the right shape but is out of its domain (non-finite, negative, too large)."""
+    """A value has the right shape but is out of its domain (non-finite, negative, too large).
+
+    Attributes:
+        index: where in an array argument or result the offending entry is (a tuple of
+            indices, sample first), or None.
+    """
+
+    def __init__(self, message: str, index: tuple[int, ...] | None = None):
+        super().__init__(message)
+        self.index = index
 
 
 class InputFileError(PsmModelError, ValueError):

@@ -23,11 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import write_bytes_atomically, write_text_atomically  # noqa: F401 (re-exported)
+from psm_model.constants import ARM_JOINTS, PSM_JOINTS
 from psm_model.errors import InputFileError
 
-#: Joint columns of the joints and efforts formats, in order (jaw optional).
-ARM_JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw")
-ALL_JOINTS = ARM_JOINTS + ("jaw",)
+# The joint columns of the joints and efforts formats are PSM_JOINTS in order, jaw optional.
 TARGET_POSITION = ("x", "y", "z")
 TARGET_QUATERNION = ("qx", "qy", "qz", "qw")
 
@@ -155,7 +154,7 @@ class JointTrajectory:
 
     Attributes:
         t: sample times [s], (N,).
-        q: joint positions, (N, 7) in :data:`ALL_JOINTS` order (jaw 0 when absent).
+        q: joint positions, (N, 7) in :data:`psm_model.constants.PSM_JOINTS` order (jaw 0 when absent).
         velocity: (N, 7) when every joint's ``_vel`` column is present, else None.
         acceleration: (N, 7) when every ``_acc`` column is present, else None.
         has_jaw: whether the file had a jaw column.
@@ -178,15 +177,15 @@ def read_joint_trajectory(path: str | os.PathLike) -> JointTrajectory:
     Raises:
         InputFileError: any malformed input, or t not strictly increasing.
     """
-    rates = [f"{j}_{kind}" for kind in ("vel", "acc") for j in ALL_JOINTS]
+    rates = [f"{j}_{kind}" for kind in ("vel", "acc") for j in PSM_JOINTS]
     table = read_table(path, ("t",) + ARM_JOINTS, ("jaw",) + tuple(rates))
     check_increasing_time(table)
     has_jaw = "jaw" in table.columns
     count = len(table)
-    q = np.column_stack([table.columns[j] if j in table.columns else np.zeros(count) for j in ALL_JOINTS])
+    q = np.column_stack([table.columns[j] if j in table.columns else np.zeros(count) for j in PSM_JOINTS])
     found = {}
     for kind in ("vel", "acc"):
-        names = [f"{j}_{kind}" for j in ALL_JOINTS]
+        names = [f"{j}_{kind}" for j in PSM_JOINTS]
         present = [n for n in names if n in table.columns]
         required = names if has_jaw else names[:-1]
         if not present:

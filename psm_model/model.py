@@ -28,20 +28,20 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv
 
-from psm_model._arrays import as_batch, as_vector
+from psm_model._arrays import as_batch, as_batches, as_vector, finite_result, is_sample
+from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
 from psm_model.description.official import load_urdf_text_for_pinocchio
 from psm_model.description.render import Variant, urdf_path
-from psm_model.errors import DescriptionError, DimensionError, InvalidChoiceError, UnknownFrameError, UnknownJointError
+from psm_model.errors import DescriptionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError
 from psm_model.mimic import MimicMap, mimic_map
+from psm_model.poe.lie import skew
 
 logger = logging.getLogger(__name__)
 
-#: Default gravity in the world (rcm_link) frame, [m/s^2].
-DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
-
-#: PSM joint names in order.
-PSM_JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw", "jaw")
+#: The most worker threads :attr:`PsmModel.threads` accepts.
+MAX_THREADS = 64
 
 REFERENCE_FRAMES = {
     "LOCAL": pin.ReferenceFrame.LOCAL,
@@ -71,8 +71,10 @@ class PsmModel:
         prefix: the link and joint name prefix.
     """
 
+    backend = "pinocchio"
+
     def __init__(self, urdf_text: str, *, source: str, urdf_file: Path | None = None,
-                 variant: Variant | None = None, gravity=DEFAULT_GRAVITY, prefix: str = ""):
+                 variant: Variant | None = None, gravity=DEFAULT_GRAVITY, prefix: str = "", threads: int = 2):
         self.urdf_text = urdf_text
         self.urdf_path = urdf_file
         self.variant = variant
@@ -81,6 +83,7 @@ class PsmModel:
         self.model = _build(urdf_text, source, mimic=True)
         self.data = self.model.createData()
         self.gravity = gravity
+        self.threads = threads
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -134,6 +137,15 @@ class PsmModel:
     def joint_names(self) -> tuple[str, ...]:
         """Actuated joint names in configuration order."""
         return self.mimic_map.joint_names
+
+    @cached_property
+    def joint_units(self) -> tuple[str, ...]:
+        """Each actuated joint's position unit: ``"rad"`` or ``"m"`` (prismatic)."""
+        units = []
+        for joint in self.model.joints[1:]:
+            if joint.nq:  # mimic joints have no configuration of their own
+                units.append("m" if "P" in joint.shortname().replace("JointModel", "") else "rad")
+        return tuple(units)
 
     @cached_property
     def frame_names(self) -> tuple[str, ...]:
@@ -249,46 +261,60 @@ class PsmModel:
         return mimic_map(self.model, _build(self.urdf_text, self.source, mimic=False))
 
     # ------------------------------------------------------------------ kinematics
-    def forward_kinematics(self, q, frame: str = "tool_tip_link") -> np.ndarray:
+    def forward_kinematics(self, q, frame: str = TIP_FRAME) -> np.ndarray:
         """Pose of ``frame`` in the world frame (``oMf``) as a 4 x 4 matrix.
 
         Args:
-            q: joint positions (nq,), or a batch (N, nq).
+            q: joint positions (nq,), or a batch (N, nq), [rad] / [m].
             frame: a frame name (prefix optional).
         Returns:
             (4, 4), or (N, 4, 4) for a batch.
         """
         fid = self.frame_id(frame)
+        model, data = self.model, self.data
+        if is_sample(q, self.nq):
+            pin.forwardKinematics(model, data, q)
+            return pin.updateFramePlacement(model, data, fid).homogeneous
         batch, single = as_batch(q, self.nq, "q")
         out = np.empty((len(batch), 4, 4))
         for k, qk in enumerate(batch):
-            pin.forwardKinematics(self.model, self.data, qk)
-            out[k] = pin.updateFramePlacement(self.model, self.data, fid).homogeneous
+            pin.forwardKinematics(model, data, qk)
+            out[k] = pin.updateFramePlacement(model, data, fid).homogeneous
         return out[0] if single else out
 
-    def frame_placements(self, q) -> dict[str, np.ndarray]:
-        """Poses (4 x 4, in the world frame) of every link at one configuration."""
-        q = as_vector(q, self.nq, "q")
-        pin.framesForwardKinematics(self.model, self.data, q)
-        return {f.name: self.data.oMf[i].homogeneous.copy() for i, f in enumerate(self.model.frames)
-                if f.type == pin.FrameType.BODY}
+    def link_poses(self, q) -> dict[str, np.ndarray]:
+        """Poses (4 x 4, in the world frame) of every link: name -> (4, 4), or (N, 4, 4) for a batch."""
+        batch, single = as_batch(q, self.nq, "q")
+        links = [(i, f.name) for i, f in enumerate(self.model.frames) if f.type == pin.FrameType.BODY]
+        out = {name: np.empty((len(batch), 4, 4)) for _, name in links}
+        for k, qk in enumerate(batch):
+            pin.framesForwardKinematics(self.model, self.data, qk)
+            for i, name in links:
+                out[name][k] = self.data.oMf[i].homogeneous
+        return {name: pose[0] for name, pose in out.items()} if single else out
 
-    def frame_jacobian(self, q, frame: str = "tool_tip_link", reference: str = "LOCAL_WORLD_ALIGNED") -> np.ndarray:
-        """The frame Jacobian, 6 x nv, rows (linear, angular) as in Pinocchio.
+    def frame_jacobian(self, q, frame: str = TIP_FRAME, reference: str = "LOCAL_WORLD_ALIGNED") -> np.ndarray:
+        """The frame Jacobian, rows (linear, angular) as in Pinocchio: (6, nv) or (N, 6, nv).
 
         Args:
-            q: joint positions (nq,).
+            q: joint positions (nq,) or (N, nq).
             frame: a frame name.
             reference: ``"LOCAL"``, ``"WORLD"`` or ``"LOCAL_WORLD_ALIGNED"``.
         """
         ref = self._reference(reference)
         fid = self.frame_id(frame)
-        q = as_vector(q, self.nq, "q")
-        return pin.computeFrameJacobian(self.model, self.data, q, fid, ref).copy()
+        model, data = self.model, self.data
+        if is_sample(q, self.nq):
+            return pin.computeFrameJacobian(model, data, q, fid, ref)
+        batch, single = as_batch(q, self.nq, "q")
+        out = np.empty((len(batch), 6, self.nv))
+        for k, qk in enumerate(batch):
+            out[k] = pin.computeFrameJacobian(model, data, qk, fid, ref)
+        return out[0] if single else out
 
-    def frame_jacobian_time_variation(self, q, v, frame: str = "tool_tip_link",
+    def frame_jacobian_time_variation(self, q, v, frame: str = TIP_FRAME,
                                       reference: str = "LOCAL_WORLD_ALIGNED") -> np.ndarray:
-        """d/dt of :meth:`frame_jacobian` along velocity v, 6 x nv.
+        """d/dt of :meth:`frame_jacobian` along velocity v, 6 x nv (one sample).
 
         Computed in WORLD (exact on mimic models) and mapped to the other frames analytically.
         """
@@ -308,47 +334,58 @@ class PsmModel:
         v_o, w = twist[:3], twist[3:]
         p_dot = v_o + np.cross(w, p)  # velocity of the frame origin
         # LOCAL_WORLD_ALIGNED: J_lwa = [I, -[p]; 0, I] J_world
-        lin = dJ_world[:3] - _skew(p) @ dJ_world[3:] - _skew(p_dot) @ J_world[3:]
+        lin = dJ_world[:3] - skew(p) @ dJ_world[3:] - skew(p_dot) @ J_world[3:]
         dJ_lwa = np.vstack([lin, dJ_world[3:]])
         if ref == pin.ReferenceFrame.LOCAL_WORLD_ALIGNED:
             return dJ_lwa
-        J_lwa = np.vstack([J_world[:3] - _skew(p) @ J_world[3:], J_world[3:]])
+        J_lwa = np.vstack([J_world[:3] - skew(p) @ J_world[3:], J_world[3:]])
         # LOCAL = blockdiag(R^T, R^T) J_lwa, and dR^T/dt = -R^T [w]
         Rt = R.T
-        return np.vstack([Rt @ dJ_lwa[:3] - Rt @ _skew(w) @ J_lwa[:3],
-                          Rt @ dJ_lwa[3:] - Rt @ _skew(w) @ J_lwa[3:]])
+        return np.vstack([Rt @ dJ_lwa[:3] - Rt @ skew(w) @ J_lwa[:3],
+                          Rt @ dJ_lwa[3:] - Rt @ skew(w) @ J_lwa[3:]])
 
     @staticmethod
     def _reference(reference: str):
         try:
             return REFERENCE_FRAMES[reference]
-        except KeyError:
+        except (KeyError, TypeError):
             raise InvalidChoiceError("reference frame", reference, REFERENCE_FRAMES) from None
 
     # ------------------------------------------------------------------ dynamics
-    def rnea(self, q, v, a) -> np.ndarray:
-        """Inverse dynamics tau = M(q) a + h(q, v), [N m] / [N], shape (nv,) or (N, nv)."""
-        qb, single = as_batch(q, self.nq, "q")
-        vb, _ = as_batch(v, self.nv, "v")
-        ab, _ = as_batch(a, self.nv, "a")
-        _check_batch_sizes(qb, vb, ab)
-        out = np.empty((len(qb), self.nv))
-        for k in range(len(qb)):
-            out[k] = pin.rnea(self.model, self.data, qb[k], vb[k], ab[k])
-        return out[0] if single else out
+    @property
+    def threads(self) -> int:
+        """Worker threads of ``pin.rneaInParallel`` for batched :meth:`rnea` (1 = a plain loop)."""
+        return self._threads
 
-    def rnea_batch(self, q, v, a, threads: int = 2) -> np.ndarray:
-        """Inverse dynamics over a batch with ``pin.rneaInParallel``; arrays (N, nq), returns (N, nv)."""
-        qb, _ = as_batch(q, self.nq, "q")
-        vb, _ = as_batch(v, self.nv, "v")
-        ab, _ = as_batch(a, self.nv, "a")
-        count = len(qb)
-        _check_batch_sizes(qb, vb, ab)
-        pool = self._pool(threads)
-        tau = np.zeros((self.nv, count), order="F")
-        pin.rneaInParallel(threads, pool, np.asfortranarray(qb.T), np.asfortranarray(vb.T),
-                           np.asfortranarray(ab.T), tau)
-        return tau.T.copy()
+    @threads.setter
+    def threads(self, value: int) -> None:
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= MAX_THREADS:
+            raise InvalidValueError(f"threads must be an integer from 1 to {MAX_THREADS}, got {value!r}")
+        self._threads = int(value)
+
+    def rnea(self, q, v, a) -> np.ndarray:
+        """Inverse dynamics tau = M(q) a + h(q, v), [N m] / [N]: (nv,), or (N, nv) for a batch.
+
+        A batch runs on ``pin.rneaInParallel`` with :attr:`threads` workers.
+
+        Raises:
+            InvalidValueError: the efforts overflow (rates too large to be physical).
+        """
+        n = self.nv
+        if is_sample(q, n) and is_sample(v, n) and is_sample(a, n):
+            return finite_result(pin.rnea(self.model, self.data, q, v, a).copy(), "rnea efforts")
+        (qb, vb, ab), single = as_batches(n, (q, "q"), (v, "v"), (a, "a"))
+        if single or self._threads == 1:
+            out = np.empty((len(qb), n))
+            for k in range(len(qb)):
+                out[k] = pin.rnea(self.model, self.data, qb[k], vb[k], ab[k])
+        else:
+            out = np.zeros((n, len(qb)), order="F")
+            pin.rneaInParallel(self._threads, self._pool(self._threads), np.asfortranarray(qb.T),
+                               np.asfortranarray(vb.T), np.asfortranarray(ab.T), out)
+            out = out.T.copy()
+        finite_result(out, "rnea efforts")
+        return out[0] if single else out
 
     def _pool(self, threads: int):
         cached = self.__dict__.get("_pool_cache")
@@ -358,74 +395,86 @@ class PsmModel:
             self.__dict__["_pool_cache"] = cached
         return cached[2]
 
-    def mass_matrix(self, q) -> np.ndarray:
-        """Joint-space inertia M(q), nv x nv, symmetric (CRBA with ``pin.Convention.WORLD``)."""
-        q = as_vector(q, self.nq, "q")
+    def _mass_matrix(self, q: np.ndarray) -> np.ndarray:
         M = pin.crba(self.model, self.data, q, pin.Convention.WORLD).copy()
         lower = self._lower_indices
         M[lower] = M.T[lower]  # crba fills the upper triangle only
         return M
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """Joint-space inertia M(q), symmetric (CRBA with ``pin.Convention.WORLD``): (nv, nv) or (N, nv, nv)."""
+        if is_sample(q, self.nq):
+            return self._mass_matrix(q)
+        batch, single = as_batch(q, self.nq, "q")
+        out = np.array([self._mass_matrix(qk) for qk in batch]).reshape(len(batch), self.nv, self.nv)
+        return out[0] if single else out
 
     @cached_property
     def _lower_indices(self):
         return np.tril_indices(self.nv, -1)
 
     def gravity_torque(self, q) -> np.ndarray:
-        """Generalized gravity g(q) = rnea(q, 0, 0), shape (nv,)."""
-        q = as_vector(q, self.nq, "q")
-        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+        """Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv)."""
+        if is_sample(q, self.nq):
+            return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+        batch, single = as_batch(q, self.nq, "q")
+        out = np.array([pin.computeGeneralizedGravity(self.model, self.data, qk) for qk in batch])
+        out = out.reshape(len(batch), self.nv)
+        return out[0] if single else out
 
     def nonlinear_effects(self, q, v) -> np.ndarray:
-        """h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0), shape (nv,)."""
-        q = as_vector(q, self.nq, "q")
-        v = as_vector(v, self.nv, "v")
-        return pin.nonLinearEffects(self.model, self.data, q, v).copy()
+        """h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv)."""
+        n = self.nv
+        if is_sample(q, n) and is_sample(v, n):
+            return finite_result(pin.nonLinearEffects(self.model, self.data, q, v).copy(), "nonlinear effects")
+        (qb, vb), single = as_batches(n, (q, "q"), (v, "v"))
+        out = np.array([pin.nonLinearEffects(self.model, self.data, qk, vk) for qk, vk in zip(qb, vb)])
+        out = finite_result(out.reshape(len(qb), n), "nonlinear effects")
+        return out[0] if single else out
 
     def coriolis_matrix(self, q, v) -> np.ndarray:
-        """C(q, v) with C v + g = h, nv x nv, as G^T C_full(G q + b, G v) G.
+        """C(q, v) with C v + g = h and dM/dt - 2 C skew, as G^T C_full(G q + b, G v) G: (nv, nv) or (N, nv, nv).
 
         ``pin.computeCoriolisMatrix`` is silently wrong on mimic models, so it runs on the
         all-independent tree.
         """
-        q = as_vector(q, self.nq, "q")
-        v = as_vector(v, self.nv, "v")
+        (qb, vb), single = as_batches(self.nv, (q, "q"), (v, "v"))
         G = self.mimic_map.matrix
-        C_full = pin.computeCoriolisMatrix(self.full_model, self.full_data,
-                                           self.mimic_map.full_configuration(q), G @ v)
-        return G.T @ C_full @ G
+        q_full = self.mimic_map.full_configuration(qb)
+        v_full = vb @ G.T
+        out = np.array([G.T @ pin.computeCoriolisMatrix(self.full_model, self.full_data, qk, vk) @ G
+                        for qk, vk in zip(q_full, v_full)])
+        return out[0] if single else out
 
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
-        """Joint accelerations a solving M(q) a = tau - h(q, v), shape (nv,).
+        """Joint accelerations a solving M(q) a = tau - h(q, v): (nv,) or (N, nv).
 
-        ``pin.aba`` refuses mimic models, so the CRBA mass matrix is factorised.
+        ``pin.aba`` refuses mimic models, so the CRBA mass matrix is factorised (Cholesky,
+        upper triangle).
+
+        Raises:
+            InvalidValueError: M(q) is not positive definite (a non-physical parameter set).
         """
-        tau = as_vector(tau, self.nv, "tau")
-        M = self.mass_matrix(q)
-        h = self.nonlinear_effects(q, v)
-        return np.linalg.solve(M, tau - h)
+        n = self.nv
+        if is_sample(q, n) and is_sample(v, n) and is_sample(tau, n):
+            return self._forward_dynamics(q, v, tau)
+        (qb, vb, tb), single = as_batches(n, (q, "q"), (v, "v"), (tau, "tau"))
+        out = np.array([self._forward_dynamics(*x) for x in zip(qb, vb, tb)]).reshape(len(qb), n)
+        return out[0] if single else out
 
-    def kinetic_energy(self, q, v) -> float:
-        """1/2 v^T M(q) v, [J] (``pin.computeKineticEnergy`` refuses mimic models)."""
-        v = as_vector(v, self.nv, "v")
-        return 0.5 * float(v @ self.mass_matrix(q) @ v)
+    def _forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        M = pin.crba(self.model, self.data, q, pin.Convention.WORLD)
+        _, a, info = dposv(M, tau - pin.nonLinearEffects(self.model, self.data, q, v), lower=0)
+        if info != 0:
+            raise InvalidValueError(f"the mass matrix is not positive definite at q = {q.tolist()}")
+        return finite_result(a, "forward-dynamics accelerations")
+
+    def kinetic_energy(self, q, v):
+        """1/2 v^T M(q) v, [J]: a float, or (N,) for a batch (``pin.computeKineticEnergy`` refuses mimic models)."""
+        (qb, vb), single = as_batches(self.nv, (q, "q"), (v, "v"))
+        energy = np.array([0.5 * float(vk @ self._mass_matrix(qk) @ vk) for qk, vk in zip(qb, vb)])
+        return float(energy[0]) if single else energy
 
     def total_mass(self) -> float:
         """Sum of the link masses, [kg]."""
         return float(pin.computeTotalMass(self.model))
-
-
-def _check_batch_sizes(q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
-    if not (len(q) == len(v) == len(a)):
-        raise DimensionError(
-            f"q, v and a must hold the same number of samples, got {len(q)}, {len(v)} and {len(a)}"
-        )
-
-
-def _skew(w: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def load_model(model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
-               gravity=DEFAULT_GRAVITY) -> PsmModel:
-    """Shorthand for :meth:`PsmModel.from_variant`."""
-    return PsmModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity)

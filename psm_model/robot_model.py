@@ -29,7 +29,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from psm_model.constants import TIP_FRAME
+from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
+from psm_model.errors import InvalidChoiceError
 from psm_model.mimic import MimicMap
 
 #: The frame-Jacobian reference names (Pinocchio's ``ReferenceFrame``).
@@ -44,6 +45,8 @@ class RobotModel(Protocol):
     source: str
     #: The link and joint name prefix ("" for none).
     prefix: str
+    #: The backend's name, e.g. ``"pinocchio"`` or ``"poe"``.
+    backend: str
 
     @property
     def nq(self) -> int:
@@ -56,6 +59,10 @@ class RobotModel(Protocol):
     @property
     def joint_names(self) -> tuple[str, ...]:
         """Actuated joint names, in configuration order."""
+
+    @property
+    def joint_units(self) -> tuple[str, ...]:
+        """Each actuated joint's position unit: ``"rad"`` (revolute) or ``"m"`` (prismatic)."""
 
     @property
     def link_names(self) -> tuple[str, ...]:
@@ -120,3 +127,34 @@ class RobotModel(Protocol):
 
     def kinetic_energy(self, q, v):
         """``1/2 v^T M(q) v``, [J]: a float or (N,)."""
+
+
+#: The backends :func:`load_model` builds: Pinocchio (with its mimic workarounds) and the
+#: hand-written product-of-exponentials / Newton-Euler module.
+BACKENDS = ("pinocchio", "poe")
+
+
+def load_model(model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
+               gravity=DEFAULT_GRAVITY, backend: str = "pinocchio") -> RobotModel:
+    """Load the packaged PSM as a :class:`RobotModel` of the chosen backend.
+
+    Args:
+        model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
+        tool: the instrument's part number (e.g. ``"400006"``).
+        params: inertial parameter set, by name or YAML path (default ``rbe501``).
+        prefix: link and joint name prefix.
+        gravity: gravity vector in rcm_link, [m/s^2].
+        backend: one of :data:`BACKENDS`.
+
+    Raises:
+        InvalidChoiceError: an unknown backend (or model, tool, parameter set).
+    """
+    if backend == "pinocchio":
+        from psm_model.model import PsmModel
+
+        return PsmModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity)
+    if backend == "poe":
+        from psm_model.poe.model import PoeModel
+
+        return PoeModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity)
+    raise InvalidChoiceError("backend", backend, BACKENDS)

@@ -1,16 +1,16 @@
 """Forward simulation of the PSM under feedforward efforts and computed-torque control.
 
-The plant is the Pinocchio mimic model: q'' = M(q)^-1 (tau - h(q, q')), with M from
-``crba(..., pin.Convention.WORLD)`` (exact on mimic models; only its upper triangle is read:
-the Cholesky solve ``LAPACK dposv`` with ``lower=0``) and h from ``nonLinearEffects``
-(``aba`` refuses mimic models). No joint limits, friction or actuator dynamics are modelled.
+The plant is the model's own forward dynamics, q'' = M(q)^-1 (tau - h(q, q')), of any
+:class:`psm_model.robot_model.RobotModel` (for :class:`psm_model.model.PsmModel`: the CRBA
+mass matrix with ``pin.Convention.WORLD``, exact on mimic models, and a Cholesky solve, since
+``aba`` refuses mimic models). No joint limits, friction or actuator dynamics are modelled.
 
 Integration: classical fixed-step Runge-Kutta 4. Each sample interval [t_k, t_k+1] is split
 into ``ceil((t_k+1 - t_k) / max_step)`` equal steps (default ``max_step`` 1 ms), so every sample
 is a step point. The reference q_r(t), v_r(t), a_r(t) is the piecewise quintic of
 :class:`psm_model.derivatives.JointReference`, evaluated at every Runge-Kutta stage time (step
 points and step midpoints), and the feedforward effort there is
-``tau_ff(t) = rnea(q_r(t), v_r(t), a_r(t))`` from the chosen backend, evaluated in one batch
+``tau_ff(t) = rnea(q_r(t), v_r(t), a_r(t))`` of the same model, evaluated in one batch
 before integrating. At the samples this is exactly the effort ``psm-id`` writes.
 
 Two controllers, from the reference's initial state q_r(t_0), v_r(t_0):
@@ -37,13 +37,13 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
-from scipy.linalg.lapack import dposv
 
 from psm_model._arrays import root_mean_square
+from psm_model.constants import TIP_FRAME
 from psm_model.derivatives import JointReference
-from psm_model.errors import DimensionError, InvalidChoiceError
-from psm_model.model import PSM_JOINTS, PsmModel
+from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
+from psm_model.poe.lie import pose_residuals
+from psm_model.robot_model import RobotModel
 
 logger = logging.getLogger(__name__)
 
@@ -128,15 +128,15 @@ def stage_times(times: np.ndarray) -> np.ndarray:
     return out
 
 
-def _gains(value, name: str) -> np.ndarray:
+def _gains(value, name: str, size: int) -> np.ndarray:
     try:
         gains = np.array(value, dtype=float)
     except (TypeError, ValueError):
         gains = None
     if gains is not None and gains.shape in ((), (1,)):
-        gains = np.full(7, float(gains.reshape(-1)[0]))
-    if gains is None or gains.shape != (7,) or not np.all(np.isfinite(gains)) or np.any(gains < 0):
-        raise InvalidChoiceError(name, value, ["one or 7 finite non-negative numbers"])
+        gains = np.full(size, float(gains.reshape(-1)[0]))
+    if gains is None or gains.shape != (size,) or not np.all(np.isfinite(gains)) or np.any(gains < 0):
+        raise InvalidChoiceError(name, value, [f"one or {size} finite non-negative numbers"])
     return gains
 
 
@@ -147,9 +147,9 @@ class SimulationResult:
     Attributes:
         controller: ``"feedforward"`` or ``"computed_torque"``.
         t: step points [s], (M,).
-        q: simulated positions, (M, 7).
-        v: simulated velocities, (M, 7).
-        q_reference: reference positions at the step points, (M, 7).
+        q: simulated positions, (M, nq).
+        v: simulated velocities, (M, nv).
+        q_reference: reference positions at the step points, (M, nq).
         tip_position_error: |p_tip(q) - p_tip(q_r)| in rcm_link [m], (M,).
         tip_orientation_error: angle of R_r^T R [rad], (M,).
         kp, kd: the gains [1/s^2], [1/s] (computed torque), else None.
@@ -159,6 +159,8 @@ class SimulationResult:
         left_limits: joint name -> the first step time [s] at which that simulated joint is
             outside its limits (the plant does not enforce them); joints that stayed inside are
             absent.
+        joint_names: the model's joint names, in column order.
+        units: each joint's position unit, ``"rad"`` or ``"m"``.
     """
 
     controller: str
@@ -173,20 +175,24 @@ class SimulationResult:
     diverged_at: float | None = None
     max_step: float = DEFAULT_MAX_STEP
     left_limits: dict[str, float] = field(default_factory=dict)
+    joint_names: tuple[str, ...] = ()
+    units: tuple[str, ...] = ()
 
     @property
     def joint_error(self) -> np.ndarray:
-        """q - q_r, (M, 7) [rad; m for insertion]."""
+        """q - q_r, (M, nq) [rad; m for prismatic joints]."""
         return self.q - self.q_reference
 
-    def metrics(self, joints=PSM_JOINTS) -> dict:
-        """Max and RMS joint and tip errors, as a JSON-ready dict."""
+    def metrics(self, joints=None) -> dict:
+        """Max and RMS joint and tip errors (of ``joints``, default all), as a JSON-ready dict."""
+        joints = self.joint_names if joints is None else tuple(joints)
+        index = self.joint_names.index
         error = np.abs(self.joint_error)
         out = {
             "controller": self.controller,
             "steps": int(len(self.t) - 1),
-            "joint_error_max": {j: float(error[:, PSM_JOINTS.index(j)].max()) for j in joints},
-            "joint_error_rms": {j: float(root_mean_square(error[:, PSM_JOINTS.index(j)])) for j in joints},
+            "joint_error_max": {j: float(error[:, index(j)].max()) for j in joints},
+            "joint_error_rms": {j: float(root_mean_square(error[:, index(j)])) for j in joints},
             "tip_position_error_max_m": float(self.tip_position_error.max()),
             "tip_position_error_rms_m": float(root_mean_square(self.tip_position_error)),
             "tip_orientation_error_max_rad": float(self.tip_orientation_error.max()),
@@ -200,23 +206,25 @@ class SimulationResult:
             out["kd_per_s"] = self.kd.tolist()
         return out
 
-    def first_outside_limits(self, joints=PSM_JOINTS) -> tuple[float | None, str | None]:
-        """The earliest time [s] one of ``joints`` left its limits, and that joint (or None, None)."""
+    def first_outside_limits(self, joints=None) -> tuple[float | None, str | None]:
+        """The earliest time [s] one of ``joints`` (default all) left its limits, and that joint (or None, None)."""
+        joints = self.joint_names if joints is None else tuple(joints)
         left = {name: t for name, t in self.left_limits.items() if name in joints}
         if not left:
             return None, None
-        name = min(left, key=lambda j: (left[j], PSM_JOINTS.index(j)))
+        name = min(left, key=lambda j: (left[j], self.joint_names.index(j)))
         return left[name], name
 
-    def summary(self, joints=PSM_JOINTS) -> str:
-        """One line: the largest tip errors and the largest error among ``joints``."""
-        index = [PSM_JOINTS.index(name) for name in joints]
+    def summary(self, joints=None) -> str:
+        """One line: the largest tip errors and the largest error among ``joints`` (default all)."""
+        joints = self.joint_names if joints is None else tuple(joints)
+        index = [self.joint_names.index(name) for name in joints]
         worst = np.abs(self.joint_error[:, index]).max(axis=0)
         j = int(np.argmax(worst))
         text = (f"{self.controller}: tip error max {self.tip_position_error.max():.3g} m "
                 f"(RMS {root_mean_square(self.tip_position_error):.3g} m), "
                 f"orientation max {self.tip_orientation_error.max():.3g} rad, "
-                f"largest joint error {worst[j]:.3g} {'m' if joints[j] == 'insertion' else 'rad'} ({joints[j]})")
+                f"largest joint error {worst[j]:.3g} {self.units[index[j]]} ({joints[j]})")
         left_at, left_joint = self.first_outside_limits(joints)
         if left_at is not None:
             text += f"; {left_joint} left its limits at t = {left_at:.6g} s"
@@ -225,30 +233,29 @@ class SimulationResult:
         return text
 
 
-def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0,
+def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0,
               stage_q=None, stage_v=None, kp=None, kd=None,
               progress=None) -> tuple[np.ndarray, np.ndarray, float | None]:
-    """Runge-Kutta 4 of the forward dynamics on fixed step points.
+    """Runge-Kutta 4 of the model's forward dynamics on fixed step points.
 
     Args:
-        psm: the model (its gravity is used).
+        model: the plant (its gravity is used).
         times: step points [s], (M,).
-        stage_effort: feedforward efforts at :func:`stage_times` (2 M - 1, 7).
-        q0, v0: the initial state, (7,) each.
+        stage_effort: feedforward efforts at :func:`stage_times` (2 M - 1, nv).
+        q0, v0: the initial state, (nq,) and (nv,).
         stage_q, stage_v: reference positions and velocities at the stage times (computed
             torque), or None (feedforward only).
-        kp, kd: gains (7,), or None.
+        kp, kd: gains (nv,), or None.
         progress: called now and then with the fraction of steps done (0 to 1), or None.
     Returns:
-        (q, v, diverged_at): states at the step points (M', 7) with M' = M unless the run
+        (q, v, diverged_at): states at the step points (M', nq) with M' = M unless the run
         diverged at ``diverged_at`` [s]: a state entry not finite or beyond
         :data:`DIVERGENCE_BOUND`, or the mass matrix not positive definite there.
     """
-    model, data = psm.model, psm.data
-    crba, nle, world = pin.crba, pin.nonLinearEffects, pin.Convention.WORLD
+    forward_dynamics = model.forward_dynamics
     count = len(times)
-    q_out = np.empty((count, 7))
-    v_out = np.empty((count, 7))
+    q_out = np.empty((count, model.nq))
+    v_out = np.empty((count, model.nv))
     q = np.array(q0, dtype=float)
     v = np.array(v0, dtype=float)
     q_out[0], v_out[0] = q, v
@@ -260,12 +267,12 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
         pd_reference = kp * np.asarray(stage_q) + kd * np.asarray(stage_v)
 
     def acceleration(qk, vk, j):
-        # M(q) a = tau_ff - h(q, v); dposv reads M's upper triangle only (crba fills that).
-        _, a, info = dposv(crba(model, data, qk, world), stage_effort[j] - nle(model, data, qk, vk), lower=0)
-        if info != 0:
-            raise _Diverged(f"mass matrix not positive definite at q = {qk.tolist()}")
+        try:
+            a = forward_dynamics(qk, vk, stage_effort[j])
+        except InvalidValueError as why:  # M(q) not positive definite, or an overflow
+            raise _Diverged(str(why)) from None
         if closed:
-            a += pd_reference[j] - kp * qk - kd * vk
+            a = a + pd_reference[j] - kp * qk - kd * vk
         return a
 
     report_every = max(1, (count - 1) // 100)
@@ -300,65 +307,64 @@ def integrate(psm: PsmModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0
     return q_out, v_out, None
 
 
-def _tip_errors(psm: PsmModel, q: np.ndarray, oMtip_reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    oMtip = psm.forward_kinematics(q, "tool_tip_link")
-    position = np.linalg.norm(oMtip[:, :3, 3] - oMtip_reference[: len(q), :3, 3], axis=1)
-    # |R - R_r|_F = 2 sqrt(2) sin(angle / 2): accurate for small angles, unlike acos of the trace.
-    chord = np.linalg.norm(oMtip[:, :3, :3] - oMtip_reference[: len(q), :3, :3], axis=(1, 2))
-    angle = 2.0 * np.arcsin(np.clip(chord / (2.0 * math.sqrt(2.0)), 0.0, 1.0))
-    return position, angle
+def _tip_errors(model: RobotModel, q: np.ndarray, oMtip_reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return pose_residuals(model.forward_kinematics(q, TIP_FRAME), oMtip_reference[: len(q)])
 
 
-def _first_outside_limits(psm: PsmModel, times: np.ndarray, q: np.ndarray) -> dict[str, float]:
+def _first_outside_limits(model: RobotModel, times: np.ndarray, q: np.ndarray) -> dict[str, float]:
     """Joint name -> the first step time at which q leaves the model's limits (joints that do)."""
-    outside = (q < psm.lower_limits) | (q > psm.upper_limits)
-    return {PSM_JOINTS[j]: float(times[int(np.argmax(outside[:, j]))])
+    outside = (q < model.lower_limits) | (q > model.upper_limits)
+    return {model.joint_names[j]: float(times[int(np.argmax(outside[:, j]))])
             for j in range(outside.shape[1]) if outside[:, j].any()}
 
 
-def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_step: float = DEFAULT_MAX_STEP,
+def simulate_tracking(model: RobotModel, reference: JointReference, max_step: float = DEFAULT_MAX_STEP,
                       kp=DEFAULT_KP, kd=DEFAULT_KD, controllers=CONTROLLERS,
-                      progress=None) -> dict[str, SimulationResult]:
+                      progress=None, controller_model: RobotModel | None = None) -> dict[str, SimulationResult]:
     """Simulate the reference under feedforward and computed-torque control.
 
     Args:
-        psm: the plant (Pinocchio mimic model; its gravity is used).
+        model: the plant (its forward dynamics and gravity are used).
         reference: the joint reference.
-        backend: computes the feedforward efforts (``.rnea(Q, V, A)``, see
-            :func:`psm_model.inverse_dynamics.make_backend`).
         max_step: the largest Runge-Kutta step [s].
-        kp: position gain(s) [1/s^2], one or 7 values.
-        kd: velocity gain(s) [1/s], one or 7 values.
+        kp: position gain(s) [1/s^2], one or nv values.
+        kd: velocity gain(s) [1/s], one or nv values.
         controllers: which of :data:`CONTROLLERS` to run.
         progress: called now and then as ``progress(controller, fraction)``, or None.
+        controller_model: the model the controller believes in, which computes the
+            feedforward efforts ``rnea(q_r, v_r, a_r)`` (default: the plant itself; another
+            model, e.g. with another gravity or parameter set, measures robustness to model
+            error).
     Returns:
         controller name -> :class:`SimulationResult`.
     """
     unknown = [c for c in controllers if c not in CONTROLLERS]
     if unknown:
         raise InvalidChoiceError("controller", unknown[0], CONTROLLERS)
-    kp = _gains(kp, "kp")
-    kd = _gains(kd, "kd")
-    if reference.q.shape[1] != 7:
-        raise DimensionError(f"the reference must have 7 joints, got {reference.q.shape[1]}")
+    kp = _gains(kp, "kp", model.nv)
+    kd = _gains(kd, "kd", model.nv)
+    if reference.q.shape[1] != model.nq:
+        raise DimensionError(f"the reference must have {model.nq} joints, got {reference.q.shape[1]}")
+    controller_model = model if controller_model is None else controller_model
     times, _ = step_grid(reference.t, max_step)
     stages = stage_times(times) if len(times) > 1 else times
     q_s, v_s, a_s = reference(stages)
-    effort = np.asarray(backend.rnea(q_s, v_s, a_s), dtype=float)
+    effort = np.asarray(controller_model.rnea(q_s, v_s, a_s), dtype=float)
     q_ref, v_ref = q_s[0::2], v_s[0::2]
-    oMtip_reference = psm.forward_kinematics(q_ref, "tool_tip_link")
+    oMtip_reference = model.forward_kinematics(q_ref, TIP_FRAME)
     logger.info("simulating %d steps of at most %g s (%d stage efforts)", len(times) - 1, max_step, len(stages))
     results = {}
     for controller in controllers:
         closed = controller == "computed_torque"
-        q, v, diverged = integrate(psm, times, effort, q_ref[0], v_ref[0],
+        q, v, diverged = integrate(model, times, effort, q_ref[0], v_ref[0],
                                    q_s if closed else None, v_s if closed else None,
                                    kp if closed else None, kd if closed else None,
                                    None if progress is None else (lambda f, c=controller: progress(c, f)))
-        position, angle = _tip_errors(psm, q, oMtip_reference)
+        position, angle = _tip_errors(model, q, oMtip_reference)
         results[controller] = SimulationResult(
             controller=controller, t=times[: len(q)], q=q, v=v, q_reference=q_ref[: len(q)],
             tip_position_error=position, tip_orientation_error=angle,
             kp=kp if closed else None, kd=kd if closed else None, diverged_at=diverged, max_step=max_step,
-            left_limits=_first_outside_limits(psm, times[: len(q)], q))
+            left_limits=_first_outside_limits(model, times[: len(q)], q), joint_names=tuple(model.joint_names),
+            units=tuple(model.joint_units))
     return results

@@ -63,7 +63,7 @@ from psm_model.cli._common import Progress
 from psm_model.derivatives import spline_rates
 from psm_model.inverse_dynamics import effort_profile, make_backend
 from psm_model.io import write_text_atomically
-from psm_model.model import load_model
+from psm_model.robot_model import load_model
 
 #: Keys that every run writes (microseconds).
 REQUIRED_KEYS = (

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from psm_model.cli.ik import main as psm_ik
 from psm_model.io import read_joint_trajectory
-from psm_model.model import load_model
+from psm_model.robot_model import load_model
 from psm_model.viewer import ArmGeometry, prepare_replay, write_replay_html
 
 REPO = Path(__file__).resolve().parents[1]

@@ -586,7 +586,7 @@ def _runs(rows) -> list[list[int]]:
 def summary(crown, report, dyn, tab, full) -> dict:
     """The key numbers, JSON-ready."""
     import psm_model
-    from psm_model.model import PSM_JOINTS
+    from psm_model.constants import PSM_JOINTS
 
     iterative, cold, path = crown["iterative"], crown["cold"], crown["path"]
     out = {

@@ -14,7 +14,7 @@ import pinocchio as pin
 import pytest
 
 from helpers import assert_close
-from psm_model import DimensionError, InvalidChoiceError, UnknownFrameError, UnknownJointError, load_model
+from psm_model import DimensionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError, load_model
 from reduced_reference import ReducedReference
 
 MODELS = ["full", "simplified"]
@@ -54,13 +54,14 @@ def test_rnea_equals_the_reduced_full_tree(psm_loader, model, rng):
         assert_close(psm.rnea(q, v, a), ref.rnea(q, v, a), atol=1e-10, what=f"{model} rnea vs G^T tau_full")
 
 
-def test_rnea_batch_equals_rnea(full_psm, rng):
+def test_batched_rnea_equals_rnea(full_psm, rng):
     q, v, a = _states(full_psm, rng, 40)
     expected = np.array([full_psm.rnea(*state) for state in zip(q, v, a)])
     assert_close(full_psm.rnea(q, v, a), expected, atol=1e-12, what="rnea on an (N, 7) batch")
+    psm = load_model("full")
     for threads in (1, 2):
-        assert_close(full_psm.rnea_batch(q, v, a, threads=threads), expected, atol=1e-12,
-                     what=f"rnea_batch, {threads} threads")
+        psm.threads = threads
+        assert_close(psm.rnea(q, v, a), expected, atol=1e-12, what=f"batched rnea, {threads} threads")
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -160,7 +161,7 @@ def test_gravity_is_settable_and_reaches_every_algorithm(model, rng):
         assert_close(C @ v + psm.gravity_torque(q), psm.nonlinear_effects(q, v), atol=1e-10, what="C v + g = h")
     q, v, a = _states(psm, rng, 8)
     expected = np.array([psm.rnea(*state) for state in zip(q, v, a)])
-    assert_close(psm.rnea_batch(q, v, a), expected, atol=1e-12, what="rnea_batch with tilted gravity")
+    assert_close(psm.rnea(q, v, a), expected, atol=1e-12, what="batched rnea with tilted gravity")
     psm.gravity = np.zeros(3)
     assert_close(psm.gravity_torque(q[0]), np.zeros(7), atol=0, what="g with zero gravity")
     other = load_model(model, gravity=tilted)
@@ -171,7 +172,7 @@ def test_bad_gravity_is_rejected():
     psm = load_model("simplified")
     with pytest.raises(DimensionError, match="gravity"):
         psm.gravity = [0.0, -9.81]
-    with pytest.raises(DimensionError, match="gravity"):
+    with pytest.raises(InvalidValueError, match="gravity"):
         psm.gravity = [0.0, np.nan, -9.81]
     assert_close(psm.gravity, [0, 0, -9.81], atol=0, what="gravity unchanged after a refused value")
 
@@ -266,20 +267,22 @@ def test_unknown_names_raise_clear_errors(full_psm):
         full_psm.frame_jacobian(q, "tool_tip_link", "GLOBAL")
 
 
-@pytest.mark.parametrize("bad", [np.zeros(6), np.zeros((2, 3)), [0, 0, np.nan, 0, 0, 0, 0], [np.inf] * 7])
-def test_bad_joint_vectors_raise_dimension_errors(full_psm, bad):
+@pytest.mark.parametrize("bad, error", [(np.zeros(6), DimensionError), (np.zeros((2, 3)), DimensionError),
+                                        ([0, 0, np.nan, 0, 0, 0, 0], InvalidValueError),
+                                        ([np.inf] * 7, InvalidValueError)])
+def test_bad_joint_vectors_raise_shape_or_value_errors(full_psm, bad, error):
     for call in (lambda: full_psm.forward_kinematics(bad), lambda: full_psm.rnea(bad, bad, bad),
                  lambda: full_psm.mass_matrix(bad), lambda: full_psm.gravity_torque(bad),
                  lambda: full_psm.frame_jacobian(bad)):
-        with pytest.raises(DimensionError):
+        with pytest.raises(error):
             call()
 
 
 def test_mismatched_batch_sizes_are_refused(full_psm):
-    with pytest.raises(DimensionError, match="same number of samples, got 3, 2 and 3"):
+    with pytest.raises(DimensionError, match=r"batches of one size, got q \(3, 7\), v \(2, 7\), a \(3, 7\)"):
         full_psm.rnea(np.zeros((3, 7)), np.zeros((2, 7)), np.zeros((3, 7)))
-    with pytest.raises(DimensionError, match="same number of samples, got 3, 3 and 4"):
-        full_psm.rnea_batch(np.zeros((3, 7)), np.zeros((3, 7)), np.zeros((4, 7)))
+    with pytest.raises(DimensionError, match="single samples or batches"):
+        full_psm.rnea(np.zeros(7), np.zeros((1, 7)), np.zeros(7))
 
 
 def test_limits_and_random_configurations(full_psm, rng):

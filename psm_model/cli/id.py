@@ -21,11 +21,12 @@ from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, 
                                    configure_logging, finite_float, first_non_finite, limits_warning,
                                    non_negative_float, positive_float, report_errors)
 from psm_model.derivatives import JointReference
-from psm_model.errors import DimensionError
-from psm_model.inverse_dynamics import BACKENDS, effort_profile, make_backend
+from psm_model.constants import ARM_JOINTS, DEFAULT_GRAVITY, PSM_JOINTS
+from psm_model.errors import InputFileError, InvalidValueError
+from psm_model.inverse_dynamics import effort_profile
 from psm_model._files import figure_png, write_bytes_atomically
-from psm_model.io import ALL_JOINTS, ARM_JOINTS, format_rows, read_joint_trajectory, write_text_atomically
-from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel
+from psm_model.io import format_rows, read_joint_trajectory, write_text_atomically
+from psm_model.robot_model import BACKENDS, load_model
 from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
 
@@ -181,11 +182,21 @@ def main(argv=None) -> int:
     trajectory = read_joint_trajectory(args.joints)
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
-    psm = PsmModel.from_variant(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
-    backend = make_backend(args.backend, psm, threads=args.threads)
-    profile = effort_profile(backend, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
-                             gravity_only=args.gravity_only)
-    joints = ALL_JOINTS if trajectory.has_jaw else ARM_JOINTS
+    psm = load_model(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
+    psm.threads = args.threads
+    model = psm if args.backend == "pinocchio" else load_model(
+        model=args.model, tool=args.tool, params=args.params, gravity=args.gravity, backend=args.backend)
+    try:
+        profile = effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
+                                 gravity_only=args.gravity_only)
+    except InvalidValueError as error:
+        if error.index is None or len(error.index) != 2:
+            raise
+        k, j = error.index  # the sample and joint whose effort overflowed
+        raise InputFileError(trajectory.path, int(trajectory.lines[k]) if trajectory.lines is not None else None,
+                             f"the effort of {model.joint_names[j]} at t = {float(trajectory.t[k]):g} s is not "
+                             "finite (the input's joints or rates are too large)") from None
+    joints = PSM_JOINTS if trajectory.has_jaw else ARM_JOINTS
     columns = [PSM_JOINTS.index(j) for j in joints]
     first_non_finite(profile.effort[:, columns], trajectory.t, trajectory.lines, trajectory.path, "effort", joints)
     warning = limits_warning(psm, trajectory.q, trajectory.t, trajectory.lines, trajectory.path,
@@ -206,7 +217,9 @@ def main(argv=None) -> int:
             progress.update(f"simulating {controller.replace('_', ' ')}: {int(100 * fraction):3d}%")
 
         try:
-            results = simulate_tracking(psm, reference, backend, max_step=args.step,
+            # the plant is always the Pinocchio model (fast single-sample dynamics); the
+            # feedforward efforts come from the chosen backend
+            results = simulate_tracking(psm, reference, max_step=args.step, controller_model=model,
                                         kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
                                         kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
                                         progress=show)
@@ -241,9 +254,9 @@ def _check_step_count(t: np.ndarray, step: float) -> None:
         return
     duration = float(t[-1] - t[0])
     if len(t) - 1 > MAX_STEPS // 2:
-        raise DimensionError(f"--simulate would take {count:.4g} Runge-Kutta steps, more than {MAX_STEPS}: "
+        raise InvalidValueError(f"--simulate would take {count:.4g} Runge-Kutta steps, more than {MAX_STEPS}: "
                              f"the trajectory has {len(t)} samples; simulate a shorter or sparser one")
-    raise DimensionError(f"--simulate would take {count:.4g} Runge-Kutta steps ({duration:g} s at --step {step:g}), "
+    raise InvalidValueError(f"--simulate would take {count:.4g} Runge-Kutta steps ({duration:g} s at --step {step:g}), "
                          f"more than {MAX_STEPS}: use a larger --step (at least about "
                          f"{duration / (MAX_STEPS - len(t)):.3g} s) or a shorter trajectory")
 

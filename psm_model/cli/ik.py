@@ -25,7 +25,8 @@ from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, 
                                    configure_logging, report_errors)
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
 from psm_model.ik.iterative import IterativeOptions
-from psm_model.io import ARM_JOINTS, format_rows, read_targets, write_text_atomically
+from psm_model.constants import ARM_JOINTS
+from psm_model.io import format_rows, read_targets, write_text_atomically
 
 PROGRAM = "psm-ik"
 #: Generated paths by name.
@@ -114,7 +115,7 @@ def main(argv=None) -> int:
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
     from psm_model import ik
-    from psm_model.model import load_model
+    from psm_model.robot_model import load_model
 
     if not (np.isfinite(args.tolerance) and args.tolerance > 0):
         raise DimensionError(f"--tolerance must be positive, got {args.tolerance!r}")

@@ -15,7 +15,7 @@ from psm_model.cli._common import (ArgumentParser, positive_float, add_model_opt
                                    configure_logging, first_non_finite, limits_warning, report_errors)
 from psm_model.errors import DimensionError
 from psm_model.io import read_joint_trajectory, read_targets
-from psm_model.model import load_model
+from psm_model.robot_model import load_model
 from psm_model.viewer.timeline import MAX_FRAMES, frame_count
 
 PROGRAM = "psm-view"

@@ -16,7 +16,17 @@ Twists, wrenches and Jacobian rows are angular first (Lynch & Park); Pinocchio's
 first (see :mod:`psm_model.poe.kinematics` for the mapping).
 """
 
-from psm_model.poe.model import DEFAULT_GRAVITY, PoeModel
 from psm_model.poe.tree import RigidBodyTree
 
-__all__ = ["DEFAULT_GRAVITY", "PoeModel", "RigidBodyTree"]
+
+def __getattr__(name):
+    # PoeModel imports yourdfpy (slow to import): load it only when asked for, so that the
+    # numpy kernels (psm_model.poe.lie, used across the package) import on their own.
+    if name == "PoeModel":
+        from psm_model.poe.model import PoeModel
+
+        return PoeModel
+    raise AttributeError(f"module 'psm_model.poe' has no attribute {name!r}")
+
+
+__all__ = ["PoeModel", "RigidBodyTree"]

@@ -353,3 +353,50 @@ def potential_energy(tree: RigidBodyTree, q_full, gravity) -> np.ndarray:
         c_world = _rotate(R[i], com[i][:, None]) + p[i]  # (3, N)
         energy -= mass[i] * (gravity @ c_world)
     return float(energy[0]) if single else energy
+
+
+def coriolis_matrix(tree: RigidBodyTree, q_full, v_full) -> np.ndarray:
+    """A Coriolis matrix of the full tree with ``C v = h(q, v) - g(q)`` and ``dM/dt - 2 C`` skew.
+
+    In the world frame, with ``S_k(q)`` the space screw of joint k, ``V_i = sum S_k v_k`` the
+    space twist of body i (k over the joints supporting i), ``I_i(q)`` its world spatial inertia
+    and ``J_i`` its space Jacobian (columns ``S_k``):
+
+        C = sum_i J_i^T (I_i dJ_i/dt - [ad_{V_i}]^T I_i J_i),   dS_k/dt = [ad_{V_k}] S_k
+
+    ``C v`` is the Newton-Euler bias ``sum J_i^T (I_i dJ_i/dt v - ad_{V_i}^T I_i V_i)``, and
+    with ``dI_i/dt = -ad^T I - I ad``, ``dM/dt - 2C = sum (dJ^T I J - J^T I dJ) +
+    J^T (ad^T I - I ad) J`` is skew-symmetric. Independent of Pinocchio's algorithm (a
+    Coriolis matrix is not unique; both satisfy these two properties).
+
+    Args:
+        tree: the rigid-body tree.
+        q_full: (nb,) or (N, nb) joint values.
+        v_full: the same shape, joint velocities.
+
+    Returns:
+        (nb, nb) or (N, nb, nb), [kg m^2/s] (units of effort per unit of velocity).
+    """
+    from psm_model.poe.kinematics import body_poses
+    from psm_model.poe.lie import adjoint, inverse_transform
+
+    q, single = as_batch(q_full, tree.size, "q")
+    v, _ = as_batch(v_full, tree.size, "v")
+    T = body_poses(tree, q)                                           # (N, nb, 4, 4)
+    S = np.einsum("nbij,bj->nbi", adjoint(T), tree.screws)           # space screws (N, nb, 6)
+    X = adjoint(inverse_transform(T))                                 # world -> body twists
+    inertia = np.einsum("nbji,bjk,nbkl->nbil", X, tree.inertias, X)  # world inertias (N, nb, 6, 6)
+    V = np.zeros_like(S)
+    for i, parent in enumerate(tree.parents):
+        V[:, i] = S[:, i] * v[:, i, None] + (V[:, parent] if parent >= 0 else 0.0)
+    adV = ad(V)                                                       # (N, nb, 6, 6)
+    dS = np.einsum("nbij,nbj->nbi", adV, S)
+    C = np.zeros((len(q), tree.size, tree.size))
+    for i, support in enumerate(tree.supports):
+        k = np.asarray(support, dtype=int)
+        J, dJ = S[:, k], dS[:, k]                                     # (N, m, 6)
+        I_i = inertia[:, i]
+        inner = (np.einsum("nij,nkj->nik", I_i, dJ)
+                 - np.einsum("nji,njl,nkl->nik", adV[:, i], I_i, J))  # (N, 6, m)
+        C[:, k[:, None], k[None, :]] += np.einsum("nki,nil->nkl", J, inner)
+    return C[0] if single else C

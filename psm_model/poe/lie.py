@@ -224,8 +224,7 @@ def log_rotation(rotation: np.ndarray) -> np.ndarray:
     R = rotation.reshape(-1, 3, 3)
     cos_angle = np.clip((np.trace(R, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
     axis_sin = unskew(R)  # = omega sin(theta)
-    # atan2 keeps full precision near 0 and pi, where arccos of the trace does not
-    angle = np.arctan2(np.linalg.norm(axis_sin, axis=1), cos_angle)
+    angle = rotation_angle(R)
     out = np.zeros((len(R), 3))
     small = angle < SMALL_ANGLE
     out[small] = axis_sin[small]
@@ -240,6 +239,54 @@ def log_rotation(rotation: np.ndarray) -> np.ndarray:
             axis = -axis
         out[k] = axis / np.linalg.norm(axis) * angle[k]
     return out[0] if single else out.reshape(rotation.shape[:-2] + (3,))
+
+
+def rotation_angle(rotation: np.ndarray) -> np.ndarray:
+    """The angle [rad] in [0, pi] of rotation matrices, accurate near 0 and pi.
+
+    ``atan2(|axis sin|, cos)`` from the skew part and the trace: ``arccos`` of the trace alone
+    loses half the digits near 0, and the chord formula loses them near pi.
+
+    Args:
+        rotation: (..., 3, 3).
+
+    Returns:
+        (...) angles [rad].
+    """
+    R = np.asarray(rotation, dtype=float)
+    cosine = (np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0
+    sine = np.linalg.norm(unskew(R), axis=-1)
+    return np.arctan2(sine, cosine)
+
+
+def rotation_distance(rotation_a: np.ndarray, rotation_b: np.ndarray) -> np.ndarray:
+    """The angle [rad] of ``R_a^T R_b`` (the geodesic distance on SO(3)), broadcast over (..., 3, 3)."""
+    relative = np.swapaxes(np.asarray(rotation_a, dtype=float), -1, -2) @ np.asarray(rotation_b, dtype=float)
+    return rotation_angle(relative)
+
+
+def pose_residuals(achieved: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Position [m] and orientation [rad] differences between poses, (..., 4, 4) each.
+
+    Returns:
+        ``|p_achieved - p_target|`` and the angle of ``R_target^T R_achieved``, each (...).
+    """
+    achieved = np.asarray(achieved, dtype=float)
+    target = np.asarray(target, dtype=float)
+    position = np.linalg.norm(achieved[..., :3, 3] - target[..., :3, 3], axis=-1)
+    return position, rotation_distance(target[..., :3, :3], achieved[..., :3, :3])
+
+
+def make_transform(rotation, position) -> np.ndarray:
+    """The 4 x 4 pose ``[[R, p], [0, 1]]`` (batched: (..., 3, 3) and (..., 3) give (..., 4, 4))."""
+    rotation = np.asarray(rotation, dtype=float)
+    position = np.asarray(position, dtype=float)
+    shape = np.broadcast_shapes(rotation.shape[:-2], position.shape[:-1])
+    out = np.zeros(shape + (4, 4))
+    out[..., :3, :3] = rotation
+    out[..., :3, 3] = position
+    out[..., 3, 3] = 1.0
+    return out
 
 
 def log_transform(transform: np.ndarray) -> np.ndarray:

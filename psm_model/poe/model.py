@@ -25,13 +25,15 @@ configurations, rates and efforts go through :class:`psm_model.poe.coupling.Inde
 
 from __future__ import annotations
 
+import functools
 import os
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from psm_model._arrays import as_batch, as_vector
+from psm_model._arrays import as_batches, as_vector, finite_result
+from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
 from psm_model.errors import InvalidChoiceError, UnknownFrameError, UnknownJointError
 from psm_model.mimic import MimicMap
 from psm_model.poe import dynamics, kinematics
@@ -40,10 +42,20 @@ from psm_model.poe.from_urdf import UrdfTree, build_tree, load_urdf
 from psm_model.poe.lie import adjoint, inverse_transform, swap_jacobian_rows
 from psm_model.poe.tree import RigidBodyTree
 
-#: Default gravity in the world (rcm_link) frame, [m/s^2] (the same as psm_model.DEFAULT_GRAVITY).
-DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
+from psm_model.robot_model import JACOBIAN_REFERENCES as REFERENCES
 
-REFERENCES = ("WORLD", "LOCAL", "LOCAL_WORLD_ALIGNED")
+
+def _finite_efforts(method):
+    """Run a dynamics method with numpy's overflow warnings off and refuse a non-finite result
+    (finite but huge rates overflow; the caller gets an InvalidValueError, not NaN)."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args):
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = method(self, *args)
+        return finite_result(np.asarray(out, dtype=float), method.__name__.replace("_", " ") + " results")
+
+    return wrapper
 
 
 class PoeModel:
@@ -57,6 +69,8 @@ class PoeModel:
         prefix: link and joint name prefix (names are accepted with or without it).
         source: where the model came from (a path).
     """
+
+    backend = "poe"
 
     def __init__(self, urdf_tree: UrdfTree, gravity=DEFAULT_GRAVITY, prefix: str = ""):
         self.urdf_tree = urdf_tree
@@ -123,6 +137,12 @@ class PoeModel:
         """Actuated joint names in configuration order."""
         return self.mimic_map.joint_names
 
+    @cached_property
+    def joint_units(self) -> tuple[str, ...]:
+        """Each actuated joint's position unit: ``"rad"`` or ``"m"`` (prismatic)."""
+        kind = dict(zip(self.mimic_map.full_joint_names, self.urdf_tree.joint_types))
+        return tuple("m" if kind[name] == "prismatic" else "rad" for name in self.joint_names)
+
     @property
     def full_joint_names(self) -> tuple[str, ...]:
         """Every movable joint (mimics included), in the full tree's order."""
@@ -151,6 +171,12 @@ class PoeModel:
     @gravity.setter
     def gravity(self, value) -> None:
         self._gravity = as_vector(value, 3, "gravity")
+
+    def within_limits(self, q, tolerance: float = 0.0):
+        """Whether each configuration is inside the limits widened by ``tolerance``: a bool or (N,) bools."""
+        (qb,), single = self._inputs((q, "q"))
+        inside = np.all((qb >= self.lower_limits - tolerance) & (qb <= self.upper_limits + tolerance), axis=1)
+        return bool(inside[0]) if single else inside
 
     def random_configuration(self, rng: np.random.Generator, size: int | None = None) -> np.ndarray:
         """Uniform samples within the joint limits: (nq,) or (size, nq)."""
@@ -185,16 +211,7 @@ class PoeModel:
         return self.mimic_map.full_configuration(q)
 
     def _inputs(self, *arrays_and_names):
-        batches = []
-        single = None
-        for value, name in arrays_and_names:
-            batch, one = as_batch(value, self.nq, name)
-            single = one if single is None else single
-            batches.append(batch)
-        counts = {len(b) for b in batches}
-        if len(counts) > 1:
-            raise InvalidChoiceError("batch sizes", tuple(len(b) for b in batches), ["equal"])
-        return batches, single
+        return as_batches(self.nq, *arrays_and_names)
 
     # ------------------------------------------------------------------ kinematics
     def link_chain(self, link: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -219,22 +236,22 @@ class PoeModel:
             self._chains[link] = (support, tree.space_screws[support], home)
         return self._chains[link]
 
-    def home_pose(self, link: str = "tool_tip_link") -> np.ndarray:
+    def home_pose(self, frame: str = TIP_FRAME) -> np.ndarray:
         """The pose ``M`` of a link in the world at zero joints (q_full = 0), 4 x 4."""
-        return self.link_chain(link)[2].copy()
+        return self.link_chain(frame)[2].copy()
 
-    def forward_kinematics(self, q, link: str = "tool_tip_link") -> np.ndarray:
+    def forward_kinematics(self, q, frame: str = TIP_FRAME) -> np.ndarray:
         """Pose of a link in the world frame, ``transform_link_to_world`` (space-form PoE, eq 6).
 
         Args:
             q: (nq,) or (N, nq) actuated joint values, [rad] / [m].
-            link: a URDF link name.
+            frame: a URDF link name (the frame).
 
         Returns:
             (4, 4) or (N, 4, 4).
         """
         (qb,), single = self._inputs((q, "q"))
-        support, screws, home = self.link_chain(link)
+        support, screws, home = self.link_chain(frame)
         q_full = self.full_configuration(qb)
         T = kinematics.forward_kinematics_space(screws, home, q_full[:, support])
         return T[0] if single else T
@@ -249,20 +266,20 @@ class PoeModel:
             out[name] = T[0].copy() if single else np.array(T)
         return out
 
-    def space_jacobian(self, q, link: str = "tool_tip_link") -> np.ndarray:
+    def space_jacobian(self, q, frame: str = TIP_FRAME) -> np.ndarray:
         """The space Jacobian of a link, ``V_s = J_s qdot``, rows (omega, v) in the world frame.
 
         Pinocchio's WORLD frame Jacobian is ``swap_jacobian_rows`` of this (linear rows first).
 
         Args:
             q: (nq,) or (N, nq).
-            link: a URDF link name.
+            frame: a URDF link name (the frame).
 
         Returns:
             (6, nq) or (N, 6, nq).
         """
         (qb,), single = self._inputs((q, "q"))
-        support, screws, _ = self.link_chain(link)
+        support, screws, _ = self.link_chain(frame)
         q_full = self.full_configuration(qb)
         J_full = np.zeros((len(qb), 6, self.tree.size))
         if len(support):
@@ -270,7 +287,7 @@ class PoeModel:
         J = J_full @ self.mimic_map.matrix
         return J[0] if single else J
 
-    def body_jacobian(self, q, link: str = "tool_tip_link") -> np.ndarray:
+    def body_jacobian(self, q, frame: str = TIP_FRAME) -> np.ndarray:
         """The body Jacobian of a link, ``V_b = J_b qdot``, rows (omega, v) in the link frame.
 
         Pinocchio's LOCAL frame Jacobian is ``swap_jacobian_rows`` of this.
@@ -279,7 +296,7 @@ class PoeModel:
             (6, nq) or (N, 6, nq).
         """
         (qb,), single = self._inputs((q, "q"))
-        support, screws, home = self.link_chain(link)
+        support, screws, home = self.link_chain(frame)
         q_full = self.full_configuration(qb)
         J_full = np.zeros((len(qb), 6, self.tree.size))
         if len(support):
@@ -287,32 +304,32 @@ class PoeModel:
         J = J_full @ self.mimic_map.matrix
         return J[0] if single else J
 
-    def position_jacobian(self, q, link: str = "tool_tip_link") -> np.ndarray:
+    def position_jacobian(self, q, frame: str = TIP_FRAME) -> np.ndarray:
         """The analytic Jacobian of the link origin, ``pdot = J_a qdot`` (world axes), eq 9.
 
         Returns:
             (3, nq) or (N, 3, nq).
         """
         (qb,), single = self._inputs((q, "q"))
-        J_s, p = self._space_jacobian_and_position(qb, link)
+        J_s, p = self._space_jacobian_and_position(qb, frame)
         J = kinematics.position_jacobian(J_s, p)
         return J[0] if single else J
 
-    def _space_jacobian_and_position(self, qb: np.ndarray, link: str) -> tuple[np.ndarray, np.ndarray]:
+    def _space_jacobian_and_position(self, qb: np.ndarray, frame: str) -> tuple[np.ndarray, np.ndarray]:
         """The space Jacobian (N, 6, nq) and the link origin in the world (N, 3), from one pass."""
-        support, screws, home = self.link_chain(link)
+        support, screws, home = self.link_chain(frame)
         q_full = self.full_configuration(qb)
         J_chain, T = kinematics.space_jacobian_and_pose(screws, home, q_full[:, support])
         J_full = np.zeros((len(qb), 6, self.tree.size))
         J_full[:, :, support] = J_chain
         return J_full @ self.mimic_map.matrix, T[:, :3, 3]
 
-    def frame_jacobian(self, q, link: str = "tool_tip_link", reference: str = "LOCAL_WORLD_ALIGNED") -> np.ndarray:
+    def frame_jacobian(self, q, frame: str = TIP_FRAME, reference: str = "LOCAL_WORLD_ALIGNED") -> np.ndarray:
         """A link Jacobian in **Pinocchio's layout** (rows linear first), as PsmModel.frame_jacobian.
 
         Args:
             q: (nq,) or (N, nq).
-            link: a URDF link name.
+            frame: a URDF link name (the frame).
             reference: ``"WORLD"`` (space twist), ``"LOCAL"`` (body twist) or
                 ``"LOCAL_WORLD_ALIGNED"`` (origin velocity and angular velocity, world axes).
 
@@ -322,23 +339,24 @@ class PoeModel:
         if reference not in REFERENCES:
             raise InvalidChoiceError("reference frame", reference, REFERENCES)
         if reference == "WORLD":
-            return swap_jacobian_rows(self.space_jacobian(q, link))
+            return swap_jacobian_rows(self.space_jacobian(q, frame))
         if reference == "LOCAL":
-            return swap_jacobian_rows(self.body_jacobian(q, link))
+            return swap_jacobian_rows(self.body_jacobian(q, frame))
         (qb,), single = self._inputs((q, "q"))
-        J_s, p = self._space_jacobian_and_position(qb, link)
+        J_s, p = self._space_jacobian_and_position(qb, frame)
         J = np.concatenate([kinematics.position_jacobian(J_s, p), J_s[:, :3, :]], axis=1)
         return J[0] if single else J
 
-    def twist_to_world(self, q, link: str = "tool_tip_link") -> np.ndarray:
+    def twist_to_world(self, q, frame: str = TIP_FRAME) -> np.ndarray:
         """``Ad_T`` of the link pose: maps the body twist to the space twist, (6, 6) or (N, 6, 6)."""
-        return adjoint(self.forward_kinematics(q, link))
+        return adjoint(self.forward_kinematics(q, frame))
 
-    def twist_to_link(self, q, link: str = "tool_tip_link") -> np.ndarray:
+    def twist_to_link(self, q, frame: str = TIP_FRAME) -> np.ndarray:
         """``Ad_{T^-1}``: maps the space twist to the body twist (eq 11)."""
-        return adjoint(inverse_transform(self.forward_kinematics(q, link)))
+        return adjoint(inverse_transform(self.forward_kinematics(q, frame)))
 
     # ------------------------------------------------------------------ dynamics
+    @_finite_efforts
     def rnea(self, q, v, a) -> np.ndarray:
         """Inverse dynamics ``tau = M(q) a + h(q, v)`` by recursive Newton-Euler.
 
@@ -373,15 +391,18 @@ class PoeModel:
         """``h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0)``: (nq,) or (N, nq)."""
         return self.rnea(q, v, np.zeros_like(np.asarray(v, dtype=float)))
 
-    def coriolis_torque(self, q, v) -> np.ndarray:
-        """Coriolis and centrifugal efforts ``C(q, v) v = h(q, v) - g(q)``: (nq,) or (N, nq)."""
-        (qb, vb), single = self._inputs((q, "q"), (v, "v"))
-        coupling = self._coupling
-        tau_full = dynamics.inverse_dynamics(self.tree, coupling.full_configuration(qb), coupling.full_rate(vb),
-                                             np.zeros((len(qb), self.tree.size)), np.zeros(3))
-        tau = coupling.reduce_effort(tau_full)
-        return tau[0] if single else tau
+    @_finite_efforts
+    def coriolis_matrix(self, q, v) -> np.ndarray:
+        """``C(q, v) = G^T C_full(G q + b, G v) G`` with ``C v = h - g`` and ``dM/dt - 2C`` skew.
 
+        See :func:`psm_model.poe.dynamics.coriolis_matrix`. Returns (nq, nq) or (N, nq, nq).
+        """
+        (qb, vb), single = self._inputs((q, "q"), (v, "v"))
+        G = self.mimic_map.matrix
+        C = G.T @ dynamics.coriolis_matrix(self.tree, self.full_configuration(qb), self._coupling.full_rate(vb)) @ G
+        return C[0] if single else C
+
+    @_finite_efforts
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """Joint accelerations solving ``M(q) a = tau - h(q, v)``: (nq,) or (N, nq).
 

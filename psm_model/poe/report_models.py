@@ -38,6 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from psm_model.constants import PSM_JOINTS
+
 from psm_model.errors import InvalidChoiceError
 from psm_model.poe import kinematics
 from psm_model.poe.lie import adjoint, inverse_transform, spatial_inertia
@@ -49,8 +51,8 @@ L_TOOL = 0.4162
 L_PITCH2YAW = 0.0091
 L_YAW2CTRLPNT = 0.0102
 
-#: Joint names, in the report's order (link i moved by joint i).
-JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw", "jaw")
+#: Joint names, in the report's order (link i moved by joint i): the PSM's.
+JOINTS = PSM_JOINTS
 
 #: Link masses m1 .. m7 (section 3.2), [kg].
 MASSES = (5.0, 5.0, 2.0, 1.0, 1.0, 1.0, 2.0)

@@ -92,7 +92,7 @@ def prepare_replay(geometry: ArmGeometry, trajectory: JointTrajectory, target_po
 
     Args:
         geometry: the arm's shapes (its model gives the FK).
-        trajectory: the joints, in :data:`psm_model.io.ALL_JOINTS` order.
+        trajectory: the joints, in :data:`psm_model.constants.PSM_JOINTS` order.
         target_positions: optional target path, (M, 3) in rcm_link [m].
         fps: animation frames per second of playback [1/s].
         speed: playback speed (2 plays twice as fast as real time).

@@ -20,7 +20,8 @@ from reduced_reference import ReducedReference
 
 from psm_model.cli.id import main
 from psm_model.derivatives import spline_rates
-from psm_model.io import ALL_JOINTS, ARM_JOINTS, read_table, write_csv
+from psm_model.constants import ARM_JOINTS, PSM_JOINTS
+from psm_model.io import read_table, write_csv
 
 AMPLITUDE = np.array([0.5, 0.4, 0.05, 1.0, 0.8, 0.8, 0.5])
 OMEGA = np.array([1.3, 2.1, 0.7, 3.0, 2.5, 1.9, 1.1])
@@ -36,7 +37,7 @@ def sinusoid(duration=1.0, dt=0.01):
 
 def write_joints(path, jaw=True, rates=False, duration=1.0):
     t, q, v, a = sinusoid(duration)
-    joints = ALL_JOINTS if jaw else ARM_JOINTS
+    joints = PSM_JOINTS if jaw else ARM_JOINTS
     n = len(joints)
     header = ["t", *joints]
     data = [t[:, None], q[:, :n]]
@@ -49,7 +50,7 @@ def write_joints(path, jaw=True, rates=False, duration=1.0):
 
 def read_efforts(path):
     table = read_table(path, ("t",) + ARM_JOINTS, ("jaw",))
-    joints = [j for j in ALL_JOINTS if j in table.columns]
+    joints = [j for j in PSM_JOINTS if j in table.columns]
     return table.header, table.columns["t"], table.stack(joints)
 
 
@@ -70,7 +71,7 @@ def test_efforts_equal_reduced_full_tree_with_rate_columns(model, psm_loader, tm
     code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--model", model)
     assert code == 0, err
     header, t, tau = read_efforts(tmp_path / "tau.csv")
-    assert header == ["t", *ALL_JOINTS]
+    assert header == ["t", *PSM_JOINTS]
     t_in, q, v, a = sinusoid()
     assert_close(t, t_in, atol=0, what="times")
     assert_close(tau, reference_efforts(psm_loader(model, "400006"), q, v, a), atol=1e-10, rtol=1e-10,
@@ -148,7 +149,7 @@ def test_simulate_report_and_plot(tmp_path, capsys):
     ct, ff = report["computed_torque"], report["feedforward"]
     assert ct["tip_position_error_max_m"] < 1e-6, ct
     assert 0 <= ct["tip_position_error_rms_m"] <= ct["tip_position_error_max_m"]
-    assert set(ct["joint_error_max"]) == set(ALL_JOINTS)
+    assert set(ct["joint_error_max"]) == set(PSM_JOINTS)
     assert ct["kp_per_s2"] == [1e4] * 7 and ct["kd_per_s"] == [200.0] * 7
     assert ff["tip_position_error_max_m"] > ct["tip_position_error_max_m"], "open loop drifts under gravity"
     assert "feedforward:" in out and "computed_torque:" in out
@@ -331,7 +332,7 @@ def test_non_finite_efforts_are_refused_naming_the_line_and_joint(tmp_path, caps
 def test_joints_outside_the_limits_draw_one_warning(full_psm, tmp_path, capsys):
     t, q, v, a = sinusoid()
     q[7, 1] = 1.2  # pitch beyond its 0.925 rad limit
-    header = ["t", *ALL_JOINTS, *(f"{j}_vel" for j in ALL_JOINTS), *(f"{j}_acc" for j in ALL_JOINTS)]
+    header = ["t", *PSM_JOINTS, *(f"{j}_vel" for j in PSM_JOINTS), *(f"{j}_acc" for j in PSM_JOINTS)]
     joints = tmp_path / "wide.csv"
     write_csv(joints, header, np.column_stack([t, q, v, a]))
     code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv")

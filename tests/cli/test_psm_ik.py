@@ -16,7 +16,8 @@ from scipy.spatial.transform import Rotation
 from helpers import assert_close
 from psm_model import load_model, trajectory
 from psm_model.cli.ik import main
-from psm_model.io import ARM_JOINTS, read_joint_trajectory, read_table, write_csv
+from psm_model.constants import ARM_JOINTS
+from psm_model.io import read_joint_trajectory, read_table, write_csv
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 HEADER = "t," + ",".join(ARM_JOINTS)

@@ -36,7 +36,7 @@ def test_every_dh_link_frame_equals_the_table(psm_loader, model, tool, rng):
     if model == "full":
         assert "pitch_link" not in links  # the full model's pitch body is the parallelogram
     for qk in rng.uniform(DVRK_LOWER, DVRK_UPPER, size=(50, 7)):
-        placements = psm.frame_placements(qk)
+        placements = psm.link_poses(qk)
         expected = dict(zip(DH_LINKS, dh_frames(qk, tool)))
         for name in links:
             assert_close(placements[name], expected[name], atol=POSE_TOL, what=f"{model}/{tool} {name}")
@@ -70,7 +70,7 @@ def test_full_and_simplified_agree_on_every_shared_link(psm_loader, tool, rng):
     assert {"rcm_link", "yaw_link", "insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link",
             "jaw_link", "tool_tip_link"} <= set(shared)
     for qk in rng.uniform(DVRK_LOWER, DVRK_UPPER, size=(100, 7)):
-        a, b = full.frame_placements(qk), simple.frame_placements(qk)
+        a, b = full.link_poses(qk), simple.link_poses(qk)
         for name in shared:
             assert_close(a[name], b[name], atol=POSE_TOL, what=f"{tool}: {name} full vs simplified")
 
@@ -78,9 +78,9 @@ def test_full_and_simplified_agree_on_every_shared_link(psm_loader, tool, rng):
 def test_parallelogram_bars_move_as_a_parallelogram(full_psm, rng):
     """Back and front bars turn with pitch; bottom and top bars translate only (their -1
     multiplier cancels the back bar's turn); the carrier turns with pitch like link 2."""
-    zero = full_psm.frame_placements(np.zeros(7))
+    zero = full_psm.link_poses(np.zeros(7))
     for qk in rng.uniform(DVRK_LOWER, DVRK_UPPER, size=(20, 7)):
-        now = full_psm.frame_placements(qk)
+        now = full_psm.link_poses(qk)
         pitch_frame = dh_frames(qk)[1]
         for bar in ("back_bar_link", "front_bar_link", "carrier_link"):
             assert_close(now[bar][:3, :3], pitch_frame[:3, :3], atol=1e-12, what=f"{bar} turns with pitch")

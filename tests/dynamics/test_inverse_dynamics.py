@@ -13,8 +13,8 @@ from reduced_reference import ReducedReference
 
 from psm_model import load_model
 from psm_model.derivatives import spline_rates
-from psm_model.errors import DimensionError, InvalidChoiceError
-from psm_model.inverse_dynamics import effort_profile, gravity_efforts, inverse_dynamics, make_backend
+from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
+from psm_model.inverse_dynamics import effort_profile, gravity_efforts, inverse_dynamics
 
 MODELS = ("full", "simplified")
 
@@ -35,14 +35,16 @@ def test_pinocchio_backend_equals_reduced_full_tree(model, psm_loader, rng):
     psm = psm_loader(model, "400006")
     reference = ReducedReference(psm.urdf_path, psm.joint_names)
     q, v, a = random_states(psm, rng, 64)
-    tau = inverse_dynamics(make_backend("pinocchio", psm), q, v, a)
+    tau = inverse_dynamics(psm, q, v, a)
     assert_close(tau, reference_efforts(reference, q, v, a), atol=1e-10, rtol=1e-10, what=f"{model} efforts")
 
 
 @pytest.mark.parametrize("threads", [1, 2])
 def test_thread_count_does_not_change_efforts(full_psm, rng, threads):
     q, v, a = random_states(full_psm, rng, 33)
-    tau = inverse_dynamics(make_backend("pinocchio", full_psm, threads=threads), q, v, a)
+    threaded = load_model("full")
+    threaded.threads = threads
+    tau = inverse_dynamics(threaded, q, v, a)
     reference = ReducedReference(full_psm.urdf_path, full_psm.joint_names)
     assert_close(tau, reference_efforts(reference, q, v, a), atol=1e-10, rtol=1e-10, what=f"{threads} threads")
 
@@ -54,13 +56,13 @@ def test_gravity_efforts_are_rnea_at_rest(model, psm_loader, rng):
     q = psm.random_configuration(rng, 40)
     zero = np.zeros(7)
     expected = np.array([reference.rnea(qk, zero, zero) for qk in q])
-    assert_close(gravity_efforts(make_backend("pinocchio", psm), q), expected, atol=1e-10, rtol=1e-10,
+    assert_close(gravity_efforts(psm, q), expected, atol=1e-10, rtol=1e-10,
                  what=f"{model} gravity efforts")
 
 
 def test_gravity_vector_is_honoured(rng):
     psm = load_model("full")  # its own instance: the gravity is changed below
-    backend = make_backend("pinocchio", psm)
+    backend = psm
     q = psm.random_configuration(rng, 20)
     down = gravity_efforts(backend, q)
     assert np.abs(down).max() > 0.1, "the PSM must need gravity compensation"
@@ -78,7 +80,7 @@ def test_gravity_vector_is_honoured(rng):
 
 def test_effort_profile_with_and_without_rate_columns(full_psm, rng):
     reference = ReducedReference(full_psm.urdf_path, full_psm.joint_names)
-    backend = make_backend("pinocchio", full_psm)
+    backend = full_psm
     t = np.linspace(0.0, 1.0, 51)
     q = 0.3 * np.sin(np.outer(t, rng.uniform(1.0, 3.0, 7))) + [0, 0, 0.1, 0, 0, 0, 0.3]
     v_given = rng.normal(size=q.shape)
@@ -101,12 +103,13 @@ def test_effort_profile_with_and_without_rate_columns(full_psm, rng):
 
 
 def test_bad_backend_and_shapes(full_psm):
+    assert load_model("full", backend="poe").backend == "poe"
     with pytest.raises(InvalidChoiceError, match="backend"):
-        make_backend("matlab", full_psm)
-    backend = make_backend("pinocchio", full_psm)
+        load_model("full", backend="matlab")
+    backend = full_psm
     with pytest.raises(DimensionError):
         inverse_dynamics(backend, np.zeros((3, 7)), np.zeros((3, 7)), np.zeros((2, 7)))
-    with pytest.raises(DimensionError):
+    with pytest.raises(InvalidValueError):
         inverse_dynamics(backend, np.full((1, 7), np.nan), np.zeros((1, 7)), np.zeros((1, 7)))
 
 
@@ -114,10 +117,10 @@ def test_bad_backend_and_shapes(full_psm):
 def test_poe_backend_agrees_with_pinocchio(model, psm_loader, rng):
     psm = psm_loader(model, "400006")
     q, v, a = random_states(psm, rng, 50)
-    tau_pin = inverse_dynamics(make_backend("pinocchio", psm), q, v, a)
-    poe = make_backend("poe", psm)
+    tau_pin = inverse_dynamics(psm, q, v, a)
+    poe = load_model(model, backend="poe")
     tau_poe = inverse_dynamics(poe, q, v, a)
     scale = np.abs(tau_pin).max()
     assert_close(tau_poe, tau_pin, atol=1e-8 * scale, rtol=1e-8, what=f"{model}: poe vs pinocchio")
-    assert_close(gravity_efforts(poe, q), gravity_efforts(make_backend("pinocchio", psm), q),
+    assert_close(gravity_efforts(poe, q), gravity_efforts(psm, q),
                  atol=1e-8 * scale, rtol=1e-8, what=f"{model}: poe vs pinocchio gravity")

@@ -18,7 +18,6 @@ from reduced_reference import ReducedReference
 from psm_model import load_model
 from psm_model.derivatives import JointReference, spline_rates
 from psm_model.errors import InvalidChoiceError
-from psm_model.inverse_dynamics import make_backend
 from psm_model.simulate import integrate, simulate_tracking, stage_times, step_grid
 
 AMPLITUDE = np.array([0.5, 0.4, 0.05, 1.0, 0.8, 0.8, 0.5])
@@ -99,14 +98,13 @@ def test_forward_of_inverse_returns_the_trajectory(model):
     # light wrist, and it shrinks like h^4.
     psm = load_model(model, gravity=(0.0, 0.0, 0.0))
     reference = sinusoid_reference(2.0)
-    backend = make_backend("pinocchio", psm)
-    results = simulate_tracking(psm, reference, backend)
+    results = simulate_tracking(psm, reference)
     for name, result in results.items():
         assert result.diverged_at is None
         assert_close(result.q, result.q_reference, atol=5e-7, what=f"{model} {name} joints, no gravity")
         assert result.tip_position_error.max() < 5e-9, name
     coarse = np.abs(results["feedforward"].joint_error).max()
-    fine = simulate_tracking(psm, reference, backend, max_step=5e-4, controllers=("feedforward",))["feedforward"]
+    fine = simulate_tracking(psm, reference, max_step=5e-4, controllers=("feedforward",))["feedforward"]
     assert 8 < coarse / np.abs(fine.joint_error).max() < 20, "open-loop error should scale like h^4"
     assert_close(results["computed_torque"].q, results["computed_torque"].q_reference, atol=3e-9,
                  what=f"{model} computed torque, no gravity")
@@ -116,7 +114,7 @@ def test_forward_of_inverse_returns_the_trajectory(model):
 def test_computed_torque_tracks_under_gravity(model, psm_loader):
     psm = psm_loader(model, "400006")
     reference = sinusoid_reference(2.0, analytic_rates=False)
-    results = simulate_tracking(psm, reference, make_backend("pinocchio", psm))
+    results = simulate_tracking(psm, reference)
     ct, ff = results["computed_torque"], results["feedforward"]
     assert ct.tip_position_error.max() < 1e-9, ct.summary()
     assert np.abs(ct.joint_error).max() < 1e-8, ct.summary()
@@ -130,9 +128,9 @@ def test_computed_torque_tracks_under_gravity(model, psm_loader):
 
 def test_computed_torque_corrects_wrong_feedforward(full_psm):
     # Feedforward from a model whose gravity is 10 % weak: closed loop stays close.
-    weak = make_backend("pinocchio", load_model("full", gravity=(0.0, 0.0, -0.9 * 9.81)))
+    weak = load_model("full", gravity=(0.0, 0.0, -0.9 * 9.81))
     reference = sinusoid_reference(1.0)
-    results = simulate_tracking(full_psm, reference, weak)
+    results = simulate_tracking(full_psm, reference, controller_model=weak)
     ct, ff = results["computed_torque"], results["feedforward"]
     assert ct.tip_position_error.max() < 5e-4, ct.summary()
     assert ff.tip_position_error.max() > 100 * ct.tip_position_error.max(), (ff.summary(), ct.summary())
@@ -149,7 +147,7 @@ def test_computed_torque_equilibrium_with_per_joint_gains(full_psm, rng):
     weak_model = load_model("full", gravity=(0.0, 0.0, -0.9 * 9.81))
     kp = np.array([1e4, 2e4, 1e4, 3e4, 1e4, 2e4, 1e4])
     kd = 2.0 * np.sqrt(kp)
-    result = simulate_tracking(full_psm, reference, make_backend("pinocchio", weak_model), kp=kp, kd=kd,
+    result = simulate_tracking(full_psm, reference, controller_model=weak_model, kp=kp, kd=kd,
                                controllers=("computed_torque",))["computed_torque"]
     tau_ff = weak_model.gravity_torque(q_r)
     q = q_r.copy()
@@ -172,7 +170,7 @@ def test_unstable_integration_is_reported_not_raised(full_psm):
     t = np.array([0.0, 40.0])
     q_r = np.array([0.1, 0.1, 0.1, 0.0, 0.1, 0.1, 0.2])
     reference = JointReference(t, np.tile(q_r, (2, 1)), np.zeros((2, 7)), np.zeros((2, 7)))
-    result = simulate_tracking(full_psm, reference, make_backend("pinocchio", full_psm), max_step=0.05,
+    result = simulate_tracking(full_psm, reference, max_step=0.05,
                                controllers=("computed_torque",))["computed_torque"]
     assert result.diverged_at is not None and 0.0 < result.diverged_at <= 40.0
     assert len(result.t) == len(result.q) < 801
@@ -185,19 +183,18 @@ def test_unstable_integration_is_reported_not_raised(full_psm):
 
 def test_bad_gains_refused(full_psm):
     reference = sinusoid_reference(0.05)
-    backend = make_backend("pinocchio", full_psm)
     with pytest.raises(InvalidChoiceError, match="kp"):
-        simulate_tracking(full_psm, reference, backend, kp=[1.0, 2.0])
+        simulate_tracking(full_psm, reference, kp=[1.0, 2.0])
     with pytest.raises(InvalidChoiceError, match="kd"):
-        simulate_tracking(full_psm, reference, backend, kd=-1.0)
+        simulate_tracking(full_psm, reference, kd=-1.0)
     with pytest.raises(InvalidChoiceError, match="controller"):
-        simulate_tracking(full_psm, reference, backend, controllers=("pid",))
+        simulate_tracking(full_psm, reference, controllers=("pid",))
 
 
 def test_progress_is_reported_per_controller(full_psm):
     calls = []
     reference = sinusoid_reference(0.5)
-    simulate_tracking(full_psm, reference, make_backend("pinocchio", full_psm),
+    simulate_tracking(full_psm, reference,
                       progress=lambda controller, fraction: calls.append((controller, fraction)))
     for controller in ("feedforward", "computed_torque"):
         fractions = [f for c, f in calls if c == controller]
@@ -209,13 +206,12 @@ def test_open_loop_run_reports_when_it_leaves_the_joint_limits(full_psm):
     """Feedforward alone drifts (the hanging arm is unstable); the report says when a joint
     first leaves its limits, checked here against the simulated states themselves."""
     from psm_model.derivatives import JointReference
-    from psm_model.inverse_dynamics import make_backend
     from psm_model.simulate import simulate_tracking
 
     t = np.linspace(0.0, 3.0, 61)
     q = np.tile([0.1, 0.2, 0.12, 0.0, 0.0, 0.0, 0.0], (len(t), 1))  # hold still
     reference = JointReference(t, q, np.zeros_like(q), np.zeros_like(q))
-    runs = simulate_tracking(full_psm, reference, make_backend("pinocchio", full_psm))
+    runs = simulate_tracking(full_psm, reference)
     arm = full_psm.joint_names[:6]
     for name, run in runs.items():
         for joints in (full_psm.joint_names, arm):

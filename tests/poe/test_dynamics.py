@@ -51,7 +51,7 @@ def test_batched_rnea_on_the_full_psm_matches_pinocchio_to_1e_10(full_psm, rng):
     q, v, a = random_state(poe, rng, 2000)
     v *= 2.0
     a *= 10.0
-    expected = full_psm.rnea_batch(q, v, a)
+    expected = full_psm.rnea(q, v, a)
     tau = poe.rnea(q, v, a)
     # relative to each sample's largest effort
     scale = np.maximum(np.abs(expected).max(axis=1, keepdims=True), 1e-3)
@@ -115,7 +115,7 @@ def test_mass_matrix_is_symmetric_positive_definite_and_agrees_with_rne(model, t
     assert_close(poe.kinetic_energy(q, v), 0.5 * np.einsum("ni,nij,nj->n", v, M, v), atol=1e-12 * _scale(M),
                  what="kinetic energy")
     # h = C v + g, and RNE inverts forward dynamics
-    assert_close(poe.coriolis_torque(q, v) + poe.gravity_torque(q), poe.nonlinear_effects(q, v),
+    assert_close(np.einsum("nij,nj->ni", poe.coriolis_matrix(q, v), v) + poe.gravity_torque(q), poe.nonlinear_effects(q, v),
                  atol=1e-12 * _scale(poe.nonlinear_effects(q, v)),
                  what="C v + g = h")
     tau = poe.rnea(q, v, a)

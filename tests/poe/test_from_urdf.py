@@ -12,10 +12,10 @@ import pytest
 from helpers import assert_close
 from poe.support import assert_scaled, poe_psm
 from psm_model import DescriptionError, PsmModel
+from psm_model.constants import PSM_JOINTS
 from psm_model.poe import PoeModel
 from psm_model.poe.from_urdf import build_tree, load_urdf
 
-PSM_JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw", "jaw")
 
 
 @pytest.mark.parametrize("model", ["full", "simplified"])
@@ -63,7 +63,7 @@ def test_official_dvrk_urdf_with_continuous_mimics_matches_pinocchio(official_ur
     assert set(poe.link_names) == set(reference.link_names)
     q = reference.random_configuration(rng, 3)
     for k in range(len(q)):
-        for link, pose in reference.frame_placements(q[k]).items():
+        for link, pose in reference.link_poses(q[k]).items():
             assert_scaled(poe.forward_kinematics(q[k], link), pose, what=f"official {link}")
         assert_scaled(poe.frame_jacobian(q[k], "PSM1_tool_tip_link", "WORLD"),
                       reference.frame_jacobian(q[k], "PSM1_tool_tip_link", "WORLD"), what="official tip Jacobian")

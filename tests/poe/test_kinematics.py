@@ -107,7 +107,7 @@ def test_every_psm_link_pose_matches_pinocchio(model, tool, psm_loader, rng):
     assert set(reference.link_names) == set(poe.link_names)
     recursion = poe.link_poses(q)
     for k in range(len(q)):
-        expected = reference.frame_placements(q[k])
+        expected = reference.link_poses(q[k])
         for link, pose in expected.items():
             assert_scaled(poe.forward_kinematics(q[k], link), pose, what=f"{model}/{tool} {link} pose, sample {k}")
             assert_close(recursion[link][k], pose, atol=1e-12, what=f"{link} tree recursion, sample {k}")

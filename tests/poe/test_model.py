@@ -7,7 +7,7 @@ import pytest
 
 from helpers import assert_close
 from poe.support import poe_psm
-from psm_model import DimensionError, InvalidChoiceError, UnknownFrameError, UnknownJointError
+from psm_model import DimensionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError
 from psm_model.poe import PoeModel
 
 
@@ -51,9 +51,9 @@ def test_bad_inputs_give_one_line_errors():
     poe = poe_psm("full", "400006")
     with pytest.raises(DimensionError, match=r"q must have shape \(7,\)"):
         poe.forward_kinematics(np.zeros(6))
-    with pytest.raises(DimensionError, match="non-finite"):
+    with pytest.raises(InvalidValueError, match="non-finite"):
         poe.rnea(np.full(7, np.nan), np.zeros(7), np.zeros(7))
-    with pytest.raises(InvalidChoiceError, match="batch sizes"):
+    with pytest.raises(DimensionError, match="batches of one size"):
         poe.rnea(np.zeros((3, 7)), np.zeros((2, 7)), np.zeros((3, 7)))
     with pytest.raises(UnknownFrameError, match="tool_tip_link"):
         poe.forward_kinematics(np.zeros(7), "no_such_link")

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 import umsgpack
 
-from psm_model.io import ALL_JOINTS, write_csv
+from psm_model.constants import PSM_JOINTS
+from psm_model.io import write_csv
 
 #: Window size of the browser screenshots [px].
 WINDOW = (640, 480)
@@ -43,7 +44,7 @@ def sinusoidal_joints(duration: float = 3.0, rate: float = 50.0):
 
 def write_joints(path: Path, t, q, jaw: bool = True) -> Path:
     """A joints CSV (psm-ik output format) at ``path``."""
-    columns = ALL_JOINTS if jaw else ALL_JOINTS[:-1]
+    columns = PSM_JOINTS if jaw else PSM_JOINTS[:-1]
     return write_csv(path, ("t",) + columns, np.column_stack([t, np.asarray(q)[:, :len(columns)]]))
 
 
