@@ -8,8 +8,10 @@ import numpy as np
 
 from psm_model.errors import DimensionError, InvalidValueError
 
-_FLOAT = np.dtype(float)
+_FLOAT = np.dtype(float)  # a singleton: builtin dtypes compare by identity
 _ZEROS: dict[int, np.ndarray] = {}
+_isfinite = math.isfinite
+_ndarray = np.ndarray
 
 
 def _all_finite(flat: np.ndarray) -> bool:
@@ -34,9 +36,12 @@ def is_sample(value, size: int) -> bool:
     A cheap test (no copy) for the single-sample calls of the models; anything else (lists,
     batches, other dtypes, non-finite entries) takes the checked path of :func:`as_batch`.
     """
-    if type(value) is not np.ndarray or value.shape != (size,) or value.dtype != _FLOAT:
+    if type(value) is not _ndarray or value.shape != (size,) or value.dtype is not _FLOAT:
         return False
-    return _all_finite(value)
+    zeros = _ZEROS.get(size)
+    if zeros is None:
+        return _all_finite(value)
+    return _isfinite(value.dot(zeros))
 
 
 def as_batches(size: int, *values_and_names) -> tuple[list[np.ndarray], bool]:
@@ -66,11 +71,12 @@ def finite_result(values: np.ndarray, what: str) -> np.ndarray:
         InvalidValueError: an entry overflowed (the inputs were finite but too large to be
             physical, e.g. velocities of 1e308).
     """
-    if not _all_finite(values.ravel()):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(values))[0])
-        where = f" (sample {bad[0]})" if values.ndim > 1 else ""
-        raise InvalidValueError(f"{what} are not finite{where}: the inputs are too large to be physical", bad)
-    return values
+    zeros = _ZEROS.get(values.size) if values.ndim == 1 else None
+    if _isfinite(values.dot(zeros)) if zeros is not None else _all_finite(values.ravel()):
+        return values
+    bad = tuple(int(i) for i in np.argwhere(~np.isfinite(values))[0])
+    where = f" (sample {bad[0]})" if values.ndim > 1 else ""
+    raise InvalidValueError(f"{what} are not finite{where}: the inputs are too large to be physical", bad)
 
 
 def as_vector(value, size: int, name: str) -> np.ndarray:

@@ -82,6 +82,8 @@ class PsmModel:
         self.source = source
         self.model = _build(urdf_text, source, mimic=True)
         self.data = self.model.createData()
+        self._nq, self._nv = self.model.nq, self.model.nv
+        self._frame_ids: dict[str, int] = {}  # name as asked -> frame id, filled by frame_id
         self.gravity = gravity
         self.threads = threads
 
@@ -126,12 +128,12 @@ class PsmModel:
     @property
     def nq(self) -> int:
         """Number of actuated joint positions."""
-        return self.model.nq
+        return self._nq
 
     @property
     def nv(self) -> int:
         """Number of actuated joint velocities."""
-        return self.model.nv
+        return self._nv
 
     @cached_property
     def joint_names(self) -> tuple[str, ...]:
@@ -163,11 +165,15 @@ class PsmModel:
         Raises:
             UnknownFrameError: no such frame; the message lists the links.
         """
+        fid = self._frame_ids.get(name) if isinstance(name, str) else None
+        if fid is not None:
+            return fid
         if not isinstance(name, str):
             raise UnknownFrameError(name, self.link_names)
         for candidate in (name, self.prefix + name):
             if self.model.existFrame(candidate):
-                return self.model.getFrameId(candidate)
+                fid = self._frame_ids[name] = self.model.getFrameId(candidate)
+                return fid
         raise UnknownFrameError(name, self.link_names)
 
     def joint_index(self, name: str) -> int:
@@ -272,7 +278,7 @@ class PsmModel:
         """
         fid = self.frame_id(frame)
         model, data = self.model, self.data
-        if is_sample(q, self.nq):
+        if is_sample(q, self._nq):
             pin.forwardKinematics(model, data, q)
             return pin.updateFramePlacement(model, data, fid).homogeneous
         batch, single = as_batch(q, self.nq, "q")
@@ -304,7 +310,7 @@ class PsmModel:
         ref = self._reference(reference)
         fid = self.frame_id(frame)
         model, data = self.model, self.data
-        if is_sample(q, self.nq):
+        if is_sample(q, self._nq):
             return pin.computeFrameJacobian(model, data, q, fid, ref)
         batch, single = as_batch(q, self.nq, "q")
         out = np.empty((len(batch), 6, self.nv))
@@ -371,7 +377,7 @@ class PsmModel:
         Raises:
             InvalidValueError: the efforts overflow (rates too large to be physical).
         """
-        n = self.nv
+        n = self._nv
         if is_sample(q, n) and is_sample(v, n) and is_sample(a, n):
             return finite_result(pin.rnea(self.model, self.data, q, v, a).copy(), "rnea efforts")
         (qb, vb, ab), single = as_batches(n, (q, "q"), (v, "v"), (a, "a"))
@@ -396,26 +402,29 @@ class PsmModel:
         return cached[2]
 
     def _mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        M = pin.crba(self.model, self.data, q, pin.Convention.WORLD).copy()
-        lower = self._lower_indices
-        M[lower] = M.T[lower]  # crba fills the upper triangle only
+        M = pin.crba(self.model, self.data, q, pin.Convention.WORLD)  # a new array (the binding copies)
+        lower, upper = self._triangle_indices
+        flat = M.reshape(-1)  # a view: M is C-contiguous
+        flat[lower] = flat[upper]  # crba fills the upper triangle only
         return M
 
     def mass_matrix(self, q) -> np.ndarray:
         """Joint-space inertia M(q), symmetric (CRBA with ``pin.Convention.WORLD``): (nv, nv) or (N, nv, nv)."""
-        if is_sample(q, self.nq):
+        if is_sample(q, self._nq):
             return self._mass_matrix(q)
         batch, single = as_batch(q, self.nq, "q")
         out = np.array([self._mass_matrix(qk) for qk in batch]).reshape(len(batch), self.nv, self.nv)
         return out[0] if single else out
 
     @cached_property
-    def _lower_indices(self):
-        return np.tril_indices(self.nv, -1)
+    def _triangle_indices(self) -> tuple[np.ndarray, np.ndarray]:
+        """Flat indices of the strict lower triangle of an nv x nv matrix and of their mirrors."""
+        rows, columns = np.tril_indices(self.nv, -1)
+        return rows * self.nv + columns, columns * self.nv + rows
 
     def gravity_torque(self, q) -> np.ndarray:
         """Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv)."""
-        if is_sample(q, self.nq):
+        if is_sample(q, self._nq):
             return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
         batch, single = as_batch(q, self.nq, "q")
         out = np.array([pin.computeGeneralizedGravity(self.model, self.data, qk) for qk in batch])
@@ -424,7 +433,7 @@ class PsmModel:
 
     def nonlinear_effects(self, q, v) -> np.ndarray:
         """h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv)."""
-        n = self.nv
+        n = self._nv
         if is_sample(q, n) and is_sample(v, n):
             return finite_result(pin.nonLinearEffects(self.model, self.data, q, v).copy(), "nonlinear effects")
         (qb, vb), single = as_batches(n, (q, "q"), (v, "v"))
@@ -455,7 +464,7 @@ class PsmModel:
         Raises:
             InvalidValueError: M(q) is not positive definite (a non-physical parameter set).
         """
-        n = self.nv
+        n = self._nv
         if is_sample(q, n) and is_sample(v, n) and is_sample(tau, n):
             return self._forward_dynamics(q, v, tau)
         (qb, vb, tb), single = as_batches(n, (q, "q"), (v, "v"), (tau, "tau"))
