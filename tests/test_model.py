@@ -15,6 +15,7 @@ import pytest
 
 from helpers import assert_close
 from psm_model import DimensionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError, load_model
+from psm_model.poe.lie import log_rotation, skew
 from reduced_reference import ReducedReference
 
 MODELS = ["full", "simplified"]
@@ -32,17 +33,6 @@ def _states(psm, rng, count=STATES):
     v = rng.normal(scale=1.0, size=(count, psm.nv))
     a = rng.normal(scale=2.0, size=(count, psm.nv))
     return q, v, a
-
-
-def _skew(w):
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def _log_so3(R):
-    """Rotation vector of R (for the small rotations of finite differences)."""
-    angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))
-    axis_times_sin = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    return axis_times_sin if angle < 1e-12 else axis_times_sin * angle / np.sin(angle)
 
 
 # --------------------------------------------------------------------------- dynamics
@@ -203,11 +193,11 @@ def test_frame_jacobian_equals_finite_differences_of_fk(psm_loader, model, rng):
             for i, e in enumerate(np.eye(7)):
                 plus, minus = psm.forward_kinematics(q + h * e, frame), psm.forward_kinematics(q - h * e, frame)
                 numeric[:3, i] = (plus[:3, 3] - minus[:3, 3]) / (2 * h)
-                numeric[3:, i] = _log_so3(plus[:3, :3] @ minus[:3, :3].T) / (2 * h)
+                numeric[3:, i] = log_rotation(plus[:3, :3] @ minus[:3, :3].T) / (2 * h)
             pose = psm.forward_kinematics(q, frame)
             R, p = pose[:3, :3], pose[:3, 3]
             local = np.vstack([R.T @ numeric[:3], R.T @ numeric[3:]])
-            world = np.vstack([numeric[:3] + _skew(p) @ numeric[3:], numeric[3:]])
+            world = np.vstack([numeric[:3] + skew(p) @ numeric[3:], numeric[3:]])
             for reference, expected in (("LOCAL_WORLD_ALIGNED", numeric), ("LOCAL", local), ("WORLD", world)):
                 assert_close(psm.frame_jacobian(q, frame, reference), expected, atol=1e-8,
                              what=f"{model} {frame} {reference} J vs differences of FK")

@@ -39,10 +39,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from psm_model.constants import PSM_JOINTS
-
 from psm_model.errors import InvalidChoiceError
 from psm_model.poe import kinematics
-from psm_model.poe.lie import adjoint, inverse_transform, spatial_inertia
+from psm_model.poe.lie import adjoint, inverse_transform, make_transform, spatial_inertia
 from psm_model.poe.tree import RigidBodyTree
 
 #: The report's lengths (section 3.1.3), [m].
@@ -80,13 +79,6 @@ _COMMON_SCREWS = (
     (0.0, 0.0, -1.0, 0.0, 0.0, 0.0),
     (-1.0, 0.0, 0.0, 0.0, -0.0156, 0.0),
 )
-
-
-def _pose(rotation, position) -> np.ndarray:
-    out = np.eye(4)
-    out[:3, :3] = rotation
-    out[:3, 3] = position
-    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,7 +136,7 @@ def simplified_model() -> ReportModel:
     """Section 3.1.2: S and M as printed (S7 repeats S6, the jaw about the wrist-yaw axis)."""
     wrist_yaw = (0.0, -1.0, 0.0, 0.0065, 0.0, 0.0)
     screws = np.array(_COMMON_SCREWS + (wrist_yaw, wrist_yaw))
-    home = _pose([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]], [0.0, 0.0, L_RCC - L_TOOL - L_PITCH2YAW])
+    home = make_transform([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]], [0.0, 0.0, L_RCC - L_TOOL - L_PITCH2YAW])
     return ReportModel(name="simplified", screws=screws, home=home)
 
 
@@ -152,13 +144,13 @@ def ambf_link_frames_relative(m67_typo: bool = False) -> np.ndarray:
     """M01 .. M67 of section 3.2, (7, 4, 4); ``m67_typo`` uses M67's printed offset."""
     m67_y = -(L_PITCH2YAW / 2) + L_YAW2CTRLPNT if m67_typo else -(L_PITCH2YAW / 2 + L_YAW2CTRLPNT)
     return np.array([
-        _pose([[1, 0, 0], [0, 0, -1], [0, 1, 0]], [0, 0, 0]),
-        _pose([[0, 0, -1], [0, 1, 0], [1, 0, 0]], [0, 0, 0]),
-        _pose([[1, 0, 0], [0, 0, -1], [0, 1, 0]], [0, L_RCC / 2, 0]),
-        _pose(np.eye(3), [0, 0, (L_TOOL - L_RCC) / 2]),
-        _pose([[1, 0, 0], [0, 0, 1], [0, -1, 0]], [0, 0, 0]),
-        _pose([[0, 0, 1], [0, 1, 0], [-1, 0, 0]], [0, -(L_TOOL + L_PITCH2YAW) / 2, 0]),
-        _pose([[0, 1, 0], [0, 0, -1], [-1, 0, 0]], [0, m67_y, 0]),
+        make_transform([[1, 0, 0], [0, 0, -1], [0, 1, 0]], [0, 0, 0]),
+        make_transform([[0, 0, -1], [0, 1, 0], [1, 0, 0]], [0, 0, 0]),
+        make_transform([[1, 0, 0], [0, 0, -1], [0, 1, 0]], [0, L_RCC / 2, 0]),
+        make_transform(np.eye(3), [0, 0, (L_TOOL - L_RCC) / 2]),
+        make_transform([[1, 0, 0], [0, 0, 1], [0, -1, 0]], [0, 0, 0]),
+        make_transform([[0, 0, 1], [0, 1, 0], [-1, 0, 0]], [0, -(L_TOOL + L_PITCH2YAW) / 2, 0]),
+        make_transform([[0, 1, 0], [0, 0, -1], [-1, 0, 0]], [0, m67_y, 0]),
     ], dtype=float)
 
 
@@ -179,7 +171,7 @@ def ambf_model(wrist_yaw_typo: bool = False, m67_typo: bool = False, jaw_axis: s
     wrist_yaw = (0.0, -1.0, 0.0, 0.065 if wrist_yaw_typo else 0.0065, 0.0, 0.0)
     jaw = (0.0, 0.0, -1.0, 0.0, 0.0, 0.0) if jaw_axis == "tool" else (0.0, -1.0, 0.0, 0.0065, 0.0, 0.0)
     screws = np.array(_COMMON_SCREWS + (wrist_yaw, jaw))
-    home = _pose([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+    home = make_transform([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
                  [0.0, 0.0, L_RCC - L_TOOL - L_PITCH2YAW - L_YAW2CTRLPNT])
     inertias = np.array([spatial_inertia(m, np.zeros(3), inertia_scale * np.diag(d))
                          for m, d in zip(MASSES, INERTIA_DIAGONALS)])

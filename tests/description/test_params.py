@@ -19,6 +19,7 @@ from dh_reference import dh_frames
 from helpers import assert_close
 from psm_model import InvalidChoiceError, ParameterSetError, available_parameter_sets, load_model, load_parameter_set
 from psm_model.description import PARAMETER_LINKS, urdf_directory
+from psm_model.poe.lie import make_transform
 
 RBE501_YAML = urdf_directory() / "params" / "rbe501.yaml"
 
@@ -36,24 +37,17 @@ G_DIAGONALS_SCALED = [  # x10 model units: divide by 10^2 for SI at real scale
 ]
 
 
-def _pose(rotation, position):
-    out = np.eye(4)
-    out[:3, :3] = rotation
-    out[:3, 3] = position
-    return out
-
-
 def _report_frames(m67_as_printed=False):
     """M01 .. M67 of section 3.2; M67's y entry corrected unless ``m67_as_printed``."""
     m67_y = (-(L_PITCH2YAW / 2) + L_YAW2CTRLPNT) if m67_as_printed else -(L_PITCH2YAW / 2 + L_YAW2CTRLPNT)
     return [
-        _pose([[1, 0, 0], [0, 0, -1], [0, 1, 0]], [0, 0, 0]),
-        _pose([[0, 0, -1], [0, 1, 0], [1, 0, 0]], [0, 0, 0]),
-        _pose([[1, 0, 0], [0, 0, -1], [0, 1, 0]], [0, L_RCC / 2, 0]),
-        _pose(np.eye(3), [0, 0, (L_TOOL - L_RCC) / 2]),
-        _pose([[1, 0, 0], [0, 0, 1], [0, -1, 0]], [0, 0, 0]),
-        _pose([[0, 0, 1], [0, 1, 0], [-1, 0, 0]], [0, -(L_TOOL + L_PITCH2YAW) / 2, 0]),
-        _pose([[0, 1, 0], [0, 0, -1], [-1, 0, 0]], [0, m67_y, 0]),
+        make_transform([[1, 0, 0], [0, 0, -1], [0, 1, 0]], [0, 0, 0]),
+        make_transform([[0, 0, -1], [0, 1, 0], [1, 0, 0]], [0, 0, 0]),
+        make_transform([[1, 0, 0], [0, 0, -1], [0, 1, 0]], [0, L_RCC / 2, 0]),
+        make_transform(np.eye(3), [0, 0, (L_TOOL - L_RCC) / 2]),
+        make_transform([[1, 0, 0], [0, 0, 1], [0, -1, 0]], [0, 0, 0]),
+        make_transform([[0, 0, 1], [0, 1, 0], [-1, 0, 0]], [0, -(L_TOOL + L_PITCH2YAW) / 2, 0]),
+        make_transform([[0, 1, 0], [0, 0, -1], [-1, 0, 0]], [0, m67_y, 0]),
     ]
 
 
