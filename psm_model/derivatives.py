@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import BPoly, make_interp_spline
 
-from psm_model.errors import DimensionError
+from psm_model.errors import DimensionError, InvalidValueError
 
 #: Degree of the interpolating spline used to derive rates from positions.
 SPLINE_DEGREE = 5
@@ -39,9 +39,9 @@ def _check_samples(t, q) -> tuple[np.ndarray, np.ndarray]:
     if t.ndim != 1 or q.ndim != 2 or len(t) != len(q) or len(t) == 0:
         raise DimensionError(f"t must have shape (N,) and q (N, n) with N >= 1, got {t.shape} and {q.shape}")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(q))):
-        raise DimensionError("t and q must be finite")
+        raise InvalidValueError("t and q must be finite")
     if np.any(np.diff(t) <= 0):
-        raise DimensionError("t must increase strictly")
+        raise InvalidValueError("t must increase strictly")
     return t, q
 
 
@@ -59,7 +59,8 @@ def spline_rates(t, q) -> tuple[np.ndarray, np.ndarray]:
     Returns:
         (v, a): first and second derivatives at the samples, each (N, n), [unit/s], [unit/s^2].
     Raises:
-        DimensionError: bad shapes, non-finite values or t not strictly increasing.
+        DimensionError: bad shapes.
+        InvalidValueError: non-finite values or t not strictly increasing.
     """
     t, q = _check_samples(t, q)
     degree = spline_degree(len(t))
@@ -148,12 +149,12 @@ class JointReference:
         """q, v, a at ``times`` (within [start, end]), each (M, n).
 
         Raises:
-            DimensionError: a time outside the sampled interval.
+            InvalidValueError: a time outside the sampled interval.
         """
         times = np.asarray(times, dtype=float).reshape(-1)
         span = max(1.0, abs(self.start), abs(self.end)) * 1e-12
         if np.any(times < self.start - span) or np.any(times > self.end + span):
-            raise DimensionError(f"reference times must lie in [{self.start!r}, {self.end!r}]")
+            raise InvalidValueError(f"reference times must lie in [{self.start!r}, {self.end!r}]")
         if len(self.t) == 1:
             shape = (len(times), self.q.shape[1])
             return np.broadcast_to(self.q[0], shape).copy(), np.zeros(shape), np.zeros(shape)

@@ -97,7 +97,7 @@ def step_grid(t, max_step: float = DEFAULT_MAX_STEP) -> tuple[np.ndarray, np.nda
         (times, sample_index): the step points (M,), starting at t[0] and ending at t[-1], and
         the index in ``times`` of each sample (N,).
     Raises:
-        DimensionError: more than :data:`MAX_STEPS` steps.
+        InvalidValueError: more than :data:`MAX_STEPS` steps.
     """
     t = np.asarray(t, dtype=float)
     if not (isinstance(max_step, (int, float)) and math.isfinite(max_step) and max_step > 0):
@@ -106,7 +106,7 @@ def step_grid(t, max_step: float = DEFAULT_MAX_STEP) -> tuple[np.ndarray, np.nda
         return t.copy(), np.zeros(len(t), dtype=int)
     count = step_count(t, max_step)
     if not count <= MAX_STEPS:
-        raise DimensionError(f"{count:.4g} Runge-Kutta steps of at most {max_step:g} s over {t[-1] - t[0]:g} s: "
+        raise InvalidValueError(f"{count:.4g} Runge-Kutta steps of at most {max_step:g} s over {t[-1] - t[0]:g} s: "
                              f"more than {MAX_STEPS}; use a larger step")
     dt = np.diff(t)
     counts = np.maximum(1, np.ceil(dt / max_step * (1 - 1e-12)).astype(int))

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from psm_model.errors import DimensionError, InvalidChoiceError
+from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
 
 #: Tip orientation at zero joints in rcm_link (columns: tip x, y, z axes): the tool points
 #: down -z. The default orientation of every path.
@@ -138,11 +138,12 @@ def quintic_coefficients(t0: float, tf: float, start, end, start_velocity=0.0, e
         (6, n) coefficients (a0 first).
 
     Raises:
-        DimensionError: tf <= t0, non-finite values, or boundary values of different sizes.
+        DimensionError: boundary values of different sizes.
+        InvalidValueError: tf <= t0 or non-finite values.
     """
     t0, tf = float(t0), float(tf)
     if not (math.isfinite(t0) and math.isfinite(tf) and tf > t0):
-        raise DimensionError(f"quintic needs finite times with tf > t0, got t0={t0!r}, tf={tf!r}")
+        raise InvalidValueError(f"quintic needs finite times with tf > t0, got t0={t0!r}, tf={tf!r}")
     try:
         values = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (
             start, start_velocity, start_acceleration, end, end_velocity, end_acceleration)))
@@ -150,7 +151,7 @@ def quintic_coefficients(t0: float, tf: float, start, end, start_velocity=0.0, e
         raise DimensionError("quintic boundary values have different sizes") from None
     rhs = np.stack(values)
     if rhs.ndim != 2 or not np.all(np.isfinite(rhs)):
-        raise DimensionError("quintic boundary values must be finite scalars or (n,) vectors")
+        raise InvalidValueError("quintic boundary values must be finite scalars or (n,) vectors")
 
     def rows(t):
         return [[1.0, t, t ** 2, t ** 3, t ** 4, t ** 5],
@@ -176,12 +177,12 @@ def sample_times(samples: int, duration: float) -> np.ndarray:
     """``samples`` equally spaced times from 0 to ``duration`` [s] (both included).
 
     Raises:
-        DimensionError: fewer than 2 samples or a non-positive duration.
+        InvalidValueError: fewer than 2 samples or a non-positive duration.
     """
     if int(samples) != samples or samples < 2:
-        raise DimensionError(f"samples must be an integer >= 2, got {samples!r}")
+        raise InvalidValueError(f"samples must be an integer >= 2, got {samples!r}")
     if not (math.isfinite(duration) and duration > 0):
-        raise DimensionError(f"duration must be positive [s], got {duration!r}")
+        raise InvalidValueError(f"duration must be positive [s], got {duration!r}")
     return np.linspace(0.0, float(duration), int(samples))
 
 
@@ -225,36 +226,39 @@ def as_orientation(orientation) -> np.ndarray:
     """A fixed tip orientation: None (home), a 3 x 3 rotation, or a quaternion (qx, qy, qz, qw).
 
     Raises:
-        DimensionError: not a rotation, or a zero or non-finite quaternion.
+        DimensionError: neither a (3, 3) matrix nor a (4,) quaternion.
+        InvalidValueError: not a rotation, or a zero or non-finite quaternion.
     """
     if orientation is None:
         return HOME_ORIENTATION.copy()
     value = np.asarray(orientation, dtype=float)
     if not np.all(np.isfinite(value)):
-        raise DimensionError("orientation has non-finite entries")
+        raise InvalidValueError("orientation has non-finite entries")
     if value.shape == (4,):
         norm = np.linalg.norm(value)
         if norm < 1e-9:
-            raise DimensionError("orientation quaternion is zero")
+            raise InvalidValueError("orientation quaternion is zero")
         return Rotation.from_quat(value / norm).as_matrix()
     if value.shape == (3, 3):
         if np.abs(value.T @ value - np.eye(3)).max() > 1e-9 or np.linalg.det(value) < 0:
-            raise DimensionError("orientation matrix is not a rotation")
+            raise InvalidValueError("orientation matrix is not a rotation")
         return value.copy()
     raise DimensionError(f"orientation must be a (3, 3) rotation or a (4,) quaternion, got shape {value.shape}")
 
 
 def _vector(value, size: int, name: str) -> np.ndarray:
     array = np.asarray(value, dtype=float)
-    if array.shape != (size,) or not np.all(np.isfinite(array)):
+    if array.shape != (size,):
         raise DimensionError(f"{name} must be {size} finite numbers, got {value!r}")
+    if not np.all(np.isfinite(array)):
+        raise InvalidValueError(f"{name} must be {size} finite numbers, got {value!r}")
     return array
 
 
 def _positive(value, name: str) -> float:
     value = float(value)
     if not (math.isfinite(value) and value > 0):
-        raise DimensionError(f"{name} must be positive, got {value!r}")
+        raise InvalidValueError(f"{name} must be positive, got {value!r}")
     return value
 
 
@@ -296,7 +300,7 @@ def crown(samples: int = 200, duration: float = 10.0, radius: float | None = Non
     c = float(sizes["depth"])
     cx, cy = _vector(center, 2, "center")
     if not (math.isfinite(b) and math.isfinite(c) and math.isfinite(theta_start) and math.isfinite(theta_end)):
-        raise DimensionError("crown parameters must be finite")
+        raise InvalidValueError("crown parameters must be finite")
     t, s, s_dot, s_ddot = time_scaling(samples, duration, timing)
     span = theta_end - theta_start
     th = theta_start + span * s
@@ -332,7 +336,7 @@ def circle(samples: int = 200, duration: float = 10.0, radius: float = 0.03, cen
     centre = _vector(center, 3, "center")
     n = _vector(normal, 3, "normal")
     if np.linalg.norm(n) < 1e-12:
-        raise DimensionError("normal must not be zero")
+        raise InvalidValueError("normal must not be zero")
     n = n / np.linalg.norm(n)
     reference = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     e1 = reference - (reference @ n) * n

@@ -5,7 +5,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from helpers import assert_close
-from psm_model import DimensionError, InvalidChoiceError
+from psm_model import DimensionError, InvalidChoiceError, InvalidValueError
 from psm_model import trajectory
 from psm_model.ik import IKStatus, solve_path
 
@@ -133,16 +133,16 @@ def test_report_crown_preset_is_partly_outside_the_pitch_limit(full_psm):
 
 
 @pytest.mark.parametrize("call,error", [
-    (lambda: trajectory.crown(samples=1), DimensionError),
-    (lambda: trajectory.crown(duration=0.0), DimensionError),
+    (lambda: trajectory.crown(samples=1), InvalidValueError),
+    (lambda: trajectory.crown(duration=0.0), InvalidValueError),
     (lambda: trajectory.crown(preset="large"), InvalidChoiceError),
     (lambda: trajectory.crown(timing="cubic"), InvalidChoiceError),
-    (lambda: trajectory.circle(radius=-0.01), DimensionError),
-    (lambda: trajectory.circle(normal=(0, 0, 0)), DimensionError),
+    (lambda: trajectory.circle(radius=-0.01), InvalidValueError),
+    (lambda: trajectory.circle(normal=(0, 0, 0)), InvalidValueError),
     (lambda: trajectory.line(start=(0, 0)), DimensionError),
-    (lambda: trajectory.line(orientation=np.diag([1.0, 1.0, -1.0])), DimensionError),
-    (lambda: trajectory.line(orientation=(0, 0, 0, 0)), DimensionError),
-    (lambda: trajectory.quintic_coefficients(1.0, 1.0, 0.0, 1.0), DimensionError),
+    (lambda: trajectory.line(orientation=np.diag([1.0, 1.0, -1.0])), InvalidValueError),
+    (lambda: trajectory.line(orientation=(0, 0, 0, 0)), InvalidValueError),
+    (lambda: trajectory.quintic_coefficients(1.0, 1.0, 0.0, 1.0), InvalidValueError),
     (lambda: trajectory.quintic_coefficients(0.0, 1.0, [0.0, 1.0], [0.0, 1.0, 2.0]), DimensionError),
 ])
 def test_bad_parameters_raise(call, error):

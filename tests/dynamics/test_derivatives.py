@@ -12,7 +12,7 @@ import pytest
 from helpers import assert_close
 
 from psm_model.derivatives import JointReference, complete_rates, spline_rates, velocity_rates
-from psm_model.errors import DimensionError
+from psm_model.errors import DimensionError, InvalidValueError
 
 # A smooth joint trajectory within the PSM limits: q = c + A sin(w t + phi), per joint.
 AMPLITUDE = np.array([0.5, 0.4, 0.05, 1.0, 0.8, 0.8, 0.5])
@@ -110,9 +110,9 @@ def test_given_rates_are_used_exactly(rng):
 
 
 def test_bad_samples_refused():
-    with pytest.raises(DimensionError, match="increase strictly"):
+    with pytest.raises(InvalidValueError, match="increase strictly"):
         spline_rates([0.0, 0.1, 0.1], np.zeros((3, 7)))
-    with pytest.raises(DimensionError, match="finite"):
+    with pytest.raises(InvalidValueError, match="finite"):
         spline_rates([0.0, 0.1, 0.2], np.array([[0.0], [np.nan], [0.0]]))
     with pytest.raises(DimensionError, match="shape"):
         spline_rates([0.0, 0.1], np.zeros((3, 7)))
@@ -160,7 +160,7 @@ def test_reference_with_given_rates_is_the_quintic_hermite():
 def test_reference_outside_the_samples_refused():
     t = np.array([0.0, 0.1, 0.2])
     reference = JointReference(t, np.zeros((3, 7)), np.zeros((3, 7)), np.zeros((3, 7)))
-    with pytest.raises(DimensionError, match="must lie in"):
+    with pytest.raises(InvalidValueError, match="must lie in"):
         reference([0.25])
     single = JointReference([0.5], np.ones((1, 7)), np.zeros((1, 7)), np.zeros((1, 7)))
     q, v, a = single([0.5])
