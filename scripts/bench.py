@@ -66,7 +66,7 @@ import numpy as np
 import pinocchio as pin
 
 import psm_model
-from psm_model import PoeModel, ik, inverse_dynamics, load_model, trajectory
+from psm_model import PoeModel, ik, load_model, trajectory
 from psm_model.cli import ArgumentParser, Progress
 from psm_model.derivatives import spline_rates
 from psm_model.inverse_dynamics import effort_profile
@@ -291,17 +291,6 @@ def tip_residuals(psm, q6: np.ndarray, targets: np.ndarray) -> tuple[float, floa
     return float(position.max()), float(orientation.max())
 
 
-def effort_model(model):
-    """What :func:`psm_model.inverse_dynamics.effort_profile` takes for a model."""
-    if hasattr(inverse_dynamics, "make_backend"):  # the API before the one-model interface
-        if isinstance(model, PoeModel):
-            backend = object.__new__(inverse_dynamics.PoeBackend)
-            backend.model = model
-            return backend
-        return inverse_dynamics.make_backend("pinocchio", model, threads=THREADS)
-    return model
-
-
 # ---------------------------------------------------------------------------------- roboticstoolbox
 def rtb_robots(psm, simplified):
     """The PSM as roboticstoolbox DHRobots from the modified-DH table, or None without the package.
@@ -365,7 +354,6 @@ def build(sizes: Sizes):
     psm = load_model("full")
     simplified = load_model("simplified")
     poe = PoeModel.from_urdf(psm.urdf_path, gravity=psm.gravity)
-    pin_efforts_model, poe_efforts_model = effort_model(psm), effort_model(poe)
     model = psm.model
     data = model.createData()  # the bare calls' own Data
     tip = model.getFrameId("tool_tip_link")
@@ -420,8 +408,8 @@ def build(sizes: Sizes):
     Qf, Vf, Af = (np.asfortranarray(x.T) for x in (Q, V, A))
     tau = np.zeros((psm.nv, n), order="F")
     pin.rneaInParallel(THREADS, pool, Qf, Vf, Af, tau)
-    pin_efforts = effort_profile(pin_efforts_model, t, Q, V, A).effort
-    poe_efforts = effort_profile(poe_efforts_model, t, Q, V, A).effort
+    pin_efforts = effort_profile(psm, t, Q, V, A).effort
+    poe_efforts = effort_profile(poe, t, Q, V, A).effort
     scale = np.abs(tau.T).max(axis=0)
     checks["id_batch_pinocchio_vs_rnea_in_parallel_max_abs"] = float(np.abs(pin_efforts - tau.T).max())
     checks["id_batch_poe_vs_pinocchio_max_relative"] = float((np.abs(poe_efforts - pin_efforts) / scale).max())
@@ -429,13 +417,13 @@ def build(sizes: Sizes):
         Benchmark("rnea_in_parallel_us_per_sample", f"pin.rneaInParallel, {THREADS} threads",
                   lambda: pin.rneaInParallel(THREADS, pool, Qf, Vf, Af, tau), n, "sample", warmup=3),
         Benchmark("id_batch_pinocchio_us_per_sample", "psm-id path, pinocchio, rates given",
-                  lambda: effort_profile(pin_efforts_model, t, Q, V, A), n, "sample", warmup=3),
+                  lambda: effort_profile(psm, t, Q, V, A), n, "sample", warmup=3),
         Benchmark("id_batch_poe_us_per_sample", "psm-id path, poe, rates given",
-                  lambda: effort_profile(poe_efforts_model, t, Q, V, A), n, "sample"),
+                  lambda: effort_profile(poe, t, Q, V, A), n, "sample"),
         Benchmark("id_batch_pinocchio_spline_us_per_sample", "psm-id path, pinocchio, spline rates",
-                  lambda: effort_profile(pin_efforts_model, t, Q), n, "sample", warmup=3),
+                  lambda: effort_profile(psm, t, Q), n, "sample", warmup=3),
         Benchmark("id_batch_poe_spline_us_per_sample", "psm-id path, poe, spline rates",
-                  lambda: effort_profile(poe_efforts_model, t, Q), n, "sample"),
+                  lambda: effort_profile(poe, t, Q), n, "sample"),
     ]
 
     # IK along a path.
@@ -580,8 +568,7 @@ def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
 def run_scaling(sizes: Sizes, progress: Progress) -> dict:
     """psm-ik and psm-id cost against trajectory length, through the library and the programs."""
     psm = load_model("full")
-    backends = {"pinocchio": effort_model(psm),
-                "poe": effort_model(PoeModel.from_urdf(psm.urdf_path, gravity=psm.gravity))}
+    backends = {"pinocchio": psm, "poe": PoeModel.from_urdf(psm.urdf_path, gravity=psm.gravity)}
     rows = []
 
     def timed(function, repeats, warmup=0):

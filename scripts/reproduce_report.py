@@ -173,55 +173,32 @@ def dynamics(full, simplified) -> dict:
     from psm_model import ik, trajectory
     from psm_model.derivatives import JointReference
     from psm_model.inverse_dynamics import effort_profile, gravity_efforts
+    from psm_model.simulate import simulate_tracking
 
-    backend, simplified_backend = _effort_model(full), _effort_model(simplified)
-    poe_backend = _effort_model(psm_model.PoeModel.from_urdf(full.urdf_path, gravity=full.gravity))
+    poe = psm_model.PoeModel.from_urdf(full.urdf_path, gravity=full.gravity)
     paths = {}
     for name in ("crown", "circle", "line"):
         path = trajectory.PATHS[name]()
         joints = ik.solve_path(full, path).raise_for_status().configurations()
-        profile = effort_profile(backend, path.t, joints)
+        profile = effort_profile(full, path.t, joints)
         reference = JointReference(path.t, joints, profile.velocity, profile.acceleration)
         paths[name] = {
             "path": path, "profile": profile,
-            "gravity": gravity_efforts(backend, joints),
-            "simplified": effort_profile(simplified_backend, path.t, joints).effort,
-            "poe": effort_profile(poe_backend, path.t, joints).effort,
-            "simulation": _simulate_tracking(full, reference),
+            "gravity": gravity_efforts(full, joints),
+            "simplified": effort_profile(simplified, path.t, joints).effort,
+            "poe": effort_profile(poe, path.t, joints).effort,
+            "simulation": simulate_tracking(full, reference),
         }
     weightless = psm_model.load_model("full", gravity=(0.0, 0.0, 0.0))
-    weightless_backend = _effort_model(weightless)
     line = paths["line"]
-    profile = effort_profile(weightless_backend, line["path"].t, line["profile"].q)
+    profile = effort_profile(weightless, line["path"].t, line["profile"].q)
     reference = JointReference(line["path"].t, profile.q, profile.velocity, profile.acceleration)
-    open_loop = _simulate_tracking(weightless, reference, controllers=("feedforward",))
+    open_loop = simulate_tracking(weightless, reference, controllers=("feedforward",))
     home = np.array([*ik.HOME_CONFIGURATION, 0.0])  # the iterative IK's first seed, jaw closed
     return {"paths": paths, "weightless_line": open_loop["feedforward"],
-            "gravity_home": {"q": home, "full": gravity_efforts(backend, home[None])[0],
-                             "simplified": gravity_efforts(simplified_backend, home[None])[0],
+            "gravity_home": {"q": home, "full": gravity_efforts(full, home[None])[0],
+                             "simplified": gravity_efforts(simplified, home[None])[0],
                              "full_pitch_by_body": pitch_gravity_by_body(full, home)}}
-
-
-def _effort_model(model):
-    """What psm_model.inverse_dynamics takes for a model."""
-    from psm_model import PoeModel, inverse_dynamics
-
-    if not hasattr(inverse_dynamics, "make_backend"):
-        return model
-    if isinstance(model, PoeModel):  # the API before the one-model interface
-        backend = object.__new__(inverse_dynamics.PoeBackend)
-        backend.model = model
-        return backend
-    return inverse_dynamics.make_backend("pinocchio", model)
-
-
-def _simulate_tracking(model, reference, **options):
-    from psm_model import inverse_dynamics
-    from psm_model.simulate import simulate_tracking
-
-    if not hasattr(inverse_dynamics, "make_backend"):
-        return simulate_tracking(model, reference, **options)
-    return simulate_tracking(model, reference, _effort_model(model), **options)
 
 
 def pitch_gravity_by_body(psm, q) -> dict:

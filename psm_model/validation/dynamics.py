@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from psm_model.validation import _compat
 from psm_model.validation.checks import (
     Check,
     Context,
@@ -51,14 +50,14 @@ def _efforts(ctx: Context) -> dict:
         ref = ReducedReference(psm.urdf_path, psm.joint_names, psm.gravity)
         q = psm.random_configuration(rng, n)
         v, a = rng.uniform(-1.0, 1.0, (n, nq)), rng.uniform(-5.0, 5.0, (n, nq))
-        tau = inverse_dynamics(_compat.id_model(psm), q, v, a)
+        tau = inverse_dynamics(psm, q, v, a)
         err["pin"] = max(err["pin"], worst_relative_one(tau, [ref.rnea(*s) for s in zip(q, v, a)]))
-        gravity = gravity_efforts(_compat.id_model(psm), q)
+        gravity = gravity_efforts(psm, q)
         err["gravity"] = max(err["gravity"], worst_relative_one(gravity, [ref.rnea(x, zero, zero) for x in q]),
                              worst_relative_one(gravity, psm.rnea(q, np.zeros_like(q), np.zeros_like(q))))
         scale = float(np.abs(tau).max())
-        err["poe"] = max(err["poe"], worst_difference(inverse_dynamics(_compat.id_model(poe), q, v, a), tau) / scale)
-        err["poe_g"] = max(err["poe_g"], worst_difference(gravity_efforts(_compat.id_model(poe), q), gravity) / scale)
+        err["poe"] = max(err["poe"], worst_difference(inverse_dynamics(poe, q, v, a), tau) / scale)
+        err["poe_g"] = max(err["poe_g"], worst_difference(gravity_efforts(poe, q), gravity) / scale)
     return err
 
 
@@ -81,10 +80,11 @@ def _forward_of_inverse(ctx: Context) -> dict:
     """forward(inverse(tau)) without gravity, analytic rates: open loop and computed torque."""
     import psm_model
     from psm_model.derivatives import JointReference
+    from psm_model.simulate import simulate_tracking
 
     t = np.arange(0.0, 2.0 + 0.005, 0.01)
     reference = JointReference(t, *sinusoid(t, np.full(7, 0.3)))
-    runs = _compat.simulate_tracking(psm_model.load_model("full", gravity=(0.0, 0.0, 0.0)), reference)
+    runs = simulate_tracking(psm_model.load_model("full", gravity=(0.0, 0.0, 0.0)), reference)
     ff, ct = runs["feedforward"], runs["computed_torque"]
     return {"ff_q": worst_difference(ff.q, ff.q_reference), "ff_tip": float(ff.tip_position_error.max()),
             "ct_q": worst_difference(ct.q, ct.q_reference)}
@@ -93,11 +93,12 @@ def _forward_of_inverse(ctx: Context) -> dict:
 def _under_gravity(ctx: Context) -> dict:
     """Computed torque under gravity along the sinusoid, rates from the spline."""
     from psm_model.derivatives import JointReference, spline_rates
+    from psm_model.simulate import simulate_tracking
 
     t = np.arange(0.0, 2.0 + 0.005, 0.01)
     q = sinusoid(t, np.full(7, 0.3))[0]
     reference = JointReference(t, q, *spline_rates(t, q))
-    ct = _compat.simulate_tracking(ctx.psm("full"), reference, controllers=("computed_torque",))["computed_torque"]
+    ct = simulate_tracking(ctx.psm("full"), reference, controllers=("computed_torque",))["computed_torque"]
     return {"tip": float(ct.tip_position_error.max()), "joints": float(np.abs(ct.joint_error).max())}
 
 
@@ -106,6 +107,7 @@ def _psm_ik_paths(ctx: Context) -> dict:
     from psm_model import ik, trajectory
     from psm_model.derivatives import JointReference
     from psm_model.inverse_dynamics import effort_profile
+    from psm_model.simulate import simulate_tracking
 
     full = ctx.psm("full")
     tip = orientation = 0.0
@@ -113,9 +115,9 @@ def _psm_ik_paths(ctx: Context) -> dict:
         path = trajectory.PATHS[name]()
         solution = ik.solve_path(full, path)
         solution.raise_for_status()
-        profile = effort_profile(_compat.id_model(full), path.t, solution.configurations())
+        profile = effort_profile(full, path.t, solution.configurations())
         reference = JointReference(path.t, solution.configurations(), profile.velocity, profile.acceleration)
-        ct = _compat.simulate_tracking(full, reference, controllers=("computed_torque",))["computed_torque"]
+        ct = simulate_tracking(full, reference, controllers=("computed_torque",))["computed_torque"]
         tip = max(tip, float(ct.tip_position_error.max()) if ct.diverged_at is None else np.inf)
         orientation = max(orientation, float(ct.tip_orientation_error.max()))
     return {"tip": tip, "orientation": orientation}

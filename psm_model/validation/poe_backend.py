@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from psm_model.validation import _compat
 from psm_model.robot_model import JACOBIAN_REFERENCES
 from psm_model.validation.checks import (
     VARIANTS,
@@ -207,7 +206,7 @@ def _identities(ctx: Context) -> dict:
                         / max(1.0, float(np.abs(rne).max())))
         err["ke"] = max(err["ke"], worst_difference(poe.kinetic_energy(q, v),
                                                     0.5 * np.einsum("ni,nij,nj->n", v, M, v)) / scale_M)
-        Cv = _compat.coriolis_times_v(poe, q, v)
+        Cv = np.einsum("nij,nj->ni", poe.coriolis_matrix(q, v), v)
         err["Cvg"] = max(err["Cvg"], worst_difference(Cv + g, poe.nonlinear_effects(q, v)))
         err["fd"] = max(err["fd"], worst_difference(poe.forward_dynamics(q, v, poe.rnea(q, v, a)), a)
                         / max(1.0, float(np.abs(a).max())))

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from psm_model.validation import _compat
 from psm_model.validation.checks import VARIANTS, Context, at_most, check, section, worst_difference
 from psm_model.validation.dh_table import DH_LINKS, TIP_HOME_POSITION, TIP_HOME_ROTATION, TOOL_SHAFT, dh_frames
 
@@ -80,7 +79,7 @@ def _yourdfpy(ctx: Context) -> dict:
         for qk in psm.random_configuration(rng, max(5, ctx.samples // 4)):
             robot.update_cfg(qk)
             dh = max(dh, worst_difference(robot.get_transform("tool_tip_link", "rcm_link"), dh_frames(qk, tool)[-1]))
-            for link, pose in _compat.link_poses(psm, qk).items():
+            for link, pose in psm.link_poses(qk).items():
                 pin = max(pin, worst_difference(robot.get_transform(link, "rcm_link"), pose))
     return {"dh": dh, "pinocchio": pin}
 
