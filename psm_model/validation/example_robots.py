@@ -31,8 +31,8 @@ ROBOTS = {
 
 def robots_directory() -> Path:
     """The robots folder of the example-robot-data package (a data-only cmeel wheel)."""
-    return Path(metadata.distribution("example-robot-data").locate_file(
-        "cmeel.prefix/share/example-robot-data/robots"))
+    return Path(str(metadata.distribution("example-robot-data").locate_file(
+        "cmeel.prefix/share/example-robot-data/robots")))
 
 
 class PinocchioRobot:

@@ -177,9 +177,9 @@ def _rk4_power_balance(poe, rng, step=2e-4, steps=250) -> float:
         q = q + step / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
         v = v + step / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
         t += step
-    energies, powers = np.array(energies), np.array(powers)
-    dK = (energies[2:] - energies[:-2]) / (2 * step)
-    return worst_difference(dK, powers[1:-1]) / float(np.max(np.abs(powers)))
+    energy, power = np.array(energies), np.array(powers)
+    dK = (energy[2:] - energy[:-2]) / (2 * step)
+    return worst_difference(dK, power[1:-1]) / float(np.max(np.abs(power)))
 
 
 def _identities(ctx: Context) -> dict:

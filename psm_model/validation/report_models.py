@@ -76,8 +76,9 @@ def ambf_inertias(ctx: Context) -> float:
     from psm_model.poe.lie import inverse_transform, transform_inertia
 
     ours, ambf = ctx.poe("simplified"), report_models.ambf_model()
+    inertias = np.asarray(ambf.inertias)  # the AMBF model has them (the simplified one has none)
     return max(worst_difference(transform_inertia(inverse_transform(ours.home_pose(link)) @ ambf.link_frames[i],
-                                                  ambf.inertias[i]), ours.tree.inertias[i])
+                                                  inertias[i]), ours.tree.inertias[i])
                for i, link in enumerate(ours.tree.names))
 
 
