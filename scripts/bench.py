@@ -3,7 +3,7 @@
 
 Usage::
 
-    python scripts/bench.py [--json FILE] [--quick] [--scaling] [--rounds N]
+    python scripts/bench.py [--json FILE] [--quick | --check] [--single-calls] [--scaling] [--rounds N]
 
 What is timed (all on the ``full`` model, tool 400006, the rbe501 inertial set):
 
@@ -38,7 +38,8 @@ The table goes to stdout; progress goes to stderr on a terminal only.
 ``_us_per_sample`` / ``_us_per_pose`` per sample), the ratios, the targets, the checks and the
 machine, atomically. ``--quick`` uses small sizes and few rounds (a few seconds).
 ``--scaling`` adds psm-ik and psm-id cost against trajectory length (1e2 .. 1e5 samples),
-through the library and through the command-line programs. ``--check`` runs everything once
+through the library and through the command-line programs. ``--single-calls`` times only the
+single-call overheads (for iterating on them). ``--check`` runs everything once
 at tiny sizes (about a second of timing) and exits 1 when a check of what is timed fails
 (psm-id against ``pin.rneaInParallel``, PoeModel against PsmModel, IK answers through FK, each
 to the tolerance in :data:`CHECK_TOLERANCES`); speed is never a pass/fail criterion. Targets
@@ -348,8 +349,8 @@ def ik_lm_path(ets, poses: np.ndarray, q0: np.ndarray, tolerance: float):
 
 
 # ---------------------------------------------------------------------------------- main benchmark
-def build(sizes: Sizes):
-    """The benchmarks and the checks made while setting them up."""
+def build(sizes: Sizes, single_calls_only: bool = False):
+    """The benchmarks and the checks made while setting them up (only the single calls if asked)."""
     rng = np.random.default_rng(SEED)
     psm = load_model("full")
     simplified = load_model("simplified")
@@ -399,6 +400,9 @@ def build(sizes: Sizes):
         Benchmark("gravity_pinocchio_raw_us", "gravity, bare pin call",
                   lambda: pin.computeGeneralizedGravity(model, data, q)),
     ]
+
+    if single_calls_only:
+        return benchmarks, checks
 
     # psm-id's code path on a joint trajectory, and rneaInParallel on the same samples.
     n = sizes.id_samples
@@ -652,7 +656,7 @@ def format_table(benchmarks: list[Benchmark], ratios: dict, targets: dict, check
     lines.append("")
     lines.append("targets")
     for text, target in targets.items():
-        state = "n/a (roboticstoolbox not installed)" if target["met"] is None else \
+        state = "n/a (not measured in this run, or roboticstoolbox not installed)" if target["met"] is None else \
             f"{target['value']:.3f} ({'met' if target['met'] else 'MISSED'})"
         lines.append(f"  {text}: {state}")
     lines.append("")
@@ -717,6 +721,8 @@ def get_argument_parser() -> ArgumentParser:
     parser.add_argument("--scaling", action="store_true",
                         help="also measure psm-ik and psm-id against trajectory length (1e2 .. 1e5 samples)")
     parser.add_argument("--rounds", type=int, metavar="N", help="interleaved rounds (default 15; quick 3)")
+    parser.add_argument("--single-calls", action="store_true",
+                        help="time only the single-call overheads (PsmModel, PoeModel, bare pin; seconds)")
     return parser
 
 
@@ -734,7 +740,7 @@ def main(argv=None) -> int:
     machine = machine_description()
     started = time.perf_counter()
     progress.update("bench: building the models and the problems")
-    benchmarks, checks = build(sizes)
+    benchmarks, checks = build(sizes, single_calls_only=args.single_calls)
     run_interleaved(benchmarks, sizes, progress)
     progress.close()
     figures = {bench.key: bench.median for bench in benchmarks}

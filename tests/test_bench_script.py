@@ -102,6 +102,17 @@ def test_quiet_when_piped_and_the_output_written_atomically(check_run):
         assert document["machine"].get(key), f"machine description lacks {key}"
 
 
+def test_single_calls_only(tmp_path):
+    output = tmp_path / "single.json"
+    done = subprocess.run([sys.executable, str(SCRIPT), "--check", "--single-calls", "--json", str(output)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    document = json.loads(output.read_text())
+    timed = {key for key, value in document.items() if isinstance(value, float)}
+    assert timed == {key for key in REQUIRED if key.endswith("_us")}, timed
+    assert "n/a (not measured in this run" in done.stdout  # the batch and IK targets
+
+
 def test_bad_options_are_one_line_and_exit_2(tmp_path):
     target = tmp_path / "no_such_folder" / "b.json"
     for args, message in ((["--json", str(target)], "no_such_folder"), (["--rounds", "0"], "--rounds")):
