@@ -207,21 +207,19 @@ class Context:
 
     def psm(self, model: str = "full", tool: str = "400006"):
         """A cached Pinocchio-backed model of a variant (do not mutate)."""
-        return self._model("pinocchio", model, tool)
+        return self.model("pinocchio", model, tool)
 
     def poe(self, model: str = "full", tool: str = "400006"):
         """A cached hand-written (PoE / RNE) model of a variant (do not mutate)."""
-        return self._model("poe", model, tool)
+        return self.model("poe", model, tool)
 
-    def _model(self, backend: str, model: str, tool: str):
-        key = (backend, model, tool)
+    def model(self, backend: str, model: str = "full", tool: str = "400006"):
+        """A cached model of a variant from any backend :func:`psm_model.load_model` knows (do not mutate)."""
+        key = (backend, model, str(tool))
         if key not in self._models:
-            import psm_model
+            from psm_model import load_model
 
-            if backend == "poe":
-                self._models[key] = psm_model.PoeModel.from_variant(model=model, tool=tool)
-            else:
-                self._models[key] = psm_model.load_model(model, tool)
+            self._models[key] = load_model(model, str(tool), backend=backend)
         return self._models[key]
 
     @property
