@@ -12,6 +12,7 @@ import pytest
 from helpers import assert_close
 from psm_model import DimensionError, InvalidChoiceError
 from psm_model import trajectory
+from psm_model.errors import InvalidValueError
 from psm_model.ik import (IKStatus, IterativeOptions, geometry_of, pose_residuals, solve_iterative, solve_path,
                           solve_pose)
 
@@ -146,9 +147,9 @@ def test_the_reports_plain_gradient_far_phase_also_converges(full_psm, rng):
 
 @pytest.mark.parametrize("options,error", [
     (IterativeOptions(far_step="newton"), InvalidChoiceError),
-    (IterativeOptions(position_tolerance=0.0), DimensionError),
-    (IterativeOptions(max_iterations=0), DimensionError),
-    (IterativeOptions(damping=-1.0), DimensionError),
+    (IterativeOptions(position_tolerance=0.0), InvalidValueError),
+    (IterativeOptions(max_iterations=0), InvalidValueError),
+    (IterativeOptions(damping=-1.0), InvalidValueError),
 ])
 def test_bad_options_raise(full_psm, options, error):
     with pytest.raises(error):
@@ -156,11 +157,11 @@ def test_bad_options_raise(full_psm, options, error):
 
 
 def test_bad_targets_raise(full_psm):
-    with pytest.raises(DimensionError):
+    with pytest.raises(InvalidValueError):
         solve_iterative(full_psm, [[0.0, np.nan, -0.1]])
     with pytest.raises(DimensionError):
         solve_iterative(full_psm, [[0.0, 0.0, -0.1]], np.eye(3)[None].repeat(2, axis=0))
-    with pytest.raises(DimensionError, match="not a rotation"):
+    with pytest.raises(InvalidValueError, match="not a rotation"):
         solve_iterative(full_psm, [[0.0, 0.0, -0.1]], np.diag([1.0, 1.0, -1.0]))
     with pytest.raises(InvalidChoiceError):
         solve_path(geometry_of(full_psm), trajectory.crown(samples=5), method="iterative")
