@@ -14,133 +14,19 @@ Quick use::
 Targets are tool-tip poses or positions in ``rcm_link``; see :func:`solve_path`.
 :func:`joint_path` adds the joint velocities and accelerations of a Cartesian path (through
 the tip Jacobian), e.g. as a reference trajectory for inverse dynamics.
+:func:`solve_iterative` also solves for another frame or on any RobotModel.
+
+This package only re-exports; each concept has its module: :mod:`~psm_model.ik.solve`
+(targets, method choice), :mod:`~psm_model.ik.closed_form`, :mod:`~psm_model.ik.iterative`,
+:mod:`~psm_model.ik.geometry`, :mod:`~psm_model.ik.rates`, :mod:`~psm_model.ik.result`.
 """
 
-from __future__ import annotations
-
-import weakref
-
-import numpy as np
-
-from psm_model.errors import DimensionError, InvalidChoiceError
-from psm_model.ik.closed_form import _previous_vector, pose_residuals, solve_block, solve_pose, solve_position
+from psm_model.ik.closed_form import pose_residuals, solve_pose, solve_position
 from psm_model.ik.geometry import ARM_JOINTS, HOME_CONFIGURATION, PsmGeometry
-from psm_model.ik.iterative import IterativeOptions, solve_iterative
+from psm_model.ik.iterative import MAX_ITERATIONS, MAX_ITERATIONS_LIMIT, IterativeOptions, solve_iterative
 from psm_model.ik.rates import joint_path
 from psm_model.ik.result import IKResult, IKStatus
-
-#: Method names.
-METHODS = ("closed-form", "iterative")
-MODES = ("pose", "position")
-
-_GEOMETRIES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def geometry_of(psm_or_geometry) -> PsmGeometry:
-    """The :class:`PsmGeometry` of a PsmModel (measured once per model and cached) or itself."""
-    if isinstance(psm_or_geometry, PsmGeometry):
-        return psm_or_geometry
-    try:
-        return _GEOMETRIES[psm_or_geometry]
-    except KeyError:
-        geometry = PsmGeometry.from_model(psm_or_geometry)
-        _GEOMETRIES[psm_or_geometry] = geometry
-        return geometry
-
-
-def targets_of(targets):
-    """Split targets into (t or None, positions (N, 3), rotations (N, 3, 3) or None).
-
-    Accepted: a :class:`~psm_model.trajectory.CartesianPath`, a
-    :class:`~psm_model.io.TargetPath` (quaternions), an (N, 4, 4) / (4, 4) array of poses, or
-    an (N, 3) / (3,) array of positions.
-    """
-    from scipy.spatial.transform import Rotation
-
-    t = getattr(targets, "t", None)
-    if hasattr(targets, "position"):
-        position = np.asarray(targets.position, dtype=float)
-        rotation = getattr(targets, "rotation", None)
-        if rotation is None:
-            quaternion = getattr(targets, "quaternion", None)
-            if quaternion is not None:
-                rotation = Rotation.from_quat(np.asarray(quaternion, dtype=float)).as_matrix()
-        if rotation is not None:
-            rotation = np.asarray(rotation, dtype=float)
-    else:
-        array = np.asarray(targets, dtype=float)
-        if array.shape[-2:] == (4, 4):
-            array = array.reshape(-1, 4, 4)
-            position, rotation = array[:, :3, 3], array[:, :3, :3]
-        elif array.shape[-1:] == (3,) and array.ndim <= 2:
-            position, rotation = array.reshape(-1, 3), None
-        else:
-            raise DimensionError(f"targets must be (N, 4, 4) poses or (N, 3) positions, got shape {array.shape}")
-    if position.ndim != 2 or position.shape[1] != 3:
-        raise DimensionError(f"target positions must have shape (N, 3), got {position.shape}")
-    if rotation is not None and rotation.shape != (len(position), 3, 3):
-        raise DimensionError(f"target rotations must have shape (N, 3, 3), got {rotation.shape}")
-    return (None if t is None else np.asarray(t, dtype=float)), position, rotation
-
-
-def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | None = None,
-               q_previous=None, options: IterativeOptions | None = None) -> IKResult:
-    """Solve IK for every target, keeping the solution continuous along the path.
-
-    Args:
-        psm_or_geometry: a :class:`~psm_model.model.PsmModel` (both methods) or a
-            :class:`PsmGeometry` (closed form only).
-        targets: a ``CartesianPath`` (from :mod:`psm_model.trajectory`), a ``TargetPath`` (from
-            :func:`psm_model.io.read_targets`), (N, 4, 4) poses or (N, 3) positions, in
-            rcm_link [m].
-        method: ``"closed-form"`` or ``"iterative"``; default closed form for poses,
-            iterative for positions.
-        mode: ``"pose"`` or ``"position"``; default pose when the targets have orientations.
-            Position mode on pose targets ignores the orientations.
-        q_previous: the arm joints (6,) before the first sample (roll branch and warm start);
-            default: roll principal for the closed form, :data:`HOME_CONFIGURATION` as the
-            iterative method's first seed.
-        options: tolerances and caps of the iterative method.
-
-    Returns:
-        An :class:`IKResult` with ``t`` taken from the targets when they have times. Failed
-        samples are flagged, not raised: call ``result.raise_for_status()``.
-
-    Raises:
-        InvalidChoiceError: unknown method or mode, or the iterative method without a model.
-        DimensionError: malformed targets.
-    """
-    t, position, rotation = targets_of(targets)
-    if mode is None:
-        mode = "pose" if rotation is not None else "position"
-    if mode not in MODES:
-        raise InvalidChoiceError("mode", mode, MODES)
-    if mode == "pose" and rotation is None:
-        raise DimensionError("pose IK needs target orientations; these targets have positions only")
-    if method is None:
-        method = "closed-form" if mode == "pose" else "iterative"
-    if method not in METHODS:
-        raise InvalidChoiceError("method", method, METHODS)
-    if method == "closed-form":
-        geometry = geometry_of(psm_or_geometry)
-        if mode == "pose":
-            if not (np.isfinite(position).all() and np.isfinite(rotation).all()):
-                raise DimensionError("targets have non-finite entries")
-            block = np.empty((4, 3, len(position)))
-            block[:3] = rotation.transpose(2, 1, 0)
-            block[3] = position.T
-            result = solve_block(geometry, block, _previous_vector(q_previous), path=True)
-        else:
-            result = solve_position(geometry, position, q_previous=q_previous)
-    else:
-        if isinstance(psm_or_geometry, PsmGeometry):
-            raise InvalidChoiceError("method with a PsmGeometry (the iterative method needs a PsmModel)",
-                                     method, ["closed-form"])
-        result = solve_iterative(psm_or_geometry, position, rotation if mode == "pose" else None,
-                                 q_previous=q_previous, options=options)
-    result.t = t
-    return result
-
+from psm_model.ik.solve import METHODS, MODES, geometry_of, solve_path, targets_of
 
 __all__ = [
     "ARM_JOINTS",
@@ -148,6 +34,8 @@ __all__ = [
     "IKResult",
     "IKStatus",
     "IterativeOptions",
+    "MAX_ITERATIONS",
+    "MAX_ITERATIONS_LIMIT",
     "METHODS",
     "MODES",
     "PsmGeometry",

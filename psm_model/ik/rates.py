@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from psm_model.errors import DimensionError
+from psm_model.ik.solve import solve_path
 from psm_model.trajectory import JointPath
 
 
@@ -42,8 +43,6 @@ def joint_path(psm, path, method: str | None = None, q_previous=None, jaw: float
         DimensionError: the path has no orientations, velocities or accelerations, or the
             Jacobian is singular at a sample.
     """
-    from psm_model.ik import solve_path
-
     if path.rotation is None or path.velocity is None or path.acceleration is None:
         raise DimensionError("joint rates need a pose path with velocities and accelerations")
     result = solve_path(psm, path, method=method, mode="pose", q_previous=q_previous).raise_for_status()
