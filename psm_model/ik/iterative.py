@@ -141,7 +141,7 @@ class IterativeOptions:
     record_history: bool = True
     progress: Callable[[int, int], None] | None = None
 
-    def check(self) -> "IterativeOptions":
+    def check(self) -> IterativeOptions:
         """Return self when every option is in its domain.
 
         Raises:
@@ -806,8 +806,8 @@ def solve_iterative(model, position, rotation=None, q_previous=None, options: It
             if history is not None:
                 history.append(np.zeros(0))
             continue
-        r_target = targets_r[k] if pose_mode else None
-        trace = [] if history is not None else None
+        r_target = targets_r[k] if targets_r is not None else None
+        trace: list[float] | None = [] if history is not None else None
         best = run_attempt(problem, q, p_target, r_target, trace)
         used = best.iterations
         if not best.converged and options.restarts:
@@ -827,7 +827,7 @@ def solve_iterative(model, position, rotation=None, q_previous=None, options: It
         if not best.converged:
             status[k] = IKStatus.NOT_CONVERGED
             reasons[k] = failure_reason(problem, best, used, pose_mode)
-        if trace is not None:
+        if history is not None and trace is not None:
             history.append(np.array(trace))
         if options.progress is not None:
             options.progress(k + 1, count)

@@ -136,7 +136,7 @@ class IKResult:
             out[:, self.jaw_column] = float(jaw)
         return out
 
-    def raise_for_status(self) -> "IKResult":
+    def raise_for_status(self) -> IKResult:
         """Return self when every sample succeeded.
 
         Raises:

@@ -26,7 +26,7 @@ METHODS = ("closed-form", "iterative")
 #: Mode names.
 MODES = ("pose", "position")
 
-_GEOMETRIES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_GEOMETRIES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def geometry_of(psm_or_geometry) -> PsmGeometry:
