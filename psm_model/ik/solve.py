@@ -20,6 +20,7 @@ from psm_model.ik.closed_form import solve_pose, solve_position
 from psm_model.ik.geometry import PsmGeometry
 from psm_model.ik.iterative import IterativeOptions, solve_iterative
 from psm_model.ik.result import IKResult
+from psm_model.poe.lie import make_transform
 
 #: Method names.
 METHODS = ("closed-form", "iterative")
@@ -134,11 +135,7 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
     if method == "closed-form":
         geometry = geometry_of(psm_or_geometry)
         if mode == "pose":
-            poses = np.zeros((len(position), 4, 4))
-            poses[:, :3, :3] = rotation
-            poses[:, :3, 3] = position
-            poses[:, 3, 3] = 1.0
-            result = solve_pose(geometry, poses, q_previous=q_previous, path=True)
+            result = solve_pose(geometry, make_transform(rotation, position), q_previous=q_previous, path=True)
         else:
             result = solve_position(geometry, position, q_previous=q_previous)
     else:
