@@ -296,9 +296,10 @@ def start_configuration(model, solved: np.ndarray, q_previous=None) -> np.ndarra
     Args:
         model: a RobotModel.
         solved: indices of the solved joints (:func:`solved_joints`).
-        q_previous: None (:func:`default_configuration`), a full configuration (nq,), or the
-            solved joints' values (len(solved),) [rad, m]; for the PSM's tip, the arm joints
-            (6,) or all seven joints.
+        q_previous: None (:func:`default_configuration`), a full configuration (nq,), the
+            solved joints' values (len(solved),), or, on a PSM, the six arm joints (6,)
+            [rad, m]. (When two of these lengths coincide, the full configuration wins, then
+            the solved joints.)
 
     Raises:
         DimensionError: a vector of another length.
@@ -308,16 +309,19 @@ def start_configuration(model, solved: np.ndarray, q_previous=None) -> np.ndarra
     if q_previous is None:
         return start
     seed = np.asarray(q_previous, dtype=float)
-    if seed.ndim != 1 or seed.shape[0] not in (model.nq, len(solved)):
-        sizes = sorted({len(solved), model.nq})
+    arm = len(ARM_JOINTS) if _short_names(model)[:len(ARM_JOINTS)] == ARM_JOINTS else None
+    sizes = sorted({len(solved), model.nq} | ({arm} if arm else set()))
+    if seed.ndim != 1 or seed.shape[0] not in sizes:
         raise DimensionError(f"q_previous must be a vector of {' or '.join(map(str, sizes))} joint values, "
                              f"got shape {seed.shape}")
     if not np.all(np.isfinite(seed)):
         raise InvalidValueError("q_previous has a non-finite entry")
     if seed.shape[0] == model.nq:
         start = seed.copy()
-    else:
+    elif seed.shape[0] == len(solved):
         start[solved] = seed
+    else:
+        start[:arm] = seed
     return np.clip(start, model.lower_limits, model.upper_limits)
 
 
@@ -751,9 +755,10 @@ def solve_iterative(model, position, rotation=None, q_previous=None, options: It
         position: target positions of ``frame`` in the world frame (rcm_link for the PSM),
             (N, 3) or (3,) [m].
         rotation: target orientations (N, 3, 3) or (3, 3) for pose IK; None for position-only.
-        q_previous: the first seed: the solved joints (for the PSM's tip, the arm joints
-            (6,)) or a full configuration (nq,); default :func:`default_configuration`
-            (for the PSM :data:`~psm_model.ik.geometry.HOME_CONFIGURATION`).
+        q_previous: the first seed: a full configuration (nq,), the solved joints, or on a
+            PSM the six arm joints (6,) (see :func:`start_configuration`); default
+            :func:`default_configuration` (for the PSM
+            :data:`~psm_model.ik.geometry.HOME_CONFIGURATION`).
         options: :class:`IterativeOptions`.
         frame: the frame to place (default the tool tip, ``tool_tip_link``; prefix optional).
         joints: names of the joints to solve for; default every joint that moves ``frame``
