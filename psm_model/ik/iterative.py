@@ -793,11 +793,12 @@ def solve_iterative(model, position, rotation=None, q_previous=None, options: It
     history: list[np.ndarray] | None = [] if options.record_history else None
     near_rcm = problem.psm_arm & ((targets_p * targets_p).sum(axis=1) < RCM_DISTANCE_MIN ** 2)
     q = start.copy()
+    ok_code = int(IKStatus.OK)  # (an enum member lookup per sample is not free)
 
     for k in range(count):
         if not options.warm_start:
             q = start.copy()
-        elif k >= 2 and status[k - 1] == IKStatus.OK and status[k - 2] == IKStatus.OK:
+        elif k >= 2 and status[k - 1] == ok_code and status[k - 2] == ok_code:
             # along a path, start from the linear extrapolation of the last two answers
             q = q.copy()
             q[columns] += q_out[k - 1] - q_out[k - 2]
