@@ -66,8 +66,8 @@ logger = logging.getLogger(__name__)
 
 #: The default iteration cap of one attempt (a sample may take ``1 + restarts`` attempts).
 MAX_ITERATIONS = 100
-#: The largest iteration cap accepted (:meth:`IterativeOptions.check`, ``psm-ik
-#: --max-iterations``): about 3 s of one attempt at ~30 us per iteration.
+#: The largest iteration cap accepted by :meth:`IterativeOptions.check` (a command-line
+#: option can be checked against it up front): about 3 s of one attempt at ~30 us per iteration.
 MAX_ITERATIONS_LIMIT = 100_000
 #: Default stagnation window: an attempt stops when ``|e|`` has not fallen by the relative
 #: amount :data:`STALL_DECREASE` over this many iterations (0 disables the stop).
