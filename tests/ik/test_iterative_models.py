@@ -193,3 +193,19 @@ def test_solve_path_runs_the_iterative_method_on_the_numpy_backend(rng):
     iterative = solve_path(psm("full", "poe"), path, method="iterative")
     assert closed.ok and iterative.ok
     assert_close(iterative.q, closed.q, atol=1e-8, what="poe iterative vs closed form along the crown")
+
+
+def test_a_prefixed_psm_urdf_is_still_a_psm(official_urdf, rng):
+    # the official dVRK file names its joints PSM1_yaw ...: the RCM refusal and the aimed
+    # restart seeds still apply, and the tip frame is found without its prefix
+    model = PsmModel.from_urdf(official_urdf, prefix="PSM1_")
+    assert is_psm_arm(model)
+    near = solve_iterative(model, [[0.0, 0.0, -0.0005]])
+    assert near.status.tolist() == [IKStatus.NEAR_RCM]
+    targets = reachable_targets(model, "tool_tip_link", rng, 20, min_insertion=0.05)
+    result = solve_iterative(model, targets[:, :3, 3], targets[:, :3, :3], options=COLD)
+    assert result.ok and result.joint_names[:3] == ("yaw", "pitch", "insertion")
+    achieved = model.forward_kinematics(result.configurations(), "PSM1_tool_tip_link")
+    position, orientation = pose_residuals(achieved, targets)
+    assert_close(position, 0.0, atol=RESIDUAL, what="official URDF: position [m]")
+    assert_close(orientation, 0.0, atol=RESIDUAL, what="official URDF: orientation [rad]")
