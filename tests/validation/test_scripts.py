@@ -12,6 +12,7 @@ import re
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -51,10 +52,14 @@ def test_a_script_is_a_thin_command(script):
 
 
 def test_no_issue_numbers_in_code_or_docs():
-    pattern = re.compile(r"\bissues? ?#?\d+\b|\bissue-\d+\b|(?<![\w/])#\d+\b", re.IGNORECASE)
+    # the word issue(s) or issue- followed by a number, or a hash and a number (not a quoted colour, and not
+    # another project's owner/name#number)
+    pattern = re.compile(r"\bissues? ?#?\d+\b|\bissue-\d+\b|(?<![\w/&\"'])#\d{1,4}\b", re.IGNORECASE)
     found = []
     for folder, suffixes in (("scripts", ".py"), ("psm_model", ".py"), ("docs", ".md"), ("tests", ".py")):
         for path in sorted((REPO_ROOT / folder).rglob(f"*{suffixes}")):
+            if path == Path(__file__):
+                continue
             for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
                 for match in pattern.finditer(line):
                     # other projects' issues are named with their repository: owner/name#1234
