@@ -26,7 +26,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from psm_model import load_model
+from psm_model import PsmModel
 from psm_model.cli import ArgumentParser, report_errors
 from psm_model.cli.ik import main as psm_ik
 from psm_model.io import read_joint_trajectory, write_bytes_atomically
@@ -70,15 +70,15 @@ def png_size(payload: bytes) -> tuple[int, int] | None:
 
 def render(browser: str, time: float, width: int, height: int) -> bytes:
     """The PNG of psm-ik's circle at ``time`` [s], ``width`` x ``height`` pixels."""
-    with tempfile.TemporaryDirectory(prefix="psm-readme-") as folder:
-        folder = Path(folder)
+    with tempfile.TemporaryDirectory(prefix="psm-readme-") as name:
+        folder = Path(name)
         joints = folder / "circle_joints.csv"
         with contextlib.redirect_stdout(io.StringIO()):  # psm-ik's summary line
             status = psm_ik(["circle", "-o", str(joints)])
         if status != 0:
             raise RuntimeError("psm-ik circle failed")
         trajectory = read_joint_trajectory(joints)
-        replay = prepare_replay(ArmGeometry(load_model()), trajectory, aspect=width / height)
+        replay = prepare_replay(ArmGeometry(PsmModel.from_variant()), trajectory, aspect=width / height)
         page = write_replay_html(folder / "arm.html", replay, controls=False, title="PSM")
         picture = folder / "psm_arm.png"
         command = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
@@ -98,6 +98,7 @@ def main(argv=None) -> int:
     browser = next((found for found in map(shutil.which, BROWSERS) if found), None)
     if browser is None:
         parser.error("no chromium on PATH (Debian: apt-get install chromium)")
+        return 2  # not reached: parser.error exits
     width, height = args.size
     try:
         payload = render(browser, args.time, width, height)
