@@ -22,5 +22,10 @@ ROOT_FRAME = "rcm_link"
 #: The tool-tip frame of the report and of dvrk_model (0.0102 m beyond the wrist-yaw axis).
 TIP_FRAME = "tool_tip_link"
 
+#: The dVRK controller's control point (``measured_cp``): the instrument's DH rows followed by
+#: its tool file's ``tooltip_offset`` (no 0.0102 m translation); TIP_FRAME is this frame moved
+#: 0.0102 m along its z.
+CP_FRAME = "tool_cp_link"
+
 #: Default gravity in the root (rcm_link) frame, [m/s^2].
 DEFAULT_GRAVITY: tuple[float, float, float] = (0.0, 0.0, -9.81)

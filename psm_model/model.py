@@ -91,18 +91,20 @@ class PsmModel:
         params: str | os.PathLike | None = None,
         prefix: str = "",
         gravity=DEFAULT_GRAVITY,
+        arm: str = "classic",
     ) -> "PsmModel":
         """Load the packaged PSM.
 
         Args:
             model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
-            tool: ``"400006"`` or ``"420006"``.
+            tool: a catalogued instrument part (``psm_model.TOOLS``; default ``"400006"``).
             params: inertial parameter set, by name or YAML path (default ``rbe501``).
             prefix: link and joint name prefix.
             gravity: gravity vector in rcm_link, [m/s^2].
+            arm: ``"classic"`` (default) or ``"si"``.
         """
-        path = urdf_path(model, tool, prefix, params)
-        variant = Variant.make(model, tool, prefix, params)
+        path = urdf_path(model, tool, prefix, params, arm)
+        variant = Variant.make(model, tool, prefix, params, arm)
         return cls(path.read_text(), source=str(path), urdf_file=path, variant=variant,
                    gravity=gravity, prefix=prefix)
 
@@ -426,6 +428,6 @@ def _skew(w: np.ndarray) -> np.ndarray:
 
 
 def load_model(model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
-               gravity=DEFAULT_GRAVITY) -> PsmModel:
+               gravity=DEFAULT_GRAVITY, arm: str = "classic") -> PsmModel:
     """Shorthand for :meth:`PsmModel.from_variant`."""
-    return PsmModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity)
+    return PsmModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity, arm=arm)

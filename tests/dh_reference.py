@@ -16,7 +16,7 @@ import numpy as np
 HALF_PI = np.pi / 2
 
 #: Roll-to-wrist length d of the roll row, per instrument [m].
-TOOL_SHAFT = {"400006": 0.4162, "420006": 0.4826}
+TOOL_SHAFT = {"400006": 0.4162, "420006": 0.4670}
 
 #: (alpha [rad], a [m], d [m], theta offset [rad], type) per row; d of the roll row per tool.
 DH_ROWS = (

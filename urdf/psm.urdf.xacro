@@ -1,28 +1,37 @@
 <?xml version="1.0"?>
 <!--
-  da Vinci Research Kit Classic PSM with a Large Needle Driver, for Pinocchio (mimic=True),
-  yourdfpy and any URDF consumer. Dimensions: psm_dimensions.xacro. Frames: docs/model.md.
+  da Vinci Research Kit PSM (Classic or Si arm) with any catalogued dVRK instrument, for
+  Pinocchio (mimic=True), yourdfpy and any URDF consumer. Arm dimensions: psm_dimensions.xacro;
+  instruments: instruments.yaml. Frames: docs/model.md.
 
   xacro arguments:
     model    full (parallelogram bars and carrier as joints mimicking pitch) | simplified
              (the RBE501 report's serial chain, Table 2)
-    tool     400006 (Large Needle Driver) | 420006 (Large Needle Driver Si)
+    tool     a part of instruments.yaml (default 400006, Large Needle Driver; listed by psm-urdf list-tools option)
+    arm      classic (default) | si (the PSM Si: its insertion offset and limits)
     prefix   prepended to every link and joint name (default: none)
     params   path of an inertial parameter set (YAML; default: params/rbe501.yaml)
+    instruments  path of the instrument catalogue (default: instruments.yaml beside this file;
+             psm_model's renderer passes an extract holding the one entry it renders)
 
   Link frames are the dVRK modified-DH frames; rcm_link (the root) is the DH base frame at the
-  remote centre of motion, tool_tip_link the DH tool-tip frame.
+  remote centre of motion. tool_cp_link is the dVRK controller's control point (measured_cp: the
+  instrument's DH rows followed by its tooltip_offset); tool_tip_link is tool_cp_link moved
+  L_yaw2tip = 0.0102 m along its z (the report's and dvrk_model's tool tip).
 -->
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="psm">
   <xacro:arg name="model" default="full"/>
   <xacro:arg name="tool" default="400006"/>
+  <xacro:arg name="arm" default="classic"/>
   <xacro:arg name="prefix" default=""/>
   <xacro:arg name="params" default=""/>
+  <xacro:arg name="instruments" default=""/>
 
   <xacro:include filename="psm_dimensions.xacro"/>
 
   <xacro:property name="model" value="$(arg model)"/>
   <xacro:property name="tool" value="$(arg tool)"/>
+  <xacro:property name="arm" value="$(arg arm)"/>
   <xacro:property name="prefix" value="$(arg prefix)"/>
     <xacro:property name="params_path" value="$(arg params)"/>
   <xacro:property name="params" value="${xacro.load_yaml(params_path if params_path else 'params/rbe501.yaml')}"/>
@@ -32,10 +41,24 @@
   <xacro:unless value="${model in ['full', 'simplified']}">
     <xacro:unknown_model_argument_valid_choices_are_full_simplified/>
   </xacro:unless>
-  <xacro:unless value="${str(tool) in ['400006', '420006']}">
-    <xacro:unknown_tool_argument_valid_choices_are_400006_420006/>
+  <xacro:unless value="${arm in ['classic', 'si']}">
+    ${xacro.fatal("unknown arm argument '" + arm + "'; valid choices: classic, si")}
   </xacro:unless>
-  <xacro:property name="L_tool" value="${L_tool_400006 if str(tool) == '400006' else L_tool_420006}"/>
+  <xacro:property name="instruments_path" value="$(arg instruments)"/>
+  <xacro:property name="instruments"
+                  value="${xacro.load_yaml(instruments_path if instruments_path else 'instruments.yaml')['instruments']}"/>
+  <xacro:unless value="${str(tool) in instruments}">
+    ${xacro.fatal("unknown tool argument '" + str(tool) + "'; valid choices: " + ', '.join(sorted(instruments)))}
+  </xacro:unless>
+  <xacro:property name="instrument" value="${instruments[str(tool)]}"/>
+
+  <!-- the arm's figures (psm_dimensions.xacro) -->
+  <xacro:property name="L_rcc" value="${L_rcc_si if arm == 'si' else L_rcc_classic}"/>
+  <xacro:property name="yaw_limit" value="${yaw_limit_si if arm == 'si' else yaw_limit_classic}"/>
+  <xacro:property name="pitch_lower" value="${pitch_lower_si if arm == 'si' else pitch_lower_classic}"/>
+  <xacro:property name="pitch_upper" value="${pitch_upper_si if arm == 'si' else pitch_upper_classic}"/>
+  <xacro:property name="insertion_upper" value="${insertion_upper_si if arm == 'si' else insertion_upper_classic}"/>
+  <xacro:property name="shaft_radius" value="${0.0025 if instrument['snake_like'] else 0.0042}"/>
 
   <!-- ===================== helpers ===================== -->
   <xacro:macro name="colour" params="name rgba">
@@ -106,7 +129,9 @@
       <child link="${prefix}${child}"/>
       <origin xyz="${xyz}" rpy="${rpy}"/>
       <axis xyz="0 0 1"/>
-      <limit lower="${-pitch_limit}" upper="${pitch_limit}" effort="${effort_limit}" velocity="${velocity_limit}"/>
+      <limit lower="${pitch_lower if float(multiplier) > 0 else -pitch_upper}"
+             upper="${pitch_upper if float(multiplier) > 0 else -pitch_lower}"
+             effort="${effort_limit}" velocity="${velocity_limit}"/>
       <mimic joint="${prefix}pitch" multiplier="${multiplier}" offset="0"/>
     </joint>
   </xacro:macro>
@@ -143,7 +168,7 @@
   <!-- ===================== pitch: simplified ===================== -->
   <xacro:unless value="${full}">
     <xacro:revolute name="pitch" parent="yaw_link" child="pitch_link" xyz="0 0 0"
-                    rpy="${-pi/2} ${-pi/2} 0" lower="${-pitch_limit}" upper="${pitch_limit}"/>
+                    rpy="${-pi/2} ${-pi/2} 0" lower="${pitch_lower}" upper="${pitch_upper}"/>
     <link name="${prefix}pitch_link">
       <xacro:inertial_from entry="${inertials['pitch_link']}"/>
       <!-- the pitch frame: x points back to the pivot, -y down the tool; one bar for the body -->
@@ -171,7 +196,7 @@
     <!-- the actuated pitch joint turns the back bar about its pivot -->
     <xacro:revolute name="pitch" parent="yaw_link" child="back_bar_link"
                     xyz="${pgm_A_x} ${pgm_A_y} ${pgm_A_z}" rpy="${-pi/2} ${-pi/2} 0"
-                    lower="${-pitch_limit}" upper="${pitch_limit}"/>
+                    lower="${pitch_lower}" upper="${pitch_upper}"/>
     <link name="${prefix}back_bar_link">
       <xacro:inertial_from entry="${p2}" scale="${len_back_bar / len_sum}"
                            dx="${-oA[0]}" dy="${-oA[1]}" dz="${-oA[2]}"/>
@@ -236,44 +261,106 @@
     <xacro:block xyz="0 0 0.045" size="0.05 0.07 0.09" colour="housing_white"/>
   </link>
 
-  <xacro:revolute name="roll" parent="insertion_link" child="roll_link" xyz="0 0 ${L_tool}"
-                  rpy="0 0 0" lower="${-roll_limit}" upper="${roll_limit}"/>
-  <link name="${prefix}roll_link">
-    <xacro:inertial_from entry="${inertials['roll_link']}"/>
-    <!-- the instrument shaft, from the housing down to the wrist -->
-    <xacro:rod x0="0" y0="0" z0="${-L_tool}" x1="0" y1="0" z1="-0.003" r="${shaft_radius}" colour="shaft_black"/>
-    <xacro:block xyz="0.0 0.0 ${-L_tool + 0.004}" size="0.012 0.012 0.008" colour="shaft_black"/>
-  </link>
+  <!--
+    The instrument: one joint per DH row of instruments.yaml (roll, then the wrist), each
+    Rx(alpha) Tx(a) Rz(q + theta_offset) Tz(d) = [joint origin] Rz(q): the origin is
+    xyz = (a, -sin(alpha) d, cos(alpha) d) and the rotation Rx(alpha) Rz(theta_offset). Rows with
+    "mimic" (the snake-like wrists' second pitch and yaw rows) follow their joint with
+    multiplier 1. Links are named after their joint (roll_link, wrist_pitch_link, ...); the
+    jaw turns about the last DH frame's z.
+  -->
 
-  <xacro:revolute name="wrist_pitch" parent="roll_link" child="wrist_pitch_link" xyz="0 0 0"
-                  rpy="${-pi/2} ${-pi/2} 0" lower="${-wrist_limit}" upper="${wrist_limit}"/>
-  <link name="${prefix}wrist_pitch_link">
-    <xacro:inertial_from entry="${inertials['wrist_pitch_link']}"/>
-    <xacro:rod x0="0" y0="0" z0="-0.003" x1="0" y1="0" z1="0.003" r="${shaft_radius}" colour="wrist_silver"/>
-    <xacro:rod x0="0" y0="0" z0="0" x1="${L_pitch2yaw}" y1="0" z1="0" r="0.0025" colour="wrist_silver"/>
-  </link>
+  <!-- <origin> of a rotation matrix R (nested lists, rows) and a translation: URDF rpy is
+       R = Rz(yaw) Ry(pitch) Rx(roll); at pitch = +-pi/2 only yaw - +roll is defined, roll := 0 -->
+  <xacro:macro name="origin_of" params="R x y z">
+    <xacro:property name="s31" value="${python.max(-1.0, python.min(1.0, R[2][0]))}"/>
+    <xacro:if value="${fabs(s31) &lt; 1.0 - 1e-12}">
+      <origin xyz="${x} ${y} ${z}" rpy="${atan2(R[2][1], R[2][2])} ${-asin(s31)} ${atan2(R[1][0], R[0][0])}"/>
+    </xacro:if>
+    <xacro:unless value="${fabs(s31) &lt; 1.0 - 1e-12}">
+      <origin xyz="${x} ${y} ${z}" rpy="0 ${-asin(s31)} ${atan2(-R[0][1], R[1][1])}"/>
+    </xacro:unless>
+  </xacro:macro>
 
-  <xacro:revolute name="wrist_yaw" parent="wrist_pitch_link" child="wrist_yaw_link" xyz="${L_pitch2yaw} 0 0"
-                  rpy="${-pi/2} ${-pi/2} 0" lower="${-wrist_limit}" upper="${wrist_limit}"/>
-  <link name="${prefix}wrist_yaw_link">
-    <xacro:inertial_from entry="${inertials['wrist_yaw_link']}"/>
-    <xacro:rod x0="0" y0="0" z0="-0.0025" x1="0" y1="0" z1="0.0025" r="0.003" colour="wrist_gold"/>
-    <!-- the fixed half of the jaw, along +y to the tip -->
-    <xacro:block xyz="-0.0012 ${L_yaw2tip / 2 + 0.001} 0" size="0.0016 ${L_yaw2tip} 0.003" colour="wrist_gold"/>
-  </link>
+  <!-- the rows, one per level of recursion; parent: the link the first row's joint hangs on -->
+  <xacro:macro name="instrument_rows" params="rows parent">
+    <xacro:if value="${python.len(rows) > 0}">
+      <xacro:property name="row" value="${rows[0]}"/>
+      <xacro:property name="ca" value="${cos(row['alpha'])}"/>
+      <xacro:property name="sa" value="${sin(row['alpha'])}"/>
+      <xacro:property name="ct" value="${cos(row['theta_offset'])}"/>
+      <xacro:property name="st" value="${sin(row['theta_offset'])}"/>
+      <xacro:property name="child" value="${row['joint']}_link"/>
+      <joint name="${prefix}${row['joint']}" type="revolute">
+        <parent link="${prefix}${parent}"/>
+        <child link="${prefix}${child}"/>
+        <xacro:origin_of R="${[[ct, -st, 0.0], [ca * st, ca * ct, -sa], [sa * st, sa * ct, ca]]}"
+                         x="${row['a']}" y="${-sa * row['d']}" z="${ca * row['d']}"/>
+        <axis xyz="0 0 1"/>
+        <limit lower="${row['limits'][0]}" upper="${row['limits'][1]}" effort="${effort_limit}" velocity="${velocity_limit}"/>
+        <xacro:if value="${'mimic' in row}">
+          <mimic joint="${prefix}${row['mimic']}" multiplier="1" offset="0"/>
+        </xacro:if>
+      </joint>
+      <link name="${prefix}${child}">
+        <xacro:if value="${child in inertials}">
+          <xacro:inertial_from entry="${inertials[child]}"/>
+        </xacro:if>
+        <xacro:if value="${row['joint'] == 'roll'}">
+          <!-- the instrument shaft, from the housing down to the wrist -->
+          <xacro:rod x0="0" y0="0" z0="${-row['d']}" x1="0" y1="0" z1="-0.003" r="${shaft_radius}" colour="shaft_black"/>
+          <xacro:block xyz="0.0 0.0 ${-row['d'] + 0.004}" size="0.012 0.012 0.008" colour="shaft_black"/>
+        </xacro:if>
+        <xacro:unless value="${row['joint'] == 'roll'}">
+          <xacro:rod x0="0" y0="0" z0="-0.0025" x1="0" y1="0" z1="0.0025" r="${python.min(0.003, shaft_radius)}" colour="wrist_silver"/>
+        </xacro:unless>
+        <!-- a link to the next row's origin -->
+        <xacro:if value="${python.len(rows) > 1}">
+          <xacro:property name="next" value="${rows[1]}"/>
+          <xacro:property name="nx" value="${next['a']}"/>
+          <xacro:property name="ny" value="${-sin(next['alpha']) * next['d']}"/>
+          <xacro:property name="nz" value="${cos(next['alpha']) * next['d']}"/>
+          <xacro:if value="${nx * nx + ny * ny + nz * nz > 1e-8 and row['joint'] != 'roll'}">
+            <xacro:rod x0="0" y0="0" z0="0" x1="${nx}" y1="${ny}" z1="${nz}" r="0.0015" colour="wrist_silver"/>
+          </xacro:if>
+        </xacro:if>
+        <xacro:if value="${python.len(rows) == 1}">
+          <!-- the fixed half of the jaw, from the last DH origin to the tip -->
+          <xacro:rod x0="-0.0012" y0="0" z0="0" x1="${tip_x - 0.0012}" y1="${tip_y}" z1="${tip_z}" r="0.0012" colour="wrist_gold"/>
+        </xacro:if>
+      </link>
+      <xacro:instrument_rows rows="${rows[1:]}" parent="${child}"/>
+    </xacro:if>
+  </xacro:macro>
 
-  <!-- the jaw: one body turning about the wrist-yaw axis (the report's link 7) -->
-  <xacro:revolute name="jaw" parent="wrist_yaw_link" child="jaw_link" xyz="0 0 0"
-                  rpy="0 0 0" lower="${jaw_lower}" upper="${jaw_upper}"/>
+  <!-- the control point (measured_cp) in the last DH frame, and the tip L_yaw2tip beyond it -->
+  <xacro:property name="cp" value="${instrument['tooltip_offset']}"/>
+  <xacro:property name="tip_x" value="${cp[0][3] + L_yaw2tip * cp[0][2]}"/>
+  <xacro:property name="tip_y" value="${cp[1][3] + L_yaw2tip * cp[1][2]}"/>
+  <xacro:property name="tip_z" value="${cp[2][3] + L_yaw2tip * cp[2][2]}"/>
+  <xacro:property name="rows" value="${instrument['rows']}"/>
+  <xacro:instrument_rows rows="${rows}" parent="insertion_link"/>
+  <xacro:property name="last_link" value="${rows[python.len(rows) - 1]['joint']}_link"/>
+
+  <!-- the jaw: one body turning about the last DH frame's z (the report's link 7) -->
+  <xacro:revolute name="jaw" parent="${last_link}" child="jaw_link" xyz="0 0 0"
+                  rpy="0 0 0" lower="${instrument['jaw_limits'][0]}" upper="${instrument['jaw_limits'][1]}"/>
   <link name="${prefix}jaw_link">
     <xacro:inertial_from entry="${inertials['jaw_link']}"/>
-    <xacro:block xyz="0.0012 ${L_yaw2tip / 2 + 0.001} 0" size="0.0016 ${L_yaw2tip} 0.003" colour="jaw_pink"/>
+    <xacro:rod x0="0.0012" y0="0" z0="0" x1="${tip_x + 0.0012}" y1="${tip_y}" z1="${tip_z}" r="0.0012" colour="jaw_pink"/>
   </link>
 
+  <joint name="${prefix}tool_cp" type="fixed">
+    <parent link="${prefix}${last_link}"/>
+    <child link="${prefix}tool_cp_link"/>
+    <xacro:origin_of R="${cp}" x="${cp[0][3]}" y="${cp[1][3]}" z="${cp[2][3]}"/>
+  </joint>
+  <link name="${prefix}tool_cp_link"/>
+
   <joint name="${prefix}tool_tip" type="fixed">
-    <parent link="${prefix}wrist_yaw_link"/>
+    <parent link="${prefix}tool_cp_link"/>
     <child link="${prefix}tool_tip_link"/>
-    <origin xyz="0 ${L_yaw2tip} 0" rpy="0 ${pi/2} ${pi/2}"/>
+    <origin xyz="0 0 ${L_yaw2tip}" rpy="0 0 0"/>
   </joint>
   <link name="${prefix}tool_tip_link"/>
 </robot>

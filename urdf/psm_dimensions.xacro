@@ -1,31 +1,33 @@
 <?xml version="1.0"?>
 <!--
-  Every dimension of the Classic PSM used by psm.urdf.xacro, in one place (SI units: m, rad).
+  Every arm dimension of the Classic and Si PSM used by psm.urdf.xacro, in one place (SI units: m, rad).
 
   Sources (figures only; see docs/model.md):
-    [DH]   dVRK modified-DH table: jhu-dvrk/sawIntuitiveResearchKit share/kinematic/PSM.json and
-           share/tool/LARGE_NEEDLE_DRIVER_400006.json (lengths as in the RBE501 report, 3.1.3).
-    [LIM]  dVRK controller joint limits (sawIntuitiveResearchKit), Classic PSM and LND 400006.
+    [DH]   dVRK modified-DH table: jhu-dvrk/sawIntuitiveResearchKit share/kinematic/PSM.json
+           (lengths as in the RBE501 report, 3.1.3). The instruments' rows, limits and control
+           points: instruments.yaml (every share/tool/*.json).
+    [LIM]  dVRK controller joint limits (sawIntuitiveResearchKit), Classic PSM.
+    [SI]   PSM Si arm: sawIntuitiveResearchKit share/kinematic/PSM_Si.json (same modified-DH
+           structure as the Classic, insertion offset -0.4826, its own limits).
     [PGM]  parallelogram pivots: jhu-dvrk/dvrk_model urdf/Classic/PSM_base.urdf.xacro.
 -->
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro">
 
-  <!-- [DH] lengths -->
-  <xacro:property name="L_rcc" value="0.4318"/>          <!-- RCM to instrument base at zero insertion -->
-  <xacro:property name="L_tool_400006" value="0.4162"/>  <!-- LND 400006 shaft: instrument base to wrist pitch axis -->
-  <xacro:property name="L_tool_420006" value="0.4826"/>  <!-- LND Si 420006 -->
-  <xacro:property name="L_pitch2yaw" value="0.0091"/>    <!-- wrist pitch axis to wrist yaw axis -->
-  <xacro:property name="L_yaw2tip" value="0.0102"/>      <!-- wrist yaw axis to the tool tip (control point) -->
+  <!-- [DH] arm lengths per arm (the instrument's rows come from instruments.yaml) -->
+  <xacro:property name="L_rcc_classic" value="0.4318"/>  <!-- Classic: RCM to instrument base at zero insertion (insertion d offset) -->
+  <xacro:property name="L_rcc_si" value="0.4826"/>       <!-- [SI] Si arm: insertion d offset -0.4826 -->
+  <xacro:property name="L_yaw2tip" value="0.0102"/>      <!-- tool_cp_link to tool_tip_link, along z (the report's L_yaw2CtrlPnt) -->
 
-  <!-- [LIM] joint limits (rad; insertion in m) -->
-  <xacro:property name="yaw_limit" value="1.588"/>
-  <xacro:property name="pitch_limit" value="0.925025"/>
+  <!-- [LIM] arm joint limits (rad; insertion in m); the instrument's come from instruments.yaml -->
+  <xacro:property name="yaw_limit_classic" value="1.588"/>
+  <xacro:property name="pitch_lower_classic" value="-0.925025"/>
+  <xacro:property name="pitch_upper_classic" value="0.925025"/>
+  <xacro:property name="insertion_upper_classic" value="0.240"/>
+  <xacro:property name="yaw_limit_si" value="2.964"/>          <!-- [SI] -->
+  <xacro:property name="pitch_lower_si" value="-1.265"/>       <!-- [SI] -->
+  <xacro:property name="pitch_upper_si" value="1.301"/>        <!-- [SI] -->
+  <xacro:property name="insertion_upper_si" value="0.29"/>     <!-- [SI] -->
   <xacro:property name="insertion_lower" value="0.0"/>
-  <xacro:property name="insertion_upper" value="0.240"/>
-  <xacro:property name="roll_limit" value="4.53786"/>
-  <xacro:property name="wrist_limit" value="1.39626"/>
-  <xacro:property name="jaw_lower" value="-0.698132"/>
-  <xacro:property name="jaw_upper" value="1.39626"/>
   <!-- effort and velocity: NOT the hardware's. No public source gives them per joint; these are
        the placeholders the official dvrk_model URDF declares on every joint (effort="1000"
        velocity=".4"). Nothing in psm-model enforces them. -->

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from psm_model.description.params import available_parameter_sets
-from psm_model.description.render import MODELS, TOOLS
+from psm_model.description.render import ARMS, MODELS, TOOLS
 from psm_model.errors import InputFileError, PsmModelError, UnreachableError
 
 EXIT_OK = 0
@@ -62,13 +62,23 @@ def positive_float(text: str) -> float:
     return value
 
 
+def tool_part(text: str) -> str:
+    """argparse type: a catalogued instrument part (the error lists the valid ones)."""
+    if text not in TOOLS:
+        raise argparse.ArgumentTypeError(f"unknown tool {text!r}; valid choices: {', '.join(TOOLS)}")
+    return text
+
+
 def add_model_options(parser: argparse.ArgumentParser, params: bool = True) -> None:
-    """Add --model, --tool and (optionally) --params to a parser."""
+    """Add --model, --tool, --arm and (optionally) --params to a parser."""
     group = parser.add_argument_group("model")
     group.add_argument("--model", choices=MODELS, default="full",
                        help="full: parallelogram as mimic joints; simplified: the report's serial chain (default: full)")
-    group.add_argument("--tool", choices=TOOLS, default="400006",
-                       help="instrument: 400006 Large Needle Driver, 420006 LND Si (default: 400006)")
+    group.add_argument("--tool", type=tool_part, default="400006", metavar="PART",
+                       help="instrument part number, any of the dVRK catalogue (psm-urdf --list-tools; "
+                            "default: 400006, Large Needle Driver)")
+    group.add_argument("--arm", choices=ARMS, default="classic",
+                       help="classic: the Classic PSM; si: the PSM Si (its insertion offset and limits) (default: classic)")
     if params:
         try:
             names = ", ".join(available_parameter_sets())

@@ -181,7 +181,8 @@ def main(argv=None) -> int:
     trajectory = read_joint_trajectory(args.joints)
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
-    psm = PsmModel.from_variant(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
+    psm = PsmModel.from_variant(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity,
+                                arm=args.arm)
     backend = make_backend(args.backend, psm, threads=args.threads)
     profile = effort_profile(backend, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
                              gravity_only=args.gravity_only)

@@ -132,7 +132,7 @@ def main(argv=None) -> int:
     t, position, rotation = ik.targets_of(targets)
     mode = "position" if (args.position_only or rotation is None) else "pose"
     method = args.method or ("closed-form" if mode == "pose" else "iterative")
-    psm = load_model(model=args.model, tool=args.tool)
+    psm = load_model(model=args.model, tool=args.tool, arm=args.arm)
     if args.jaw is not None:
         jaw = psm.joint_index("jaw")
         lower, upper = psm.lower_limits[jaw], psm.upper_limits[jaw]

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
                                    configure_logging, report_errors)
+from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.render import render_urdf, write_atomically
 
 PROGRAM = "psm-urdf"
@@ -19,9 +20,12 @@ def get_argument_parser() -> argparse.ArgumentParser:
         prog=PROGRAM,
         description="Render the da Vinci PSM xacro to a URDF (loads in Pinocchio with mimic=True, "
                     "yourdfpy, ROS tools). Writes to stdout unless -o is given.",
-        epilog="example: psm-urdf --model simplified --tool 420006 -o psm.urdf",
+        epilog="examples: psm-urdf --model simplified --tool 420006 -o psm.urdf; psm-urdf --arm si --tool 420093; "
+               "psm-urdf --list-tools",
     )
     add_model_options(parser)
+    parser.add_argument("--list-tools", action="store_true",
+                        help="print the catalogued instruments (part, generation, wrist, name, tool file) and exit")
     parser.add_argument("--prefix", default="", metavar="P",
                         help="prefix for every link and joint name, e.g. PSM1_ (default: none)")
     parser.add_argument("-o", "--output", type=Path, metavar="FILE",
@@ -30,19 +34,35 @@ def get_argument_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _tool_list() -> str:
+    """One line per catalogued instrument: part, generation, wrist, name, source file."""
+    lines = []
+    for part in available_instruments():
+        instrument = get_instrument(part)
+        wrist = "snake" if instrument.snake_like else "standard"
+        lines.append(f"{part:<14} {instrument.generation:<8} {wrist:<9} {instrument.name} "
+                     f"({instrument.source.rsplit('/', 1)[-1]})")
+    return "\n".join(lines) + "\n"
+
+
 @report_errors(PROGRAM)
 def main(argv=None) -> int:
     """Run ``psm-urdf``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
+    if args.list_tools:
+        sys.stdout.write(_tool_list())
+        return 0
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
-    text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params)
+    text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params, arm=args.arm)
     if args.output is None:
         sys.stdout.write(text)
     else:
         write_atomically(args.output, text)
-        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params})", file=sys.stderr)
+        arm = f", arm={args.arm}" if args.arm != "classic" else ""
+        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params}{arm})",
+              file=sys.stderr)
     return 0
 
 

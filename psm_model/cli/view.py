@@ -116,7 +116,7 @@ def main(argv=None) -> int:
 
     from psm_model.viewer import ArmGeometry, prepare_replay, write_replay_html
 
-    psm = load_model(model=args.model, tool=args.tool)
+    psm = load_model(model=args.model, tool=args.tool, arm=args.arm)
     tip = psm.forward_kinematics(trajectory.q, "tool_tip_link")[:, :3, 3]
     # meshcat draws in single precision: a tip beyond its range cannot be shown.
     first_non_finite(tip.astype(np.float32), trajectory.t, trajectory.lines, trajectory.path, "tool-tip position",

@@ -214,15 +214,33 @@ def _instrument(part: str, entry, where: str) -> Instrument:
 
 
 @lru_cache(maxsize=4)
-def _catalogue(path: Path) -> dict[str, Instrument]:
+def _document(path: Path) -> dict:
+    """The catalogue file's raw mapping (libyaml's safe loader when available: 50x faster)."""
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     try:
-        document = yaml.safe_load(path.read_text())
+        document = yaml.load(path.read_text(), Loader=loader)  # noqa: S506 - a safe loader
     except (OSError, yaml.YAMLError) as exc:
         raise DescriptionError(f"{path}: cannot read the instrument catalogue: {str(exc).splitlines()[0]}") from None
     if not isinstance(document, dict) or not isinstance(document.get("instruments"), dict):
         raise DescriptionError(f"{path}: the instrument catalogue has no 'instruments' mapping")
+    return document
+
+
+@lru_cache(maxsize=4)
+def _catalogue(path: Path) -> dict[str, Instrument]:
     return {str(part): _instrument(str(part), entry, f"{path}: instrument {part}")
-            for part, entry in document["instruments"].items()}
+            for part, entry in _document(path)["instruments"].items()}
+
+
+def catalogue_extract(part: str | int) -> str:
+    """A catalogue document (YAML text) holding the one entry ``part``, numbers unchanged.
+
+    The xacro reads the whole catalogue with PyYAML's pure-Python loader (about 0.5 s);
+    :mod:`psm_model.description.render` hands it this extract instead (same URDF, faster).
+    """
+    key = get_instrument(part).part
+    entry = _document(catalogue_path())["instruments"][key]
+    return yaml.safe_dump({"instruments": {key: entry}}, default_flow_style=None, sort_keys=False)
 
 
 def catalogue_path() -> Path:
@@ -248,5 +266,5 @@ def get_instrument(part: str | int) -> Instrument:
     return instruments[key]
 
 
-__all__ = ["CATALOGUE_FILE", "DHRow", "Instrument", "TIP_BEYOND_CP", "available_instruments", "catalogue_path",
-           "get_instrument"]
+__all__ = ["CATALOGUE_FILE", "DHRow", "Instrument", "TIP_BEYOND_CP", "available_instruments", "catalogue_extract",
+           "catalogue_path", "get_instrument"]

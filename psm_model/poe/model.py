@@ -83,19 +83,20 @@ class PoeModel:
 
     @classmethod
     def from_variant(cls, model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
-                     gravity=DEFAULT_GRAVITY) -> "PoeModel":
+                     gravity=DEFAULT_GRAVITY, arm: str = "classic") -> "PoeModel":
         """Build the packaged PSM (rendered by :func:`psm_model.description.urdf_path`).
 
         Args:
             model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
-            tool: ``"400006"`` or ``"420006"``.
+            tool: a catalogued instrument part (``psm_model.TOOLS``; default ``"400006"``).
             params: inertial parameter set, by name or YAML path (default ``rbe501``).
             prefix: link and joint name prefix.
             gravity: gravity vector in rcm_link, [m/s^2].
+            arm: ``"classic"`` (default) or ``"si"``.
         """
         from psm_model.description import urdf_path
 
-        return cls.from_urdf(urdf_path(model, tool, prefix, params), gravity=gravity, prefix=prefix)
+        return cls.from_urdf(urdf_path(model, tool, prefix, params, arm), gravity=gravity, prefix=prefix)
 
     # ------------------------------------------------------------------ names and sizes
     @property

@@ -152,7 +152,7 @@ def test_unreachable_targets_exit_3_naming_the_rows_and_write_nothing(tmp_path, 
 
 @pytest.mark.parametrize("argv,message", [
     (["crown", "--method", "newton"], "invalid choice: 'newton' (choose from 'closed-form', 'iterative')"),
-    (["crown", "--tool", "999"], "invalid choice: '999'"),
+    (["crown", "--tool", "999"], "unknown tool '999'; valid choices: 400001, 400003, 400006,"),
     (["crown", "--preset", "huge"], "invalid choice: 'huge' (choose from 'default', 'report')"),
     (["crown", "--bogus"], "unrecognized arguments: --bogus"),
     (["crown", "--samples", "many"], "invalid int value"),

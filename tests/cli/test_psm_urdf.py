@@ -78,7 +78,7 @@ def test_params_by_path(tmp_path, capsys):
 @pytest.mark.parametrize("argv, fragment", [
     (["--params", "no_such_set"], "parameter set 'no_such_set'"),
     (["--params", "/no/such/file.yaml"], "/no/such/file.yaml"),
-    (["--tool", "400007"], "--tool"),
+    (["--tool", "400008"], "--tool"),
     (["--model", "half"], "--model"),
     (["--prefix", "PSM 1"], "prefix"),
     (["--unknown"], "unrecognized arguments"),

@@ -6,40 +6,13 @@ The reference is ``../shared/reference/dvrk_instruments.json`` (sawIntuitiveRese
 
 from __future__ import annotations
 
-import json
-import math
-
 import numpy as np
 import pytest
 
-from conftest import SHARED_REFERENCE
 from helpers import assert_close
+from instrument_reference import SNAKE_PARTS, catalogue_key, exact, tool_files
 from psm_model import InvalidChoiceError
 from psm_model.description.instruments import available_instruments, get_instrument
-
-TOOL_FILES = SHARED_REFERENCE / "dvrk_instruments.json"
-SNAKE_PARTS = {"400117", "420117", "400143"}
-
-
-def tool_files() -> list[dict]:
-    """The tool files as numbers (skips the test without the reference folder)."""
-    if not TOOL_FILES.is_file():
-        pytest.skip(f"reference not available: {TOOL_FILES} (needs ../shared/reference beside the repo)")
-    return json.loads(TOOL_FILES.read_text())["instruments"]
-
-
-def catalogue_key(entry: dict) -> str:
-    return entry["part"] + ("-geared" if entry["file"].endswith("_GEARED.json") else "")
-
-
-def exact(value: float) -> float:
-    """The tool files' 1.5708 and 0.7071 as pi/2 and sqrt(1/2); other numbers unchanged."""
-    if abs(abs(value) - 1.5708) < 1e-12:
-        return math.copysign(math.pi / 2, value)
-    if abs(abs(value) - 0.7071) < 1e-12:
-        return math.copysign(math.sqrt(0.5), value)
-    return value
-
 
 def test_every_tool_file_is_catalogued_once():
     files = tool_files()

@@ -27,7 +27,7 @@ MOVING_LINKS = {
     "simplified": {"yaw_link", "pitch_link", "insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link",
                    "jaw_link"},
 }
-MASSLESS_LINKS = {"rcm_link", "base_link", "tool_tip_link"}
+MASSLESS_LINKS = {"rcm_link", "base_link", "tool_cp_link", "tool_tip_link"}
 
 
 @pytest.fixture
@@ -122,7 +122,8 @@ def test_write_atomically_keeps_ordinary_permissions(tmp_path):
 
 
 def test_invalid_variants_are_refused(empty_cache):
-    for kwargs, match in (({"model": "half"}, "full, simplified"), ({"tool": "400007"}, "400006, 420006"),
+    for kwargs, match in (({"model": "half"}, "full, simplified"), ({"tool": "400008"}, "400006, 400007, .*420093"),
+                          ({"arm": "xi"}, "classic, si"),
                           ({"prefix": "PSM 1"}, "prefix"), ({"prefix": "<x>"}, "prefix"),
                           ({"params": "no_such_set"}, "rbe501")):
         with pytest.raises(InvalidChoiceError, match=match):
@@ -187,6 +188,7 @@ def test_the_xacro_works_standalone():
     standalone = xacro.process_file(source, mappings={"model": "simplified", "tool": "420006", "prefix": "PSM2_"})
     assert standalone.toprettyxml(indent="  ") == render_urdf("simplified", "420006", prefix="PSM2_")
     for mappings, match in (({"model": "half"}, "valid_choices_are_full_simplified"),
-                            ({"tool": "1"}, "valid_choices_are_400006_420006")):
+                            ({"tool": "1"}, "unknown tool argument '1'; valid choices: 400001, .*, 420327"),
+                            ({"arm": "xi"}, "unknown arm argument 'xi'; valid choices: classic, si")):
         with pytest.raises(xacro.XacroException, match=match):
             xacro.process_file(source, mappings=mappings)

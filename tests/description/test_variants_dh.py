@@ -15,9 +15,12 @@ VARIANTS = [(model, tool) for model in ("full", "simplified") for tool in ("4000
 SAMPLES = 500
 POSE_TOL = 1e-9
 
-#: dVRK controller limits (facts file), rad / m.
-DVRK_LOWER = [-1.588, -0.925025, 0.0, -4.53786, -1.39626, -1.39626, -0.698132]
-DVRK_UPPER = [1.588, 0.925025, 0.240, 4.53786, 1.39626, 1.39626, 1.39626]
+#: dVRK controller limits, rad / m: the Classic arm (facts file) and the tool file of 400006
+#: (sawIntuitiveResearchKit share/tool/LARGE_NEEDLE_DRIVER_400006.json: roll +-4.5379, wrist
+#: +-1.3963, jaw -0.698132 .. 1.39626). The jaw of 420006 opens from -0.349066.
+DVRK_LOWER = [-1.588, -0.925025, 0.0, -4.5379, -1.3963, -1.3963, -0.698132]
+DVRK_UPPER = [1.588, 0.925025, 0.240, 4.5379, 1.3963, 1.3963, 1.39626]
+JAW_LOWER = {"400006": -0.698132, "420006": -0.349066}
 
 
 @pytest.mark.parametrize("model, tool", VARIANTS)
@@ -46,20 +49,21 @@ def test_every_dh_link_frame_equals_the_table(psm_loader, model, tool, rng):
 def test_zero_pose(psm_loader, model, tool):
     tip = psm_loader(model, tool).forward_kinematics(np.zeros(7))
     assert_close(tip[:3, :3], TIP_HOME_ROTATION, atol=1e-12, what="tip rotation at q = 0")
-    # 400006: (0, 0, -0.0037); the Si tool's longer shaft moves the tip down by 0.0664 m
+    # 400006: (0, 0, -0.0037); the S/Si tool's longer shaft moves the tip down by 0.0508 m
     expected = TIP_HOME_POSITION - [0.0, 0.0, TOOL_SHAFT[tool] - TOOL_SHAFT["400006"]]
     assert_close(tip[:3, 3], expected, atol=1e-12, what="tip position at q = 0")
     assert_close(tip[3], [0, 0, 0, 1], atol=0, what="homogeneous row")
 
 
 def test_the_si_tool_only_lengthens_the_shaft(psm_loader, rng):
-    """420006 differs from 400006 by 0.4826 - 0.4162 along the insertion axis (roll_link z)."""
+    """420006 differs from 400006 by 0.4670 - 0.4162 along the insertion axis (roll_link z)
+    (the S/Si tool files' roll d; 0.4826 is the Si arm's insertion offset, not a tool length)."""
     for model in ("full", "simplified"):
         short, long_ = psm_loader(model, "400006"), psm_loader(model, "420006")
         for qk in rng.uniform(DVRK_LOWER, DVRK_UPPER, size=(20, 7)):
             roll_short = short.forward_kinematics(qk, "roll_link")
             roll_long = long_.forward_kinematics(qk, "roll_link")
-            assert_close(roll_long[:3, 3] - roll_short[:3, 3], roll_short[:3, 2] * (0.4826 - 0.4162),
+            assert_close(roll_long[:3, 3] - roll_short[:3, 3], roll_short[:3, 2] * (0.4670 - 0.4162),
                          atol=1e-12, what=f"{model}: roll_link shift between tools")
 
 
@@ -96,7 +100,7 @@ def test_joint_names_order_and_limits(psm_loader, model, tool):
     psm = psm_loader(model, tool)
     assert psm.joint_names == PSM_JOINTS
     assert psm.nq == psm.nv == 7
-    assert_close(psm.lower_limits, DVRK_LOWER, atol=0, what="lower limits")
+    assert_close(psm.lower_limits, DVRK_LOWER[:6] + [JAW_LOWER[tool]], atol=0, what="lower limits")
     assert_close(psm.upper_limits, DVRK_UPPER, atol=0, what="upper limits")
 
 
