@@ -21,6 +21,7 @@ import numpy as np
 
 from psm_model import trajectory
 from psm_model._files import figure_png, write_bytes_atomically
+from psm_model.constants import CP_FRAME, TIP_FRAME
 from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, add_verbosity, check_outputs,
                                    configure_logging, report_errors)
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
@@ -32,6 +33,9 @@ PROGRAM = "psm-ik"
 PATH_NAMES = tuple(trajectory.PATHS)
 #: The largest --samples accepted for a generated path (each sample costs a few kB).
 MAX_SAMPLES = 1_000_000
+
+#: --frame choices and the link each names.
+FRAMES = {"tip": TIP_FRAME, "cp": CP_FRAME}
 
 #: Show progress on a terminal for runs longer than this many samples.
 PROGRESS_MIN_SAMPLES = 200
@@ -55,9 +59,15 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("-o", "--output", type=Path, metavar="FILE",
                         help="write the joints CSV here (atomically) instead of stdout")
     parser.add_argument("--method", choices=("closed-form", "iterative"),
-                        help="IK method (default: closed-form for poses, iterative for positions)")
+                        help="IK method (default: closed-form for poses, iterative for positions and for the "
+                             "snake-wrist tools 400117, 420117, 400143)")
     parser.add_argument("--position-only", action="store_true",
                         help="ignore the targets' orientations and solve for the tip position only")
+    parser.add_argument("--frame", choices=tuple(FRAMES), default="tip",
+                        help="the frame the targets are poses of: tip = tool_tip_link (the report's and dvrk_model's "
+                             "tool tip, 0.0102 m beyond the wrist-yaw axis) or cp = tool_cp_link (the dVRK controller's "
+                             "measured_cp). Default tip: the generated paths are the report's tool-tip paths, and "
+                             "earlier joint files keep their meaning")
     add_model_options(parser, params=False)
     path = parser.add_argument_group("generated paths (crown, circle, line)")
     path.add_argument("--samples", type=int, metavar="N", help="number of samples (default 200)")
@@ -131,8 +141,8 @@ def main(argv=None) -> int:
     targets, label = _load_targets(args)
     t, position, rotation = ik.targets_of(targets)
     mode = "position" if (args.position_only or rotation is None) else "pose"
-    method = args.method or ("closed-form" if mode == "pose" else "iterative")
     psm = load_model(model=args.model, tool=args.tool, arm=args.arm)
+    frame = FRAMES[args.frame]
     if args.jaw is not None:
         jaw = psm.joint_index("jaw")
         lower, upper = psm.lower_limits[jaw], psm.upper_limits[jaw]
@@ -146,10 +156,11 @@ def main(argv=None) -> int:
                                                                                force=done == total))
     started = time.perf_counter()
     try:
-        result = ik.solve_path(psm, targets, method=method, mode=mode, options=options)
+        result = ik.solve_path(psm, targets, method=args.method, mode=mode, options=options, frame=frame)
     finally:
         progress.close()
     elapsed = time.perf_counter() - started
+    method = result.method
     if not result.ok:
         rows = [int(r) for r in result.failed_rows]
         lines = getattr(targets, "lines", None)
@@ -158,7 +169,7 @@ def main(argv=None) -> int:
         raise UnreachableError(rows, reasons, total=len(position))
 
     # Residuals through Pinocchio's forward kinematics (independent of the solver's own).
-    achieved = psm.forward_kinematics(result.configurations())
+    achieved = psm.forward_kinematics(result.configurations(), frame)
     position_residual = np.linalg.norm(achieved[:, :3, 3] - position, axis=1)
     orientation_residual = None
     if mode == "pose":
@@ -177,7 +188,8 @@ def main(argv=None) -> int:
     png = _plot_png(label, position, achieved[:, :3, 3], position_residual, orientation_residual, result) \
         if args.plot is not None else None
 
-    summary = (f"{PROGRAM}: {label}: {len(position)} sample{'s' if len(position) != 1 else ''}, {method} {mode} IK, worst residual "
+    summary = (f"{PROGRAM}: {label}: {len(position)} sample{'s' if len(position) != 1 else ''}, {method} {mode} IK"
+               + (f" of {frame}" if args.frame != "tip" else "") + ", worst residual "
                f"{position_residual.max():.3g} m"
                + (f", {orientation_residual.max():.3g} rad" if orientation_residual is not None else "")
                + f" (Pinocchio FK), {elapsed * 1000:.3g} ms")

@@ -18,11 +18,12 @@ the tip Jacobian), e.g. as a reference trajectory for inverse dynamics.
 
 from __future__ import annotations
 
+import logging
 import weakref
 
 import numpy as np
 
-from psm_model.errors import DimensionError, InvalidChoiceError
+from psm_model.errors import DescriptionError, DimensionError, InvalidChoiceError
 from psm_model.ik.closed_form import _previous_vector, pose_residuals, solve_block, solve_pose, solve_position
 from psm_model.ik.geometry import ARM_JOINTS, HOME_CONFIGURATION, PsmGeometry
 from psm_model.ik.iterative import IterativeOptions, solve_iterative
@@ -33,19 +34,34 @@ from psm_model.ik.result import IKResult, IKStatus
 METHODS = ("closed-form", "iterative")
 MODES = ("pose", "position")
 
+logger = logging.getLogger(__name__)
+
 _GEOMETRIES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
-def geometry_of(psm_or_geometry) -> PsmGeometry:
-    """The :class:`PsmGeometry` of a PsmModel (measured once per model and cached) or itself."""
+def geometry_of(psm_or_geometry, frame: str = "tool_tip_link") -> PsmGeometry:
+    """The :class:`PsmGeometry` of a PsmModel for a target frame (``tool_tip_link`` or
+    ``tool_cp_link``; measured once per model and frame, cached), or the geometry itself."""
     if isinstance(psm_or_geometry, PsmGeometry):
+        if psm_or_geometry.frame != frame:
+            raise InvalidChoiceError(f"frame for a PsmGeometry measured for {psm_or_geometry.frame}", frame,
+                                     [psm_or_geometry.frame])
         return psm_or_geometry
+    cached = _GEOMETRIES.setdefault(psm_or_geometry, {})
+    if frame not in cached:
+        cached[frame] = PsmGeometry.from_model(psm_or_geometry, frame=frame)
+    return cached[frame]
+
+
+def _closed_form_fits(psm_or_geometry, frame: str) -> bool:
+    """Whether the closed form applies (False for the snake-like wrists, which the default
+    method then solves iteratively)."""
     try:
-        return _GEOMETRIES[psm_or_geometry]
-    except KeyError:
-        geometry = PsmGeometry.from_model(psm_or_geometry)
-        _GEOMETRIES[psm_or_geometry] = geometry
-        return geometry
+        geometry_of(psm_or_geometry, frame)
+    except DescriptionError as exc:
+        logger.info("closed form not applicable (%s); using the iterative method", exc)
+        return False
+    return True
 
 
 def targets_of(targets):
@@ -84,7 +100,7 @@ def targets_of(targets):
 
 
 def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | None = None,
-               q_previous=None, options: IterativeOptions | None = None) -> IKResult:
+               q_previous=None, options: IterativeOptions | None = None, frame: str = "tool_tip_link") -> IKResult:
     """Solve IK for every target, keeping the solution continuous along the path.
 
     Args:
@@ -93,7 +109,8 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
         targets: a ``CartesianPath`` (from :mod:`psm_model.trajectory`), a ``TargetPath`` (from
             :func:`psm_model.io.read_targets`), (N, 4, 4) poses or (N, 3) positions, in
             rcm_link [m].
-        method: ``"closed-form"`` or ``"iterative"``; default closed form for poses,
+        method: ``"closed-form"`` or ``"iterative"``; default closed form for poses
+            (iterative for the snake-like wrists, which the closed form does not cover),
             iterative for positions.
         mode: ``"pose"`` or ``"position"``; default pose when the targets have orientations.
             Position mode on pose targets ignores the orientations.
@@ -101,6 +118,9 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
             default: roll principal for the closed form, :data:`HOME_CONFIGURATION` as the
             iterative method's first seed.
         options: tolerances and caps of the iterative method.
+        frame: the frame the targets are poses of: ``tool_tip_link`` (the report's and
+            dvrk_model's tip) or ``tool_cp_link`` (the dVRK controller's ``measured_cp``),
+            without the model's prefix.
 
     Returns:
         An :class:`IKResult` with ``t`` taken from the targets when they have times. Failed
@@ -118,11 +138,11 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
     if mode == "pose" and rotation is None:
         raise DimensionError("pose IK needs target orientations; these targets have positions only")
     if method is None:
-        method = "closed-form" if mode == "pose" else "iterative"
+        method = "closed-form" if mode == "pose" and _closed_form_fits(psm_or_geometry, frame) else "iterative"
     if method not in METHODS:
         raise InvalidChoiceError("method", method, METHODS)
     if method == "closed-form":
-        geometry = geometry_of(psm_or_geometry)
+        geometry = geometry_of(psm_or_geometry, frame)
         if mode == "pose":
             if not (np.isfinite(position).all() and np.isfinite(rotation).all()):
                 raise DimensionError("targets have non-finite entries")
@@ -137,7 +157,7 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
             raise InvalidChoiceError("method with a PsmGeometry (the iterative method needs a PsmModel)",
                                      method, ["closed-form"])
         result = solve_iterative(psm_or_geometry, position, rotation if mode == "pose" else None,
-                                 q_previous=q_previous, options=options)
+                                 q_previous=q_previous, options=options, frame=frame)
     result.t = t
     return result
 

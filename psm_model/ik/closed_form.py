@@ -1,6 +1,9 @@
 """Closed-form inverse kinematics of the PSM (RCM + two wrist offsets), vectorised.
 
-Given the tip pose ``(R, p)`` in rcm_link (geometry in :mod:`psm_model.ik.geometry`):
+Given the pose ``(R, p)`` in rcm_link of the target frame (``tool_tip_link`` or the
+controller's ``tool_cp_link``; geometry, offsets and the frame's constant rotation E measured
+per instrument in :mod:`psm_model.ik.geometry`), first turned to the tip row's axes
+(``R E^T``; E = I except for the stapler 410298):
 
 1. the wrist-yaw axis is ``z6 = -x_tip`` and the wrist-yaw point ``P6 = p - yaw_to_tip z_tip``;
 2. the wrist-pitch point ``P5 = P6 - pitch_to_yaw x5`` lies on the shaft line through the RCM,
@@ -12,8 +15,8 @@ Given the tip pose ``(R, p)`` in rcm_link (geometry in :mod:`psm_model.ik.geomet
    wrist yaw follow from ``x5`` in frame 4 and ``x6 = -y_tip`` in frame 5.
 
 Branches: ``x5 = +u`` is the only solution unless the wrist-yaw point is within
-``pitch_to_yaw - shaft_offset`` (24.7 mm, tool 400006; never for tool 420006, whose shaft
-offset is positive) of the RCM; there ``x5 = -u`` is tried too, and the
+``pitch_to_yaw - shaft_offset`` (24.7 mm, tool 400006 on the Classic arm; never when the shaft
+offset is positive, as for an S/Si tool on the Classic arm) of the RCM; there ``x5 = -u`` is tried too, and the
 one within the limits (nearest the previous sample) wins. Roll has a second solution 2 pi
 away when ``|roll| > 2 pi - 4.538``; along a path roll stays on the branch nearest the
 previous sample (unwrapped), jumping only when the limits force it.
@@ -200,7 +203,8 @@ def solve_pose(geometry: PsmGeometry, transform_tip_to_rcm, q_previous=None, pat
             ``q_previous``.
     """
     previous = _previous_vector(q_previous)
-    if type(transform_tip_to_rcm) is np.ndarray and transform_tip_to_rcm.shape == (4, 4):
+    if (type(transform_tip_to_rcm) is np.ndarray and transform_tip_to_rcm.shape == (4, 4)
+            and geometry.tip_rotation_matrix is None):
         result = _solve_single(geometry, transform_tip_to_rcm, previous)
         if result is not None:
             if residuals:  # computed on first access (no reference cycle through result)
@@ -221,11 +225,15 @@ def solve_block(geometry: PsmGeometry, block: np.ndarray, previous=None, path: b
         DimensionError: a rotation block that is not a rotation.
     """
     lower, upper = geometry.lower_limits, geometry.upper_limits
-    x_tip, y_tip, z_tip, p = block
     defect = _rotation_defect(block[:3])
     if not np.all(defect <= ROTATION_TOLERANCE):
         bad = int(np.flatnonzero(~(defect <= ROTATION_TOLERANCE))[0])
         raise DimensionError(f"transform_tip_to_rcm: sample {bad} is not a rotation (R^T R != I or det < 0)")
+    targets = block
+    if geometry.tip_rotation_matrix is not None:
+        # the target frame's axes -> the tip row's: R_std = R_target E^T (columns mixed by E)
+        block = np.concatenate([np.einsum("jk,krn->jrn", geometry.tip_rotation_matrix, block[:3]), block[3:]])
+    x_tip, y_tip, z_tip, p = block
     p6 = p - geometry.yaw_to_tip * z_tip
     w = p6 - (p6 * x_tip).sum(0) * x_tip  # the part of P6 perpendicular to z6 = -x_tip
     beta = np.sqrt((w * w).sum(0))
@@ -256,7 +264,7 @@ def solve_block(geometry: PsmGeometry, block: np.ndarray, previous=None, path: b
     status, reasons = _check(q, np.sqrt((p * p).sum(0)), geometry)
     result = IKResult(q=q, status=status, reasons=reasons, method="closed-form", mode="pose")
     if residuals:
-        result._residuals = lambda: pose_residuals(geometry.forward_kinematics(q), _poses_of(block))
+        result._residuals = lambda: pose_residuals(geometry.forward_kinematics(q), _poses_of(targets))
     return result
 
 

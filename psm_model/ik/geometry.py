@@ -13,8 +13,18 @@ The chain (frames as in the dVRK modified-DH table, all in ``rcm_link``; axes wr
   RCM (the origin); yaw ``q1`` and pitch ``q2`` point it;
 - the wrist-pitch point is ``P5 = (q3 + shaft_offset) z4``, where
   ``shaft_offset = L_tool - L_rcc`` (-0.0156 m for the 400006 tool, +0.0508 m for 420006);
-- the wrist-yaw point is ``P6 = P5 + pitch_to_yaw x5`` (``L_pitch2yaw`` = 0.0091 m);
-- the tip is ``p = P6 + yaw_to_tip z_tip`` (``L_yaw2CtrlPnt`` = 0.0102 m).
+- the wrist-yaw point is ``P6 = P5 + pitch_to_yaw x5`` (``L_pitch2yaw`` = 0.0091 m for the
+  400006 tool; 0.0091 .. 0.0112 m over the catalogue, 0 for the stapler 410298);
+- the target frame's axes are those of the dVRK tip row, ``(x, y, z)_std = (-z6, -x6, y6)``,
+  turned by the instrument's constant ``tip_rotation`` E (``R_target = R_std E``; E = I for
+  every instrument but the stapler, whose tooltip_offset differs), and its origin is
+  ``p = P6 + yaw_to_tip y6``: 0.0102 m (``L_yaw2CtrlPnt``) for ``tool_tip_link``, 0 for the
+  controller's ``tool_cp_link``.
+
+The lengths, E and the limits are measured from the model for the chosen target frame, so the
+closed form follows each instrument's DH rows and tooltip offset. The snake-like 5 mm wrists
+(two extra mimic rows) are not this chain: :meth:`PsmGeometry.from_model` refuses them and
+the iterative method solves them.
 """
 
 from __future__ import annotations
@@ -48,12 +58,16 @@ class PsmGeometry:
         shaft_offset: ``L_tool - L_rcc``, the wrist-pitch point's position along the shaft
             axis at zero insertion, measured from the RCM [m].
         pitch_to_yaw: wrist-pitch axis to wrist-yaw axis, ``L_pitch2yaw`` [m].
-        yaw_to_tip: wrist-yaw axis to the tool tip, ``L_yaw2CtrlPnt`` [m].
+        yaw_to_tip: wrist-yaw axis to the target frame's origin along the wrist-yaw frame's y
+            (``L_yaw2CtrlPnt`` = 0.0102 m for tool_tip_link, 0 for tool_cp_link) [m].
         lower: lower limits of the six arm joints [rad, m for insertion], shape (6,).
         upper: upper limits, shape (6,).
         rcm_distance_min: targets closer than this to the RCM are refused [m] (the dVRK
             controller's 1 mm).
         source: where the numbers came from (the URDF path), for messages.
+        tip_rotation: E, the target frame's rotation relative to the dVRK tip row's
+            orientation (3 x 3, nested tuples; None = identity): ``R_target = R_std E``.
+        frame: the target frame's name (for messages).
     """
 
     shaft_offset: float
@@ -63,6 +77,16 @@ class PsmGeometry:
     upper: tuple
     rcm_distance_min: float = 1e-3
     source: str = ""
+    tip_rotation: tuple | None = None
+    frame: str = "tool_tip_link"
+
+    @cached_property
+    def tip_rotation_matrix(self) -> np.ndarray | None:
+        """E as a read-only (3, 3) array, or None when it is the identity."""
+        if self.tip_rotation is None:
+            return None
+        matrix = _read_only(self.tip_rotation)
+        return None if np.array_equal(matrix, np.eye(3)) else matrix
 
     @cached_property
     def lower_limits(self) -> np.ndarray:
@@ -75,43 +99,56 @@ class PsmGeometry:
         return _read_only(self.upper)
 
     @classmethod
-    def from_model(cls, psm, tolerance: float = 1e-9) -> "PsmGeometry":
-        """Measure the geometry from a :class:`~psm_model.model.PsmModel`.
+    def from_model(cls, psm, tolerance: float = 1e-9, frame: str = "tool_tip_link") -> "PsmGeometry":
+        """Measure the geometry from a :class:`~psm_model.model.PsmModel` (or any RobotModel).
 
         Args:
-            psm: the loaded model (``full`` or ``simplified``, any tool, any prefix).
+            psm: the loaded model (``full`` or ``simplified``, any standard-wrist tool, either
+                arm, any prefix).
             tolerance: largest accepted difference between the measured chain and the
-                model's tool-tip pose at the check configurations [m, and rotation-matrix
+                model's pose of ``frame`` at the check configurations [m, and rotation-matrix
                 entries].
+            frame: the target frame, ``tool_tip_link`` or ``tool_cp_link`` (without prefix;
+                any link fixed to the wrist-yaw link works).
 
         Raises:
-            DescriptionError: the model is not a PSM of the expected structure (its tip pose
-                differs from the measured chain by more than ``tolerance``).
+            DescriptionError: the model is not a PSM of the expected structure (its pose of
+                ``frame`` differs from the measured chain by more than ``tolerance``, e.g. a
+                snake-like wrist: use the iterative method).
         """
+        prefix = getattr(psm, "prefix", "") or ""
         q0 = np.zeros(psm.nq)
-        wrist_pitch = psm.forward_kinematics(q0, "wrist_pitch_link")
-        wrist_yaw = psm.forward_kinematics(q0, "wrist_yaw_link")
-        roll = psm.forward_kinematics(q0, "roll_link")
-        tip = psm.forward_kinematics(q0, "tool_tip_link")
+        wrist_pitch = psm.forward_kinematics(q0, prefix + "wrist_pitch_link")
+        wrist_yaw = psm.forward_kinematics(q0, prefix + "wrist_yaw_link")
+        roll = psm.forward_kinematics(q0, prefix + "roll_link")
+        target = psm.forward_kinematics(q0, prefix + frame)
         shaft_offset = float(wrist_pitch[:3, 3] @ roll[:3, 2])
         pitch_to_yaw = float((wrist_yaw[:3, 3] - wrist_pitch[:3, 3]) @ wrist_pitch[:3, 0])
-        yaw_to_tip = float((tip[:3, 3] - wrist_yaw[:3, 3]) @ tip[:3, 2])
+        offset = np.linalg.solve(wrist_yaw, target)  # the target frame in the wrist-yaw frame
+        yaw_to_tip = float(offset[1, 3])
+        # E = S^T R_offset, S the tip row's rotation (x, y, z)_std = (-z6, -x6, y6) in frame 6
+        standard = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
+        rotation = standard.T @ offset[:3, :3]
+        # entries within round-off of 0 or +-1 made exact (E = I is then recognised exactly)
+        rotation = np.where(np.abs(rotation) < 1e-14, 0.0, rotation)
+        rotation = np.where(np.abs(np.abs(rotation) - 1.0) < 1e-14, np.sign(rotation), rotation)
         lower = psm.lower_limits[:6]
         upper = psm.upper_limits[:6]
         geometry = cls(shaft_offset, pitch_to_yaw, yaw_to_tip, tuple(float(v) for v in lower),
-                       tuple(float(v) for v in upper), source=str(psm.source))
+                       tuple(float(v) for v in upper), source=str(psm.source),
+                       tip_rotation=tuple(tuple(float(v) for v in row) for row in rotation), frame=frame)
         checks = _CHECK_CONFIGURATIONS[:, : psm.nq]
-        expected = psm.forward_kinematics(checks)
+        expected = psm.forward_kinematics(checks, prefix + frame)
         measured = geometry.forward_kinematics(checks[:, :6])
         worst = float(np.max(np.abs(expected - measured)))
         if not worst <= tolerance:
             raise DescriptionError(
-                f"{psm.source}: the tool-tip kinematics differ from the PSM chain the IK assumes "
-                f"by {worst:.3g} (tolerance {tolerance:g})")
+                f"{psm.source}: the {frame} kinematics differ from the PSM chain the closed-form IK assumes "
+                f"by {worst:.3g} (tolerance {tolerance:g}); a snake-like wrist needs the iterative method")
         return geometry
 
     def forward_kinematics(self, q) -> np.ndarray:
-        """Tool-tip pose in rcm_link, vectorised over a batch.
+        """Pose of the target frame (:attr:`frame`) in rcm_link, vectorised over a batch.
 
         Args:
             q: arm joints (6,) or (N, 6) [rad, m]; a 7th (jaw) column is ignored.
@@ -127,6 +164,8 @@ class PsmGeometry:
             for row in range(3):
                 out[:, row, column] = frames[name][row]
         out[:, 3, 3] = 1.0
+        if self.tip_rotation_matrix is not None:
+            out[:, :3, :3] = out[:, :3, :3] @ self.tip_rotation_matrix
         return out[0] if single else out
 
 
