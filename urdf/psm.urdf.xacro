@@ -325,19 +325,19 @@
           </xacro:if>
         </xacro:if>
         <xacro:if value="${python.len(rows) == 1}">
-          <!-- the fixed half of the jaw, from the last DH origin to the tip -->
-          <xacro:rod x0="-0.0012" y0="0" z0="0" x1="${tip_x - 0.0012}" y1="${tip_y}" z1="${tip_z}" r="0.0012" colour="wrist_gold"/>
+          <!-- the fixed half of the jaw, along y from the last DH origin to the tip -->
+          <xacro:block xyz="-0.0012 ${tip_y / 2 + copysign(0.001, tip_y)} 0" size="0.0016 ${fabs(tip_y)} 0.003"
+                       colour="wrist_gold"/>
         </xacro:if>
       </link>
       <xacro:instrument_rows rows="${rows[1:]}" parent="${child}"/>
     </xacro:if>
   </xacro:macro>
 
-  <!-- the control point (measured_cp) in the last DH frame, and the tip L_yaw2tip beyond it -->
+  <!-- the control point (measured_cp) in the last DH frame, and the tip L_yaw2tip beyond it
+       (on the last frame's y axis for every catalogued tool: the jaw visuals lie along it) -->
   <xacro:property name="cp" value="${instrument['tooltip_offset']}"/>
-  <xacro:property name="tip_x" value="${cp[0][3] + L_yaw2tip * cp[0][2]}"/>
   <xacro:property name="tip_y" value="${cp[1][3] + L_yaw2tip * cp[1][2]}"/>
-  <xacro:property name="tip_z" value="${cp[2][3] + L_yaw2tip * cp[2][2]}"/>
   <xacro:property name="rows" value="${instrument['rows']}"/>
   <xacro:instrument_rows rows="${rows}" parent="insertion_link"/>
   <xacro:property name="last_link" value="${rows[python.len(rows) - 1]['joint']}_link"/>
@@ -347,7 +347,8 @@
                   rpy="0 0 0" lower="${instrument['jaw_limits'][0]}" upper="${instrument['jaw_limits'][1]}"/>
   <link name="${prefix}jaw_link">
     <xacro:inertial_from entry="${inertials['jaw_link']}"/>
-    <xacro:rod x0="0.0012" y0="0" z0="0" x1="${tip_x + 0.0012}" y1="${tip_y}" z1="${tip_z}" r="0.0012" colour="jaw_pink"/>
+    <xacro:block xyz="0.0012 ${tip_y / 2 + copysign(0.001, tip_y)} 0" size="0.0016 ${fabs(tip_y)} 0.003"
+                 colour="jaw_pink"/>
   </link>
 
   <joint name="${prefix}tool_cp" type="fixed">

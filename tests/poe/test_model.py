@@ -24,7 +24,8 @@ def test_shapes_of_single_and_batched_calls(rng):
     assert poe.kinetic_energy(q, v).shape == (4,)
     for k in range(len(q)):
         assert_close(poe.space_jacobian(q[k]), poe.space_jacobian(q)[k], atol=1e-15, what="J_s single vs batch")
-        assert_close(poe.forward_dynamics(q[k], v[k], v[k]), poe.forward_dynamics(q, v, v)[k], atol=1e-12, rtol=1e-12,
+        # M has a condition number near 1e6 here: single and batched solves may differ by ~cond * eps
+        assert_close(poe.forward_dynamics(q[k], v[k], v[k]), poe.forward_dynamics(q, v, v)[k], atol=1e-12, rtol=1e-10,
                      what="forward dynamics single vs batch")
 
 
