@@ -37,7 +37,7 @@ def test_every_instrument_matches_its_tool_file(part, rng):
     assert_close(psm.lower_limits, lower, atol=0, what=f"{part} lower limits")
     assert_close(psm.upper_limits, upper, atol=0, what=f"{part} upper limits")
     for q in rng.uniform(lower, upper, size=(SAMPLES, 7)):
-        placements = psm.frame_placements(q)
+        placements = psm.link_poses(q)
         for link, expected in reference_frames(entry, "classic", q).items():
             assert_close(placements[link], expected, atol=TOL, what=f"{part} {link}")
 
@@ -52,7 +52,7 @@ def test_si_arm_and_both_models(part, model, rng):
     assert_close(psm.lower_limits, lower, atol=0, what=f"si {part} lower limits")
     assert_close(psm.upper_limits, upper, atol=0, what=f"si {part} upper limits")
     for q in rng.uniform(lower, upper, size=(SAMPLES, 7)):
-        placements = psm.frame_placements(q)
+        placements = psm.link_poses(q)
         for link, expected in reference_frames(entry, "si", q).items():
             assert_close(placements[link], expected, atol=TOL, what=f"si/{model} {part} {link}")
 
