@@ -78,7 +78,8 @@ def add_model_options(parser: argparse.ArgumentParser, params: bool = True) -> N
                        help="instrument part number, any of the dVRK catalogue (psm-urdf --list-tools; "
                             "default: 400006, Large Needle Driver)")
     group.add_argument("--arm", choices=ARMS, default="classic",
-                       help="classic: the Classic PSM; si: the PSM Si (its insertion offset and limits) (default: classic)")
+                       help="classic: the Classic PSM; si: the PSM Si (its insertion offset and limits) "
+                            "(default: classic)")
     if params:
         try:
             names = ", ".join(available_parameter_sets())

@@ -1,5 +1,6 @@
 """Robot descriptions: the PSM xacro, its variants and parameter sets, other PSM URDFs."""
 
+from psm_model.description.instruments import Instrument, available_instruments, get_instrument
 from psm_model.description.official import load_urdf_text_for_pinocchio, rewrite_continuous_mimics
 from psm_model.description.params import (
     PARAMETER_LINKS,
@@ -9,6 +10,7 @@ from psm_model.description.params import (
     resolve_parameter_set,
 )
 from psm_model.description.render import (
+    ARMS,
     MODELS,
     TOOLS,
     Variant,
@@ -18,12 +20,16 @@ from psm_model.description.render import (
 from psm_model.description.resources import urdf_directory
 
 __all__ = [
+    "ARMS",
+    "Instrument",
     "MODELS",
     "PARAMETER_LINKS",
     "TOOLS",
     "ParameterSet",
     "Variant",
+    "available_instruments",
     "available_parameter_sets",
+    "get_instrument",
     "load_parameter_set",
     "load_urdf_text_for_pinocchio",
     "render_urdf",

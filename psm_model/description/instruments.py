@@ -40,12 +40,6 @@ logger = logging.getLogger(__name__)
 #: The catalogue's file name inside the packaged ``urdf/`` folder.
 CATALOGUE_FILE = "instruments.yaml"
 
-#: Distance [m] from the wrist-yaw frame's control point to the report's / dvrk_model's tool
-#: tip, along the control-point frame's z (``L_yaw2CtrlPnt``): ``tool_tip_link`` is
-#: ``tool_cp_link`` moved this far along its z axis.
-TIP_BEYOND_CP = 0.0102
-
-
 @dataclass(frozen=True)
 class DHRow:
     """One modified-DH (Craig) row of an instrument: ``Rx(alpha) Tx(a) Rz(q + theta_offset) Tz(d)``.
@@ -171,7 +165,8 @@ def _row(entry, where: str) -> DHRow:
     if not isinstance(entry, dict):
         raise DescriptionError(f"{where}: a row must be a mapping, got {entry!r}")
     try:
-        alpha, a, d, offset = (float(_floats(entry[k], (), f"{where} {k}")) for k in ("alpha", "a", "d", "theta_offset"))
+        alpha, a, d, offset = (float(_floats(entry[k], (), f"{where} {k}"))
+                               for k in ("alpha", "a", "d", "theta_offset"))
         lower, upper = _floats(entry["limits"], (2,), f"{where} limits")
         joint = str(entry["joint"])
     except KeyError as missing:
@@ -266,5 +261,5 @@ def get_instrument(part: str | int) -> Instrument:
     return instruments[key]
 
 
-__all__ = ["CATALOGUE_FILE", "DHRow", "Instrument", "TIP_BEYOND_CP", "available_instruments", "catalogue_extract",
+__all__ = ["CATALOGUE_FILE", "DHRow", "Instrument", "available_instruments", "catalogue_extract",
            "catalogue_path", "get_instrument"]

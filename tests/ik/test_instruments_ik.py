@@ -148,5 +148,6 @@ def test_the_default_frame_is_the_tip_and_cp_is_0_0102_m_closer(tmp_path, capsys
                  atol=POSE_TOL, what="default frame: tool tip")
     path = trajectory.circle(samples=5)
     assert_close(_poses(entry, "classic", q_cp, "tool_tip_link")[:, :3, 3],
-                 path.position + 0.0102 * path.rotation[:, :, 2], atol=POSE_TOL, what="cp joints: tip beyond the target")
+                 path.position + 0.0102 * path.rotation[:, :, 2], atol=POSE_TOL,
+                 what="cp joints: tip beyond the target")
     assert not np.allclose(q_cp, q_tip)
