@@ -271,14 +271,16 @@
   -->
 
   <!-- <origin> of a rotation matrix R (nested lists, rows) and a translation: URDF rpy is
-       R = Rz(yaw) Ry(pitch) Rx(roll); at pitch = +-pi/2 only yaw - +roll is defined, roll := 0 -->
+       R = Rz(yaw) Ry(pitch) Rx(roll); at pitch = +-pi/2 only yaw - +roll is defined, roll := 0;
+       "+ 0.0" writes a signed zero as 0.0 -->
   <xacro:macro name="origin_of" params="R x y z">
     <xacro:property name="s31" value="${python.max(-1.0, python.min(1.0, R[2][0]))}"/>
     <xacro:if value="${fabs(s31) &lt; 1.0 - 1e-12}">
-      <origin xyz="${x} ${y} ${z}" rpy="${atan2(R[2][1], R[2][2])} ${-asin(s31)} ${atan2(R[1][0], R[0][0])}"/>
+      <origin xyz="${x + 0.0} ${y + 0.0} ${z + 0.0}"
+              rpy="${atan2(R[2][1], R[2][2]) + 0.0} ${-asin(s31) + 0.0} ${atan2(R[1][0], R[0][0]) + 0.0}"/>
     </xacro:if>
     <xacro:unless value="${fabs(s31) &lt; 1.0 - 1e-12}">
-      <origin xyz="${x} ${y} ${z}" rpy="0 ${-asin(s31)} ${atan2(-R[0][1], R[1][1])}"/>
+      <origin xyz="${x + 0.0} ${y + 0.0} ${z + 0.0}" rpy="0 ${-asin(s31) + 0.0} ${atan2(-R[0][1], R[1][1]) + 0.0}"/>
     </xacro:unless>
   </xacro:macro>
 

@@ -112,6 +112,11 @@ class Instrument:
     coupling: np.ndarray
 
     @property
+    def dh_rows(self) -> tuple[DHRow, ...]:
+        """The DH rows after the arm's insertion row (the same as :attr:`rows`)."""
+        return self.rows
+
+    @property
     def actuated_rows(self) -> tuple[DHRow, ...]:
         """The rows of the actuated joints (roll, wrist_pitch, wrist_yaw), in order."""
         return tuple(row for row in self.rows if row.mimic is None)
@@ -208,23 +213,28 @@ def _instrument(part: str, entry, where: str) -> Instrument:
     return instrument
 
 
+def _read(path: Path) -> tuple[dict, dict[str, Instrument]]:
+    """The catalogue file's raw mapping and its instruments (parsed once per file content)."""
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise DescriptionError(f"{path}: cannot read the instrument catalogue: {exc.strerror or exc}") from None
+    return _parse(text, str(path))
+
+
 @lru_cache(maxsize=4)
-def _document(path: Path) -> dict:
-    """The catalogue file's raw mapping (libyaml's safe loader when available: 50x faster)."""
+def _parse(text: str, where: str) -> tuple[dict, dict[str, Instrument]]:
+    """Parse catalogue text (libyaml's safe loader when available: 50x faster than PyYAML's)."""
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     try:
-        document = yaml.load(path.read_text(), Loader=loader)  # noqa: S506 - a safe loader
-    except (OSError, yaml.YAMLError) as exc:
-        raise DescriptionError(f"{path}: cannot read the instrument catalogue: {str(exc).splitlines()[0]}") from None
+        document = yaml.load(text, Loader=loader)  # noqa: S506 - a safe loader
+    except yaml.YAMLError as exc:
+        raise DescriptionError(f"{where}: cannot read the instrument catalogue: {str(exc).splitlines()[0]}") from None
     if not isinstance(document, dict) or not isinstance(document.get("instruments"), dict):
-        raise DescriptionError(f"{path}: the instrument catalogue has no 'instruments' mapping")
-    return document
-
-
-@lru_cache(maxsize=4)
-def _catalogue(path: Path) -> dict[str, Instrument]:
-    return {str(part): _instrument(str(part), entry, f"{path}: instrument {part}")
-            for part, entry in _document(path)["instruments"].items()}
+        raise DescriptionError(f"{where}: the instrument catalogue has no 'instruments' mapping")
+    instruments = {str(part): _instrument(str(part), entry, f"{where}: instrument {part}")
+                   for part, entry in document["instruments"].items()}
+    return document, instruments
 
 
 def catalogue_extract(part: str | int) -> str:
@@ -233,8 +243,11 @@ def catalogue_extract(part: str | int) -> str:
     The xacro reads the whole catalogue with PyYAML's pure-Python loader (about 0.5 s);
     :mod:`psm_model.description.render` hands it this extract instead (same URDF, faster).
     """
-    key = get_instrument(part).part
-    entry = _document(catalogue_path())["instruments"][key]
+    document, instruments = _read(catalogue_path())
+    if str(part) not in instruments:
+        raise InvalidChoiceError("tool", part, sorted(instruments))
+    key = str(part)
+    entry = document["instruments"][key]
     return yaml.safe_dump({"instruments": {key: entry}}, default_flow_style=None, sort_keys=False)
 
 
@@ -245,7 +258,7 @@ def catalogue_path() -> Path:
 
 def available_instruments() -> tuple[str, ...]:
     """Every catalogued part (the keys ``--tool`` and ``load_model(tool=)`` accept), sorted."""
-    return tuple(sorted(_catalogue(catalogue_path())))
+    return tuple(sorted(_read(catalogue_path())[1]))
 
 
 def get_instrument(part: str | int) -> Instrument:
@@ -254,7 +267,7 @@ def get_instrument(part: str | int) -> Instrument:
     Raises:
         InvalidChoiceError: ``part`` is not catalogued (the message lists the valid parts).
     """
-    instruments = _catalogue(catalogue_path())
+    instruments = _read(catalogue_path())[1]
     key = str(part)
     if key not in instruments:
         raise InvalidChoiceError("tool", part, sorted(instruments))

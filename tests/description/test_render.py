@@ -64,8 +64,10 @@ def test_every_argument_is_part_of_the_key(empty_cache):
     paths = {urdf_path(model, tool) for model, tool in VARIANTS}
     paths.add(urdf_path("full", "400006", prefix="PSM1_"))
     paths.add(urdf_path("full", 400006))  # the tool as an int is the same variant
-    assert len(paths) == 5
-    assert len(_files(empty_cache)) == 5
+    paths.add(urdf_path("full", "400006", arm="si"))
+    paths.add(urdf_path("full", "420006-geared"))
+    assert len(paths) == 7
+    assert len(_files(empty_cache)) == 7
 
 
 def test_editing_the_params_file_changes_the_key(empty_cache, tmp_path):
@@ -192,3 +194,25 @@ def test_the_xacro_works_standalone():
                             ({"arm": "xi"}, "unknown arm argument 'xi'; valid choices: classic, si")):
         with pytest.raises(xacro.XacroException, match=match):
             xacro.process_file(source, mappings=mappings)
+
+
+def test_editing_the_instrument_catalogue_changes_the_key(empty_cache, tmp_path, monkeypatch):
+    """The catalogue is an input of every variant: a changed byte renders anew, and the
+    rendered URDF follows an edited number."""
+    from psm_model.description import instruments, render
+
+    folder = tmp_path / "urdf"
+    shutil.copytree(urdf_directory(), folder)
+    monkeypatch.setattr(render, "urdf_directory", lambda: folder)
+    monkeypatch.setattr(instruments, "urdf_directory", lambda: folder)
+    original = urdf_path("simplified", "400006")
+    catalogue = folder / "instruments.yaml"
+    catalogue.write_text(catalogue.read_text() + "# a comment\n")
+    commented = urdf_path("simplified", "400006")
+    assert commented != original and commented.read_text() == original.read_text()
+    text = catalogue.read_text()
+    start = text.index('  "400006":')
+    catalogue.write_text(text[:start] + text[start:].replace("d: 0.4162", "d: 0.4163", 1))
+    edited = urdf_path("simplified", "400006")
+    assert edited not in {original, commented}
+    assert 'xyz="0.0 0.0 0.4163"' in edited.read_text() and 'xyz="0.0 0.0 0.4163"' not in original.read_text()
