@@ -94,6 +94,7 @@ def _report(args, trajectory, profile, results, joints) -> dict:
         "duration_s": float(trajectory.t[-1] - trajectory.t[0]),
         "model": args.model,
         "tool": args.tool,
+        "arm": args.arm,
         "params": str(args.params),
         "backend": args.backend,
         "gravity_m_per_s2": [float(g) for g in args.gravity],
