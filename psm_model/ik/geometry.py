@@ -144,7 +144,7 @@ class PsmGeometry:
         if not worst <= tolerance:
             raise DescriptionError(
                 f"{psm.source}: the {frame} kinematics differ from the PSM chain the closed-form IK assumes "
-                f"by {worst:.3g} (tolerance {tolerance:g}); a snake-like wrist needs the iterative method")
+                f"by {worst:.3g} (tolerance {tolerance:g}); use the iterative method (e.g. for a snake-like wrist)")
         return geometry
 
     def forward_kinematics(self, q) -> np.ndarray:
