@@ -1,0 +1,585 @@
+"""Write an MJCF (MuJoCo's XML) directly from a URDF, every number printed round-trip.
+
+Nothing here imports ``mujoco``: the file is written from the URDF's XML (the rendered xacro of
+the packaged PSM, or any URDF with revolute, continuous, prismatic, fixed and mimic joints).
+MuJoCo's own URDF importer and ``MjSpec.to_xml()`` are not used: they print 6 significant
+digits (1.3e-5 N m of error on the PSM's efforts) and, before MuJoCo 3.13, drop ``<mimic>``.
+
+How the URDF maps to MJCF (frames are the URDF's, units SI, angles in radians):
+
+- every link is a ``<body>`` (the root link a child of ``<worldbody>``, welded; a ``fixed``
+  joint welds its child link to its parent, kept as a body so that its frame, e.g.
+  ``tool_tip_link``, can be asked for by name); a movable joint's ``<origin>`` is the child
+  body's ``pos``/``quat`` and its axis the ``<joint axis>`` at the body origin;
+- ``<inertial>`` is copied exactly: ``pos``, ``quat`` (from ``rpy``), ``mass`` and
+  ``fullinertia="ixx iyy izz ixy ixz iyz"``, with ``inertiafromgeom="false"`` and neither
+  ``balanceinertia`` nor ``boundmass``; an inertia MuJoCo would refuse (a negative mass, a
+  tensor that is not positive definite or breaks the triangle inequality, a moving body with
+  no mass) raises :class:`~psm_model.errors.DescriptionError` naming the link;
+- each ``<mimic>`` joint becomes an unlimited joint and a joint equality
+  ``q_mimic = offset + multiplier q_primary`` (``polycoef="offset multiplier 0 0 0"``); only the
+  joints that mimic nothing carry a ``range`` and a ``<motor>`` (gear 1, no control limits, so
+  ``ctrl`` is the joint effort in N m or N);
+- visuals become geoms that collide with nothing (``contype="0" conaffinity="0"``, group 1);
+  box, cylinder and sphere primitives directly, OBJ and STL meshes as ``<mesh>`` assets with
+  their scale; other mesh formats are skipped with one log line each;
+- a ``tool_tip`` site at the tool-tip link's origin (when the URDF has ``tool_tip_link``), a
+  ``home`` keyframe at the zero configuration, ``<option timestep="0.001"
+  integrator="implicitfast">`` and the gravity asked for.
+
+See docs/mujoco.md for the parallelogram's constraint settings and the closure error they give.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import numpy as np
+
+from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
+from psm_model.errors import DescriptionError, InvalidValueError
+
+logger = logging.getLogger(__name__)
+
+#: The simulation step written into ``<option>`` [s].
+DEFAULT_TIMESTEP = 0.001
+
+#: Equality-constraint reference (time constant [s], damping ratio) for the parallelogram:
+#: the time constant is twice the step, the stiffest MuJoCo allows (it clamps smaller ones).
+#: See the comment written into the file and docs/mujoco.md.
+EQUALITY_SOLREF_STEPS = 2.0
+#: Equality-constraint impedance (dmin, dmax, width, midpoint, power).
+EQUALITY_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
+
+#: Joint actuation parameters a parameter set may give per joint (MuJoCo joint attributes).
+ACTUATION_FIELDS = ("armature", "damping", "frictionloss")
+
+_MOVABLE = ("revolute", "continuous", "prismatic")
+_MESH_FORMATS = (".obj", ".stl")
+
+_CONSTRAINT_COMMENT = (
+    " The parallelogram: each joint that mimics pitch in the URDF is a free hinge here, tied to\n"
+    "     its primary by a joint equality q_mimic = offset + multiplier q_primary. MuJoCo keeps\n"
+    "     equalities as soft constraints; its defaults (solref 0.02 1, solimp 0.9 0.95) let the\n"
+    "     loop open by about 7e-3 rad and the tip move about 5 mm under computed torque. A time\n"
+    "     constant of 2 timesteps (the stiffest MuJoCo accepts) and an impedance of 0.9999 keep\n"
+    "     the closure error max |q_mimic - m q_pitch| near 1e-7 rad at a 1 ms step\n"
+    "     (docs/mujoco.md gives the measurement). ")
+
+
+@dataclass(frozen=True)
+class _Joint:
+    name: str
+    kind: str
+    parent: str
+    child: str
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+    axis: tuple[float, float, float]
+    lower: float | None
+    upper: float | None
+    mimic: tuple[str, float, float] | None  # (primary, multiplier, offset)
+
+
+def format_number(value: float) -> str:
+    """A float as the shortest text that reads back to the same double (``repr``)."""
+    value = float(value)
+    if not math.isfinite(value):
+        raise InvalidValueError(f"cannot write the non-finite number {value!r} into an MJCF")
+    return repr(value)
+
+
+def _numbers(values) -> str:
+    return " ".join(format_number(v) for v in values)
+
+
+def rpy_to_quaternion(rpy) -> np.ndarray:
+    """URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)) to a unit quaternion (w, x, y, z)."""
+    roll, pitch, yaw = (0.5 * float(a) for a in rpy)
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array([
+        cy * cp * cr + sy * sp * sr,
+        cy * cp * sr - sy * sp * cr,
+        cy * sp * cr + sy * cp * sr,
+        sy * cp * cr - cy * sp * sr,
+    ])
+
+
+def _triple(text: str | None, default, what: str, source: str) -> tuple[float, float, float]:
+    if text is None:
+        return tuple(default)
+    parts = text.split()
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise DescriptionError(f"{source}: {what}: expected three finite numbers, got {text!r}")
+    return values
+
+
+def _float(text: str | None, what: str, source: str, default: float | None = None) -> float | None:
+    if text is None:
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        raise DescriptionError(f"{source}: {what}: not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise DescriptionError(f"{source}: {what}: not finite: {text!r}")
+    return value
+
+
+def _origin(element, what: str, source: str):
+    origin = element.find("origin")
+    if origin is None:
+        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    return (_triple(origin.get("xyz"), (0, 0, 0), f"{what} origin xyz", source),
+            _triple(origin.get("rpy"), (0, 0, 0), f"{what} origin rpy", source))
+
+
+def _place(element: ET.Element, xyz, rpy) -> None:
+    """Set ``pos`` and ``quat`` of an MJCF element from a URDF origin (omitted when zero)."""
+    if any(v != 0.0 for v in xyz):
+        element.set("pos", _numbers(xyz))
+    if any(v != 0.0 for v in rpy):
+        element.set("quat", _numbers(rpy_to_quaternion(rpy)))
+
+
+def _parse_joint(element: ET.Element, source: str) -> _Joint:
+    name = element.get("name")
+    kind = element.get("type")
+    if not name:
+        raise DescriptionError(f"{source}: a <joint> has no name")
+    if kind not in _MOVABLE + ("fixed",):
+        raise DescriptionError(f"{source}: joint {name!r} has type {kind!r}; supported types: "
+                               f"{', '.join(_MOVABLE + ('fixed',))}")
+    parent, child = element.find("parent"), element.find("child")
+    if parent is None or child is None or not parent.get("link") or not child.get("link"):
+        raise DescriptionError(f"{source}: joint {name!r} needs <parent link=...> and <child link=...>")
+    xyz, rpy = _origin(element, f"joint {name!r}", source)
+    axis_element = element.find("axis")
+    axis = _triple(None if axis_element is None else axis_element.get("xyz"), (1.0, 0.0, 0.0),
+                   f"joint {name!r} axis", source)
+    norm = math.sqrt(sum(a * a for a in axis))
+    if kind != "fixed" and norm == 0.0:
+        raise DescriptionError(f"{source}: joint {name!r} has a zero axis")
+    lower = upper = None
+    limit = element.find("limit")
+    if kind in ("revolute", "prismatic") and limit is not None:
+        lower = _float(limit.get("lower"), f"joint {name!r} lower limit", source, 0.0)
+        upper = _float(limit.get("upper"), f"joint {name!r} upper limit", source, 0.0)
+        if lower > upper:
+            raise DescriptionError(f"{source}: joint {name!r}: lower limit {lower!r} above upper limit {upper!r}")
+    mimic = None
+    mimic_element = element.find("mimic")
+    if mimic_element is not None and kind != "fixed":
+        primary = mimic_element.get("joint")
+        if not primary:
+            raise DescriptionError(f"{source}: joint {name!r}: <mimic> names no joint")
+        mimic = (primary,
+                 _float(mimic_element.get("multiplier"), f"joint {name!r} mimic multiplier", source, 1.0),
+                 _float(mimic_element.get("offset"), f"joint {name!r} mimic offset", source, 0.0))
+    return _Joint(name, kind, parent.get("link"), child.get("link"), xyz, rpy, axis, lower, upper, mimic)
+
+
+def _check_inertia(link: str, mass: float, tensor: np.ndarray, moving: bool, source: str) -> None:
+    """Refuse what MuJoCo's compiler refuses, naming the link (no balanceinertia, no boundmass)."""
+    if mass < 0.0:
+        raise DescriptionError(f"{source}: link {link!r}: negative mass {mass!r} kg")
+    if mass == 0.0 and not np.any(tensor):
+        if moving:
+            raise DescriptionError(f"{source}: link {link!r}: a moving body needs a positive mass and inertia "
+                                   "(MuJoCo refuses a massless moving body)")
+        return
+    moments = np.linalg.eigvalsh(tensor)
+    if moments[0] <= 0.0:
+        raise DescriptionError(f"{source}: link {link!r}: inertia is not positive definite "
+                               f"(principal moments {moments.tolist()} kg m^2); MuJoCo refuses it")
+    # MuJoCo's test on the principal moments, without its balanceinertia repair.
+    a, b, c = moments
+    if a + b < c:
+        raise DescriptionError(f"{source}: link {link!r}: inertia violates the triangle inequality "
+                               f"(principal moments {moments.tolist()} kg m^2: A + B < C); MuJoCo refuses it")
+    if moving and mass <= 0.0:
+        raise DescriptionError(f"{source}: link {link!r}: a moving body needs a positive mass, got {mass!r} kg")
+
+
+def _inertial(link_element: ET.Element, link: str, moving: bool, source: str) -> ET.Element | None:
+    inertial = link_element.find("inertial")
+    if inertial is None:
+        if moving:
+            raise DescriptionError(f"{source}: link {link!r} moves but has no <inertial>; MuJoCo needs a mass "
+                                   "and inertia on every moving body (inertiafromgeom is off)")
+        return None
+    xyz, rpy = _origin(inertial, f"link {link!r} inertial", source)
+    mass_element = inertial.find("mass")
+    mass = _float(None if mass_element is None else mass_element.get("value"), f"link {link!r} mass", source, 0.0)
+    tensor_element = inertial.find("inertia")
+    keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+    values = [_float(None if tensor_element is None else tensor_element.get(k), f"link {link!r} inertia {k}",
+                     source, 0.0) for k in keys]
+    ixx, iyy, izz, ixy, ixz, iyz = values
+    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    _check_inertia(link, mass, tensor, moving, source)
+    if mass == 0.0:
+        return None
+    element = ET.Element("inertial")
+    element.set("pos", _numbers(xyz))
+    if any(v != 0.0 for v in rpy):
+        element.set("quat", _numbers(rpy_to_quaternion(rpy)))
+    element.set("mass", format_number(mass))
+    element.set("fullinertia", _numbers(values))
+    return element
+
+
+def _rgba(visual: ET.Element, materials: Mapping[str, str]) -> str | None:
+    material = visual.find("material")
+    if material is None:
+        return None
+    color = material.find("color")
+    text = color.get("rgba") if color is not None else materials.get(material.get("name", ""))
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split()]
+    except ValueError:
+        return None
+    return _numbers(values) if len(values) == 4 else None
+
+
+def _mesh_file(filename: str, base_directory: Path | None, package_directories: Mapping[str, Path]) -> Path | None:
+    """The local file of a URDF mesh reference (``file://``, ``package://`` or a path), or None."""
+    parsed = urlparse(filename)
+    if parsed.scheme == "package":
+        root = package_directories.get(parsed.netloc)
+        return None if root is None else Path(root) / unquote(parsed.path).lstrip("/")
+    if parsed.scheme == "file":
+        return Path(unquote(parsed.path))
+    if parsed.scheme not in ("",) and len(parsed.scheme) > 1:
+        return None
+    path = Path(filename).expanduser()
+    if not path.is_absolute() and base_directory is not None:
+        path = base_directory / path
+    return path
+
+
+class _Writer:
+    def __init__(self, source: str, base_directory: Path | None, package_directories: Mapping[str, Path]):
+        self.source = source
+        self.base_directory = base_directory
+        self.package_directories = package_directories
+        self.meshes: dict[tuple[str, tuple[float, ...]], str] = {}
+        self.asset = ET.Element("asset")
+
+    def mesh_asset(self, path: Path, scale: tuple[float, ...]) -> str:
+        key = (str(path), scale)
+        if key not in self.meshes:
+            name = f"mesh_{len(self.meshes)}_{path.stem}"
+            mesh = ET.SubElement(self.asset, "mesh")
+            mesh.set("name", name)
+            mesh.set("file", str(path))
+            if scale != (1.0, 1.0, 1.0):
+                mesh.set("scale", _numbers(scale))
+            self.meshes[key] = name
+        return self.meshes[key]
+
+    def geoms(self, link_element: ET.Element, link: str, materials: Mapping[str, str]) -> list[ET.Element]:
+        out = []
+        for k, visual in enumerate(link_element.findall("visual")):
+            geometry = visual.find("geometry")
+            shape = None if geometry is None or len(geometry) == 0 else geometry[0]
+            if shape is None:
+                continue
+            geom = ET.Element("geom")
+            geom.set("name", f"{link}_visual_{k}")
+            what = f"link {link!r} visual {k}"
+            if shape.tag == "box":
+                size = _triple(shape.get("size"), (0, 0, 0), f"{what} box size", self.source)
+                geom.set("type", "box")
+                geom.set("size", _numbers(0.5 * s for s in size))
+            elif shape.tag == "cylinder":
+                radius = _float(shape.get("radius"), f"{what} cylinder radius", self.source, 0.0)
+                length = _float(shape.get("length"), f"{what} cylinder length", self.source, 0.0)
+                geom.set("type", "cylinder")
+                geom.set("size", _numbers((radius, 0.5 * length)))
+            elif shape.tag == "sphere":
+                geom.set("type", "sphere")
+                geom.set("size", format_number(_float(shape.get("radius"), f"{what} sphere radius",
+                                                      self.source, 0.0)))
+            elif shape.tag == "mesh":
+                filename = shape.get("filename", "")
+                if Path(urlparse(filename).path).suffix.lower() not in _MESH_FORMATS:
+                    logger.info("%s: %s: mesh %r skipped: MuJoCo reads OBJ and STL only", self.source, what, filename)
+                    continue
+                path = _mesh_file(filename, self.base_directory, self.package_directories)
+                if path is None:
+                    logger.info("%s: %s: mesh %r skipped: no folder known for its package", self.source, what,
+                                filename)
+                    continue
+                scale = _triple(shape.get("scale"), (1.0, 1.0, 1.0), f"{what} mesh scale", self.source)
+                geom.set("type", "mesh")
+                geom.set("mesh", self.mesh_asset(path, scale))
+            else:
+                logger.info("%s: %s: <%s> skipped: not a box, cylinder, sphere or mesh", self.source, what, shape.tag)
+                continue
+            xyz, rpy = _origin(visual, what, self.source)
+            _place(geom, xyz, rpy)
+            geom.set("contype", "0")
+            geom.set("conaffinity", "0")
+            geom.set("group", "1")
+            rgba = _rgba(visual, materials)
+            if rgba is not None:
+                geom.set("rgba", rgba)
+            out.append(geom)
+        return out
+
+
+def urdf_to_mjcf(
+    urdf_text: str,
+    *,
+    source: str = "<urdf>",
+    gravity=DEFAULT_GRAVITY,
+    timestep: float = DEFAULT_TIMESTEP,
+    actuation: Mapping[str, Mapping[str, float]] | None = None,
+    base_directory: str | os.PathLike | None = None,
+    package_directories: Mapping[str, str | os.PathLike] | None = None,
+    tip_frame: str = TIP_FRAME,
+) -> str:
+    """Translate a URDF document into MJCF text.
+
+    Args:
+        urdf_text: the URDF document.
+        source: a name for the document in messages (e.g. its path).
+        gravity: gravity in the root link's frame, [m/s^2], (3,).
+        timestep: the simulation step written into ``<option>``, [s], > 0.
+        actuation: joint name -> {``armature`` [kg m^2 or kg], ``damping`` [N m s/rad or N s/m],
+            ``frictionloss`` [N m or N]} for the joints that have them (0 otherwise).
+        base_directory: the folder relative mesh paths are read from (default: none, so relative
+            paths stay relative to the MJCF's folder).
+        package_directories: ``package://NAME/...`` mesh references -> the folder of NAME.
+        tip_frame: the link (name without prefix, or with it) that gets the ``tool_tip`` site.
+
+    Returns:
+        The MJCF document (UTF-8 text, no mujoco needed).
+
+    Raises:
+        DescriptionError: not a URDF, a malformed or unsupported element, a mimic of a missing or
+            fixed joint, or an inertia MuJoCo would refuse (the message names the link).
+        InvalidValueError: a non-finite gravity or a non-positive timestep, or an actuation value
+            that is negative or not finite.
+    """
+    gravity = tuple(float(g) for g in np.asarray(gravity, dtype=float).reshape(-1))
+    if len(gravity) != 3 or not all(math.isfinite(g) for g in gravity):
+        raise InvalidValueError(f"gravity must be three finite numbers [m/s^2], got {gravity!r}")
+    if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
+        raise InvalidValueError(f"the MJCF timestep must be a positive number of seconds, got {timestep!r}")
+    try:
+        robot = ET.fromstring(urdf_text)
+    except ET.ParseError as exc:
+        line, column = exc.position
+        raise DescriptionError(f"{source}:{line}:{column + 1}: not valid XML: {exc.msg}") from None
+    if robot.tag != "robot":
+        raise DescriptionError(f"{source}: the root element is <{robot.tag}>, not <robot>")
+
+    links = {}
+    for element in robot.findall("link"):
+        name = element.get("name")
+        if not name:
+            raise DescriptionError(f"{source}: a <link> has no name")
+        if name in links:
+            raise DescriptionError(f"{source}: link {name!r} is declared twice")
+        links[name] = element
+    joints = [_parse_joint(element, source) for element in robot.findall("joint")]
+    by_name = {}
+    child_of = {}
+    for joint in joints:
+        if joint.name in by_name:
+            raise DescriptionError(f"{source}: joint {joint.name!r} is declared twice")
+        by_name[joint.name] = joint
+        for end in (joint.parent, joint.child):
+            if end not in links:
+                raise DescriptionError(f"{source}: joint {joint.name!r} names the missing link {end!r}")
+        if joint.child in child_of:
+            raise DescriptionError(f"{source}: link {joint.child!r} is the child of two joints")
+        child_of[joint.child] = joint
+    roots = [name for name in links if name not in child_of]
+    if len(roots) != 1:
+        raise DescriptionError(f"{source}: expected one root link, found {len(roots)}: {roots}")
+    for joint in joints:
+        if joint.mimic is not None:
+            primary = by_name.get(joint.mimic[0])
+            if primary is None or primary.kind == "fixed":
+                raise DescriptionError(f"{source}: joint {joint.name!r} mimics {joint.mimic[0]!r}, "
+                                       "which is not a movable joint")
+    actuation = dict(actuation or {})
+    for name, values in actuation.items():
+        for key, value in values.items():
+            if key not in ACTUATION_FIELDS:
+                raise InvalidValueError(f"joint {name!r}: unknown actuation field {key!r}; valid: "
+                                        f"{', '.join(ACTUATION_FIELDS)}")
+            if not (math.isfinite(float(value)) and float(value) >= 0.0):
+                raise InvalidValueError(f"joint {name!r}: {key} must be finite and non-negative, got {value!r}")
+
+    materials = {}
+    for material in robot.findall("material"):
+        color = material.find("color")
+        if material.get("name") and color is not None and color.get("rgba"):
+            materials[material.get("name")] = color.get("rgba")
+
+    writer = _Writer(source, None if base_directory is None else Path(base_directory),
+                     {k: Path(v) for k, v in (package_directories or {}).items()})
+    children: dict[str, list[_Joint]] = {name: [] for name in links}
+    for joint in joints:
+        children[joint.parent].append(joint)
+    for kids in children.values():
+        kids.sort(key=lambda j: j.name)  # Pinocchio's order, so actuated joints come out alike
+
+    tip_links = [name for name in links if name == tip_frame or name.endswith(tip_frame)]
+    tip_link = tip_links[0] if tip_links else None
+    moving_below = {}  # link -> whether a movable joint lies between it and the root
+
+    def build(link: str, parent_element: ET.Element, moving: bool) -> None:
+        body = ET.SubElement(parent_element, "body")
+        body.set("name", link)
+        joint = child_of.get(link)
+        if joint is not None:
+            _place(body, joint.xyz, joint.rpy)
+        inertial = _inertial(links[link], link, joint is not None and joint.kind != "fixed", source)
+        if inertial is not None:
+            body.append(inertial)
+        if joint is not None and joint.kind != "fixed":
+            element = ET.SubElement(body, "joint")
+            element.set("name", joint.name)
+            element.set("type", "slide" if joint.kind == "prismatic" else "hinge")
+            element.set("axis", _numbers(joint.axis))
+            if joint.mimic is None and joint.lower is not None:
+                element.set("range", _numbers((joint.lower, joint.upper)))
+            for key in ACTUATION_FIELDS:
+                value = actuation.get(joint.name, {}).get(key, 0.0)
+                if float(value) != 0.0:
+                    element.set(key, format_number(value))
+        for geom in writer.geoms(links[link], link, materials):
+            body.append(geom)
+        if link == tip_link:
+            site = ET.SubElement(body, "site")
+            site.set("name", "tool_tip" if tip_link == tip_frame else tip_link[: -len(tip_frame)] + "tool_tip")
+            site.set("size", "0.002")
+            site.set("group", "2")
+        moving_below[link] = moving
+        for kid in children[link]:
+            build(kid.child, body, moving or kid.kind != "fixed")
+
+    mujoco = ET.Element("mujoco")
+    mujoco.set("model", robot.get("name") or "robot")
+    mujoco.append(ET.Comment(f" Written by psm-model from {source}; numbers are exact (repr). "))
+    compiler = ET.SubElement(mujoco, "compiler")
+    compiler.set("angle", "radian")
+    compiler.set("autolimits", "true")
+    compiler.set("inertiafromgeom", "false")
+    option = ET.SubElement(mujoco, "option")
+    option.set("timestep", format_number(timestep))
+    option.set("integrator", "implicitfast")
+    option.set("gravity", _numbers(gravity))
+    mujoco.append(writer.asset)
+    worldbody = ET.SubElement(mujoco, "worldbody")
+    build(roots[0], worldbody, False)
+    if len(writer.asset) == 0:
+        mujoco.remove(writer.asset)
+
+    movable = [j for j in _depth_first(roots[0], children) if j.kind != "fixed"]
+    mimics = [j for j in movable if j.mimic is not None]
+    if mimics:
+        mujoco.append(ET.Comment(_CONSTRAINT_COMMENT))
+        equality = ET.SubElement(mujoco, "equality")
+        solref = _numbers((EQUALITY_SOLREF_STEPS * timestep, 1.0))
+        solimp = _numbers(EQUALITY_SOLIMP)
+        for joint in mimics:
+            primary, multiplier, offset = joint.mimic
+            element = ET.SubElement(equality, "joint")
+            element.set("name", f"{joint.name}_mimics_{primary}")
+            element.set("joint1", joint.name)
+            element.set("joint2", primary)
+            element.set("polycoef", _numbers((offset, multiplier, 0.0, 0.0, 0.0)))
+            element.set("solref", solref)
+            element.set("solimp", solimp)
+    actuated = [j for j in movable if j.mimic is None]
+    actuator = ET.SubElement(mujoco, "actuator")
+    for joint in actuated:
+        motor = ET.SubElement(actuator, "motor")
+        motor.set("name", joint.name)
+        motor.set("joint", joint.name)
+        motor.set("gear", "1")
+    keyframe = ET.SubElement(mujoco, "keyframe")
+    key = ET.SubElement(keyframe, "key")
+    key.set("name", "home")
+    key.set("qpos", _numbers(0.0 for _ in movable))
+    key.set("ctrl", _numbers(0.0 for _ in actuated))
+    ET.indent(mujoco, space="  ")
+    return ET.tostring(mujoco, encoding="unicode") + "\n"
+
+
+def _depth_first(root: str, children: Mapping[str, list[_Joint]]) -> list[_Joint]:
+    """Joints in MuJoCo's order: the XML's, which the writer makes depth first, children by name."""
+    order = []
+
+    def visit(link):
+        for joint in children[link]:
+            order.append(joint)
+            visit(joint.child)
+
+    visit(root)
+    return order
+
+
+def mjcf_text(
+    model: str = "full",
+    tool: str | int = "400006",
+    params: str | os.PathLike | None = None,
+    prefix: str = "",
+    gravity=DEFAULT_GRAVITY,
+    timestep: float = DEFAULT_TIMESTEP,
+) -> str:
+    """The MJCF of a packaged PSM variant (rendered through the URDF cache).
+
+    Args:
+        model: ``"full"`` (parallelogram as joint equalities) or ``"simplified"``.
+        tool: ``"400006"`` or ``"420006"``.
+        params: inertial parameter set, by name or YAML path (default ``rbe501``); its joint
+            actuation (armature, damping, friction loss), when it has one, goes on the joints.
+        prefix: link and joint name prefix.
+        gravity: gravity in rcm_link, [m/s^2].
+        timestep: the simulation step written into ``<option>``, [s].
+
+    Raises:
+        InvalidChoiceError, ParameterSetError, DescriptionError: as for
+            :func:`psm_model.description.urdf_path`, or an inertia MuJoCo would refuse.
+    """
+    from psm_model.description import load_parameter_set, urdf_path
+
+    path = urdf_path(model, tool, prefix, params)
+    actuation = _actuation(load_parameter_set(params), prefix)
+    return urdf_to_mjcf(path.read_text(), source=f"psm {model} {tool}", gravity=gravity, timestep=timestep,
+                        actuation=actuation)
+
+
+def _actuation(parameter_set, prefix: str) -> dict[str, dict[str, float]]:
+    """Joint name (prefixed) -> MuJoCo joint actuation attributes, from a parameter set's
+    optional ``actuation`` section (absent: no entries, so 0 everywhere)."""
+    section = getattr(parameter_set, "actuation", None)
+    if not section:
+        return {}
+    out = {}
+    for joint, values in dict(section).items():
+        fields = values if isinstance(values, Mapping) else vars(values)
+        out[prefix + joint] = {k: float(v) for k, v in fields.items() if k in ACTUATION_FIELDS and v is not None}
+    return out
