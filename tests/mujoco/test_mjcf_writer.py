@@ -13,7 +13,12 @@ import pytest
 
 from psm_model import render_urdf
 from psm_model.errors import DescriptionError, InvalidValueError
-from psm_model.mujoco.mjcf import EQUALITY_SOLIMP, mjcf_text, rpy_to_quaternion, urdf_to_mjcf
+from psm_model.mujoco.mjcf import (
+    EQUALITY_SOLIMP,
+    mjcf_text,
+    rpy_to_quaternion,
+    urdf_to_mjcf,
+)
 
 VARIANTS = [(model, tool, prefix) for model in ("full", "simplified") for tool in ("400006", "420006")
             for prefix in ("", "PSM2_")]
@@ -61,7 +66,7 @@ def test_the_full_model_has_the_four_parallelogram_equalities(mujoco):
     text = mjcf_text("full")
     m = mujoco.MjModel.from_xml_string(text)
     assert m.neq >= 4, "the exported parallelogram has fewer than four equality constraints"
-    name = lambda kind, i: mujoco.mj_id2name(m, kind, i)  # noqa: E731
+    name = lambda kind, i: mujoco.mj_id2name(m, kind, i)
     found = {}
     for e in range(m.neq):
         assert m.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT
@@ -192,8 +197,8 @@ def test_a_moving_link_without_inertial_is_refused():
     ("<robot", "not valid XML"),
     ("<sdf/>", "not <robot>"),
     ('<robot name="r"><link name="a"/><link name="b"/></robot>', "one root link"),
-    ('<robot name="r"><link name="a"/><joint name="j" type="floating"><parent link="a"/><child link="a"/>'
-     '</joint></robot>', "type 'floating'"),
+    (('<robot name="r"><link name="a"/><joint name="j" type="floating"><parent link="a"/><child link="a"/>'
+      '</joint></robot>'), "type 'floating'"),
 ])
 def test_malformed_urdfs_are_one_line_errors(text, fragment):
     with pytest.raises(DescriptionError, match=fragment) as info:
@@ -275,6 +280,6 @@ def test_the_writer_needs_no_mujoco():
             "text = mjcf_text('full')\n"
             "assert text.count('_mimics_pitch') == 4 and sys.modules['mujoco'] is None\n"
             "print(len(text))\n")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
     assert result.returncode == 0, result.stderr
     assert int(result.stdout) > 1000
