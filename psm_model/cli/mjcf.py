@@ -1,0 +1,72 @@
+"""``psm-mjcf``: write the PSM as an MJCF (MuJoCo's XML), the parallelogram as joint equalities.
+
+The file is written directly from the rendered URDF (every number round-trip), needs no mujoco
+to write, and loads with ``mujoco.MjModel.from_xml_path``; see docs/mujoco.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from psm_model._files import write_text_atomically
+from psm_model.cli._common import (
+    ArgumentParser,
+    add_model_options,
+    add_verbosity,
+    check_outputs,
+    configure_logging,
+    finite_float,
+    positive_float,
+    report_errors,
+)
+from psm_model.constants import DEFAULT_GRAVITY
+from psm_model.mujoco.mjcf import DEFAULT_TIMESTEP, mjcf_text
+
+PROGRAM = "psm-mjcf"
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``psm-mjcf``."""
+    parser = ArgumentParser(
+        prog=PROGRAM,
+        description="Write the da Vinci PSM as an MJCF for MuJoCo: inertials copied exactly, the pitch "
+                    "parallelogram as joint equalities, one motor per actuated joint, visuals that collide "
+                    "with nothing, a home keyframe. Writes to stdout unless -o is given.",
+        epilog="example: psm-mjcf -o psm.xml && python -m mujoco.viewer --mjcf psm.xml",
+    )
+    add_model_options(parser)
+    parser.add_argument("--prefix", default="", metavar="P",
+                        help="prefix for every body, joint and site name, e.g. PSM1_ (default: none)")
+    parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    parser.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, metavar="S",
+                        help="simulation step written into <option> [s]; the parallelogram constraints' time "
+                             f"constant is twice it (default: {DEFAULT_TIMESTEP:g})")
+    parser.add_argument("-o", "--output", type=Path, metavar="FILE",
+                        help="write the MJCF here (atomically) instead of stdout")
+    add_verbosity(parser)
+    return parser
+
+
+@report_errors(PROGRAM)
+def main(argv=None) -> int:
+    """Run ``psm-mjcf``; returns the exit code."""
+    args = get_argument_parser().parse_args(argv)
+    configure_logging(args.verbose)
+    params_file = Path(args.params) if Path(args.params).is_file() else None
+    check_outputs([("-o", args.output)], [("the --params file", params_file)])
+    text = mjcf_text(model=args.model, tool=args.tool, params=args.params, prefix=args.prefix,
+                     gravity=args.gravity, timestep=args.timestep)
+    if args.output is None:
+        sys.stdout.write(text)
+    else:
+        write_text_atomically(args.output, text)
+        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params})",
+              file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
