@@ -55,6 +55,9 @@ DEFAULT_KP = 1.0e4
 DEFAULT_KD = 200.0
 #: The control laws.
 CONTROLLERS = ("feedforward", "computed_torque")
+#: The plants: the model's own forward dynamics (Runge-Kutta 4, no limits), or MuJoCo on the
+#: MJCF (joint limits active; :mod:`psm_model.mujoco.plant`).
+ENGINES = ("model", "mujoco")
 #: The computed-torque law, as written into reports.
 COMPUTED_TORQUE_LAW = "tau = tau_ff + M(q) (Kp (q_r - q) + Kd (v_r - v))"
 
@@ -157,8 +160,13 @@ class SimulationResult:
             :func:`integrate`), or None.
         max_step: the largest Runge-Kutta step used [s].
         left_limits: joint name -> the first step time [s] at which that simulated joint is
-            outside its limits (the plant does not enforce them); joints that stayed inside are
-            absent.
+            outside its limits (the model plant does not enforce them; MuJoCo's limits are soft
+            and let a joint past by up to about one step of travel); joints that stayed inside
+            are absent.
+        engine: the plant, ``"model"`` or ``"mujoco"``.
+        closure_error: MuJoCo only: the parallelogram's closure error max |q_mimic - (m q + b)|
+            [rad] at each step point, (M,) (exactly 0 in the model plant, which has no loop).
+        limit_overshoot: MuJoCo only: joint name -> the largest distance past its limits [rad, m].
     """
 
     controller: str
@@ -173,6 +181,9 @@ class SimulationResult:
     diverged_at: float | None = None
     max_step: float = DEFAULT_MAX_STEP
     left_limits: dict[str, float] = field(default_factory=dict)
+    engine: str = "model"
+    closure_error: np.ndarray | None = None
+    limit_overshoot: dict[str, float] = field(default_factory=dict)
 
     @property
     def joint_error(self) -> np.ndarray:
@@ -184,6 +195,7 @@ class SimulationResult:
         error = np.abs(self.joint_error)
         out = {
             "controller": self.controller,
+            "engine": self.engine,
             "steps": int(len(self.t) - 1),
             "joint_error_max": {j: float(error[:, PSM_JOINTS.index(j)].max()) for j in joints},
             "joint_error_rms": {j: float(root_mean_square(error[:, PSM_JOINTS.index(j)])) for j in joints},
@@ -194,6 +206,10 @@ class SimulationResult:
             "diverged_at_s": self.diverged_at,
         }
         out["left_joint_limits_at_s"], out["left_joint_limits_joint"] = self.first_outside_limits(joints)
+        if self.closure_error is not None:
+            out["closure_error_max_rad"] = float(self.closure_error.max()) if len(self.closure_error) else 0.0
+        if self.limit_overshoot:
+            out["joint_limit_overshoot_max"] = {j: self.limit_overshoot.get(j, 0.0) for j in joints}
         if self.controller == "computed_torque":
             out["law"] = COMPUTED_TORQUE_LAW
             out["kp_per_s2"] = self.kp.tolist()
@@ -217,6 +233,8 @@ class SimulationResult:
                 f"(RMS {root_mean_square(self.tip_position_error):.3g} m), "
                 f"orientation max {self.tip_orientation_error.max():.3g} rad, "
                 f"largest joint error {worst[j]:.3g} {'m' if joints[j] == 'insertion' else 'rad'} ({joints[j]})")
+        if self.closure_error is not None and len(self.closure_error):
+            text += f", loop closure max {self.closure_error.max():.3g} rad"
         left_at, left_joint = self.first_outside_limits(joints)
         if left_at is not None:
             text += f"; {left_joint} left its limits at t = {left_at:.6g} s"
@@ -318,7 +336,7 @@ def _first_outside_limits(psm: PsmModel, times: np.ndarray, q: np.ndarray) -> di
 
 def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_step: float = DEFAULT_MAX_STEP,
                       kp=DEFAULT_KP, kd=DEFAULT_KD, controllers=CONTROLLERS,
-                      progress=None) -> dict[str, SimulationResult]:
+                      progress=None, engine: str = "model") -> dict[str, SimulationResult]:
     """Simulate the reference under feedforward and computed-torque control.
 
     Args:
@@ -331,9 +349,19 @@ def simulate_tracking(psm: PsmModel, reference: JointReference, backend, max_ste
         kd: velocity gain(s) [1/s], one or 7 values.
         controllers: which of :data:`CONTROLLERS` to run.
         progress: called now and then as ``progress(controller, fraction)``, or None.
+        engine: ``"model"`` (Runge-Kutta 4 of the model's forward dynamics) or ``"mujoco"``
+            (:func:`psm_model.mujoco.plant.simulate_tracking`: MuJoCo steps the MJCF, efforts
+            held over each step; needs the ``mujoco`` package).
     Returns:
         controller name -> :class:`SimulationResult`.
     """
+    if engine not in ENGINES:
+        raise InvalidChoiceError("simulation engine", engine, ENGINES)
+    if engine == "mujoco":
+        from psm_model.mujoco.plant import simulate_tracking as simulate_on_mujoco
+
+        return simulate_on_mujoco(psm, reference, max_step=max_step, kp=kp, kd=kd, controllers=controllers,
+                                  progress=progress)
     unknown = [c for c in controllers if c not in CONTROLLERS]
     if unknown:
         raise InvalidChoiceError("controller", unknown[0], CONTROLLERS)

@@ -26,7 +26,8 @@ from psm_model.inverse_dynamics import BACKENDS, effort_profile, make_backend
 from psm_model._files import figure_png, write_bytes_atomically
 from psm_model.io import ALL_JOINTS, ARM_JOINTS, format_rows, read_joint_trajectory, write_text_atomically
 from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel
-from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, MAX_STEPS,
+from psm_model.mujoco import available as mujoco_available
+from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
 
 PROGRAM = "psm-id"
@@ -74,12 +75,17 @@ def get_argument_parser() -> argparse.ArgumentParser:
     sim.add_argument("--simulate", type=Path, metavar="REPORT.json",
                      help="integrate the forward dynamics under the feedforward efforts alone and under computed "
                           "torque, and write the joint and tool-tip tracking errors here (JSON)")
+    sim.add_argument("--engine", choices=ENGINES, default="mujoco" if mujoco_available() else "model",
+                     help="the plant: mujoco steps the MJCF (joint limits active, efforts held over each step); "
+                          "model integrates the model's own forward dynamics (RK4, no limits) "
+                          "(default: mujoco when installed, else model)")
     sim.add_argument("--kp", nargs="+", type=non_negative_float, default=[DEFAULT_KP], metavar="KP",
                      help=f"computed-torque position gain [1/s^2], one value or 7 (default: {DEFAULT_KP:g})")
     sim.add_argument("--kd", nargs="+", type=non_negative_float, default=[DEFAULT_KD], metavar="KD",
                      help=f"computed-torque velocity gain [1/s], one value or 7 (default: {DEFAULT_KD:g})")
     sim.add_argument("--step", type=positive_float, default=DEFAULT_MAX_STEP, metavar="S",
-                     help="largest Runge-Kutta 4 step [s]; each sample interval is split into equal steps "
+                     help="largest integration step [s] (MuJoCo's or Runge-Kutta 4's); each sample interval is "
+                          "split into equal steps "
                           f"(default: {DEFAULT_MAX_STEP:g})")
     add_verbosity(parser)
     return parser
@@ -97,7 +103,9 @@ def _report(args, trajectory, profile, results, joints) -> dict:
         "backend": args.backend,
         "gravity_m_per_s2": [float(g) for g in args.gravity],
         "rates": profile.rates,
-        "integrator": {"method": "runge-kutta 4, fixed steps", "max_step_s": args.step,
+        "engine": args.engine,
+        "integrator": {"method": ("mujoco mj_step (implicitfast), efforts held over each step" if args.engine == "mujoco"
+                                  else "runge-kutta 4, fixed steps"), "max_step_s": args.step,
                        "steps": int(len(times) - 1),
                        "errors_measured_at": "every step point, against the piecewise-quintic reference"},
         "joints": list(joints),
@@ -209,7 +217,7 @@ def main(argv=None) -> int:
             results = simulate_tracking(psm, reference, backend, max_step=args.step,
                                         kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
                                         kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
-                                        progress=show)
+                                        progress=show, engine=args.engine)
         finally:
             progress.keep()
 

@@ -11,6 +11,15 @@ See docs/mujoco.md.
 from psm_model.mujoco.mjcf import mjcf_text, urdf_to_mjcf
 
 
+def available() -> bool:
+    """Whether the optional ``mujoco`` package can be imported (the model and plant need it)."""
+    try:
+        import mujoco
+    except ImportError:
+        return False
+    return hasattr(mujoco, "MjModel")
+
+
 def __getattr__(name):
     # MujocoModel imports mujoco; load it only when asked for.
     if name == "MujocoModel":
@@ -20,4 +29,4 @@ def __getattr__(name):
     raise AttributeError(f"module 'psm_model.mujoco' has no attribute {name!r}")
 
 
-__all__ = ["MujocoModel", "mjcf_text", "urdf_to_mjcf"]
+__all__ = ["MujocoModel", "available", "mjcf_text", "urdf_to_mjcf"]

@@ -25,7 +25,9 @@ How the URDF maps to MJCF (frames are the URDF's, units SI, angles in radians):
   their scale; other mesh formats are skipped with one log line each;
 - a ``tool_tip`` site at the tool-tip link's origin (when the URDF has ``tool_tip_link``), a
   ``home`` keyframe at the zero configuration, ``<option timestep="0.001"
-  integrator="implicitfast">`` and the gravity asked for.
+  integrator="implicitfast">`` and the gravity asked for;
+- the equalities and the joint limits are stiff soft constraints (a time constant of two
+  steps, impedance 0.9999): see :data:`EQUALITY_SOLIMP` and :data:`LIMIT_SOLIMP`.
 
 See docs/mujoco.md for the parallelogram's constraint settings and the closure error they give.
 """
@@ -57,6 +59,12 @@ DEFAULT_TIMESTEP = 0.001
 EQUALITY_SOLREF_STEPS = 2.0
 #: Equality-constraint impedance (dmin, dmax, width, midpoint, power).
 EQUALITY_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
+
+#: Joint-limit constraints: the same stiff settings (a time constant of twice the step). MuJoCo's
+#: default limits (solref 0.02) let a joint hitting its limit at speed go 0.27 rad past it on
+#: the open-loop crown; these stop it within about one step of travel (|v| x timestep).
+LIMIT_SOLREF_STEPS = 2.0
+LIMIT_SOLIMP = EQUALITY_SOLIMP
 
 #: Joint actuation parameters a parameter set may give per joint (MuJoCo joint attributes).
 ACTUATION_FIELDS = ("armature", "damping", "frictionloss")
@@ -464,6 +472,8 @@ def urdf_to_mjcf(
             element.set("axis", _numbers(joint.axis))
             if joint.mimic is None and joint.lower is not None:
                 element.set("range", _numbers((joint.lower, joint.upper)))
+                element.set("solreflimit", _numbers((LIMIT_SOLREF_STEPS * timestep, 1.0)))
+                element.set("solimplimit", _numbers(LIMIT_SOLIMP))
             for key in ACTUATION_FIELDS:
                 value = actuation.get(joint.name, {}).get(key, 0.0)
                 if float(value) != 0.0:

@@ -137,6 +137,11 @@ def test_poe_backend_agrees(model, tmp_path, capsys):
     assert_close(poe_tau, pin_tau, atol=1e-8 * np.abs(pin_tau).max(), rtol=1e-8, what=f"{model}: poe vs pinocchio")
 
 
+#: Computed-torque tip error bounds [m, rad] per plant: the model's RK4 plant tracks within 1e-6;
+#: MuJoCo holds each effort over its step (and its loop is a soft constraint): 2e-5 m, 1e-4 rad.
+TIP_BOUNDS = {"model": (1e-6, 1e-6), "mujoco": (2e-5, 1e-4)}
+
+
 def test_simulate_report_and_plot(tmp_path, capsys):
     joints = write_joints(tmp_path / "j.csv", duration=2.0)
     code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json",
@@ -146,7 +151,7 @@ def test_simulate_report_and_plot(tmp_path, capsys):
     assert report["samples"] == 201 and report["integrator"]["max_step_s"] == 1e-3
     assert report["integrator"]["steps"] == 2000
     ct, ff = report["computed_torque"], report["feedforward"]
-    assert ct["tip_position_error_max_m"] < 1e-6, ct
+    assert ct["tip_position_error_max_m"] < TIP_BOUNDS[report["engine"]][0], ct
     assert 0 <= ct["tip_position_error_rms_m"] <= ct["tip_position_error_max_m"]
     assert set(ct["joint_error_max"]) == set(ALL_JOINTS)
     assert ct["kp_per_s2"] == [1e4] * 7 and ct["kd_per_s"] == [200.0] * 7
@@ -249,7 +254,8 @@ def test_console_script(tmp_path):
     assert done.stdout.startswith("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw,jaw\n")
     assert len(done.stdout.splitlines()) == 52
     assert "computed_torque:" in done.stderr
-    assert json.loads((tmp_path / "r.json").read_text())["computed_torque"]["tip_position_error_max_m"] < 1e-6
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["computed_torque"]["tip_position_error_max_m"] < TIP_BOUNDS[report["engine"]][0]
 
 
 def test_console_script_bad_input(tmp_path):
@@ -276,8 +282,8 @@ def test_tip_tracks_psm_ik_paths_under_computed_torque(path_name, full_psm, tmp_
     report = json.loads((tmp_path / "r.json").read_text())
     ct = report["computed_torque"]
     assert report["samples"] >= 100 and ct["diverged_at_s"] is None
-    assert ct["tip_position_error_max_m"] < 1e-6, ct
-    assert ct["tip_orientation_error_max_rad"] < 1e-6, ct
+    assert ct["tip_position_error_max_m"] < TIP_BOUNDS[report["engine"]][0], ct
+    assert ct["tip_orientation_error_max_rad"] < TIP_BOUNDS[report["engine"]][1], ct
     # Independent of psm-id: the efforts it wrote equal the reduced full tree's at the spline rates.
     t, q = read_efforts(joints)[1:]
     q = np.column_stack([q, np.zeros(len(t))]) if q.shape[1] == 6 else q
@@ -299,7 +305,8 @@ def test_psm_ik_then_psm_id_console_scripts(tmp_path):
                            "--plot", str(tmp_path / "t.png")], capture_output=True, text=True, timeout=300,
                           check=False)
     assert done.returncode == 0, done.stderr
-    assert json.loads((tmp_path / "r.json").read_text())["computed_torque"]["tip_position_error_max_m"] < 1e-6
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["computed_torque"]["tip_position_error_max_m"] < TIP_BOUNDS[report["engine"]][0]
     assert (tmp_path / "t.png").read_bytes()[:4] == b"\x89PNG"
 
 

@@ -1,0 +1,277 @@
+"""MuJoCo as the simulation plant: feedforward and computed-torque tracking on the MJCF model.
+
+The plant is the MuJoCo model of the MJCF (every joint of the tree, the parallelogram closed by
+its joint equalities, **joint limits active**, armature, damping and friction loss as the MJCF
+has them), stepped by ``mj_step`` with the MJCF's integrator (``implicitfast``). The controller
+uses the psm-model RobotModel it is given (Pinocchio, PoE or MuJoCo's reduced model): its
+``rnea`` for the feedforward efforts and its ``mass_matrix`` for the computed-torque correction.
+
+Time grid and efforts: the step points are those of :func:`psm_model.simulate.step_grid` (each
+sample interval split into equal steps no longer than ``max_step``; MuJoCo's timestep is set to
+each step's length). The effort is computed at the start t_k of each step and **held** over the
+step (zero-order hold, as MuJoCo applies ``ctrl``):
+
+- ``feedforward``: ``tau_k = rnea(q_r(t_k), v_r(t_k), a_r(t_k))``, open loop; the arm drifts and
+  stops at its joint limits;
+- ``computed_torque``: ``tau_k = tau_ff,k + M(q_k) (Kp (q_r(t_k) - q_k) + Kd (v_r(t_k) - v_k))``.
+
+Each effort goes to the ``<motor>`` of its joint (found by joint name). Measured at every step
+point: joint errors ``q - q_r`` of the actuated joints, the tool tip from MuJoCo's ``tool_tip``
+site (or the tip body) against the controller model's FK of the reference, both in the world
+(rcm_link) frame, and the parallelogram's closure error ``max |q_mimic - (m q_primary + b)|``
+[rad] over the mimic joints.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from psm_model.constants import TIP_FRAME
+from psm_model.errors import DescriptionError, DimensionError, InvalidChoiceError
+from psm_model.mujoco.model import MujocoModel
+
+logger = logging.getLogger(__name__)
+
+#: A run whose joint positions [rad, m] or velocities exceed this has diverged.
+DIVERGENCE_BOUND = 1e6
+
+
+def plant_for(model) -> MujocoModel:
+    """The MuJoCo plant of a RobotModel: the same robot through the MJCF writer.
+
+    A :class:`MujocoModel` is used as it is; a model of the packaged PSM (one with a
+    ``variant``) is written with its parameter set (so its actuation reaches the MJCF); any
+    other model is translated from its URDF (``urdf_text``, or the file named by ``source``).
+    The plant's joints are the model's, matched by name; its gravity is the model's.
+
+    Raises:
+        DescriptionError: no URDF to build the plant from, or a joint the MJCF lacks.
+    """
+    if isinstance(model, MujocoModel):
+        return model
+    variant = getattr(model, "variant", None)
+    gravity = np.asarray(model.gravity, dtype=float)
+    prefix = getattr(model, "prefix", "")
+    if variant is not None:
+        plant = MujocoModel.from_variant(variant.model, tool=variant.tool, params=variant.params, prefix=prefix,
+                                         gravity=gravity)
+    else:
+        text = getattr(model, "urdf_text", None)
+        source = str(getattr(model, "source", "<model>"))
+        if text is None and Path(source).is_file():
+            text = Path(source).read_text()
+        if text is None:
+            raise DescriptionError(f"{source}: no URDF to build the MuJoCo plant from")
+        plant = MujocoModel.from_urdf_text(text, source=source, prefix=prefix, gravity=gravity,
+                                           base_directory=Path(source).parent if Path(source).is_file() else None)
+    if plant.joint_names != tuple(model.joint_names):
+        plant = MujocoModel(plant.xml, source=plant.source, prefix=prefix, joint_names=model.joint_names,
+                            gravity=gravity)
+    return plant
+
+
+def _motor_indices(plant: MujocoModel) -> np.ndarray:
+    """The actuator driving each actuated joint, by joint name."""
+    m = plant.mj_model
+    by_joint = {}
+    for u in range(m.nu):
+        if int(m.actuator_trntype[u]) == int(mujoco.mjtTrn.mjTRN_JOINT):
+            by_joint[int(m.actuator_trnid[u, 0])] = u
+    out = []
+    for name in plant.joint_names:
+        joint = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if joint not in by_joint:
+            raise DescriptionError(f"{plant.source}: no <motor> drives joint {name!r}")
+        u = by_joint[joint]
+        if m.actuator_gear[u, 0] != 1.0 or m.actuator_ctrllimited[u] or m.actuator_biastype[u] != 0:
+            raise DescriptionError(f"{plant.source}: the actuator of joint {name!r} is not a plain motor of gear 1")
+        out.append(u)
+    return np.array(out, dtype=int)
+
+
+def _tip(plant: MujocoModel, tip_frame: str) -> tuple[str, int]:
+    m = plant.mj_model
+    for kind, obj, name in (("site", mujoco.mjtObj.mjOBJ_SITE, "tool_tip"), ("body", mujoco.mjtObj.mjOBJ_BODY, tip_frame)):
+        for candidate in (plant.prefix + name, name):
+            index = mujoco.mj_name2id(m, obj, candidate)
+            if index >= 0:
+                return kind, index
+    raise DescriptionError(f"{plant.source}: no tool_tip site and no {tip_frame} body")
+
+
+def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
+        effort: np.ndarray, kp=None, kd=None, tip_frame: str = TIP_FRAME, progress=None) -> dict:
+    """Step the MuJoCo plant along the step points under held efforts.
+
+    Args:
+        plant: the MuJoCo model (its :attr:`~MujocoModel.mj_model` is stepped; gravity as set).
+        controller_model: the RobotModel whose ``mass_matrix`` scales the computed-torque
+            correction (unused without gains).
+        times: step points [s], (M,).
+        q_ref, v_ref: the reference at the step points, (M, nq) each.
+        effort: feedforward efforts at the step points, (M, nq) [N m, N].
+        kp, kd: gains (nq,) [1/s^2], [1/s] for computed torque, or None for feedforward.
+        tip_frame: the tip body used when the MJCF has no ``tool_tip`` site.
+        progress: called now and then with the fraction done (0 to 1), or None.
+    Returns:
+        A dict: ``q``, ``v`` (M', nq) at the step points, ``tip`` (M', 4, 4) the plant's tip pose,
+        ``closure`` (M',) the loop closure error [rad], ``diverged_at`` (s or None); M' < M only
+        when the run diverged.
+    """
+    m = plant.mj_model
+    d = mujoco.MjData(m)
+    motors = _motor_indices(plant)
+    tip_kind, tip_index = _tip(plant, tip_frame)
+    mimic_map = plant.mimic_map
+    mimic_rows = np.flatnonzero(~np.isin(np.arange(len(mimic_map.full_joint_names)),
+                                         [mimic_map.full_joint_names.index(n) for n in plant.joint_names]))
+    qpos_address = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
+                             for n in mimic_map.full_joint_names])
+    dof_address = np.array([m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
+                            for n in plant.joint_names])
+    actuated_qpos = qpos_address[[mimic_map.full_joint_names.index(n) for n in plant.joint_names]]
+    count = len(times)
+    nq = plant.nq
+    q_out, v_out = np.empty((count, nq)), np.empty((count, nq))
+    tip_out = np.empty((count, 4, 4))
+    closure = np.zeros(count)
+    d.qpos[qpos_address] = mimic_map.full_configuration(q_ref[0])
+    d.qvel[:] = 0.0
+    d.qvel[m.jnt_dofadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in mimic_map.full_joint_names]]] = \
+        mimic_map.full_rate(v_ref[0])
+    closed = kp is not None
+    saved_timestep = float(m.opt.timestep)
+    diverged_at = None
+
+    def record(i):
+        q_out[i] = d.qpos[actuated_qpos]
+        v_out[i] = d.qvel[dof_address]
+        pose = np.eye(4)
+        if tip_kind == "site":
+            pose[:3, :3], pose[:3, 3] = d.site_xmat[tip_index].reshape(3, 3), d.site_xpos[tip_index]
+        else:
+            pose[:3, :3], pose[:3, 3] = d.xmat[tip_index].reshape(3, 3), d.xpos[tip_index]
+        tip_out[i] = pose
+        if len(mimic_rows):
+            expected = mimic_map.full_configuration(q_out[i])[mimic_rows]
+            closure[i] = float(np.max(np.abs(d.qpos[qpos_address[mimic_rows]] - expected)))
+
+    report_every = max(1, (count - 1) // 100)
+    last = count - 1
+    try:
+        for i in range(count - 1):
+            if progress is not None and i % report_every == 0:
+                progress(i / (count - 1))
+            q, v = d.qpos[actuated_qpos], d.qvel[dof_address]
+            tau = effort[i]
+            if closed:
+                tau = tau + controller_model.mass_matrix(q) @ (kp * (q_ref[i] - q) + kd * (v_ref[i] - v))
+            d.ctrl[motors] = tau
+            m.opt.timestep = times[i + 1] - times[i]
+            mujoco.mj_step(m, d)  # mj_forward at t_i (the pose recorded below), then the step
+            record(i)
+            size = max(np.abs(d.qpos).max(), np.abs(d.qvel).max())
+            if not size <= DIVERGENCE_BOUND:  # also NaN
+                logger.warning("MuJoCo simulation diverged at t = %.6g s: |state| = %g", times[i + 1], size)
+                diverged_at, last = float(times[i + 1]), i
+                break
+            if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+                logger.warning("MuJoCo simulation diverged at t = %.6g s: bad accelerations", times[i + 1])
+                diverged_at, last = float(times[i + 1]), i
+                break
+        else:
+            mujoco.mj_forward(m, d)
+            record(count - 1)
+    finally:
+        m.opt.timestep = saved_timestep
+    if progress is not None:
+        progress(1.0)
+    keep = last + 1
+    return {"q": q_out[:keep], "v": v_out[:keep], "tip": tip_out[:keep], "closure": closure[:keep],
+            "diverged_at": diverged_at}
+
+
+def check_reference(model, reference) -> None:
+    """Refuse a reference whose joint count is not the model's."""
+    if reference.q.shape[1] != model.nq:
+        raise DimensionError(f"the reference has {reference.q.shape[1]} joints, the model {model.nq}")
+
+
+def validate_gains(value, name: str, size: int) -> np.ndarray:
+    """One or ``size`` finite non-negative gains as a (size,) array."""
+    try:
+        gains = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        gains = None
+    if gains is not None and gains.shape in ((), (1,)):
+        gains = np.full(size, float(gains.reshape(-1)[0]))
+    if gains is None or gains.shape != (size,) or not np.all(np.isfinite(gains)) or np.any(gains < 0):
+        raise InvalidChoiceError(name, value, [f"one or {size} finite non-negative numbers"])
+    return gains
+
+
+def orientation_error(rotation: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Angle [rad] of ``R_r^T R`` from the chord ``|R - R_r|_F = 2 sqrt(2) sin(angle / 2)``."""
+    chord = np.linalg.norm(rotation - reference, axis=(-2, -1))
+    return 2.0 * np.arcsin(np.clip(chord / (2.0 * math.sqrt(2.0)), 0.0, 1.0))
+
+
+def simulate_tracking(model, reference, max_step: float | None = None, kp=None, kd=None, controllers=None,
+                      progress=None, plant: MujocoModel | None = None) -> dict:
+    """Simulate a joint reference on the MuJoCo plant, feedforward and computed torque.
+
+    Args:
+        model: the controller's RobotModel (its ``rnea`` gives the feedforward efforts, its
+            ``mass_matrix`` the computed-torque scaling, its FK the reference tip).
+        reference: a :class:`psm_model.derivatives.JointReference` over the model's joints.
+        max_step: the largest step [s] (default :data:`psm_model.simulate.DEFAULT_MAX_STEP`).
+        kp, kd: computed-torque gains [1/s^2], [1/s], one or nq values (defaults as in
+            :mod:`psm_model.simulate`).
+        controllers: which of :data:`psm_model.simulate.CONTROLLERS` to run (default both).
+        progress: called now and then as ``progress(controller, fraction)``, or None.
+        plant: the MuJoCo plant (default :func:`plant_for` ``(model)``).
+    Returns:
+        controller name -> :class:`psm_model.simulate.SimulationResult` with ``engine="mujoco"``,
+        the closure error per step point and each joint's largest excursion past its limits.
+    """
+    from psm_model import simulate as sim
+
+    max_step = sim.DEFAULT_MAX_STEP if max_step is None else max_step
+    kp = validate_gains(sim.DEFAULT_KP if kp is None else kp, "kp", model.nq)
+    kd = validate_gains(sim.DEFAULT_KD if kd is None else kd, "kd", model.nq)
+    controllers = sim.CONTROLLERS if controllers is None else tuple(controllers)
+    unknown = [c for c in controllers if c not in sim.CONTROLLERS]
+    if unknown:
+        raise InvalidChoiceError("controller", unknown[0], sim.CONTROLLERS)
+    check_reference(model, reference)
+    plant = plant_for(model) if plant is None else plant
+    times, _ = sim.step_grid(reference.t, max_step)
+    q_ref, v_ref, a_ref = reference(times)
+    effort = np.asarray(model.rnea(q_ref, v_ref, a_ref), dtype=float).reshape(len(times), model.nq)
+    oMtip_reference = model.forward_kinematics(q_ref, TIP_FRAME).reshape(len(times), 4, 4)
+    lower, upper = np.asarray(model.lower_limits), np.asarray(model.upper_limits)
+    names = tuple(model.joint_names)
+    logger.info("simulating %d MuJoCo steps of at most %g s", len(times) - 1, max_step)
+    results = {}
+    for controller in controllers:
+        closed = controller == "computed_torque"
+        out = run(plant, model, times, q_ref, v_ref, effort, kp if closed else None, kd if closed else None,
+                  progress=None if progress is None else (lambda f, c=controller: progress(c, f)))
+        q, count = out["q"], len(out["q"])
+        position = np.linalg.norm(out["tip"][:, :3, 3] - oMtip_reference[:count, :3, 3], axis=1)
+        angle = orientation_error(out["tip"][:, :3, :3], oMtip_reference[:count, :3, :3])
+        outside = (q < lower) | (q > upper)
+        left = {names[j]: float(times[int(np.argmax(outside[:, j]))]) for j in range(model.nq) if outside[:, j].any()}
+        overshoot = np.maximum(np.maximum(lower - q, q - upper).max(axis=0), 0.0)
+        results[controller] = sim.SimulationResult(
+            controller=controller, t=times[:count], q=q, v=out["v"], q_reference=q_ref[:count],
+            tip_position_error=position, tip_orientation_error=angle, kp=kp if closed else None,
+            kd=kd if closed else None, diverged_at=out["diverged_at"], max_step=max_step, left_limits=left,
+            engine="mujoco", closure_error=out["closure"],
+            limit_overshoot={names[j]: float(overshoot[j]) for j in range(model.nq)})
+    return results
