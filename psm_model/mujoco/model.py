@@ -36,11 +36,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from psm_model._arrays import as_batch, as_vector
+from psm_model._arrays import as_batch, as_batches, as_vector, finite_result
 from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
 from psm_model.errors import (
     DescriptionError,
-    DimensionError,
     InvalidChoiceError,
     UnknownFrameError,
     UnknownJointError,
@@ -140,6 +139,9 @@ class MujocoModel:
         prefix: the link and joint name prefix.
     """
 
+    #: The backend's name (as ``PsmModel.backend`` is ``"pinocchio"``).
+    backend = "mujoco"
+
     def __init__(self, xml: str, *, source: str = "<mjcf>", prefix: str = "", joint_names=None, gravity=None):
         self.xml = xml
         self.source = source
@@ -199,6 +201,13 @@ class MujocoModel:
     def joint_names(self) -> tuple[str, ...]:
         """Actuated joint names, in configuration order."""
         return self._map.joint_names
+
+    @cached_property
+    def joint_units(self) -> tuple[str, ...]:
+        """Each actuated joint's position unit: ``"rad"`` (hinge) or ``"m"`` (slide)."""
+        slide = int(mujoco.mjtJoint.mjJNT_SLIDE)
+        return tuple("m" if int(self._model.jnt_type[mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_JOINT, n)])
+                     == slide else "rad" for n in self.joint_names)
 
     @property
     def mimic_map(self) -> MimicMap:
@@ -367,18 +376,14 @@ class MujocoModel:
     # ------------------------------------------------------------------ dynamics
     def rnea(self, q, v, a) -> np.ndarray:
         """Inverse dynamics ``G^T mj_inverse(G q + b, G v, G a)``, [N m] / [N]: (nv,) or (N, nv)."""
-        qb, single = as_batch(q, self.nq, "q")
-        vb, _ = as_batch(v, self.nv, "v")
-        ab, _ = as_batch(a, self.nv, "a")
-        if not (len(qb) == len(vb) == len(ab)):
-            raise DimensionError(f"q, v and a must hold the same number of samples, got {len(qb)}, {len(vb)} "
-                                 f"and {len(ab)}")
+        (qb, vb, ab), single = as_batches(self.nq, (q, "q"), (v, "v"), (a, "a"))
         G = self._dof_matrix
         out = np.empty((len(qb), self.nv))
         for k in range(len(qb)):
             self._set(qb[k], vb[k], ab[k])
             mujoco.mj_inverse(self._model, self.mj_data)
             out[k] = self.mj_data.qfrc_inverse @ G
+        finite_result(out, "rnea efforts")
         return out[0] if single else out
 
     def mass_matrix(self, q) -> np.ndarray:
@@ -414,10 +419,7 @@ class MujocoModel:
         Joint damping D, when the model has any, is left out of C (the difference above holds
         ``D e_j / 2``, which is subtracted), so then ``h - g = C v + D v``.
         """
-        qb, single = as_batch(q, self.nq, "q")
-        vb, _ = as_batch(v, self.nv, "v")
-        if len(qb) != len(vb):
-            raise DimensionError(f"q and v must hold the same number of samples, got {len(qb)} and {len(vb)}")
+        (qb, vb), single = as_batches(self.nq, (q, "q"), (v, "v"))
         n = self.nv
         out = np.empty((len(qb), n, n))
         eye = np.eye(n)
@@ -432,22 +434,14 @@ class MujocoModel:
 
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """Accelerations solving ``M(q) a = tau - h(q, v)`` on the reduced model: (nv,) or (N, nv)."""
-        qb, single = as_batch(q, self.nq, "q")
-        vb, _ = as_batch(v, self.nv, "v")
-        tb, _ = as_batch(tau, self.nv, "tau")
-        if not (len(qb) == len(vb) == len(tb)):
-            raise DimensionError(f"q, v and tau must hold the same number of samples, got {len(qb)}, {len(vb)} "
-                                 f"and {len(tb)}")
+        (qb, vb, tb), single = as_batches(self.nq, (q, "q"), (v, "v"), (tau, "tau"))
         M = self.mass_matrix(qb)
         h = self.nonlinear_effects(qb, vb)
-        out = np.linalg.solve(M, (tb - h)[..., None])[..., 0]
+        out = finite_result(np.linalg.solve(M, (tb - h)[..., None])[..., 0], "forward-dynamics accelerations")
         return out[0] if single else out
 
     def kinetic_energy(self, q, v):
         """``1/2 v^T M(q) v`` [J]: a float or (N,)."""
-        qb, single = as_batch(q, self.nq, "q")
-        vb, _ = as_batch(v, self.nv, "v")
-        if len(qb) != len(vb):
-            raise DimensionError(f"q and v must hold the same number of samples, got {len(qb)} and {len(vb)}")
+        (qb, vb), single = as_batches(self.nq, (q, "q"), (v, "v"))
         energy = 0.5 * np.einsum("ni,nij,nj->n", vb, self.mass_matrix(qb), vb)
         return float(energy[0]) if single else energy

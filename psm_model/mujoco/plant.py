@@ -222,18 +222,20 @@ def orientation_error(rotation: np.ndarray, reference: np.ndarray) -> np.ndarray
 
 
 def simulate_tracking(model, reference, max_step: float | None = None, kp=None, kd=None, controllers=None,
-                      progress=None, plant: MujocoModel | None = None) -> dict:
+                      progress=None, controller_model=None, plant: MujocoModel | None = None) -> dict:
     """Simulate a joint reference on the MuJoCo plant, feedforward and computed torque.
 
     Args:
-        model: the controller's RobotModel (its ``rnea`` gives the feedforward efforts, its
-            ``mass_matrix`` the computed-torque scaling, its FK the reference tip).
+        model: the RobotModel the plant is built from (:func:`plant_for`); its ``mass_matrix``
+            scales the computed-torque correction and its FK gives the reference tip.
         reference: a :class:`psm_model.derivatives.JointReference` over the model's joints.
         max_step: the largest step [s] (default :data:`psm_model.simulate.DEFAULT_MAX_STEP`).
         kp, kd: computed-torque gains [1/s^2], [1/s], one or nq values (defaults as in
             :mod:`psm_model.simulate`).
         controllers: which of :data:`psm_model.simulate.CONTROLLERS` to run (default both).
         progress: called now and then as ``progress(controller, fraction)``, or None.
+        controller_model: the RobotModel whose ``rnea(q_r, v_r, a_r)`` gives the feedforward
+            efforts (default ``model``).
         plant: the MuJoCo plant (default :func:`plant_for` ``(model)``).
     Returns:
         controller name -> :class:`psm_model.simulate.SimulationResult` with ``engine="mujoco"``,
@@ -252,7 +254,8 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
     plant = plant_for(model) if plant is None else plant
     times, _ = sim.step_grid(reference.t, max_step)
     q_ref, v_ref, a_ref = reference(times)
-    effort = np.asarray(model.rnea(q_ref, v_ref, a_ref), dtype=float).reshape(len(times), model.nq)
+    controller_model = model if controller_model is None else controller_model
+    effort = np.asarray(controller_model.rnea(q_ref, v_ref, a_ref), dtype=float).reshape(len(times), model.nq)
     oMtip_reference = model.forward_kinematics(q_ref, TIP_FRAME).reshape(len(times), 4, 4)
     lower, upper = np.asarray(model.lower_limits), np.asarray(model.upper_limits)
     names = tuple(model.joint_names)
@@ -272,6 +275,6 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
             controller=controller, t=times[:count], q=q, v=out["v"], q_reference=q_ref[:count],
             tip_position_error=position, tip_orientation_error=angle, kp=kp if closed else None,
             kd=kd if closed else None, diverged_at=out["diverged_at"], max_step=max_step, left_limits=left,
-            engine="mujoco", closure_error=out["closure"],
+            joint_names=names, units=tuple(model.joint_units), engine="mujoco", closure_error=out["closure"],
             limit_overshoot={names[j]: float(overshoot[j]) for j in range(model.nq)})
     return results

@@ -12,10 +12,10 @@ PAGE = Path(__file__).resolve().parents[2] / "docs" / "mujoco.md"
 
 
 def test_the_python_examples_run(mujoco, capsys):
-    blocks = re.findall(r"^```python\n(.*?)^```", PAGE.read_text(), flags=re.S | re.M)
+    blocks = re.findall(r"^```python\n(.*?)^```", PAGE.read_text(), flags=re.DOTALL | re.MULTILINE)
     assert blocks
     for number, source in enumerate(blocks, start=1):
-        exec(compile(source, f"docs/mujoco.md (python block {number})", "exec"), {"__name__": f"example_{number}"})
+        exec(compile(source, f"docs/mujoco.md (python block {number})", "exec"), {"__name__": f"example_{number}"})  # noqa: S102
     assert "pitch_front_bar" in capsys.readouterr().out
 
 

@@ -43,7 +43,7 @@ def test_tip_pose_and_every_link_pose_equal_pinocchio(model, tool, prefix, mujoc
     assert_close(mj.forward_kinematics(q), expected, atol=1e-12, what=f"{model} {tool} tip pose (body)")
     assert_close(mj.forward_kinematics(q, "tool_tip"), expected, atol=1e-12, what="tip pose (site)")
     poses = mj.link_poses(q[0])
-    reference = psm.frame_placements(q[0])
+    reference = psm.link_poses(q[0])
     assert set(poses) == set(reference)
     for link, pose in poses.items():
         assert_close(pose, reference[link], atol=1e-12, what=f"pose of {link}")

@@ -63,7 +63,7 @@ def test_the_readme_crown_runs_on_mujoco(crown, tmp_path, capsys, mujoco):
 
 def test_the_feedforward_run_stays_inside_the_joint_limits(crown, full_psm, mujoco):
     reference = _reference(full_psm, crown)
-    mujoco_run = simulate_tracking(full_psm, reference, None, engine="mujoco",
+    mujoco_run = simulate_tracking(full_psm, reference, engine="mujoco",
                                    controllers=("feedforward",))["feedforward"]
     q, v = mujoco_run.q, mujoco_run.v
     lower, upper = full_psm.lower_limits, full_psm.upper_limits
@@ -76,7 +76,7 @@ def test_the_feedforward_run_stays_inside_the_joint_limits(crown, full_psm, mujo
         assert past[j] <= allowance[j], f"{name}: {past[j]:.3g} past its limits, allowance {allowance[j]:.3g}"
     assert past.max() < 0.05
     # The model's own plant has no limits: the same open-loop run leaves them by far more.
-    model_run = simulate_tracking(full_psm, reference, full_psm, engine="model",
+    model_run = simulate_tracking(full_psm, reference, engine="model",
                                   controllers=("feedforward",))["feedforward"]
     model_past = np.maximum(lower - model_run.q, model_run.q - upper).max()
     assert model_past > 10 * past.max()
@@ -94,9 +94,9 @@ def test_the_plant_integrates_the_models_dynamics_with_held_efforts(model, gravi
     reference = _reference(psm, crown, samples=5)
     differences = []
     for step in (1e-3, 5e-4):
-        a = simulate_tracking(psm, reference, psm, max_step=step, engine="model",
+        a = simulate_tracking(psm, reference, max_step=step, engine="model",
                               controllers=("feedforward",))["feedforward"]
-        b = simulate_tracking(psm, reference, psm, max_step=step, engine="mujoco",
+        b = simulate_tracking(psm, reference, max_step=step, engine="mujoco",
                               controllers=("feedforward",))["feedforward"]
         assert np.array_equal(a.t, b.t)
         differences.append(np.abs(a.q - b.q).max())
@@ -110,7 +110,7 @@ def test_a_mujoco_model_controls_its_own_plant(crown, mujoco_models, mujoco):
     mj = mujoco_models("full")
     assert plant_for(mj) is mj
     reference = _reference(mj, crown, samples=20)
-    result = simulate_tracking(mj, reference, None, engine="mujoco", controllers=("computed_torque",))
+    result = simulate_tracking(mj, reference, engine="mujoco", controllers=("computed_torque",))
     ct = result["computed_torque"]
     assert ct.engine == "mujoco" and ct.tip_position_error.max() < 2e-5 and ct.closure_error.max() < 1e-6
 
@@ -129,8 +129,8 @@ def test_the_plant_of_the_hand_written_model_maps_joints_by_name(full_psm, mujoc
 def test_engine_choice(crown, full_psm, mujoco):
     reference = _reference(full_psm, crown, samples=3)
     with pytest.raises(InvalidChoiceError, match="simulation engine 'bullet'"):
-        simulate_tracking(full_psm, reference, full_psm, engine="bullet")
-    model_run = simulate_tracking(full_psm, reference, full_psm, engine="model")
+        simulate_tracking(full_psm, reference, engine="bullet")
+    model_run = simulate_tracking(full_psm, reference, engine="model")
     assert model_run["feedforward"].engine == "model" and model_run["feedforward"].closure_error is None
     assert "closure_error_max_rad" not in model_run["computed_torque"].metrics(full_psm.joint_names)
 
