@@ -76,6 +76,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     sim.add_argument("--simulate", type=Path, metavar="REPORT.json",
                      help="integrate the forward dynamics under the feedforward efforts alone and under computed "
                           "torque, and write the joint and tool-tip tracking errors here (JSON)")
+    sim.add_argument("--simulated-joints", type=Path, metavar="CSV",
+                     help="with --simulate: also write the open-loop (feedforward) run's joints at every step "
+                          "as a joints CSV, which psm-view replays")
     sim.add_argument("--engine", choices=ENGINES, default="mujoco" if mujoco_available() else "model",
                      help="the plant: mujoco steps the MJCF (joint limits active, efforts held over each step); "
                           "model integrates the model's own forward dynamics (RK4, no limits) "
@@ -182,9 +185,12 @@ def main(argv=None) -> int:
             parser.error(f"--{name} takes one value or 7 (one per joint), got {len(getattr(args, name))}")
     if args.gravity_only and args.simulate is not None:
         parser.error("--simulate checks the full inverse dynamics; it cannot be combined with --gravity-only")
+    if args.simulated_joints is not None and args.simulate is None:
+        parser.error("--simulated-joints needs --simulate")
     configure_logging(args.verbose)
     params_file = Path(args.params) if Path(args.params).is_file() else None
-    check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot)],
+    check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot),
+                   ("--simulated-joints", args.simulated_joints)],
                   [("the joints file", args.joints), ("the --params file", params_file)])
 
     trajectory = read_joint_trajectory(args.joints)
@@ -247,9 +253,13 @@ def main(argv=None) -> int:
         for result in results.values():
             print(f"{PROGRAM}: {result.summary(joints)}", file=messages)
         print(f"{PROGRAM}: computed torque: {COMPUTED_TORQUE_LAW}; report: {args.simulate}", file=messages)
+        if args.simulated_joints is not None:
+            run = results["feedforward"]
+            write_text_atomically(args.simulated_joints, format_rows(
+                ("t",) + joints, np.column_stack([run.t, run.q[:, columns]])))
     if args.plot is not None:
         _plot(args.plot, profile, joints, results)
-    written = [str(p) for p in (args.output, args.simulate, args.plot) if p is not None]
+    written = [str(p) for p in (args.output, args.simulate, args.simulated_joints, args.plot) if p is not None]
     if written:
         print(f"{PROGRAM}: wrote {', '.join(written)}", file=messages)
     return 0

@@ -148,9 +148,10 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
     saved_timestep = float(m.opt.timestep)
     diverged_at = None
 
-    def record(i):
-        q_out[i] = d.qpos[actuated_qpos]
-        v_out[i] = d.qvel[dof_address]
+    def record(i, qpos, qvel):
+        """Store the state at times[i] (``qpos``, ``qvel``) and the tip pose MuJoCo computed for it."""
+        q_out[i] = qpos[actuated_qpos]
+        v_out[i] = qvel[dof_address]
         pose = np.eye(4)
         if tip_kind == "site":
             pose[:3, :3], pose[:3, 3] = d.site_xmat[tip_index].reshape(3, 3), d.site_xpos[tip_index]
@@ -159,7 +160,7 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
         tip_out[i] = pose
         if len(mimic_rows):
             expected = mimic_map.full_configuration(q_out[i])[mimic_rows]
-            closure[i] = float(np.max(np.abs(d.qpos[qpos_address[mimic_rows]] - expected)))
+            closure[i] = float(np.max(np.abs(qpos[qpos_address[mimic_rows]] - expected)))
 
     report_every = max(1, (count - 1) // 100)
     last = count - 1
@@ -167,14 +168,15 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
         for i in range(count - 1):
             if progress is not None and i % report_every == 0:
                 progress(i / (count - 1))
-            q, v = d.qpos[actuated_qpos], d.qvel[dof_address]
+            qpos, qvel = d.qpos.copy(), d.qvel.copy()  # the state at times[i]
+            q, v = qpos[actuated_qpos], qvel[dof_address]
             tau = effort[i]
             if closed:
                 tau = tau + controller_model.mass_matrix(q) @ (kp * (q_ref[i] - q) + kd * (v_ref[i] - v))
             d.ctrl[motors] = tau
             m.opt.timestep = times[i + 1] - times[i]
-            mujoco.mj_step(m, d)  # mj_forward at t_i (the pose recorded below), then the step
-            record(i)
+            mujoco.mj_step(m, d)  # mj_forward at times[i] (the tip pose recorded), then the step
+            record(i, qpos, qvel)
             size = max(np.abs(d.qpos).max(), np.abs(d.qvel).max())
             if not size <= DIVERGENCE_BOUND:  # also NaN
                 logger.warning("MuJoCo simulation diverged at t = %.6g s: |state| = %g", times[i + 1], size)
@@ -186,7 +188,7 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
                 break
         else:
             mujoco.mj_forward(m, d)
-            record(count - 1)
+            record(count - 1, d.qpos, d.qvel)
     finally:
         m.opt.timestep = saved_timestep
     if progress is not None:

@@ -10,10 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from helpers import assert_close
-from psm_model.constants import PSM_JOINTS, ROOT_FRAME, TIP_FRAME
-from psm_model.robot_model import RobotModel
 from test_robot_model import (  # the suite's checks, collected here with this module's `model`
     test_dynamics_identities,
     test_errors_keep_their_meaning,
@@ -24,6 +21,9 @@ from test_robot_model import (  # the suite's checks, collected here with this m
     test_overflowing_efforts_are_refused_not_returned,
     test_results_do_not_alias_internal_buffers,
 )
+
+from psm_model.constants import PSM_JOINTS, ROOT_FRAME, TIP_FRAME
+from psm_model.robot_model import RobotModel
 
 __all__ = [
     "test_dynamics_identities", "test_errors_keep_their_meaning", "test_gravity_is_settable",

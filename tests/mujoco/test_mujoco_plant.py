@@ -14,6 +14,7 @@ import sys
 
 import numpy as np
 import pytest
+from helpers import assert_close
 
 from psm_model import load_model
 from psm_model.derivatives import JointReference, spline_rates
@@ -82,26 +83,44 @@ def test_the_feedforward_run_stays_inside_the_joint_limits(crown, full_psm, mujo
     assert model_past > 10 * past.max()
 
 
-@pytest.mark.parametrize("model, gravity", [("simplified", (0.0, 0.0, -9.81)), ("full", (0.0, 0.0, 0.0))])
-def test_the_plant_integrates_the_models_dynamics_with_held_efforts(model, gravity, crown, mujoco):
+@pytest.mark.parametrize("model", ["simplified", "full"])
+def test_the_plant_integrates_the_models_dynamics_with_held_efforts(model, crown, mujoco):
     """MuJoCo (efforts held over each step, implicit-fast Euler) against RK4 of the model's forward
-    dynamics (efforts at every stage): open loop over 0.2 s, the difference halves with the step.
-
-    (The full model under gravity is left out: its soft loop sags by about 1.2e-7 rad under the
-    bars' weight, and the open-loop arm, unstable at about 44 rad/s, magnifies that to 1e-4 rad.)
-    """
-    psm = load_model(model, gravity=gravity)
+    dynamics (efforts at every stage), open loop over 0.2 s without gravity: the difference halves
+    with the step (first order)."""
+    psm = load_model(model, gravity=(0.0, 0.0, 0.0))
     reference = _reference(psm, crown, samples=5)
     differences = []
     for step in (1e-3, 5e-4):
-        a = simulate_tracking(psm, reference, max_step=step, engine="model",
-                              controllers=("feedforward",))["feedforward"]
-        b = simulate_tracking(psm, reference, max_step=step, engine="mujoco",
-                              controllers=("feedforward",))["feedforward"]
+        a = simulate_tracking(psm, reference, max_step=step, engine="model", controllers=("feedforward",))
+        b = simulate_tracking(psm, reference, max_step=step, engine="mujoco", controllers=("feedforward",))
+        a, b = a["feedforward"], b["feedforward"]
         assert np.array_equal(a.t, b.t)
+        assert_close(b.q[0], reference.q[0], atol=0.0, what="the first recorded state is the initial one")
         differences.append(np.abs(a.q - b.q).max())
-    assert differences[0] < 1e-5, differences
-    assert 1.8 < differences[0] / differences[1] < 2.2, differences  # first order in the step
+    assert differences[0] < 1e-7, differences
+    assert 1.8 < differences[0] / differences[1] < 2.2, differences
+
+
+def test_under_gravity_the_plants_differ_by_the_soft_loops_sag(crown, mujoco):
+    """The full model under gravity: the loop sags under the bars' weight by a closure error that
+    falls 4x when the constraint's time constant (2 steps) halves, and the open-loop difference
+    from the RK4 plant (the unstable arm magnifies the sag) falls with it, not with the step."""
+    from psm_model.mujoco.model import MujocoModel
+    from psm_model.mujoco.plant import simulate_tracking as simulate_on_mujoco
+
+    psm = load_model("full")
+    reference = _reference(psm, crown, samples=5)
+    sag, difference = [], []
+    for step in (1e-3, 5e-4):
+        plant = MujocoModel.from_variant("full", timestep=step)
+        a = simulate_tracking(psm, reference, max_step=step, engine="model", controllers=("feedforward",))
+        b = simulate_on_mujoco(psm, reference, max_step=step, controllers=("feedforward",), plant=plant)
+        sag.append(b["feedforward"].closure_error.max())
+        difference.append(np.abs(a["feedforward"].q - b["feedforward"].q).max())
+    assert 1e-8 < sag[0] < 1e-6, sag
+    assert 3.5 < sag[0] / sag[1] < 4.5, sag
+    assert 3.0 < difference[0] / difference[1] < 4.5, difference
 
 
 def test_a_mujoco_model_controls_its_own_plant(crown, mujoco_models, mujoco):
@@ -164,3 +183,27 @@ def test_without_mujoco_the_default_engine_is_the_model(crown, tmp_path):
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=False)
     assert done.returncode == 0, done.stderr
     assert json.loads((tmp_path / "r.json").read_text())["engine"] == "model"
+
+
+def test_psm_view_replays_the_simulated_joints(crown, tmp_path, capsys, mujoco):
+    from psm_model.cli.id import main as psm_id
+    from psm_model.cli.view import main as psm_view
+
+    short = tmp_path / "short.csv"
+    short.write_text("".join(crown.read_text().splitlines(keepends=True)[:21]))
+    simulated = tmp_path / "sim.csv"
+    argv = [str(short), "-o", str(tmp_path / "e.csv"), "--simulate", str(tmp_path / "r.json"),
+            "--simulated-joints", str(simulated)]
+    assert psm_id(argv) == 0, capsys.readouterr().err
+    report = json.loads((tmp_path / "r.json").read_text())
+    replay = read_joint_trajectory(simulated)
+    source = read_joint_trajectory(short)
+    assert len(replay.t) == report["feedforward"]["steps"] + 1 and replay.t[-1] == source.t[-1]
+    assert_close(replay.q[0], source.q[0], atol=0.0, what="the replay starts at the input's first sample")
+    assert np.abs(replay.q - source.q[0]).max() > 0.0  # it moved
+    capsys.readouterr()
+    assert psm_view([str(simulated), "--html", str(tmp_path / "fall.html")]) == 0, capsys.readouterr().err
+    assert (tmp_path / "fall.html").stat().st_size > 10_000
+    with pytest.raises(SystemExit) as exit_info:
+        psm_id([str(short), "--simulated-joints", str(tmp_path / "x.csv")])
+    assert exit_info.value.code == 2 and "--simulated-joints needs --simulate" in capsys.readouterr().err
