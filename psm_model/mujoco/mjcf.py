@@ -147,6 +147,12 @@ def _float(text: str | None, what: str, source: str, default: float | None = Non
     return value
 
 
+def _number(text: str | None, what: str, source: str, default: float) -> float:
+    """:func:`_float` with a default, so always a number."""
+    value = _float(text, what, source, default)
+    return default if value is None else value
+
+
 def _origin(element, what: str, source: str):
     origin = element.find("origin")
     if origin is None:
@@ -171,8 +177,10 @@ def _parse_joint(element: ET.Element, source: str) -> _Joint:
     if kind not in _MOVABLE + ("fixed",):
         raise DescriptionError(f"{source}: joint {name!r} has type {kind!r}; supported types: "
                                f"{', '.join(_MOVABLE + ('fixed',))}")
-    parent, child = element.find("parent"), element.find("child")
-    if parent is None or child is None or not parent.get("link") or not child.get("link"):
+    parent_element, child_element = element.find("parent"), element.find("child")
+    parent = None if parent_element is None else parent_element.get("link")
+    child = None if child_element is None else child_element.get("link")
+    if not parent or not child:
         raise DescriptionError(f"{source}: joint {name!r} needs <parent link=...> and <child link=...>")
     xyz, rpy = _origin(element, f"joint {name!r}", source)
     axis_element = element.find("axis")
@@ -184,8 +192,8 @@ def _parse_joint(element: ET.Element, source: str) -> _Joint:
     lower = upper = None
     limit = element.find("limit")
     if kind in ("revolute", "prismatic") and limit is not None:
-        lower = _float(limit.get("lower"), f"joint {name!r} lower limit", source, 0.0)
-        upper = _float(limit.get("upper"), f"joint {name!r} upper limit", source, 0.0)
+        lower = _number(limit.get("lower"), f"joint {name!r} lower limit", source, 0.0)
+        upper = _number(limit.get("upper"), f"joint {name!r} upper limit", source, 0.0)
         if lower > upper:
             raise DescriptionError(f"{source}: joint {name!r}: lower limit {lower!r} above upper limit {upper!r}")
     mimic = None
@@ -195,9 +203,9 @@ def _parse_joint(element: ET.Element, source: str) -> _Joint:
         if not primary:
             raise DescriptionError(f"{source}: joint {name!r}: <mimic> names no joint")
         mimic = (primary,
-                 _float(mimic_element.get("multiplier"), f"joint {name!r} mimic multiplier", source, 1.0),
-                 _float(mimic_element.get("offset"), f"joint {name!r} mimic offset", source, 0.0))
-    return _Joint(name, kind, parent.get("link"), child.get("link"), xyz, rpy, axis, lower, upper, mimic)
+                 _number(mimic_element.get("multiplier"), f"joint {name!r} mimic multiplier", source, 1.0),
+                 _number(mimic_element.get("offset"), f"joint {name!r} mimic offset", source, 0.0))
+    return _Joint(name, kind, parent, child, xyz, rpy, axis, lower, upper, mimic)
 
 
 def _check_inertia(link: str, mass: float, tensor: np.ndarray, moving: bool, source: str) -> None:
@@ -231,11 +239,11 @@ def _inertial(link_element: ET.Element, link: str, moving: bool, source: str) ->
         return None
     xyz, rpy = _origin(inertial, f"link {link!r} inertial", source)
     mass_element = inertial.find("mass")
-    mass = _float(None if mass_element is None else mass_element.get("value"), f"link {link!r} mass", source, 0.0)
+    mass = _number(None if mass_element is None else mass_element.get("value"), f"link {link!r} mass", source, 0.0)
     tensor_element = inertial.find("inertia")
     keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
-    values = [_float(None if tensor_element is None else tensor_element.get(k), f"link {link!r} inertia {k}",
-                     source, 0.0) for k in keys]
+    values = [_number(None if tensor_element is None else tensor_element.get(k), f"link {link!r} inertia {k}",
+                      source, 0.0) for k in keys]
     ixx, iyy, izz, ixy, ixz, iyz = values
     tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     _check_inertia(link, mass, tensor, moving, source)
@@ -316,14 +324,14 @@ class _Writer:
                 geom.set("type", "box")
                 geom.set("size", _numbers(0.5 * s for s in size))
             elif shape.tag == "cylinder":
-                radius = _float(shape.get("radius"), f"{what} cylinder radius", self.source, 0.0)
-                length = _float(shape.get("length"), f"{what} cylinder length", self.source, 0.0)
+                radius = _number(shape.get("radius"), f"{what} cylinder radius", self.source, 0.0)
+                length = _number(shape.get("length"), f"{what} cylinder length", self.source, 0.0)
                 geom.set("type", "cylinder")
                 geom.set("size", _numbers((radius, 0.5 * length)))
             elif shape.tag == "sphere":
                 geom.set("type", "sphere")
-                geom.set("size", format_number(_float(shape.get("radius"), f"{what} sphere radius",
-                                                      self.source, 0.0)))
+                geom.set("size", format_number(_number(shape.get("radius"), f"{what} sphere radius",
+                                                       self.source, 0.0)))
             elif shape.tag == "mesh":
                 filename = shape.get("filename", "")
                 if Path(urlparse(filename).path).suffix.lower() not in _MESH_FORMATS:
@@ -425,8 +433,8 @@ def urdf_to_mjcf(
         raise DescriptionError(f"{source}: expected one root link, found {len(roots)}: {roots}")
     for joint in joints:
         if joint.mimic is not None:
-            primary = by_name.get(joint.mimic[0])
-            if primary is None or primary.kind == "fixed":
+            target = by_name.get(joint.mimic[0])
+            if target is None or target.kind == "fixed":
                 raise DescriptionError(f"{source}: joint {joint.name!r} mimics {joint.mimic[0]!r}, "
                                        "which is not a movable joint")
     actuation = dict(actuation or {})
@@ -438,11 +446,12 @@ def urdf_to_mjcf(
             if not (math.isfinite(float(value)) and float(value) >= 0.0):
                 raise InvalidValueError(f"joint {name!r}: {key} must be finite and non-negative, got {value!r}")
 
-    materials = {}
+    materials: dict[str, str] = {}
     for material in robot.findall("material"):
         color = material.find("color")
-        if material.get("name") and color is not None and color.get("rgba"):
-            materials[material.get("name")] = color.get("rgba")
+        material_name, rgba = material.get("name"), None if color is None else color.get("rgba")
+        if material_name and rgba:
+            materials[material_name] = rgba
 
     writer = _Writer(source, None if base_directory is None else Path(base_directory),
                      {k: Path(v) for k, v in (package_directories or {}).items()})
@@ -513,27 +522,27 @@ def urdf_to_mjcf(
         equality = ET.SubElement(mujoco, "equality")
         solref = _numbers((EQUALITY_SOLREF_STEPS * timestep, 1.0))
         solimp = _numbers(EQUALITY_SOLIMP)
-        for joint in mimics:
-            primary, multiplier, offset = joint.mimic
+        for mimic in mimics:
+            primary, multiplier, offset = mimic.mimic or ("", 1.0, 0.0)
             element = ET.SubElement(equality, "joint")
-            element.set("name", f"{joint.name}_mimics_{primary}")
-            element.set("joint1", joint.name)
+            element.set("name", f"{mimic.name}_mimics_{primary}")
+            element.set("joint1", mimic.name)
             element.set("joint2", primary)
             element.set("polycoef", _numbers((offset, multiplier, 0.0, 0.0, 0.0)))
             element.set("solref", solref)
             element.set("solimp", solimp)
     actuated = [j for j in movable if j.mimic is None]
     actuator = ET.SubElement(mujoco, "actuator")
-    for joint in actuated:
+    for motor_joint in actuated:
         motor = ET.SubElement(actuator, "motor")
-        motor.set("name", joint.name)
-        motor.set("joint", joint.name)
+        motor.set("name", motor_joint.name)
+        motor.set("joint", motor_joint.name)
         motor.set("gear", "1")
     keyframe = ET.SubElement(mujoco, "keyframe")
-    key = ET.SubElement(keyframe, "key")
-    key.set("name", "home")
-    key.set("qpos", _numbers(0.0 for _ in movable))
-    key.set("ctrl", _numbers(0.0 for _ in actuated))
+    home = ET.SubElement(keyframe, "key")
+    home.set("name", "home")
+    home.set("qpos", _numbers(0.0 for _ in movable))
+    home.set("ctrl", _numbers(0.0 for _ in actuated))
     ET.indent(mujoco, space="  ")
     return ET.tostring(mujoco, encoding="unicode") + "\n"
 
