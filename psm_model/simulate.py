@@ -363,6 +363,10 @@ def simulate_tracking(model: RobotModel, reference: JointReference, max_step: fl
     if engine not in ENGINES:
         raise InvalidChoiceError("simulation engine", engine, ENGINES)
     if engine == "mujoco":
+        from psm_model.mujoco import available
+
+        if not available():
+            raise InvalidValueError("the mujoco engine needs the mujoco package: pip install 'psm-model[mujoco]'")
         from psm_model.mujoco.plant import simulate_tracking as simulate_on_mujoco
 
         return simulate_on_mujoco(model, reference, max_step=max_step, kp=kp, kd=kd, controllers=controllers,

@@ -187,6 +187,8 @@ def main(argv=None) -> int:
         parser.error("--simulate checks the full inverse dynamics; it cannot be combined with --gravity-only")
     if args.simulated_joints is not None and args.simulate is None:
         parser.error("--simulated-joints needs --simulate")
+    if args.simulate is not None and args.engine == "mujoco" and not mujoco_available():
+        parser.error("--engine mujoco needs the mujoco package: pip install 'psm-model[mujoco]' (or use --engine model)")
     configure_logging(args.verbose)
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot),

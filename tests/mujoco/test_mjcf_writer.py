@@ -283,3 +283,18 @@ def test_the_writer_needs_no_mujoco():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
     assert result.returncode == 0, result.stderr
     assert int(result.stdout) > 1000
+
+
+@pytest.mark.parametrize("izz, accepted", [("0.004916", True), ("0.0049160000001", False)])
+def test_the_triangle_inequality_boundary_is_mujocos(izz, accepted, mujoco):
+    """A + B = C exactly (a flat plate) loads; 2e-11 relative beyond it MuJoCo and the writer refuse."""
+    urdf = _yaw_link_inertia(render_urdf("simplified"), "0.002458", "0.002458", izz)
+    if accepted:
+        mujoco.MjModel.from_xml_string(urdf_to_mjcf(urdf))
+    else:
+        with pytest.raises(DescriptionError, match="triangle inequality"):
+            urdf_to_mjcf(urdf)
+        bad = mjcf_text("simplified").replace('fullinertia="0.002458 0.002458 0.00015 0.0 0.0 0.0"',
+                                              f'fullinertia="0.002458 0.002458 {izz} 0.0 0.0 0.0"')
+        with pytest.raises(ValueError, match="A \\+ B >= C"):
+            mujoco.MjModel.from_xml_string(bad)

@@ -207,3 +207,31 @@ def test_psm_view_replays_the_simulated_joints(crown, tmp_path, capsys, mujoco):
     with pytest.raises(SystemExit) as exit_info:
         psm_id([str(short), "--simulated-joints", str(tmp_path / "x.csv")])
     assert exit_info.value.code == 2 and "--simulated-joints needs --simulate" in capsys.readouterr().err
+
+
+def test_asking_for_mujoco_without_it_is_one_line(crown, tmp_path):
+    short = tmp_path / "short.csv"
+    short.write_text("".join(crown.read_text().splitlines(keepends=True)[:11]))
+    out = tmp_path / "e.csv"
+    code = ("import sys; sys.modules['mujoco'] = None\n"
+            "from psm_model.cli.id import main\n"
+            f"sys.exit(main([{str(short)!r}, '-o', {str(out)!r}, '--simulate', {str(tmp_path / 'r.json')!r}, "
+            "'--engine', 'mujoco']))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and "needs the mujoco package" in done.stderr and "Traceback" not in done.stderr
+    assert not out.exists() and not (tmp_path / "r.json").exists()
+    library = ("import sys; sys.modules['mujoco'] = None\n"
+               "import numpy as np\n"
+               "from psm_model import load_model\n"
+               "from psm_model.derivatives import JointReference\n"
+               "from psm_model.errors import InvalidValueError\n"
+               "from psm_model.simulate import simulate_tracking\n"
+               "psm = load_model('simplified')\n"
+               "reference = JointReference([0.0, 0.1], np.zeros((2, 7)), np.zeros((2, 7)), np.zeros((2, 7)))\n"
+               "try:\n"
+               "    simulate_tracking(psm, reference, engine='mujoco')\n"
+               "except InvalidValueError as error:\n"
+               "    print(error)\n")
+    done = subprocess.run([sys.executable, "-c", library], capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 0 and "needs the mujoco package" in done.stdout, done.stderr
