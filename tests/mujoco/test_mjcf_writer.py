@@ -298,3 +298,10 @@ def test_the_triangle_inequality_boundary_is_mujocos(izz, accepted, mujoco):
                                               f'fullinertia="0.002458 0.002458 {izz} 0.0 0.0 0.0"')
         with pytest.raises(ValueError, match="A \\+ B >= C"):
             mujoco.MjModel.from_xml_string(bad)
+
+
+def test_the_official_kinematic_urdf_is_refused_naming_its_first_massless_link(official_urdf):
+    """dvrk_model's URDF has no inertials: MuJoCo refuses massless moving bodies, so the writer
+    says which link first (rather than invent a mass)."""
+    with pytest.raises(DescriptionError, match=r"link 'PSM1_yaw_link' moves but has no <inertial>"):
+        urdf_to_mjcf(official_urdf.read_text(), source=str(official_urdf))
