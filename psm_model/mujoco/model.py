@@ -53,9 +53,10 @@ logger = logging.getLogger(__name__)
 JACOBIAN_REFERENCES = ("LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED")
 
 
-def _load(xml: str, source: str):
+def _load(xml: str, source: str, path: Path | None = None):
     try:
-        return mujoco.MjModel.from_xml_string(xml)
+        # from a path, MuJoCo resolves mesh files relative to the file's folder
+        return mujoco.MjModel.from_xml_path(str(path)) if path is not None else mujoco.MjModel.from_xml_string(xml)
     except ValueError as exc:
         raise DescriptionError(f"{source}: MuJoCo refused the MJCF: {str(exc).strip().splitlines()[0]}") from None
 
@@ -135,6 +136,7 @@ class MujocoModel:
         mj_model: the ``mujoco.MjModel`` as written (constraints active; the plant uses it).
         mj_data: a ``mujoco.MjData`` for the model's own computations.
         xml: the MJCF text.
+        path: the MJCF file it was read from (mesh paths are relative to its folder), or None.
         source: where the model came from.
         prefix: the link and joint name prefix.
     """
@@ -142,13 +144,15 @@ class MujocoModel:
     #: The backend's name (as ``PsmModel.backend`` is ``"pinocchio"``).
     backend = "mujoco"
 
-    def __init__(self, xml: str, *, source: str = "<mjcf>", prefix: str = "", joint_names=None, gravity=None):
+    def __init__(self, xml: str, *, source: str = "<mjcf>", prefix: str = "", joint_names=None, gravity=None,
+                 path: Path | None = None):
         self.xml = xml
         self.source = source
         self.prefix = prefix
-        self.mj_model = _load(xml, source)
+        self.path = path
+        self.mj_model = _load(xml, source, path)
         # The same model with its constraints off: the rigid-body questions below.
-        self._model = _load(xml, source)
+        self._model = _load(xml, source, path)
         self._model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
         self.mj_data = mujoco.MjData(self._model)
         names = None if joint_names is None else [self._joint_name(n) for n in joint_names]
@@ -178,13 +182,13 @@ class MujocoModel:
 
     @classmethod
     def from_xml(cls, path: str | os.PathLike, prefix: str = "", joint_names=None) -> MujocoModel:
-        """An MJCF file (mesh paths relative to its folder are not resolved; use absolute ones)."""
+        """An MJCF file (mesh paths relative to its folder are resolved, as MuJoCo does)."""
         path = Path(path)
         try:
             xml = path.read_text()
         except OSError as exc:
             raise DescriptionError(f"{path}: cannot read: {exc.strerror}") from None
-        return cls(xml, source=str(path), prefix=prefix, joint_names=joint_names)
+        return cls(xml, source=str(path), prefix=prefix, joint_names=joint_names, path=path)
 
     # ------------------------------------------------------------------ names and sizes
     @property

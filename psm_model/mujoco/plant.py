@@ -71,7 +71,7 @@ def plant_for(model) -> MujocoModel:
                                            base_directory=Path(source).parent if Path(source).is_file() else None)
     if plant.joint_names != tuple(model.joint_names):
         plant = MujocoModel(plant.xml, source=plant.source, prefix=prefix, joint_names=model.joint_names,
-                            gravity=gravity)
+                            gravity=gravity, path=plant.path)
     return plant
 
 

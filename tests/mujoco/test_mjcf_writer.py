@@ -272,6 +272,15 @@ def test_stl_and_obj_meshes_become_assets_with_their_scale_and_other_formats_are
     assert not np.any(m.geom_contype) and not np.any(m.geom_conaffinity)
     # the mass and inertia are the inertial's, not the meshes' (inertiafromgeom is off)
     assert m.body_mass[yaw] == 5.0
+    # without base_directory a relative mesh path stays relative: the file loads from beside it
+    from psm_model.mujoco.model import MujocoModel
+
+    relative = urdf_to_mjcf(urdf.replace('<visual><geometry><mesh filename="package://dvrk_model/meshes/part.obj"/>'
+                                         '</geometry></visual>', ""))
+    assert 'file="meshes/part.stl"' in relative
+    (tmp_path / "psm.xml").write_text(relative)
+    loaded = MujocoModel.from_xml(tmp_path / "psm.xml")
+    assert loaded.mj_model.nmesh == 1 and loaded.joint_names[0] == "yaw"
 
 
 def test_the_writer_needs_no_mujoco():
