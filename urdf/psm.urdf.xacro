@@ -308,6 +308,15 @@
         <xacro:if value="${child in inertials}">
           <xacro:inertial_from entry="${inertials[child]}"/>
         </xacro:if>
+        <xacro:unless value="${child in inertials}">
+          <!-- a snake wrist's second pitch or yaw link: nominal (psm_dimensions.xacro) -->
+          <inertial>
+            <origin xyz="0 0 0" rpy="0 0 0"/>
+            <mass value="${snake_link_mass}"/>
+            <inertia ixx="${snake_link_inertia}" ixy="0" ixz="0" iyy="${snake_link_inertia}" iyz="0"
+                     izz="${snake_link_inertia}"/>
+          </inertial>
+        </xacro:unless>
         <xacro:if value="${row['joint'] == 'roll'}">
           <!-- the instrument shaft, from the housing down to the wrist -->
           <xacro:rod x0="0" y0="0" z0="${-row['d']}" x1="0" y1="0" z1="-0.003" r="${shaft_radius}" colour="shaft_black"/>

@@ -28,6 +28,11 @@
   <xacro:property name="pitch_upper_si" value="1.301"/>        <!-- [SI] -->
   <xacro:property name="insertion_upper_si" value="0.29"/>     <!-- [SI] -->
   <xacro:property name="insertion_lower" value="0.0"/>
+  <!-- the snake wrists' second yaw and pitch links (wrist_yaw2_link, wrist_pitch2_link, not in the
+       parameter sets): no public figure. A nominal 1 g body, a 1 mm sphere at the link origin
+       (I = 2/5 m r^2), so that every moving link has an inertial (MuJoCo needs one). -->
+  <xacro:property name="snake_link_mass" value="0.001"/>
+  <xacro:property name="snake_link_inertia" value="4.0e-10"/>
   <!-- effort and velocity: NOT the hardware's. No public source gives them per joint; these are
        the placeholders the official dvrk_model URDF declares on every joint (effort="1000"
        velocity=".4"). Nothing in psm-model enforces them. -->

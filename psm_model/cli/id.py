@@ -26,8 +26,9 @@ from psm_model.errors import InputFileError, InvalidValueError
 from psm_model.inverse_dynamics import effort_profile
 from psm_model._files import figure_png, write_bytes_atomically
 from psm_model.io import format_rows, read_joint_trajectory, write_text_atomically
+from psm_model.mujoco import available as mujoco_available
 from psm_model.robot_model import BACKENDS, load_model
-from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, MAX_STEPS,
+from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
 
 PROGRAM = "psm-id"
@@ -75,12 +76,20 @@ def get_argument_parser() -> argparse.ArgumentParser:
     sim.add_argument("--simulate", type=Path, metavar="REPORT.json",
                      help="integrate the forward dynamics under the feedforward efforts alone and under computed "
                           "torque, and write the joint and tool-tip tracking errors here (JSON)")
+    sim.add_argument("--simulated-joints", type=Path, metavar="CSV",
+                     help="with --simulate: also write the open-loop (feedforward) run's joints at every step "
+                          "as a joints CSV, which psm-view replays")
+    sim.add_argument("--engine", choices=ENGINES, default="mujoco" if mujoco_available() else "model",
+                     help="the plant: mujoco steps the MJCF (joint limits active, efforts held over each step); "
+                          "model integrates the model's own forward dynamics (RK4, no limits) "
+                          "(default: mujoco when installed, else model)")
     sim.add_argument("--kp", nargs="+", type=non_negative_float, default=[DEFAULT_KP], metavar="KP",
                      help=f"computed-torque position gain [1/s^2], one value or 7 (default: {DEFAULT_KP:g})")
     sim.add_argument("--kd", nargs="+", type=non_negative_float, default=[DEFAULT_KD], metavar="KD",
                      help=f"computed-torque velocity gain [1/s], one value or 7 (default: {DEFAULT_KD:g})")
     sim.add_argument("--step", type=positive_float, default=DEFAULT_MAX_STEP, metavar="S",
-                     help="largest Runge-Kutta 4 step [s]; each sample interval is split into equal steps "
+                     help="largest integration step [s] (MuJoCo's or Runge-Kutta 4's); each sample interval is "
+                          "split into equal steps "
                           f"(default: {DEFAULT_MAX_STEP:g})")
     add_verbosity(parser)
     return parser
@@ -99,7 +108,9 @@ def _report(args, trajectory, profile, results, joints) -> dict:
         "backend": args.backend,
         "gravity_m_per_s2": [float(g) for g in args.gravity],
         "rates": profile.rates,
-        "integrator": {"method": "runge-kutta 4, fixed steps", "max_step_s": args.step,
+        "engine": args.engine,
+        "integrator": {"method": ("mujoco mj_step (implicitfast), efforts held over each step" if args.engine == "mujoco"
+                                  else "runge-kutta 4, fixed steps"), "max_step_s": args.step,
                        "steps": int(len(times) - 1),
                        "errors_measured_at": "every step point, against the piecewise-quintic reference"},
         "joints": list(joints),
@@ -175,9 +186,14 @@ def main(argv=None) -> int:
             parser.error(f"--{name} takes one value or 7 (one per joint), got {len(getattr(args, name))}")
     if args.gravity_only and args.simulate is not None:
         parser.error("--simulate checks the full inverse dynamics; it cannot be combined with --gravity-only")
+    if args.simulated_joints is not None and args.simulate is None:
+        parser.error("--simulated-joints needs --simulate")
+    if args.simulate is not None and args.engine == "mujoco" and not mujoco_available():
+        parser.error("--engine mujoco needs the mujoco package: pip install 'psm-model[mujoco]' (or use --engine model)")
     configure_logging(args.verbose)
     params_file = Path(args.params) if Path(args.params).is_file() else None
-    check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot)],
+    check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot),
+                   ("--simulated-joints", args.simulated_joints)],
                   [("the joints file", args.joints), ("the --params file", params_file)])
 
     trajectory = read_joint_trajectory(args.joints)
@@ -218,12 +234,12 @@ def main(argv=None) -> int:
             progress.update(f"simulating {controller.replace('_', ' ')}: {int(100 * fraction):3d}%")
 
         try:
-            # the plant is always the Pinocchio model (fast single-sample dynamics); the
-            # feedforward efforts come from the chosen backend
+            # the plant is the Pinocchio model (fast single-sample dynamics) or MuJoCo on its
+            # MJCF (--engine mujoco); the feedforward efforts come from the chosen backend
             results = simulate_tracking(psm, reference, max_step=args.step, controller_model=model,
                                         kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
                                         kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
-                                        progress=show)
+                                        progress=show, engine=args.engine)
         finally:
             progress.keep()
 
@@ -240,9 +256,13 @@ def main(argv=None) -> int:
         for result in results.values():
             print(f"{PROGRAM}: {result.summary(joints)}", file=messages)
         print(f"{PROGRAM}: computed torque: {COMPUTED_TORQUE_LAW}; report: {args.simulate}", file=messages)
+        if args.simulated_joints is not None:
+            run = results["feedforward"]
+            write_text_atomically(args.simulated_joints, format_rows(
+                ("t",) + joints, np.column_stack([run.t, run.q[:, columns]])))
     if args.plot is not None:
         _plot(args.plot, profile, joints, results)
-    written = [str(p) for p in (args.output, args.simulate, args.plot) if p is not None]
+    written = [str(p) for p in (args.output, args.simulate, args.simulated_joints, args.plot) if p is not None]
     if written:
         print(f"{PROGRAM}: wrote {', '.join(written)}", file=messages)
     return 0

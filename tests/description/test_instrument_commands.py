@@ -80,3 +80,22 @@ def test_list_tools_and_an_unknown_part(capsys):
     assert exit_info.value.code == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and "unknown tool '999'; valid choices: 400001, 400003" in error
+
+
+@pytest.mark.parametrize("part, arm", [("400117", "si"), ("410298", "classic")])
+def test_mujoco_takes_the_new_structures(part, arm, rng):
+    """The MJCF of a snake wrist (its mimic rows as joint equalities) and of the stapler, on
+    either arm: MuJoCo's FK of both tip frames and its inverse dynamics equal Pinocchio's
+    (1e-12 m, 1e-10 N m)."""
+    from psm_model.mujoco import MujocoModel, available
+
+    if not available():
+        pytest.skip("the mujoco package is not installed")
+    pin_model = load_model("full", tool=part, arm=arm)
+    mujoco_model = MujocoModel.from_variant("full", part, arm=arm)
+    q = pin_model.random_configuration(rng, 6)
+    v, a = rng.normal(size=q.shape), rng.normal(size=q.shape)
+    for frame in ("tool_tip_link", "tool_cp_link"):
+        assert_close(mujoco_model.forward_kinematics(q, frame), pin_model.forward_kinematics(q, frame), atol=1e-12,
+                     what=f"{part}/{arm} MuJoCo FK of {frame}")
+    assert_close(mujoco_model.rnea(q, v, a), pin_model.rnea(q, v, a), atol=1e-10, what=f"{part}/{arm} MuJoCo rnea")
