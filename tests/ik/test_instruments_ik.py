@@ -151,3 +151,17 @@ def test_the_default_frame_is_the_tip_and_cp_is_0_0102_m_closer(tmp_path, capsys
                  path.position + 0.0102 * path.rotation[:, :, 2], atol=POSE_TOL,
                  what="cp joints: tip beyond the target")
     assert not np.allclose(q_cp, q_tip)
+
+
+@pytest.mark.parametrize("method", ["closed-form", "iterative"])
+def test_position_only_at_the_control_point(method, tmp_path, capsys):
+    """--position-only --frame cp: tool_cp_link's position (through the tool file's rows) is
+    the target's, for both methods (the closed form keeps the wrist straight)."""
+    from psm_model.cli.ik import main
+
+    out = tmp_path / "j.csv"
+    assert main(["line", "--samples", "9", "--tool", "410298", "--frame", "cp", "--position-only",
+                 "--method", method, "-o", str(out)]) == 0
+    capsys.readouterr()
+    achieved = _poses(tool_file("410298"), "classic", read_joint_trajectory(out).q, "tool_cp_link")[:, :3, 3]
+    assert_close(achieved, trajectory.line(samples=9).position, atol=1e-10, what=f"{method} cp positions")
