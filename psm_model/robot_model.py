@@ -135,26 +135,27 @@ BACKENDS = ("pinocchio", "poe")
 
 
 def load_model(model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
-               gravity=DEFAULT_GRAVITY, backend: str = "pinocchio") -> RobotModel:
+               gravity=DEFAULT_GRAVITY, backend: str = "pinocchio", arm: str = "classic") -> RobotModel:
     """Load the packaged PSM as a :class:`RobotModel` of the chosen backend.
 
     Args:
         model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
-        tool: the instrument's part number (e.g. ``"400006"``).
+        tool: a catalogued instrument part (``psm_model.TOOLS``, e.g. ``"400006"``).
         params: inertial parameter set, by name or YAML path (default ``rbe501``).
         prefix: link and joint name prefix.
         gravity: gravity vector in rcm_link, [m/s^2].
         backend: one of :data:`BACKENDS`.
+        arm: ``"classic"`` (default) or ``"si"`` (the PSM Si).
 
     Raises:
-        InvalidChoiceError: an unknown backend (or model, tool, parameter set).
+        InvalidChoiceError: an unknown backend (or model, tool, arm, parameter set).
     """
     if backend == "pinocchio":
         from psm_model.model import PsmModel
 
-        return PsmModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity)
+        return PsmModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity, arm=arm)
     if backend == "poe":
         from psm_model.poe.model import PoeModel
 
-        return PoeModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity)
+        return PoeModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity, arm=arm)
     raise InvalidChoiceError("backend", backend, BACKENDS)
