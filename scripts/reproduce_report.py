@@ -41,6 +41,7 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -751,13 +752,33 @@ def differences(computed, committed, path: str = "summary") -> list[str]:
     return [] if computed == committed else [f"{path}: computed {computed!r}, committed {committed!r}"]
 
 
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def text_differences(computed: str, committed: str, name: str) -> list[str]:
+    """Where two texts differ: the words exactly, the numbers as in :func:`differences`."""
+    found = []
+    for k, (a, b) in enumerate(zip(computed.splitlines(), committed.splitlines()), 1):
+        if NUMBER.sub("#", a) != NUMBER.sub("#", b):
+            found.append(f"{name}, line {k}: computed {a!r}, committed {b!r}")
+        else:
+            numbers = [float(x) for x in NUMBER.findall(a)], [float(x) for x in NUMBER.findall(b)]
+            found += [f"{name}, line {k}: {d}" for d in differences(*numbers, path="numbers")]
+    if len(computed.splitlines()) != len(committed.splitlines()):
+        found.append(f"{name}: {len(computed.splitlines())} lines, committed {len(committed.splitlines())}")
+    return found
+
+
 def check(out: Path) -> int:
-    """Compute the summary and tables (no figures) and compare them with the files in ``out``."""
+    """Compute the summary and tables (no figures) and compare them with the files in ``out``.
+
+    Numbers agree within 1e-9 + 1e-6 of the committed value (rounding-level figures such as
+    1e-15 move with the library's kernels); everything else must be equal.
+    """
     result, tables_md = compute(figures=False)
     committed = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     found = differences(json.loads(json.dumps(result, allow_nan=False)), committed)
-    if tables_md != (out / "tables.md").read_text(encoding="utf-8"):
-        found.append("tables.md differs")
+    found += text_differences(tables_md, (out / "tables.md").read_text(encoding="utf-8"), "tables.md")
     if found:
         print(f"{PROGRAM}: {out} is out of date ({len(found)} differences; first: {found[0]}); "
               f"regenerate it: python scripts/reproduce_report.py --out {out}", file=sys.stderr)
