@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -246,6 +247,18 @@ def test_check_accepts_a_fresh_run_and_names_a_changed_number(run, tmp_path):
     assert done.returncode == 1 and done.stdout == "", done
     assert done.stderr.count("\n") == 1 and "summary.efforts.line.peak.pitch" in done.stderr, done.stderr
     assert sorted(p.name for p in stale.iterdir()) == ["summary.json", "tables.md"]  # nothing written
+    # rounding-level figures in tables.md may move; its words may not
+    (stale / "summary.json").write_text((out / "summary.json").read_text())
+    tables = (out / "tables.md").read_text()
+    figure = re.search(r"\| (\d\.\de-1[5-7]) \|", tables).group(1)
+    (stale / "tables.md").write_text(tables.replace(figure, "3e-16", 1))
+    done = subprocess.run([sys.executable, str(script), "--check", "--out", str(stale)], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    (stale / "tables.md").write_text(tables.replace("| 3.1.3 S |", "| 3.1.4 S |", 1))
+    done = subprocess.run([sys.executable, str(script), "--check", "--out", str(stale)], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 1 and "tables.md, line" in done.stderr, done.stderr
 
 
 def test_pitch_gravity_shares_of_the_parallelogram_bodies(summary):
