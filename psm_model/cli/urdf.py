@@ -8,6 +8,7 @@ from pathlib import Path
 
 from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
                                    configure_logging, report_errors)
+from psm_model.description.meshes import apply_meshes, locate_meshes
 from psm_model.description.render import render_urdf, write_atomically
 
 PROGRAM = "psm-urdf"
@@ -24,6 +25,11 @@ def get_argument_parser() -> argparse.ArgumentParser:
     add_model_options(parser)
     parser.add_argument("--prefix", default="", metavar="P",
                         help="prefix for every link and joint name, e.g. PSM1_ (default: none)")
+    parser.add_argument("--meshes", nargs="?", const="", default=None, metavar="DIR|package",
+                        help="visuals from the dVRK's own meshes (dvrk_model's meshes folder): DIR writes file:// URIs "
+                             "of that folder, 'package' writes package://dvrk_model/meshes/... URIs (for ROS tools); "
+                             "alone, the folder is $DVRK_MODEL_MESHES or a dvrk_model package on ROS_PACKAGE_PATH / "
+                             "AMENT_PREFIX_PATH (default: primitive shapes)")
     parser.add_argument("-o", "--output", type=Path, metavar="FILE",
                         help="write the URDF here (atomically) instead of stdout")
     add_verbosity(parser)
@@ -37,7 +43,11 @@ def main(argv=None) -> int:
     configure_logging(args.verbose)
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
+    meshes = None if args.meshes is None else locate_meshes(args.meshes or None)
     text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params)
+    if meshes is not None:
+        meshed = apply_meshes(text, meshes, prefix=args.prefix, document="the rendered URDF")
+        text = meshed.text
     if args.output is None:
         sys.stdout.write(text)
     else:

@@ -7,12 +7,14 @@ import contextlib
 import signal
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from psm_model.cli._common import (ArgumentParser, positive_float, add_model_options, add_verbosity, check_outputs,
                                    configure_logging, first_non_finite, limits_warning, report_errors)
+from psm_model.description.meshes import locate_meshes
 from psm_model.errors import DimensionError
 from psm_model.io import read_joint_trajectory, read_targets
 from psm_model.model import load_model
@@ -29,7 +31,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
                     "wrist_yaw[,jaw]) on the PSM with meshcat: live in a browser (a server on 127.0.0.1, "
                     "until Ctrl-C), or with --html as one self-contained HTML animation.",
         epilog="examples: psm-view joints.csv --targets circle.csv;  psm-view joints.csv --html arm.html "
-               "(open arm.html#t=2.5 to pause at t = 2.5 s)",
+               "(open arm.html#t=2.5 to pause at t = 2.5 s);  psm-view joints.csv --meshes ~/dvrk_model/meshes "
+               "--html arm.html",
     )
     parser.add_argument("joints", type=Path, metavar="JOINTS.csv", help="the joint trajectory")
     parser.add_argument("--html", type=Path, metavar="FILE",
@@ -37,6 +40,13 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--targets", type=Path, metavar="CSV",
                         help="also draw this target path (a psm-ik input CSV: t,x,y,z[,qx,qy,qz,qw])")
     add_model_options(parser, params=False)
+    parser.add_argument("--meshes", nargs="?", const="", default=None, metavar="DIR|package",
+                        help="draw the dVRK's own meshes from dvrk_model's meshes folder DIR; 'package': the "
+                             "dvrk_model package on ROS_PACKAGE_PATH / AMENT_PREFIX_PATH; alone: $DVRK_MODEL_MESHES, "
+                             "else that package (default: primitive shapes)")
+    parser.add_argument("--urdf", type=Path, metavar="FILE",
+                        help="show this PSM URDF instead (e.g. dvrk_model's PSM1.urdf; its joints matched to the CSV's "
+                             "by name; --model and --tool are then not used)")
     parser.add_argument("--speed", type=positive_float, default=1.0, metavar="X",
                         help="playback speed, 2 = twice real time (default: 1)")
     parser.add_argument("--loop", action="store_true", help="repeat the playback (default: play once)")
@@ -109,14 +119,23 @@ def main(argv=None) -> int:
     """Run ``psm-view``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
-    check_outputs([("--html", args.html)], [("the joints file", args.joints), ("the --targets file", args.targets)])
+    check_outputs([("--html", args.html)], [("the joints file", args.joints), ("the --targets file", args.targets),
+                                            ("the --urdf file", args.urdf)])
     trajectory = read_joint_trajectory(args.joints)
     targets = read_targets(args.targets) if args.targets is not None else None
     _check_frame_count(trajectory, args)
+    meshes = None if args.meshes is None else locate_meshes(args.meshes or None, need_folder=True)
 
     from psm_model.viewer import ArmGeometry, prepare_replay, write_replay_html
+    from psm_model.viewer.models import csv_columns, load_other_urdf, with_dvrk_meshes
 
-    psm = load_model(model=args.model, tool=args.tool)
+    if args.urdf is not None:
+        psm = load_other_urdf(args.urdf, meshes)
+        trajectory = replace(trajectory, q=trajectory.q[:, csv_columns(psm)], velocity=None, acceleration=None)
+    else:
+        psm = load_model(model=args.model, tool=args.tool)
+        if meshes is not None:
+            psm = with_dvrk_meshes(psm, meshes)
     tip = psm.forward_kinematics(trajectory.q, "tool_tip_link")[:, :3, 3]
     # meshcat draws in single precision: a tip beyond its range cannot be shown.
     first_non_finite(tip.astype(np.float32), trajectory.t, trajectory.lines, trajectory.path, "tool-tip position",

@@ -1,16 +1,19 @@
 """The arm's visual shapes, placed by Pinocchio forward kinematics.
 
-The URDF's visuals are primitives (boxes, cylinders, spheres with per-link colours). They are
-loaded with ``pinocchio.buildGeomFromUrdf(..., VISUAL)`` against the mimic model, so placing
-them with ``pinocchio.updateGeometryPlacements`` moves the parallelogram bars (mimic joints of
-pitch) and the jaw with the actuated joints. Poses are in the model's world frame, rcm_link for
-the PSM, which is also the meshcat world frame.
+The URDF's visuals are loaded with ``pinocchio.buildGeomFromUrdfString(..., VISUAL)`` against
+the mimic model, so placing them with ``pinocchio.updateGeometryPlacements`` moves the
+parallelogram bars (mimic joints of pitch) and the jaw with the actuated joints. Primitives
+(boxes, cylinders, spheres with per-link colours) are drawn as such; mesh visuals (the dVRK's
+own meshes, see :mod:`psm_model.description.meshes`) are read with trimesh
+(:mod:`psm_model.viewer.mesh_files`) and drawn as one shape per colour. Poses are in the
+model's world frame, rcm_link for the PSM, which is also the meshcat world frame.
 """
 
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from pathlib import Path
+from dataclasses import dataclass, field
 
 import meshcat.geometry as mg
 import numpy as np
@@ -19,6 +22,7 @@ import pinocchio as pin
 from psm_model._arrays import as_batch
 from psm_model.errors import DescriptionError
 from psm_model.model import PsmModel
+from psm_model.viewer.mesh_files import MeshPart, load_mesh_file
 
 logger = logging.getLogger(__name__)
 
@@ -27,17 +31,23 @@ logger = logging.getLogger(__name__)
 CYLINDER_Y_TO_Z = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Shape:
     """One visual primitive of the arm.
 
     Attributes:
         name: the Pinocchio geometry name (``<link>_<k>``), unique.
         link: the URDF link carrying it.
-        kind: ``"box"``, ``"cylinder"`` or ``"sphere"``.
+        kind: ``"box"``, ``"cylinder"``, ``"sphere"`` or ``"mesh"``.
         half_extents: half sizes of the shape's bounding box in its own frame [m], (3,).
-        size: box edge lengths (3,), cylinder (radius, length) or sphere (radius,) [m].
-        rgba: colour and opacity from the URDF material, each in [0, 1].
+        size: box edge lengths (3,), cylinder (radius, length) or sphere (radius,) [m]; for a
+            mesh, the URDF scale (3,).
+        rgba: colour and opacity from the URDF material (a mesh: its file's material), each
+            in [0, 1].
+        center: centre of the shape's bounding box in its own frame [m], (3,) (zero for the
+            primitives).
+        part: a mesh's triangles (in the visual frame, metres), else None.
+        mesh_file: a mesh's file, else None.
     """
 
     name: str
@@ -46,6 +56,9 @@ class Shape:
     half_extents: np.ndarray
     size: tuple
     rgba: tuple
+    center: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    part: MeshPart | None = None
+    mesh_file: str | None = None
 
     @property
     def colour(self) -> int:
@@ -55,7 +68,9 @@ class Shape:
 
     def meshcat_object(self) -> mg.Mesh:
         """A meshcat mesh (geometry and Phong material) for this shape."""
-        if self.kind == "box":
+        if self.kind == "mesh":
+            geometry = mg.TriangularMeshGeometry(self.part.vertices, self.part.faces)
+        elif self.kind == "box":
             geometry = mg.Box(list(self.size))
         elif self.kind == "cylinder":
             radius, length = self.size
@@ -66,6 +81,19 @@ class Shape:
         material = mg.MeshPhongMaterial(color=self.colour, opacity=opacity, transparent=opacity < 1.0,
                                         shininess=30)
         return mg.Mesh(geometry, material)
+
+
+def _mesh_shapes(geometry_object, link: str) -> list[Shape]:
+    """One shape per colour of a mesh visual (the file read with trimesh, scaled)."""
+    scale = tuple(float(c) for c in geometry_object.meshScale)
+    mesh = load_mesh_file(geometry_object.meshPath, scale)
+    shapes = []
+    for k, part in enumerate(mesh.parts):
+        lower, upper = part.vertices.min(axis=0).astype(float), part.vertices.max(axis=0).astype(float)
+        name = geometry_object.name if len(mesh.parts) == 1 else f"{geometry_object.name}_part{k}"
+        shapes.append(Shape(name, link, "mesh", (upper - lower) / 2, scale, part.rgba, center=(upper + lower) / 2,
+                            part=part, mesh_file=str(geometry_object.meshPath)))
+    return shapes
 
 
 def _shape_of(geometry_object, link: str) -> Shape | None:
@@ -87,37 +115,39 @@ def _shape_of(geometry_object, link: str) -> Shape | None:
 class ArmGeometry:
     """The visual shapes of a :class:`~psm_model.model.PsmModel` and their poses.
 
-    Only primitive visuals are shown; meshes (e.g. in the official dVRK URDF) are skipped with a
-    logged warning.
+    Box, cylinder and sphere visuals are shown as such, mesh visuals as their triangles (one
+    shape per colour); other kinds are skipped with a logged warning.
 
     Attributes:
         psm: the model.
-        shapes: the shown primitives, in Pinocchio's geometry order.
+        shapes: the shown shapes, in Pinocchio's geometry order.
     """
 
     def __init__(self, psm: PsmModel):
-        if psm.urdf_path is None:
-            raise DescriptionError("the viewer needs a model loaded from a URDF file")
         self.psm = psm
+        source = psm.urdf_path if psm.urdf_path is not None else psm.source
         try:
-            self._geometry_model = pin.buildGeomFromUrdf(psm.model, str(psm.urdf_path), pin.GeometryType.VISUAL)
+            self._geometry_model = pin.buildGeomFromUrdfString(psm.model, psm.urdf_text, pin.GeometryType.VISUAL)
         except (RuntimeError, ValueError) as exc:
             message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise DescriptionError(f"{psm.urdf_path}: Pinocchio cannot load the visuals: {message}") from None
+            raise DescriptionError(f"{source}: Pinocchio cannot load the visuals: {message}") from None
         self._geometry_data = pin.GeometryData(self._geometry_model)
         self._indices = []
         shapes = []
         for index, geometry_object in enumerate(self._geometry_model.geometryObjects):
             link = psm.model.frames[geometry_object.parentFrame].name
             shape = _shape_of(geometry_object, link)
-            if shape is None:
-                logger.warning("skipping visual %s of link %s: %s is not a box, cylinder or sphere",
+            found = [shape] if shape is not None else []
+            if not found and Path(geometry_object.meshPath).is_file():
+                found = _mesh_shapes(geometry_object, link)
+            if not found:
+                logger.warning("skipping visual %s of link %s: %s is not a box, cylinder, sphere or mesh file",
                                geometry_object.name, link, type(geometry_object.geometry).__name__)
                 continue
-            self._indices.append(index)
-            shapes.append(shape)
+            self._indices.extend([index] * len(found))
+            shapes.extend(found)
         if not shapes:
-            raise DescriptionError(f"{psm.urdf_path}: no box, cylinder or sphere visuals to show")
+            raise DescriptionError(f"{source}: no box, cylinder, sphere or mesh visuals to show")
         self.shapes: tuple[Shape, ...] = tuple(shapes)
 
     @property
@@ -165,7 +195,8 @@ class ArmGeometry:
         poses = self.placements(q).reshape(-1, len(self.shapes), 4, 4)
         signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
         half = np.array([s.half_extents for s in self.shapes])  # (S, 3)
-        corners = signs[None, :, :] * half[:, None, :]  # (S, 8, 3)
+        centre = np.array([s.center for s in self.shapes])  # (S, 3)
+        corners = centre[:, None, :] + signs[None, :, :] * half[:, None, :]  # (S, 8, 3)
         world = np.einsum("nsij,skj->nski", poses[..., :3, :3], corners) + poses[:, :, None, :3, 3]
         return world.reshape(-1, 3)
 
