@@ -1,6 +1,6 @@
 """A meshcat server on 127.0.0.1, owned by this process, and a window that talks to it.
 
-:class:`MeshcatServer` starts ``psm_model/cli/_meshcat_server.py`` (meshcat's ZeroMQ-to-websocket bridge,
+:class:`MeshcatServer` starts ``python -m psm_model.viewer._meshcat_server`` (meshcat's ZeroMQ-to-websocket bridge,
 with both its sockets bound to 127.0.0.1) as a child process and stops it on
 :meth:`~MeshcatServer.close` or when leaving a ``with`` block, Ctrl-C included. The child also
 exits by itself when its standard input closes, so it cannot outlive this process even if this
@@ -19,7 +19,6 @@ import subprocess
 import sys
 import threading
 import time
-from pathlib import Path
 
 import meshcat
 import umsgpack
@@ -29,7 +28,8 @@ from psm_model.errors import ViewerServerError
 
 logger = logging.getLogger(__name__)
 
-_SCRIPT = Path(__file__).resolve().parents[1] / "cli" / "_meshcat_server.py"  # a program: it prints its URLs
+#: The server program (a module run with ``python -m``: it prints its URLs on stdout).
+SERVER_MODULE = "psm_model.viewer._meshcat_server"
 
 
 class ServerWindow:
@@ -100,7 +100,7 @@ class MeshcatServer:
     """
 
     def __init__(self, host: str = "127.0.0.1", start_timeout: float = 20.0):
-        command = [sys.executable, "-u", str(_SCRIPT), "--host", host]
+        command = [sys.executable, "-u", "-m", SERVER_MODULE, "--host", host]
         logger.debug("starting the meshcat server: %s", " ".join(command))
         # own session: a Ctrl-C in the terminal reaches this process only, which then stops the
         # server after its last command

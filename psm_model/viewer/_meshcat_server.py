@@ -1,12 +1,13 @@
-"""meshcat's websocket server bound to one host (default 127.0.0.1); run as a script.
+"""meshcat's websocket server bound to one host (default 127.0.0.1); a program of its own.
 
 meshcat's own ``meshcat-server`` binds its ZeroMQ socket to 127.0.0.1 but its web server to
-every interface. This script runs the same bridge with the web server bound to ``--host`` too,
-prints ``zmq_url=...`` and ``web_url=...`` on stdout, and exits when its standard input closes
-(so the server never outlives the process that started it) or on SIGTERM / SIGINT.
+every interface. This program runs the same bridge with the web server bound to ``--host`` too,
+prints ``zmq_url=...`` and ``web_url=...`` on stdout (its interface: that is why it prints), and
+exits when its standard input closes (so the server never outlives the process that started
+it) or on SIGTERM / SIGINT.
 
-It is run by path (``python _meshcat_server.py``), not as ``-m psm_model...``, so that it
-imports meshcat and tornado only.
+:class:`psm_model.viewer.server.MeshcatServer` runs it as
+``python -u -m psm_model.viewer._meshcat_server --host 127.0.0.1``.
 """
 
 import argparse
