@@ -87,3 +87,18 @@ def screenshot(browser: str, page: Path, png: Path, fragment: str = "", window=W
     assert result.returncode == 0 and png.is_file(), f"chromium failed ({result.returncode}): {result.stderr[-2000:]}"
     with Image.open(png) as image:
         return np.asarray(image.convert("RGB"))
+
+
+#: The dVRK meshes beside the repository (not in it: they are dvrk_model's).
+SHARED_MESHES = Path(__file__).resolve().parents[2].parent / "shared" / "reference" / "dvrk_model_meshes"
+
+
+def shared_meshes_or_skip(required_in_ci: bool = False) -> Path:
+    """The shared dVRK meshes folder; skips the test when it is absent (fails instead when
+    ``required_in_ci`` and the environment variable CI is set)."""
+    if (SHARED_MESHES / "arms").is_dir():
+        return SHARED_MESHES
+    message = f"dVRK meshes not available: {SHARED_MESHES} (needs ../shared/reference beside the repo)"
+    if required_in_ci and os.environ.get("CI"):
+        pytest.fail(f"{message}; CI is set, so this test must run")
+    pytest.skip(message)
