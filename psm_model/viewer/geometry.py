@@ -14,6 +14,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import meshcat.geometry as mg
 import numpy as np
@@ -48,6 +49,9 @@ class Shape:
             primitives).
         part: a mesh's triangles (in the visual frame, metres), else None.
         mesh_file: a mesh's file, else None.
+        outline: points in the shape's frame [m], (K, 3), whose convex hull holds the shape:
+            the 8 corners of its box for a primitive, its convex hull's vertices for a mesh
+            (what the camera frames).
     """
 
     name: str
@@ -59,6 +63,14 @@ class Shape:
     center: np.ndarray = field(default_factory=lambda: np.zeros(3))
     part: MeshPart | None = None
     mesh_file: str | None = None
+    outline: np.ndarray | None = None
+
+    def outline_points(self) -> np.ndarray:
+        """:attr:`outline`, or the 8 corners of the shape's box when it has none, (K, 3) [m]."""
+        if self.outline is not None:
+            return self.outline
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+        return self.center + signs * self.half_extents
 
     @property
     def colour(self) -> int:
@@ -92,8 +104,19 @@ def _mesh_shapes(geometry_object, link: str) -> list[Shape]:
         lower, upper = part.vertices.min(axis=0).astype(float), part.vertices.max(axis=0).astype(float)
         name = geometry_object.name if len(mesh.parts) == 1 else f"{geometry_object.name}_part{k}"
         shapes.append(Shape(name, link, "mesh", (upper - lower) / 2, scale, part.rgba, center=(upper + lower) / 2,
-                            part=part, mesh_file=str(geometry_object.meshPath)))
+                            part=part, mesh_file=str(geometry_object.meshPath), outline=_hull(part.vertices)))
     return shapes
+
+
+def _hull(vertices: np.ndarray) -> np.ndarray:
+    """The convex hull's vertices of a point set (all points when the hull is degenerate)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    points = np.asarray(vertices, dtype=float)
+    try:
+        return points[ConvexHull(points).vertices]
+    except (QhullError, ValueError):
+        return points
 
 
 def _shape_of(geometry_object, link: str) -> Shape | None:
@@ -184,21 +207,27 @@ class ArmGeometry:
         return poses
 
     def corner_points(self, q) -> np.ndarray:
-        """The corners of every shape's own bounding box, in the world frame.
+        """The outline points of every shape (its box's corners, a mesh's hull vertices) in the
+        world frame.
 
         Args:
             q: joint positions (nq,) or (N, nq).
 
         Returns:
-            (N * S * 8, 3) points [m] (a cylinder counts as its enclosing box).
+            (N * P, 3) points [m], P the outline points of all shapes (a cylinder counts as its
+            enclosing box).
         """
         poses = self.placements(q).reshape(-1, len(self.shapes), 4, 4)
-        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-        half = np.array([s.half_extents for s in self.shapes])  # (S, 3)
-        centre = np.array([s.center for s in self.shapes])  # (S, 3)
-        corners = centre[:, None, :] + signs[None, :, :] * half[:, None, :]  # (S, 8, 3)
-        world = np.einsum("nsij,skj->nski", poses[..., :3, :3], corners) + poses[:, :, None, :3, 3]
+        local, owner = self._outlines
+        placed = poses[:, owner]  # (N, P, 4, 4)
+        world = np.einsum("npij,pj->npi", placed[..., :3, :3], local) + placed[..., :3, 3]
         return world.reshape(-1, 3)
+
+    @cached_property
+    def _outlines(self) -> tuple[np.ndarray, np.ndarray]:
+        points = [s.outline_points() for s in self.shapes]
+        owner = np.concatenate([np.full(len(p), k) for k, p in enumerate(points)])
+        return np.vstack(points), owner
 
     def bounding_box(self, q) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned box in the world frame holding every shape at every configuration
