@@ -1,5 +1,14 @@
-"""Robot descriptions: the PSM xacro, its variants and parameter sets, other PSM URDFs."""
+"""Robot descriptions: the PSM xacro, its variants and parameter sets, the dVRK's meshes, other
+PSM URDFs."""
 
+from psm_model.description.meshes import (
+    JAW_HALVES,
+    LINK_MESHES,
+    MeshSource,
+    apply_meshes,
+    localize_package_uris,
+    locate_meshes,
+)
 from psm_model.description.official import load_urdf_text_for_pinocchio, rewrite_continuous_mimics
 from psm_model.description.params import (
     PARAMETER_LINKS,
@@ -18,6 +27,12 @@ from psm_model.description.render import (
 from psm_model.description.resources import urdf_directory
 
 __all__ = [
+    "JAW_HALVES",
+    "LINK_MESHES",
+    "MeshSource",
+    "apply_meshes",
+    "localize_package_uris",
+    "locate_meshes",
     "MODELS",
     "PARAMETER_LINKS",
     "TOOLS",

@@ -422,7 +422,7 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
     parent, jaw, jaw_link = prefix + JAW_PARENT, prefix + JAW_JOINT, links.get(prefix + JAW_LINK)
     halves_fit = (parent in links and jaw in joints and jaw_link is not None
                   and not any(prefix + h.link in links or prefix + h.joint in joints for h in JAW_HALVES))
-    if halves_fit and all([usable(h.visual.mesh) for h in JAW_HALVES]):
+    if halves_fit and all([usable(h.visual.mesh) for h in JAW_HALVES]):  # noqa: C419 - check (and report) both
         for old in jaw_link.findall("visual"):
             jaw_link.remove(old)
         for half in JAW_HALVES:

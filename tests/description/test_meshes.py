@@ -19,13 +19,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yourdfpy
-
 from conftest import SHARED_REFERENCE
 from helpers import assert_close
+
 from psm_model.cli.urdf import main as psm_urdf
-from psm_model.description.meshes import (ENV_VARIABLE, JAW_HALVES, LFS_POINTER_HEADER, LINK_MESHES, PACKAGE_URI,
-                                          MeshSource, all_meshes, apply_meshes, find_ros_package,
-                                          localize_package_uris, locate_meshes)
+from psm_model.description.meshes import (
+    ENV_VARIABLE,
+    JAW_HALVES,
+    LFS_POINTER_HEADER,
+    LINK_MESHES,
+    PACKAGE_URI,
+    MeshSource,
+    all_meshes,
+    apply_meshes,
+    find_ros_package,
+    localize_package_uris,
+    locate_meshes,
+)
 from psm_model.errors import DescriptionError
 from psm_model.model import PsmModel
 

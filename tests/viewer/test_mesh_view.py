@@ -28,7 +28,12 @@ from psm_model.viewer.mesh_files import MAX_FACES, cluster_vertices, load_mesh_f
 from psm_model.viewer.models import csv_columns, load_other_urdf, with_dvrk_meshes
 from psm_model.viewer.scene import ARM_PATH
 
-from .support import decode_html_commands, shared_meshes_or_skip, sinusoidal_joints, write_joints
+from .support import (
+    decode_html_commands,
+    shared_meshes_or_skip,
+    sinusoidal_joints,
+    write_joints,
+)
 
 FRAME_TOLERANCE = 2e-5      # dvrk_model writes pi/2 as 1.5708
 CARRIER_TOLERANCE = 1.3e-3  # the carrier pivots differ (see tests/description/test_meshes.py)
@@ -87,7 +92,7 @@ def test_colours_are_the_files_materials(meshes):
         shown = {tuple(np.round(p.rgba[:3], 6)) for p in load_mesh_file(path).parts}
         assert shown <= diffuse, (name, shown, diffuse)
     mtl = (meshes / "instruments/wrist_yaw/0091/wrist_yaw_0091.mtl").read_text()
-    kd = [float(v) for v in re.search(r"^\s*Kd\s+(\S+)\s+(\S+)\s+(\S+)", mtl, flags=re.M).groups()]
+    kd = [float(v) for v in re.search(r"^\s*Kd\s+(\S+)\s+(\S+)\s+(\S+)", mtl, flags=re.MULTILINE).groups()]
     (part,) = load_mesh_file(meshes / "instruments/wrist_yaw/0091/wrist_yaw_0091.obj").parts
     assert_close(part.rgba[:3], kd, 1 / 255 + 1e-9, what="wrist_yaw colour")
 
@@ -163,14 +168,15 @@ def exported(meshes, tmp_path_factory):
     if OFFICIAL_URDF.is_file():
         assert psm_view([str(joints), "--urdf", str(OFFICIAL_URDF), "--meshes", str(meshes),
                          "--html", str(official)]) == 0
-    return dict(folder=folder, joints=joints, page=page, official=official, trajectory=read_joint_trajectory(joints))
+    return {"folder": folder, "joints": joints, "page": page, "official": official,
+            "trajectory": read_joint_trajectory(joints)}
 
 
 def test_exported_page_holds_the_meshes(exported, arm):
     text = exported["page"].read_text()
     size = len(text.encode())
     assert size < 6e6, f"the page is {size / 1e6:.1f} MB"
-    assert not re.search(r"<(script|img|link|iframe)[^>]*\b(src|href)\s*=", text, flags=re.I)
+    assert not re.search(r"<(script|img|link|iframe)[^>]*\b(src|href)\s*=", text, flags=re.IGNORECASE)
     assert set(re.findall(r"https?://[^\s\"'<>)\\]+", text)) <= {"http://www.w3.org/1999/xhtml"}
     commands = decode_html_commands(text)
     objects = {c["path"]: c["object"] for c in commands if c["type"] == "set_object"}
@@ -250,7 +256,7 @@ def test_bad_mesh_options(arguments, message, tmp_path, monkeypatch):
     arguments = [a.replace("NOWHERE", str(tmp_path / "nowhere")) for a in arguments]
     page = tmp_path / "out.html"
     result = subprocess.run([sys.executable, "-m", "psm_model.cli.view", str(joints), *arguments, "--html", str(page)],
-                            capture_output=True, text=True, timeout=120)
+                            capture_output=True, text=True, timeout=120, check=False)
     assert result.returncode == 2, result.stderr
     assert message in result.stderr and result.stderr.strip().count("\n") == 0 and "Traceback" not in result.stderr
     assert not page.exists()
