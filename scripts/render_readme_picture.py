@@ -30,7 +30,7 @@ import numpy as np
 from psm_model.cli.ik import main as psm_ik
 from psm_model.description.meshes import ENV_VARIABLE, MeshSource, locate_meshes
 from psm_model.io import read_joint_trajectory
-from psm_model.model import load_model
+from psm_model.robot_model import load_model
 from psm_model.viewer import ArmGeometry, frame_points, interpolate_joints, prepare_replay, write_replay_html
 from psm_model.viewer.models import with_dvrk_meshes
 

@@ -17,7 +17,7 @@ from psm_model.cli._common import (ArgumentParser, positive_float, add_model_opt
 from psm_model.description.meshes import locate_meshes
 from psm_model.errors import DimensionError
 from psm_model.io import read_joint_trajectory, read_targets
-from psm_model.model import load_model
+from psm_model.robot_model import load_model
 from psm_model.viewer.timeline import MAX_FRAMES, frame_count
 
 PROGRAM = "psm-view"

@@ -1,7 +1,7 @@
 """The models psm-view shows: psm-model's URDF with the dVRK meshes, or another PSM URDF (the
 official dVRK one) whose joints are matched to psm-model's by name.
 
-A joints CSV holds psm-model's joints (:data:`psm_model.io.ALL_JOINTS`: yaw, pitch, insertion,
+A joints CSV holds psm-model's joints (:data:`psm_model.constants.PSM_JOINTS`: yaw, pitch, insertion,
 roll, wrist_pitch, wrist_yaw, jaw). Another URDF's actuated joints are matched to them after
 removing the URDF's prefix (found from its ``<prefix>tool_tip_link``) and the ``outer_`` that
 older dvrk_model URDFs put before the arm and wrist joints (``PSM1_outer_yaw`` is ``yaw``).
@@ -17,17 +17,16 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.constants import TIP_FRAME
+from psm_model.constants import PSM_JOINTS, TIP_FRAME
 from psm_model.description.meshes import MeshSource, apply_meshes, localize_package_uris
 from psm_model.description.official import load_urdf_text_for_pinocchio
 from psm_model.errors import DescriptionError
-from psm_model.io import ALL_JOINTS
 from psm_model.model import PsmModel
 
 logger = logging.getLogger(__name__)
 
 #: Joint-name spellings of other PSM URDFs (prefix removed) -> psm-model's names.
-JOINT_ALIASES = {f"outer_{name}": name for name in ALL_JOINTS}
+JOINT_ALIASES = {f"outer_{name}": name for name in PSM_JOINTS}
 
 
 def with_dvrk_meshes(psm: PsmModel, source: MeshSource) -> PsmModel:
@@ -80,7 +79,7 @@ def load_other_urdf(path: str | os.PathLike, source: MeshSource | None = None) -
 
 def csv_columns(psm: PsmModel) -> np.ndarray:
     """For each of the model's actuated joints, its column in a joints CSV's ``q``
-    (:data:`~psm_model.io.ALL_JOINTS` order).
+    (:data:`~psm_model.constants.PSM_JOINTS` order).
 
     Raises:
         DescriptionError: a joint matches none of psm-model's joints (the message lists them).
@@ -89,12 +88,12 @@ def csv_columns(psm: PsmModel) -> np.ndarray:
     for name in psm.joint_names:
         short = name[len(psm.prefix):] if psm.prefix and name.startswith(psm.prefix) else name
         short = JOINT_ALIASES.get(short, short)
-        if short not in ALL_JOINTS:
+        if short not in PSM_JOINTS:
             raise DescriptionError(f"{psm.source}: joint {name!r} matches none of the joints of a joints CSV "
-                                   f"({', '.join(ALL_JOINTS)})")
-        columns.append(ALL_JOINTS.index(short))
+                                   f"({', '.join(PSM_JOINTS)})")
+        columns.append(PSM_JOINTS.index(short))
     if len(set(columns)) != len(columns):
         raise DescriptionError(f"{psm.source}: two joints match the same CSV column ({', '.join(psm.joint_names)})")
     logger.info("%s: joints %s follow the CSV columns %s", psm.source, ", ".join(psm.joint_names),
-                ", ".join(ALL_JOINTS[c] for c in columns))
+                ", ".join(PSM_JOINTS[c] for c in columns))
     return np.array(columns, dtype=int)
