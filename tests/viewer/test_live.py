@@ -213,3 +213,34 @@ def test_server_library_is_quiet_and_reports_a_dead_server(capfd):
     assert process.poll() is not None
     captured = capfd.readouterr()
     assert captured.out == "" and captured.err == "", "the library printed"
+
+
+def test_live_view_sends_the_dvrk_meshes(joints, full_psm):
+    """The meshes (about 62,000 vertices) reach a browser whole through the live server."""
+    from psm_model.description.meshes import MeshSource
+    from psm_model.viewer.models import with_dvrk_meshes
+
+    from .support import shared_meshes_or_skip
+
+    meshes = shared_meshes_or_skip()
+    path, _, _ = joints
+    view = LiveView(path, "--meshes", str(meshes))
+    try:
+        port = int(re.fullmatch(r"http://127\.0\.0\.1:(\d+)/static/", view.url).group(1))
+        commands = asyncio.run(_receive(f"ws://127.0.0.1:{port}/"))
+    except BaseException:
+        view.process.kill()
+        raise
+    code, _, err = view.interrupt()
+    assert code == 0 and "Traceback" not in err, err
+    arm = ArmGeometry(with_dvrk_meshes(full_psm, MeshSource(meshes)))
+    objects = {c["path"]: c["object"] for c in commands if c["type"] == "set_object"}
+    shown = 0
+    for shape in arm.shapes:
+        if shape.kind != "mesh":
+            continue
+        geometry = objects[f"{ARM_PATH}/{shape.name}"]["geometries"][0]
+        position = np.frombuffer(geometry["data"]["attributes"]["position"]["array"].data, dtype=np.float32)
+        assert_close(position.reshape(-1, 3), shape.part.vertices, 0.0, what=f"{shape.name} vertices")
+        shown += len(shape.part.vertices)
+    assert shown > 50_000
