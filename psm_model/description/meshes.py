@@ -422,7 +422,7 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
     parent, jaw, jaw_link = prefix + JAW_PARENT, prefix + JAW_JOINT, links.get(prefix + JAW_LINK)
     halves_fit = (parent in links and jaw in joints and jaw_link is not None
                   and not any(prefix + h.link in links or prefix + h.joint in joints for h in JAW_HALVES))
-    if halves_fit and all([usable(h.visual.mesh) for h in JAW_HALVES]):  # noqa: C419 - check (and report) both
+    if jaw_link is not None and halves_fit and all([usable(h.visual.mesh) for h in JAW_HALVES]):  # noqa: C419 - report both
         for old in jaw_link.findall("visual"):
             jaw_link.remove(old)
         for half in JAW_HALVES:
@@ -467,7 +467,7 @@ def localize_package_uris(urdf_text: str, source: MeshSource, document: str = "<
         for element in [e for e in link if e.tag in ("visual", "collision")]:
             mesh = element.find("geometry/mesh")
             filename = "" if mesh is None else mesh.get("filename", "")
-            if not filename.startswith(PACKAGE_URI):
+            if mesh is None or not filename.startswith(PACKAGE_URI):
                 continue
             relative = filename[len(PACKAGE_URI):]
             problem = result.source.problem(relative)

@@ -17,6 +17,7 @@ import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -89,8 +90,9 @@ def _colour_of(geometry) -> tuple[float, float, float, float]:
         colour = None
     if colour is None:
         return DEFAULT_RGBA
-    values = tuple(float(c) / 255.0 for c in np.asarray(colour).ravel()[:4])
-    return values + (1.0,) * (4 - len(values))
+    values = [float(c) / 255.0 for c in np.asarray(colour).ravel()[:4]]
+    values += [1.0] * (4 - len(values))
+    return (values[0], values[1], values[2], values[3])
 
 
 def cluster_vertices(vertices: np.ndarray, faces: np.ndarray, cell: float) -> tuple[np.ndarray, np.ndarray]:
@@ -165,7 +167,7 @@ def _load(path: str, size: int, mtime: int, scale: tuple[float, float, float], m
     import trimesh
 
     try:
-        scene = trimesh.load(path, force="scene")
+        scene: Any = trimesh.load(path, force="scene")
     except Exception as exc:  # noqa: BLE001 - trimesh and its loaders raise many types
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise DescriptionError(f"{path}: cannot read the mesh: {message}") from None
@@ -173,7 +175,7 @@ def _load(path: str, size: int, mtime: int, scale: tuple[float, float, float], m
     file_vertices = file_faces = 0
     for node in scene.graph.nodes_geometry:
         transform, name = scene.graph[node]
-        geometry = scene.geometry.get(name)
+        geometry: Any = scene.geometry.get(name)
         if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
             continue
         file_vertices += len(geometry.vertices)
@@ -187,8 +189,8 @@ def _load(path: str, size: int, mtime: int, scale: tuple[float, float, float], m
     decimated = file_faces > max_faces
     parts = []
     for rgba, meshes in groups.items():
-        mesh = trimesh.util.concatenate(meshes) if len(meshes) > 1 else meshes[0]
-        vertices = np.asarray(mesh.vertices, dtype=float) * np.asarray(scale)
+        mesh: Any = trimesh.util.concatenate(meshes) if len(meshes) > 1 else meshes[0]
+        vertices = np.asarray(mesh.vertices, dtype=np.float64) * np.asarray(scale)
         faces = np.asarray(mesh.faces)
         if np.prod(np.sign(scale)) < 0:  # a mirroring scale turns the triangles inside out
             faces = faces[:, ::-1]
