@@ -46,7 +46,7 @@ def main(argv=None) -> int:
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None)
     text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params)
     if meshes is not None:
-        meshed = apply_meshes(text, meshes, prefix=args.prefix, document="the rendered URDF")
+        meshed = apply_meshes(text, meshes, prefix=args.prefix, document="the rendered URDF", tool=args.tool)
         text = meshed.text
     if args.output is None:
         sys.stdout.write(text)

@@ -150,6 +150,14 @@ JAW_HALVES: tuple[JawHalf, ...] = (
 _JAW_HALF_LIMIT = 1.5707
 
 
+#: The instrument links (without prefix): their meshes are the Large Needle Driver's.
+INSTRUMENT_LINKS = frozenset({"insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link"})
+#: Instruments drawn with these meshes (the Large Needle Driver and its Si version, whose
+#: housing dvrk_model draws with another mesh, not among these); other instruments keep their
+#: primitives from the instrument base on.
+INSTRUMENT_MESH_TOOLS = ("400006", "420006")
+
+
 def all_meshes() -> tuple[str, ...]:
     """Every mesh path (relative to the meshes folder) :func:`apply_meshes` can use."""
     return tuple(v.mesh for v in LINK_MESHES.values()) + tuple(h.visual.mesh for h in JAW_HALVES)
@@ -382,7 +390,8 @@ def _to_text(root: ET.Element) -> str:
     return '<?xml version="1.0" ?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
-def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document: str = "<urdf>") -> MeshedUrdf:
+def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document: str = "<urdf>",
+                 tool: str | None = None) -> MeshedUrdf:
     """Replace psm-model's primitive visuals by the dVRK meshes and add the two jaw halves.
 
     Args:
@@ -390,6 +399,8 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
         source: where the meshes are and how to name them.
         prefix: the link and joint name prefix of the URDF.
         document: a name for the document in messages.
+        tool: the instrument's part number; one not in :data:`INSTRUMENT_MESH_TOOLS` gets the
+            arm's meshes only (None: assume a Large Needle Driver).
 
     Returns:
         The new document, the meshes used and those missing. The missing ones are logged once,
@@ -410,9 +421,12 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
             return False
         return True
 
+    instrument = tool is None or str(tool) in INSTRUMENT_MESH_TOOLS
+    if not instrument:
+        logger.info("%s: instrument %s has no dVRK meshes here; its links keep their primitives", document, tool)
     for name, visual in LINK_MESHES.items():
         link = links.get(prefix + name)
-        if link is None or not usable(visual.mesh):
+        if link is None or (name in INSTRUMENT_LINKS and not instrument) or not usable(visual.mesh):
             continue
         for old in link.findall("visual"):
             link.remove(old)
@@ -420,7 +434,7 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
         result.used.append(visual.mesh)
 
     parent, jaw, jaw_link = prefix + JAW_PARENT, prefix + JAW_JOINT, links.get(prefix + JAW_LINK)
-    halves_fit = (parent in links and jaw in joints and jaw_link is not None
+    halves_fit = (instrument and parent in links and jaw in joints and jaw_link is not None
                   and not any(prefix + h.link in links or prefix + h.joint in joints for h in JAW_HALVES))
     if jaw_link is not None and halves_fit and all([usable(h.visual.mesh) for h in JAW_HALVES]):  # noqa: C419 - report both
         for old in jaw_link.findall("visual"):

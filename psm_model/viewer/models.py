@@ -36,7 +36,8 @@ def with_dvrk_meshes(psm: PsmModel, source: MeshSource) -> PsmModel:
         psm: a packaged PSM (from :func:`psm_model.load_model`).
         source: where the meshes are (a local folder).
     """
-    meshed = apply_meshes(psm.urdf_text, source, prefix=psm.prefix, document=psm.source)
+    tool = psm.variant.tool if psm.variant is not None else None
+    meshed = apply_meshes(psm.urdf_text, source, prefix=psm.prefix, document=psm.source, tool=tool)
     return PsmModel(meshed.text, source=f"{psm.source} (dVRK meshes)", variant=psm.variant, gravity=psm.gravity,
                     prefix=psm.prefix)
 

@@ -25,6 +25,7 @@ from helpers import assert_close
 from psm_model.cli.urdf import main as psm_urdf
 from psm_model.description.meshes import (
     ENV_VARIABLE,
+    INSTRUMENT_LINKS,
     JAW_HALVES,
     LFS_POINTER_HEADER,
     LINK_MESHES,
@@ -318,3 +319,13 @@ def test_official_package_uris_point_at_a_folder(official_urdf, mesh_folder, tmp
     assert (folder / JAW_HALVES[0].visual.mesh).as_uri() not in filenames
     with pytest.raises(DescriptionError, match="a meshes folder is needed"):
         localize_package_uris(official_urdf.read_text(), MeshSource(None, package_uris=True))
+
+
+def test_other_instruments_keep_their_primitives(full_psm, mesh_folder):
+    result = apply_meshes(full_psm.urdf_text, MeshSource(mesh_folder), tool="999999")
+    links = {link.get("name"): link for link in ET.fromstring(result.text).findall("link")}
+    for name in INSTRUMENT_LINKS:
+        assert links[name].find("visual/geometry/mesh") is None, name
+    assert not {h.link for h in JAW_HALVES} & set(links)
+    assert links["carrier_link"].find("visual/geometry/mesh") is not None
+    assert set(result.used) == {v.mesh for k, v in LINK_MESHES.items() if k not in INSTRUMENT_LINKS}
