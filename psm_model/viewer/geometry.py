@@ -108,6 +108,16 @@ def _mesh_shapes(geometry_object, link: str) -> list[Shape]:
     return shapes
 
 
+def _first_message(exc: BaseException) -> str:
+    """The informative line of a Pinocchio / coal error: the one after ``message:`` (with the
+    next line, which says why), else the first line."""
+    lines = [line.strip() for line in str(exc).strip().splitlines() if line.strip()]
+    for k, line in enumerate(lines):
+        if line.startswith("message:"):
+            return " ".join([line[len("message:"):].strip()] + lines[k + 1:k + 2])
+    return lines[0] if lines else type(exc).__name__
+
+
 def _hull(vertices: np.ndarray) -> np.ndarray:
     """The convex hull's vertices of a point set (all points when the hull is degenerate)."""
     from scipy.spatial import ConvexHull, QhullError
@@ -152,8 +162,7 @@ class ArmGeometry:
         try:
             self._geometry_model = pin.buildGeomFromUrdfString(psm.model, psm.urdf_text, pin.GeometryType.VISUAL)
         except (RuntimeError, ValueError) as exc:
-            message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise DescriptionError(f"{source}: Pinocchio cannot load the visuals: {message}") from None
+            raise DescriptionError(f"{source}: Pinocchio cannot load the visuals: {_first_message(exc)}") from None
         self._geometry_data = pin.GeometryData(self._geometry_model)
         self._indices = []
         shapes = []

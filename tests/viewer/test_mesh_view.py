@@ -286,3 +286,19 @@ def test_dynamics_of_the_viewed_model_are_psm_models(meshed_psm, full_psm, rng):
     q = full_psm.random_configuration(rng)
     assert_close(meshed_psm.gravity_torque(q), full_psm.gravity_torque(q), 1e-12, what="gravity torque")
     assert_close(meshed_psm.forward_kinematics(q), full_psm.forward_kinematics(q), 1e-15, what="tip")
+
+
+def test_an_unreadable_mesh_is_one_line(tmp_path, capsys):
+    from psm_model.description.meshes import all_meshes
+
+    folder = tmp_path / "meshes"
+    for mesh in all_meshes():
+        (folder / mesh).parent.mkdir(parents=True, exist_ok=True)
+        (folder / mesh).write_text("not a mesh\n")
+    t, q = sinusoidal_joints(duration=1.0, rate=10.0)
+    joints = write_joints(tmp_path / "j.csv", t, q)
+    page = tmp_path / "out.html"
+    assert psm_view([str(joints), "--meshes", str(folder), "--html", str(page)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot load the visuals" in err[0] and "PSM_base.dae" in err[0], err
+    assert not page.exists()
