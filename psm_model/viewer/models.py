@@ -18,7 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from psm_model.constants import PSM_JOINTS, TIP_FRAME
-from psm_model.description.meshes import MeshSource, apply_meshes, localize_package_uris
+from psm_model.description.meshes import (
+    ENV_VARIABLE,
+    PACKAGE_URI,
+    MeshSource,
+    apply_meshes,
+    localize_package_uris,
+    locate_meshes,
+)
 from psm_model.description.official import load_urdf_text_for_pinocchio
 from psm_model.errors import DescriptionError
 from psm_model.model import PsmModel
@@ -61,14 +68,22 @@ def load_other_urdf(path: str | os.PathLike, source: MeshSource | None = None) -
 
     Args:
         path: the URDF file.
-        source: where its ``package://dvrk_model/meshes/...`` meshes are; None leaves the
-            URDF's mesh names as they are (then Pinocchio must resolve them itself).
+        source: where its ``package://dvrk_model/meshes/...`` meshes are; None: found as
+            :func:`~psm_model.description.meshes.locate_meshes` finds them when the URDF names
+            such meshes (``$DVRK_MODEL_MESHES``, the ROS paths).
 
     Raises:
         DescriptionError: the file is not a loadable URDF.
     """
     path = Path(path)
     text = load_urdf_text_for_pinocchio(path)
+    if source is None and PACKAGE_URI in text:
+        try:
+            source = locate_meshes(None)
+        except DescriptionError:
+            raise DescriptionError(f"{path} names its meshes {PACKAGE_URI}...: give dvrk_model's meshes folder "
+                                   f"(--meshes DIR), or set ${ENV_VARIABLE}, or source a workspace holding "
+                                   "dvrk_model") from None
     if source is not None:
         text = localize_package_uris(text, source, document=str(path)).text
     prefix = urdf_prefix(text)

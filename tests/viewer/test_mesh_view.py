@@ -225,14 +225,14 @@ def test_the_official_urdf_replays_the_csv(exported, official_urdf, meshes):
     assert checked == len(LINK_MESHES) + len(JAW_HALVES)
 
 
-def test_joint_names_of_older_dvrk_urdfs_are_matched(official_urdf, tmp_path):
+def test_joint_names_of_older_dvrk_urdfs_are_matched(official_urdf, meshes, tmp_path):
     text = official_urdf.read_text()
     for name in ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw"):
         text = re.sub(rf'(joint="|joint name="){name}"', rf'\1PSM1_outer_{name}"', text)
     text = text.replace('joint name="jaw"', 'joint name="PSM1_jaw"').replace('joint="jaw"', 'joint="PSM1_jaw"')
     path = tmp_path / "old.urdf"
     path.write_text(text)
-    psm = load_other_urdf(path)
+    psm = load_other_urdf(path, MeshSource(meshes))
     assert psm.prefix == "PSM1_" and psm.joint_names[0] == "PSM1_outer_yaw"
     assert list(csv_columns(psm)) == list(range(7))
     # a joint psm-model does not know
@@ -240,20 +240,27 @@ def test_joint_names_of_older_dvrk_urdfs_are_matched(official_urdf, tmp_path):
     from psm_model.errors import DescriptionError
 
     with pytest.raises(DescriptionError, match="joint 'PSM1_spin' matches none"):
-        csv_columns(load_other_urdf(path))
+        csv_columns(load_other_urdf(path, MeshSource(meshes)))
 
 
 @pytest.mark.parametrize("arguments, message", [
     (["--meshes", "NOWHERE"], "is not a folder"),
     (["--meshes", "package"], "no dvrk_model package"),
     (["--urdf", "NOWHERE.urdf"], "nowhere.urdf: cannot read"),
+    (["--urdf", "OFFICIAL"], "names its meshes package://dvrk_model/meshes/...: give dvrk_model's meshes folder"),
 ])
 def test_bad_mesh_options(arguments, message, tmp_path, monkeypatch):
     monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
     monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    monkeypatch.delenv("DVRK_MODEL_MESHES", raising=False)
+    from conftest import OFFICIAL_URDF
+
+    if "OFFICIAL" in arguments and not OFFICIAL_URDF.is_file():
+        pytest.skip(f"reference URDF not available: {OFFICIAL_URDF}")
     t, q = sinusoidal_joints(duration=1.0, rate=10.0)
     joints = write_joints(tmp_path / "j.csv", t, q)
-    arguments = [a.replace("NOWHERE", str(tmp_path / "nowhere")) for a in arguments]
+    arguments = [a.replace("NOWHERE", str(tmp_path / "nowhere")).replace("OFFICIAL", str(OFFICIAL_URDF))
+                 for a in arguments]
     page = tmp_path / "out.html"
     result = subprocess.run([sys.executable, "-m", "psm_model.cli.view", str(joints), *arguments, "--html", str(page)],
                             capture_output=True, text=True, timeout=120, check=False)
