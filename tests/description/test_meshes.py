@@ -329,3 +329,19 @@ def test_other_instruments_keep_their_primitives(full_psm, mesh_folder):
     assert not {h.link for h in JAW_HALVES} & set(links)
     assert links["carrier_link"].find("visual/geometry/mesh") is not None
     assert set(result.used) == {v.mesh for k, v in LINK_MESHES.items() if k not in INSTRUMENT_LINKS}
+
+
+def test_the_hand_written_backend_reads_the_meshed_urdf_unchanged(full_psm, mesh_folder, tmp_path, rng):
+    from psm_model.poe.model import PoeModel
+    from psm_model.robot_model import load_model
+
+    path = _write(tmp_path / "meshed.urdf", apply_meshes(full_psm.urdf_text, MeshSource(mesh_folder)).text)
+    meshed, plain = PoeModel.from_urdf(path), load_model(backend="poe")
+    assert meshed.nq == plain.nq == 7
+    q = plain.random_configuration(rng, 8)
+    v, a = rng.normal(size=(2, 8, plain.nv))
+    assert_close(meshed.rnea(q, v, a), plain.rnea(q, v, a), 1e-12, what="PoE rnea")
+    assert_close(meshed.mass_matrix(q), plain.mass_matrix(q), 1e-12, what="PoE mass matrix")
+    # and Pinocchio on the meshed URDF agrees with the hand-written module on it
+    pinocchio = PsmModel(path.read_text(), source=str(path))
+    assert_close(pinocchio.rnea(q, v, a), meshed.rnea(q, v, a), 1e-9, what="Pinocchio vs PoE rnea on the meshed URDF")
