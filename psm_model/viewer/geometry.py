@@ -160,7 +160,10 @@ class ArmGeometry:
         self.psm = psm
         source = psm.urdf_path if psm.urdf_path is not None else psm.source
         try:
-            self._geometry_model = pin.buildGeomFromUrdfString(psm.model, psm.urdf_text, pin.GeometryType.VISUAL)
+            # relative mesh paths resolve beside the URDF file, when there is one
+            folders = [str(Path(psm.urdf_path).parent)] if psm.urdf_path is not None else []
+            self._geometry_model = pin.buildGeomFromUrdfString(psm.model, psm.urdf_text, pin.GeometryType.VISUAL,
+                                                               package_dirs=folders)
         except (RuntimeError, ValueError) as exc:
             raise DescriptionError(f"{source}: Pinocchio cannot load the visuals: {_first_message(exc)}") from None
         self._geometry_data = pin.GeometryData(self._geometry_model)
