@@ -103,6 +103,7 @@ def _report(args, trajectory, profile, results, joints) -> dict:
         "duration_s": float(trajectory.t[-1] - trajectory.t[0]),
         "model": args.model,
         "tool": args.tool,
+        "arm": args.arm,
         "params": str(args.params),
         "backend": args.backend,
         "gravity_m_per_s2": [float(g) for g in args.gravity],
@@ -198,10 +199,10 @@ def main(argv=None) -> int:
     trajectory = read_joint_trajectory(args.joints)
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
-    psm = load_model(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
+    psm = load_model(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity, arm=args.arm)
     psm.threads = args.threads
     model = psm if args.backend == "pinocchio" else load_model(
-        model=args.model, tool=args.tool, params=args.params, gravity=args.gravity, backend=args.backend)
+        model=args.model, tool=args.tool, params=args.params, gravity=args.gravity, backend=args.backend, arm=args.arm)
     try:
         profile = effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
                                  gravity_only=args.gravity_only)

@@ -58,12 +58,13 @@ def main(argv=None) -> int:
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
     text = mjcf_text(model=args.model, tool=args.tool, params=args.params, prefix=args.prefix,
-                     gravity=args.gravity, timestep=args.timestep)
+                     gravity=args.gravity, timestep=args.timestep, arm=args.arm)
     if args.output is None:
         sys.stdout.write(text)
     else:
         write_text_atomically(args.output, text)
-        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params})",
+        arm = f", arm={args.arm}" if args.arm != "classic" else ""
+        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params}{arm})",
               file=sys.stderr)
     return 0
 

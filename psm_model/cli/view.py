@@ -133,7 +133,7 @@ def main(argv=None) -> int:
         psm = load_other_urdf(args.urdf, meshes)
         trajectory = replace(trajectory, q=trajectory.q[:, csv_columns(psm)], velocity=None, acceleration=None)
     else:
-        psm = load_model(model=args.model, tool=args.tool)
+        psm = load_model(model=args.model, tool=args.tool, arm=args.arm)
         if meshes is not None:
             psm = with_dvrk_meshes(psm, meshes)
     tip = psm.forward_kinematics(trajectory.q, "tool_tip_link")[:, :3, 3]

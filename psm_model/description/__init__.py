@@ -1,6 +1,7 @@
 """Robot descriptions: the PSM xacro, its variants and parameter sets, the dVRK's meshes, other
 PSM URDFs."""
 
+from psm_model.description.instruments import Instrument, available_instruments, get_instrument
 from psm_model.description.meshes import (
     JAW_HALVES,
     LINK_MESHES,
@@ -18,6 +19,7 @@ from psm_model.description.params import (
     resolve_parameter_set,
 )
 from psm_model.description.render import (
+    ARMS,
     MODELS,
     TOOLS,
     Variant,
@@ -27,6 +29,8 @@ from psm_model.description.render import (
 from psm_model.description.resources import urdf_directory
 
 __all__ = [
+    "ARMS",
+    "Instrument",
     "JAW_HALVES",
     "LINK_MESHES",
     "MeshSource",
@@ -38,7 +42,9 @@ __all__ = [
     "TOOLS",
     "ParameterSet",
     "Variant",
+    "available_instruments",
     "available_parameter_sets",
+    "get_instrument",
     "load_parameter_set",
     "load_urdf_text_for_pinocchio",
     "render_urdf",

@@ -156,6 +156,8 @@ INSTRUMENT_LINKS = frozenset({"insertion_link", "roll_link", "wrist_pitch_link",
 #: housing dvrk_model draws with another mesh, not among these); other instruments keep their
 #: primitives from the instrument base on.
 INSTRUMENT_MESH_TOOLS = ("400006", "420006")
+#: The arm these meshes draw (the other, the PSM Si, keeps its primitives up to the instrument).
+CLASSIC_ARM = "classic"
 
 
 def all_meshes() -> tuple[str, ...]:
@@ -391,7 +393,7 @@ def _to_text(root: ET.Element) -> str:
 
 
 def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document: str = "<urdf>",
-                 tool: str | None = None) -> MeshedUrdf:
+                 tool: str | None = None, arm: str | None = None) -> MeshedUrdf:
     """Replace psm-model's primitive visuals by the dVRK meshes and add the two jaw halves.
 
     Args:
@@ -401,6 +403,8 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
         document: a name for the document in messages.
         tool: the instrument's part number; one not in :data:`INSTRUMENT_MESH_TOOLS` gets the
             arm's meshes only (None: assume a Large Needle Driver).
+        arm: ``"classic"`` (or None) gets the Classic arm's meshes; another arm (``"si"``)
+            keeps its primitives up to the instrument base.
 
     Returns:
         The new document, the meshes used and those missing. The missing ones are logged once,
@@ -422,11 +426,15 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
         return True
 
     instrument = tool is None or str(tool) in INSTRUMENT_MESH_TOOLS
+    classic = arm is None or arm == CLASSIC_ARM
     if not instrument:
         logger.info("%s: instrument %s has no dVRK meshes here; its links keep their primitives", document, tool)
+    if not classic:
+        logger.info("%s: the %s arm has no dVRK meshes here; its links keep their primitives", document, arm)
     for name, visual in LINK_MESHES.items():
         link = links.get(prefix + name)
-        if link is None or (name in INSTRUMENT_LINKS and not instrument) or not usable(visual.mesh):
+        wanted = instrument if name in INSTRUMENT_LINKS else classic
+        if link is None or not wanted or not usable(visual.mesh):
             continue
         for old in link.findall("visual"):
             link.remove(old)
@@ -434,7 +442,12 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
         result.used.append(visual.mesh)
 
     parent, jaw, jaw_link = prefix + JAW_PARENT, prefix + JAW_JOINT, links.get(prefix + JAW_LINK)
-    halves_fit = (instrument and parent in links and jaw in joints and jaw_link is not None
+    jaw_parent = None
+    for joint in root.findall("joint"):
+        element = joint.find("parent")
+        if joint.get("name") == jaw and element is not None:
+            jaw_parent = element.get("link")
+    halves_fit = (instrument and jaw_parent == parent and jaw_link is not None
                   and not any(prefix + h.link in links or prefix + h.joint in joints for h in JAW_HALVES))
     if jaw_link is not None and halves_fit and all([usable(h.visual.mesh) for h in JAW_HALVES]):  # noqa: C419 - report both
         for old in jaw_link.findall("visual"):

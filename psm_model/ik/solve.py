@@ -5,17 +5,19 @@ package's forms (:func:`targets_of`), picks the closed form (:mod:`psm_model.ik.
 or the iterative method (:mod:`psm_model.ik.iterative`) and keeps the answer continuous
 along the path. :func:`geometry_of` caches the closed form's :class:`PsmGeometry` per model.
 
-Targets are tool-tip (``tool_tip_link``) poses or positions in ``rcm_link``: positions [m],
-rotations 3 x 3.
+Targets are poses or positions in ``rcm_link`` of the tool tip (``tool_tip_link``, default) or
+of the controller's control point (``tool_cp_link``): positions [m], rotations 3 x 3.
 """
 
 from __future__ import annotations
 
+import logging
 import weakref
 
 import numpy as np
 
-from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
+from psm_model.constants import TIP_FRAME
+from psm_model.errors import DescriptionError, DimensionError, InvalidChoiceError, InvalidValueError
 from psm_model.ik.closed_form import solve_pose, solve_position
 from psm_model.ik.geometry import PsmGeometry
 from psm_model.ik.iterative import IterativeOptions, solve_iterative
@@ -27,24 +29,40 @@ METHODS = ("closed-form", "iterative")
 #: Mode names.
 MODES = ("pose", "position")
 
+logger = logging.getLogger(__name__)
+
 _GEOMETRIES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def geometry_of(psm_or_geometry) -> PsmGeometry:
-    """The :class:`PsmGeometry` of a PsmModel (measured once per model and cached) or itself.
+def geometry_of(psm_or_geometry, frame: str = TIP_FRAME) -> PsmGeometry:
+    """The :class:`PsmGeometry` of a PsmModel for a target frame (``tool_tip_link`` or
+    ``tool_cp_link``; measured once per model and frame, cached), or the geometry itself.
 
     Raises:
         DescriptionError: the model's chain is not the PSM's (see
-            :meth:`PsmGeometry.from_model`).
+            :meth:`PsmGeometry.from_model`; e.g. a snake-like wrist).
+        InvalidChoiceError: a PsmGeometry measured for another frame.
     """
     if isinstance(psm_or_geometry, PsmGeometry):
+        if psm_or_geometry.frame != frame:
+            raise InvalidChoiceError(f"frame for a PsmGeometry measured for {psm_or_geometry.frame}", frame,
+                                     [psm_or_geometry.frame])
         return psm_or_geometry
+    cached = _GEOMETRIES.setdefault(psm_or_geometry, {})
+    if frame not in cached:
+        cached[frame] = PsmGeometry.from_model(psm_or_geometry, frame=frame)
+    return cached[frame]
+
+
+def _closed_form_fits(psm_or_geometry, frame: str) -> bool:
+    """Whether the closed form applies (False for the snake-like wrists, which the default
+    method then solves iteratively)."""
     try:
-        return _GEOMETRIES[psm_or_geometry]
-    except KeyError:
-        geometry = PsmGeometry.from_model(psm_or_geometry)
-        _GEOMETRIES[psm_or_geometry] = geometry
-        return geometry
+        geometry_of(psm_or_geometry, frame)
+    except DescriptionError as exc:
+        logger.info("closed form not applicable (%s); using the iterative method", exc)
+        return False
+    return True
 
 
 def targets_of(targets) -> tuple[np.ndarray | None, np.ndarray, np.ndarray | None]:
@@ -92,7 +110,7 @@ def targets_of(targets) -> tuple[np.ndarray | None, np.ndarray, np.ndarray | Non
 
 
 def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | None = None,
-               q_previous=None, options: IterativeOptions | None = None) -> IKResult:
+               q_previous=None, options: IterativeOptions | None = None, frame: str = TIP_FRAME) -> IKResult:
     """Solve IK for every target, keeping the solution continuous along the path.
 
     Args:
@@ -100,9 +118,10 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
             RobotModel of the PSM such as :class:`~psm_model.poe.PoeModel` (iterative
             method), or a :class:`PsmGeometry` (closed form only).
         targets: a ``CartesianPath`` (from :mod:`psm_model.trajectory`), a ``TargetPath`` (from
-            :func:`psm_model.io.read_targets`), (N, 4, 4) poses or (N, 3) positions of the
-            tool tip, in rcm_link [m].
-        method: ``"closed-form"`` or ``"iterative"``; default closed form for poses,
+            :func:`psm_model.io.read_targets`), (N, 4, 4) poses or (N, 3) positions of
+            ``frame``, in rcm_link [m].
+        method: ``"closed-form"`` or ``"iterative"``; default closed form for poses
+            (iterative for the snake-like wrists, which the closed form does not cover),
             iterative for positions.
         mode: ``"pose"`` or ``"position"``; default pose when the targets have orientations.
             Position mode on pose targets ignores the orientations.
@@ -111,6 +130,9 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
             :data:`~psm_model.ik.geometry.HOME_CONFIGURATION` as the iterative method's first
             seed.
         options: tolerances and caps of the iterative method.
+        frame: the frame the targets are poses of: ``tool_tip_link`` (the report's and
+            dvrk_model's tip) or ``tool_cp_link`` (the dVRK controller's ``measured_cp``),
+            without the model's prefix.
 
     Returns:
         An :class:`IKResult` with ``t`` taken from the targets when they have times. Failed
@@ -129,11 +151,11 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
     if mode == "pose" and rotation is None:
         raise DimensionError("pose IK needs target orientations; these targets have positions only")
     if method is None:
-        method = "closed-form" if mode == "pose" else "iterative"
+        method = "closed-form" if mode == "pose" and _closed_form_fits(psm_or_geometry, frame) else "iterative"
     if method not in METHODS:
         raise InvalidChoiceError("method", method, METHODS)
     if method == "closed-form":
-        geometry = geometry_of(psm_or_geometry)
+        geometry = geometry_of(psm_or_geometry, frame)
         if mode == "pose":
             result = solve_pose(geometry, make_transform(rotation, position), q_previous=q_previous, path=True)
         else:
@@ -143,6 +165,6 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
             raise InvalidChoiceError("method with a PsmGeometry (the iterative method needs a PsmModel)",
                                      method, ["closed-form"])
         result = solve_iterative(psm_or_geometry, position, rotation if mode == "pose" else None,
-                                 q_previous=q_previous, options=options)
+                                 q_previous=q_previous, options=options, frame=frame)
     result.t = t
     return result

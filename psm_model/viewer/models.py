@@ -44,7 +44,8 @@ def with_dvrk_meshes(psm: PsmModel, source: MeshSource) -> PsmModel:
         source: where the meshes are (a local folder).
     """
     tool = psm.variant.tool if psm.variant is not None else None
-    meshed = apply_meshes(psm.urdf_text, source, prefix=psm.prefix, document=psm.source, tool=tool)
+    arm = getattr(psm.variant, "arm", None)
+    meshed = apply_meshes(psm.urdf_text, source, prefix=psm.prefix, document=psm.source, tool=tool, arm=arm)
     return PsmModel(meshed.text, source=f"{psm.source} (dVRK meshes)", variant=psm.variant, gravity=psm.gravity,
                     prefix=psm.prefix)
 

@@ -345,3 +345,20 @@ def test_the_hand_written_backend_reads_the_meshed_urdf_unchanged(full_psm, mesh
     # and Pinocchio on the meshed URDF agrees with the hand-written module on it
     pinocchio = PsmModel(path.read_text(), source=str(path))
     assert_close(pinocchio.rnea(q, v, a), meshed.rnea(q, v, a), 1e-9, what="Pinocchio vs PoE rnea on the meshed URDF")
+
+
+def test_the_si_arm_and_a_snake_wrist_keep_their_primitives(psm_loader, mesh_folder):
+    from psm_model.description.render import render_urdf
+
+    si = apply_meshes(render_urdf(arm="si"), MeshSource(mesh_folder), tool="400006", arm="si")
+    links = {link.get("name"): link for link in ET.fromstring(si.text).findall("link")}
+    for name in set(LINK_MESHES) - INSTRUMENT_LINKS:
+        assert links[name].find("visual/geometry/mesh") is None, name
+    assert links["roll_link"].find("visual/geometry/mesh") is not None
+    assert {h.link for h in JAW_HALVES} <= set(links)
+    # a jaw that hangs on another link than wrist_yaw_link gets no halves (they would be misplaced)
+    text = render_urdf().replace('<parent link="wrist_yaw_link"/>\n    <child link="jaw_link"/>',
+                                 '<parent link="wrist_pitch_link"/>\n    <child link="jaw_link"/>')
+    assert 'parent link="wrist_pitch_link"/>\n    <child link="jaw_link"' in text
+    moved = apply_meshes(text, MeshSource(mesh_folder))
+    assert not {h.link for h in JAW_HALVES} & {link.get("name") for link in ET.fromstring(moved.text).findall("link")}

@@ -27,7 +27,7 @@ MOVING_LINKS = {
     "simplified": {"yaw_link", "pitch_link", "insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link",
                    "jaw_link"},
 }
-MASSLESS_LINKS = {"rcm_link", "base_link", "tool_tip_link"}
+MASSLESS_LINKS = {"rcm_link", "base_link", "tool_cp_link", "tool_tip_link"}
 
 
 @pytest.fixture
@@ -64,8 +64,10 @@ def test_every_argument_is_part_of_the_key(empty_cache):
     paths = {urdf_path(model, tool) for model, tool in VARIANTS}
     paths.add(urdf_path("full", "400006", prefix="PSM1_"))
     paths.add(urdf_path("full", 400006))  # the tool as an int is the same variant
-    assert len(paths) == 5
-    assert len(_files(empty_cache)) == 5
+    paths.add(urdf_path("full", "400006", arm="si"))
+    paths.add(urdf_path("full", "420006-geared"))
+    assert len(paths) == 7
+    assert len(_files(empty_cache)) == 7
 
 
 def test_editing_the_params_file_changes_the_key(empty_cache, tmp_path):
@@ -122,7 +124,8 @@ def test_write_atomically_keeps_ordinary_permissions(tmp_path):
 
 
 def test_invalid_variants_are_refused(empty_cache):
-    for kwargs, match in (({"model": "half"}, "full, simplified"), ({"tool": "400007"}, "400006, 420006"),
+    for kwargs, match in (({"model": "half"}, "full, simplified"), ({"tool": "400008"}, "400006, 400007, .*420093"),
+                          ({"arm": "xi"}, "classic, si"),
                           ({"prefix": "PSM 1"}, "prefix"), ({"prefix": "<x>"}, "prefix"),
                           ({"params": "no_such_set"}, "rbe501")):
         with pytest.raises(InvalidChoiceError, match=match):
@@ -186,7 +189,32 @@ def test_the_xacro_works_standalone():
     assert xacro.process_file(source).toprettyxml(indent="  ") == render_urdf("full", "400006")
     standalone = xacro.process_file(source, mappings={"model": "simplified", "tool": "420006", "prefix": "PSM2_"})
     assert standalone.toprettyxml(indent="  ") == render_urdf("simplified", "420006", prefix="PSM2_")
+    si_snake = xacro.process_file(source, mappings={"tool": "400143", "arm": "si"})  # the whole catalogue
+    assert si_snake.toprettyxml(indent="  ") == render_urdf("full", "400143", arm="si")  # an extract
     for mappings, match in (({"model": "half"}, "valid_choices_are_full_simplified"),
-                            ({"tool": "1"}, "valid_choices_are_400006_420006")):
+                            ({"tool": "1"}, "unknown tool argument '1'; valid choices: 400001, .*, 420327"),
+                            ({"arm": "xi"}, "unknown arm argument 'xi'; valid choices: classic, si")):
         with pytest.raises(xacro.XacroException, match=match):
             xacro.process_file(source, mappings=mappings)
+
+
+def test_editing_the_instrument_catalogue_changes_the_key(empty_cache, tmp_path, monkeypatch):
+    """The catalogue is an input of every variant: a changed byte renders anew, and the
+    rendered URDF follows an edited number."""
+    from psm_model.description import instruments, render
+
+    folder = tmp_path / "urdf"
+    shutil.copytree(urdf_directory(), folder)
+    monkeypatch.setattr(render, "urdf_directory", lambda: folder)
+    monkeypatch.setattr(instruments, "urdf_directory", lambda: folder)
+    original = urdf_path("simplified", "400006")
+    catalogue = folder / "instruments.yaml"
+    catalogue.write_text(catalogue.read_text() + "# a comment\n")
+    commented = urdf_path("simplified", "400006")
+    assert commented != original and commented.read_text() == original.read_text()
+    text = catalogue.read_text()
+    start = text.index('  "400006":')
+    catalogue.write_text(text[:start] + text[start:].replace("d: 0.4162", "d: 0.4163", 1))
+    edited = urdf_path("simplified", "400006")
+    assert edited not in {original, commented}
+    assert 'xyz="0.0 0.0 0.4163"' in edited.read_text() and 'xyz="0.0 0.0 0.4163"' not in original.read_text()
