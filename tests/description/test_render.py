@@ -153,7 +153,7 @@ def test_rendered_document(model, tool):
     assert len(mimics) == (4 if model == "full" else 0)
     for joint in mimics:
         assert joint.get("type") == "revolute" and joint.find("limit") is not None
-    assert "mesh" not in text  # primitive visuals only
+    assert root.find(".//mesh") is None  # primitive visuals only
     colours = {m.get("name") for m in root.iter("material") if m.find("color") is not None}
     assert len(colours) >= len(MOVING_LINKS["simplified"])
 
