@@ -1,0 +1,305 @@
+"""The actuation model: what the motors supply beside the rigid-body efforts.
+
+A real PSM's measured joint efforts are the rigid-body efforts (RNEA) plus friction, rotor
+inertia, cable springs and sensor offsets. This module models them per joint, linear in their
+coefficients (so they join the inertial parameters in one regressor, see
+:mod:`psm_model.identification.regressor`):
+
+joint side, joint ``j`` (position q [rad or m], rate v, acceleration a)::
+
+    tau_j = coulomb * tanh(v / smoothing) + viscous * v + offset + armature * a + spring * q
+
+motor side, the three wrist actuators that drive ``wrist_pitch``, ``wrist_yaw`` and ``jaw``
+through the instrument's cables. With A the wrist block of the instrument's
+actuator-to-joint position coupling (``q_wrist = A q_motor``), the motor rates are
+``v_m = A^-1 v_wrist``, ``a_m = A^-1 a_wrist``, each motor needs::
+
+    tau_m = coulomb * tanh(v_m / smoothing) + viscous * v_m + offset + armature * a_m
+
+and power balance gives the joint efforts ``tau_wrist = A^-T tau_m`` (so ``tau_m = A^T tau``).
+The wrist joints have no joint-side offset (it would duplicate the motor offsets) and the
+spring acts on roll and the wrist joints only. Units: N m (insertion N); coulomb and offset in
+N m, viscous N m s/rad, armature kg m^2 (insertion: N, N s/m, kg), spring N m/rad; smoothing in
+the joint's rate unit.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from psm_model._arrays import as_batch
+from psm_model.constants import PSM_JOINTS
+from psm_model.errors import InvalidChoiceError, InvalidValueError
+
+logger = logging.getLogger(__name__)
+
+#: The joints whose actuators sit behind the instrument's cable coupling (motor order).
+WRIST_JOINTS: tuple[str, ...] = ("wrist_pitch", "wrist_yaw", "jaw")
+#: The joints with a linear spring (the instrument's cables and the roll's).
+SPRING_JOINTS: tuple[str, ...] = ("roll", "wrist_pitch", "wrist_yaw", "jaw")
+#: Joint-side terms, in column order.
+JOINT_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature", "spring")
+#: Motor-side terms, in column order.
+MOTOR_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature")
+#: Terms that must be non-negative in a physical model.
+NON_NEGATIVE_TERMS: tuple[str, ...] = ("coulomb", "viscous", "armature")
+
+#: Default tanh smoothing of the Coulomb sign per joint and per motor, in rad/s (insertion m/s).
+DEFAULT_SMOOTHING: dict[str, float] = {
+    "yaw": 0.02, "pitch": 0.02, "insertion": 0.005, "roll": 0.05,
+    "wrist_pitch": 0.05, "wrist_yaw": 0.05, "jaw": 0.05,
+}
+
+
+def instrument_coupling(tool: str | int = "400006") -> np.ndarray:
+    """The instrument's actuator-to-joint position coupling over roll, wrist_pitch, wrist_yaw, jaw.
+
+    ``q_joint = C q_actuator`` (4 x 4, dimensionless; rows and columns in the order roll,
+    wrist_pitch, wrist_yaw, jaw). Figures from sawIntuitiveResearchKit's instrument files
+    (``actuator_to_joint_position`` of LARGE_NEEDLE_DRIVER_400006.json; 420006 has the same).
+
+    This is the one place the coupling comes from here; it is to be read from the instrument
+    catalogue (``psm_model.description.instruments``) once that exists.
+
+    Raises:
+        InvalidChoiceError: a tool this function has no figures for.
+    """
+    tool = str(tool)
+    if tool not in ("400006", "420006"):
+        raise InvalidChoiceError("instrument for the actuator coupling", tool, ["400006", "420006"])
+    return np.array([
+        [-1.5632, 0.0, 0.0, 0.0],
+        [0.0, 1.0186, 0.0, 0.0],
+        [0.0, -0.8306, 0.6089, 0.6089],
+        [0.0, 0.0, -1.2177, 1.2177],
+    ])
+
+
+def wrist_coupling(tool: str | int = "400006") -> np.ndarray:
+    """The wrist block A of :func:`instrument_coupling` (wrist_pitch, wrist_yaw, jaw), 3 x 3."""
+    return instrument_coupling(tool)[1:, 1:].copy()
+
+
+@dataclass(frozen=True)
+class Term:
+    """One linear coefficient of the actuation model.
+
+    Attributes:
+        side: ``"joint"`` or ``"motor"``.
+        name: the joint (or the joint a motor is named after).
+        term: one of :data:`JOINT_TERMS` / :data:`MOTOR_TERMS`.
+    """
+
+    side: str
+    name: str
+    term: str
+
+    @property
+    def label(self) -> str:
+        """``side.name.term``, e.g. ``motor.jaw.coulomb``."""
+        return f"{self.side}.{self.name}.{self.term}"
+
+
+def actuation_terms(joint_names=PSM_JOINTS) -> tuple[Term, ...]:
+    """The model's coefficients in column order: joint-side terms per joint, then the motors.
+
+    Motor-side terms exist only when every wrist joint is among ``joint_names``.
+    """
+    joint_names = tuple(joint_names)
+    has_wrist = all(j in joint_names for j in WRIST_JOINTS)
+    terms = []
+    for joint in joint_names:
+        for term in JOINT_TERMS:
+            if term == "spring" and joint not in SPRING_JOINTS:
+                continue
+            if term == "offset" and has_wrist and joint in WRIST_JOINTS:
+                continue
+            terms.append(Term("joint", joint, term))
+    if has_wrist:
+        for motor in WRIST_JOINTS:
+            terms.extend(Term("motor", motor, term) for term in MOTOR_TERMS)
+    return tuple(terms)
+
+
+@dataclass
+class ActuationModel:
+    """Friction, rotor inertia, springs and offsets of every joint (see the module docstring).
+
+    Attributes:
+        joint_names: the model's joints in configuration order.
+        coefficients: ``Term.label`` -> value (missing labels are 0).
+        smoothing: joint name -> tanh smoothing [rad/s or m/s] for the joint and its motor.
+        coupling: the wrist block A (3 x 3) of the instrument's actuator-to-joint coupling.
+        tool: the instrument the coupling is of.
+    """
+
+    joint_names: tuple[str, ...] = PSM_JOINTS
+    coefficients: dict[str, float] = field(default_factory=dict)
+    smoothing: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_SMOOTHING))
+    coupling: np.ndarray = field(default_factory=wrist_coupling)
+    tool: str = "400006"
+
+    def __post_init__(self):
+        self.joint_names = tuple(self.joint_names)
+        labels = {t.label for t in self.terms}
+        unknown = sorted(set(self.coefficients) - labels)
+        if unknown:
+            raise InvalidValueError(f"unknown actuation coefficient {unknown[0]!r}")
+        for joint in self.joint_names:
+            eps = float(self.smoothing.get(joint, DEFAULT_SMOOTHING.get(joint, 0.05)))
+            if not np.isfinite(eps) or eps <= 0.0:
+                raise InvalidValueError(f"actuation smoothing of {joint!r} must be positive, got {eps!r}")
+            self.smoothing[joint] = eps
+        self.coupling = np.asarray(self.coupling, dtype=float)
+        if self.coupling.shape != (3, 3) or abs(np.linalg.det(self.coupling)) < 1e-9:
+            raise InvalidValueError(f"the wrist coupling must be an invertible 3 x 3 matrix, got {self.coupling.tolist()}")
+
+    @classmethod
+    def zero(cls, joint_names=PSM_JOINTS, tool: str | int = "400006") -> "ActuationModel":
+        """A model with every coefficient 0 (no actuation effort)."""
+        return cls(joint_names=tuple(joint_names), coupling=wrist_coupling(tool), tool=str(tool))
+
+    # ------------------------------------------------------------------ structure
+    @property
+    def terms(self) -> tuple[Term, ...]:
+        """The coefficients in column order (:func:`actuation_terms`)."""
+        return actuation_terms(self.joint_names)
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """The coefficient labels in column order."""
+        return tuple(t.label for t in self.terms)
+
+    @property
+    def vector(self) -> np.ndarray:
+        """The coefficients in column order, (n_terms,)."""
+        return np.array([float(self.coefficients.get(label, 0.0)) for label in self.labels])
+
+    def with_vector(self, values) -> "ActuationModel":
+        """A copy with the coefficients set from a vector in column order."""
+        values = np.asarray(values, dtype=float)
+        if values.shape != (len(self.labels),):
+            raise InvalidValueError(f"expected {len(self.labels)} actuation coefficients, got shape {values.shape}")
+        return ActuationModel(joint_names=self.joint_names, coefficients=dict(zip(self.labels, values.tolist())),
+                              smoothing=dict(self.smoothing), coupling=self.coupling.copy(), tool=self.tool)
+
+    @property
+    def _wrist_index(self) -> list[int] | None:
+        if all(j in self.joint_names for j in WRIST_JOINTS):
+            return [self.joint_names.index(j) for j in WRIST_JOINTS]
+        return None
+
+    # ------------------------------------------------------------------ evaluation
+    def regressor(self, q, v, a) -> np.ndarray:
+        """Columns of the actuation efforts: ``effort = regressor @ vector``.
+
+        Args:
+            q, v, a: joint positions, rates, accelerations, (N, nq) or (nq,).
+        Returns:
+            (N, nq, n_terms), or (nq, n_terms) for unbatched input; joint-space efforts.
+        """
+        nq = len(self.joint_names)
+        qb, single = as_batch(q, nq, "q")
+        vb, _ = as_batch(v, nq, "v")
+        ab, _ = as_batch(a, nq, "a")
+        count = len(qb)
+        terms = self.terms
+        out = np.zeros((count, nq, len(terms)))
+        wrist = self._wrist_index
+        if wrist is not None:
+            inverse = np.linalg.inv(self.coupling)
+            v_motor = vb[:, wrist] @ inverse.T
+            a_motor = ab[:, wrist] @ inverse.T
+            to_joint = inverse.T  # tau_wrist = A^-T tau_motor
+        for column, term in enumerate(terms):
+            if term.side == "joint":
+                j = self.joint_names.index(term.name)
+                out[:, j, column] = self._basis(term.term, qb[:, j], vb[:, j], ab[:, j], self.smoothing[term.name])
+            else:
+                m = WRIST_JOINTS.index(term.name)
+                motor_effort = self._basis(term.term, None, v_motor[:, m], a_motor[:, m], self.smoothing[term.name])
+                out[:, wrist, column] = motor_effort[:, None] * to_joint[:, m][None, :]
+        return out[0] if single else out
+
+    @staticmethod
+    def _basis(term: str, q, v, a, eps: float) -> np.ndarray:
+        if term == "coulomb":
+            return np.tanh(v / eps)
+        if term == "viscous":
+            return v
+        if term == "offset":
+            return np.ones_like(v)
+        if term == "armature":
+            return a
+        if term == "spring":
+            return q
+        raise InvalidValueError(f"unknown actuation term {term!r}")
+
+    def effort(self, q, v, a) -> np.ndarray:
+        """Actuation efforts in joint space, [N m] (insertion [N]), (N, nq) or (nq,)."""
+        return self.regressor(q, v, a) @ self.vector
+
+    # ------------------------------------------------------------------ export
+    def to_dict(self) -> dict:
+        """The ``actuation:`` section of a parameter set (plain floats, YAML-ready)."""
+        joints, motors = {}, {}
+        for term in self.terms:
+            target = joints if term.side == "joint" else motors
+            target.setdefault(term.name, {})[term.term] = float(self.coefficients.get(term.label, 0.0))
+        for name in joints:
+            joints[name]["smoothing"] = float(self.smoothing[name])
+        for name in motors:
+            motors[name]["smoothing"] = float(self.smoothing[name])
+        return {"tool": self.tool, "joints": joints, "motors": motors}
+
+    @classmethod
+    def from_dict(cls, section: dict, joint_names=PSM_JOINTS, where: str = "actuation") -> "ActuationModel":
+        """Build from an ``actuation:`` section (see :meth:`to_dict`); missing terms are 0.
+
+        Raises:
+            InvalidValueError: an unknown joint, motor or term, a non-number, a negative
+                friction or armature, a non-positive smoothing; the message names the field.
+        """
+        if not isinstance(section, dict):
+            raise InvalidValueError(f"{where}: expected a mapping with 'joints' and optionally 'motors' and 'tool'")
+        unknown = sorted(set(section) - {"tool", "joints", "motors"})
+        if unknown:
+            raise InvalidValueError(f"{where}: unknown key {unknown[0]!r}; valid: tool, joints, motors")
+        tool = str(section.get("tool", "400006"))
+        try:
+            coupling = wrist_coupling(tool)
+        except InvalidChoiceError as exc:
+            raise InvalidValueError(f"{where}.tool: {exc}") from None
+        joint_names = tuple(joint_names)
+        coefficients: dict[str, float] = {}
+        smoothing = dict(DEFAULT_SMOOTHING)
+        valid = {(t.side, t.name, t.term) for t in actuation_terms(joint_names)}
+        for side, key, allowed in (("joint", "joints", JOINT_TERMS), ("motor", "motors", MOTOR_TERMS)):
+            entries = section.get(key, {}) or {}
+            if not isinstance(entries, dict):
+                raise InvalidValueError(f"{where}.{key}: expected a mapping of name -> terms")
+            names = joint_names if side == "joint" else WRIST_JOINTS
+            for name, terms in entries.items():
+                if name not in names:
+                    raise InvalidValueError(f"{where}.{key}: unknown name {name!r}; valid: {', '.join(names)}")
+                if not isinstance(terms, dict):
+                    raise InvalidValueError(f"{where}.{key}.{name}: expected a mapping of term -> number")
+                for term, value in terms.items():
+                    field_name = f"{where}.{key}.{name}.{term}"
+                    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+                        raise InvalidValueError(f"{field_name}: must be a finite number, got {value!r}")
+                    if term == "smoothing":
+                        if value <= 0:
+                            raise InvalidValueError(f"{field_name}: must be positive, got {value!r}")
+                        smoothing[name] = float(value)
+                        continue
+                    if term not in allowed or (side, name, term) not in valid:
+                        choices = [t for t in allowed if (side, name, t) in valid] + ["smoothing"]
+                        raise InvalidValueError(f"{field_name}: unknown term; valid: {', '.join(choices)}")
+                    if term in NON_NEGATIVE_TERMS and value < 0:
+                        raise InvalidValueError(f"{field_name}: must be non-negative, got {value!r}")
+                    coefficients[Term(side, name, term).label] = float(value)
+        return cls(joint_names=joint_names, coefficients=coefficients, smoothing=smoothing, coupling=coupling, tool=tool)

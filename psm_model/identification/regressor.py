@@ -1,0 +1,226 @@
+"""The PSM's dynamics as a linear function of its parameters: ``tau = Y(q, v, a) theta``.
+
+``theta`` holds, for each link of a parameter set (:data:`PARAMETER_LINKS`, in order), its ten
+*standard* inertial parameters in Pinocchio's order
+
+    (m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz)
+
+(mass [kg], first moment [kg m] and rotational inertia about the link-frame origin [kg m^2],
+link-frame axes), then the coefficients of the actuation model
+(:class:`psm_model.actuation.ActuationModel`, column order ``ActuationModel.labels``).
+
+Pinocchio refuses regressors on models with mimic joints, so the rigid part is the torque
+regressor of the all-independent tree reduced by the mimic map::
+
+    Y_rigid(q, v, a) = G^T Y_full(G q + b, G v, G a) T
+
+where T maps the set's link parameters to the tree's bodies: the identity for every link, and
+for the full model's parallelogram the rule of the xacro: each of the five bodies carries the
+fraction ``s_k`` of ``pitch_link``'s mass and rotational inertia with its centre of mass where
+``pitch_link``'s would be, i.e. ``theta_k = s_k * shift(theta_pitch, d_k)`` with ``d_k`` minus
+the body's origin in the pitch frame at zero pitch (the bodies' axes are parallel to the pitch
+frame there). The fractions and offsets are read from the loaded model itself.
+"""
+
+from __future__ import annotations
+
+import logging
+from functools import cached_property
+
+import numpy as np
+import pinocchio as pin
+
+from psm_model._arrays import as_batch
+from psm_model.actuation import ActuationModel
+from psm_model.description.params import PARAMETER_LINKS, ParameterSet
+from psm_model.errors import DescriptionError
+
+logger = logging.getLogger(__name__)
+
+#: Names of the ten standard parameters of one link, in Pinocchio's order.
+INERTIAL_NAMES = ("m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz")
+#: The bodies of the full model that share ``pitch_link``'s parameters.
+PARALLELOGRAM_BODIES = ("back_bar_link", "front_bar_link", "bottom_bar_link", "top_bar_link", "carrier_link")
+
+
+def _skew(x: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -x[2], x[1]], [x[2], 0.0, -x[0]], [-x[1], x[0], 0.0]])
+
+
+def inertia_matrix(values) -> np.ndarray:
+    """The 3 x 3 symmetric matrix of (I_xx, I_xy, I_yy, I_xz, I_yz, I_zz)."""
+    ixx, ixy, iyy, ixz, iyz, izz = values
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
+def inertia_values(matrix: np.ndarray) -> np.ndarray:
+    """(I_xx, I_xy, I_yy, I_xz, I_yz, I_zz) of a 3 x 3 matrix."""
+    m = np.asarray(matrix)
+    return np.array([m[0, 0], m[0, 1], m[1, 1], m[0, 2], m[1, 2], m[2, 2]])
+
+
+def standard_parameters(mass: float, com, inertia_com) -> np.ndarray:
+    """The ten standard parameters of a body from mass [kg], com [m] and inertia about the com.
+
+    The inertia about the frame origin is ``I_c + m S(c)^T S(c)`` (parallel axes).
+    """
+    c = np.asarray(com, dtype=float)
+    s = _skew(c)
+    origin = np.asarray(inertia_com, dtype=float) + mass * s.T @ s
+    return np.concatenate([[mass], mass * c, inertia_values(origin)])
+
+
+def physical_parameters(theta10) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass [kg], com [m] and inertia about the com [kg m^2] from ten standard parameters.
+
+    The mass must be positive.
+    """
+    theta10 = np.asarray(theta10, dtype=float)
+    mass = float(theta10[0])
+    com = theta10[1:4] / mass
+    s = _skew(com)
+    inertia = inertia_matrix(theta10[4:]) - mass * s.T @ s
+    return mass, com, inertia
+
+
+def pseudo_inertia(theta10) -> np.ndarray:
+    """The 4 x 4 pseudo-inertia [[0.5 tr(I) 1 - I, h], [h^T, m]] (PSD iff the body is physical)."""
+    theta10 = np.asarray(theta10, dtype=float)
+    inertia = inertia_matrix(theta10[4:])
+    out = np.zeros((4, 4))
+    out[:3, :3] = 0.5 * np.trace(inertia) * np.eye(3) - inertia
+    out[:3, 3] = theta10[1:4]
+    out[3, :3] = theta10[1:4]
+    out[3, 3] = theta10[0]
+    return out
+
+
+def shift_matrix(d) -> np.ndarray:
+    """The 10 x 10 map from a body's standard parameters to those of the same mass distribution
+    moved by ``d`` [m] in its frame (com c -> c + d)."""
+    d = np.asarray(d, dtype=float)
+    sd = _skew(d)
+    out = np.zeros((10, 10))
+    for k in range(10):
+        e = np.zeros(10)
+        e[k] = 1.0
+        m, h = e[0], e[1:4]
+        sh = _skew(h)
+        inertia = inertia_matrix(e[4:]) - sh @ sd - sd @ sh - m * sd @ sd
+        out[:, k] = np.concatenate([[m], h + m * d, inertia_values(inertia)])
+    return out
+
+
+def parameter_set_vector(parameter_set: ParameterSet) -> np.ndarray:
+    """The 70 standard parameters of a parameter set, links in :data:`PARAMETER_LINKS` order."""
+    return np.concatenate([standard_parameters(parameter_set.links[name].mass, parameter_set.links[name].com,
+                                               parameter_set.links[name].inertia) for name in PARAMETER_LINKS])
+
+
+class Regressor:
+    """``tau = Y(q, v, a) theta`` for a packaged PSM variant (Pinocchio model) and an actuation model.
+
+    Args:
+        psm: a :class:`psm_model.model.PsmModel` of the packaged PSM (full or simplified).
+        actuation: the actuation structure (its smoothing and coupling are used; its
+            coefficients are not). Default: :meth:`ActuationModel.zero` for the model's joints.
+
+    Attributes:
+        n_inertial: 10 per link of :data:`PARAMETER_LINKS` (70).
+        n_actuation: the actuation model's coefficient count.
+    """
+
+    def __init__(self, psm, actuation: ActuationModel | None = None):
+        self.psm = psm
+        names = tuple(n[len(psm.prefix):] if psm.prefix and n.startswith(psm.prefix) else n for n in psm.joint_names)
+        self.joint_names = names
+        self.actuation = actuation if actuation is not None else ActuationModel.zero(names)
+        if tuple(self.actuation.joint_names) != names:
+            raise DescriptionError(f"actuation joints {self.actuation.joint_names} differ from the model's {names}")
+        self.n_inertial = 10 * len(PARAMETER_LINKS)
+        self.n_actuation = len(self.actuation.labels)
+        self._body_map = self._map_bodies()
+
+    @property
+    def n_parameters(self) -> int:
+        """Total column count."""
+        return self.n_inertial + self.n_actuation
+
+    @cached_property
+    def labels(self) -> tuple[str, ...]:
+        """Column labels: ``link.m`` ... then the actuation labels."""
+        inertial = tuple(f"{link}.{p}" for link in PARAMETER_LINKS for p in INERTIAL_NAMES)
+        return inertial + self.actuation.labels
+
+    def _map_bodies(self) -> np.ndarray:
+        """T: (10 * n_bodies, 70) from link parameters to the full tree's body parameters."""
+        full = self.psm.full_model
+        data = full.createData()
+        prefix = self.psm.prefix
+        n_bodies = full.njoints - 1
+        body_link: dict[int, str] = {}
+        for frame in full.frames:
+            if frame.type != pin.FrameType.BODY or frame.parentJoint == 0:
+                continue
+            name = frame.name[len(prefix):] if prefix and frame.name.startswith(prefix) else frame.name
+            if name in PARAMETER_LINKS or name in PARALLELOGRAM_BODIES:
+                if not np.allclose(frame.placement.homogeneous, np.eye(4), atol=1e-12):
+                    raise DescriptionError(f"link {frame.name!r} is not at its joint frame; unsupported")
+                body_link[frame.parentJoint] = name
+        T = np.zeros((10 * n_bodies, self.n_inertial))
+        pgm = [j for j, name in body_link.items() if name in PARALLELOGRAM_BODIES]
+        if pgm:
+            pin.forwardKinematics(full, data, self.psm.mimic_map.full_configuration(np.zeros(self.psm.nq)))
+            yaw = data.oMi[full.getJointId(prefix + "yaw")]
+            back = next(j for j in pgm if body_link[j] == "back_bar_link")
+            rotation = (yaw.inverse() * data.oMi[back]).rotation  # pitch-frame axes in yaw_link
+            total = sum(full.inertias[j].mass for j in pgm)
+        for joint in range(1, full.njoints):
+            name = body_link.get(joint)
+            rows = slice(10 * (joint - 1), 10 * joint)
+            if name is None:
+                if full.inertias[joint].mass > 0:
+                    raise DescriptionError(f"body of joint {full.names[joint]!r} has mass but no parameter-set link")
+                continue
+            if name in PARAMETER_LINKS:
+                column = PARAMETER_LINKS.index(name)
+                T[rows, 10 * column:10 * column + 10] = np.eye(10)
+                continue
+            column = PARAMETER_LINKS.index("pitch_link")
+            origin = rotation.T @ (yaw.inverse() * data.oMi[joint]).translation  # in the pitch frame
+            fraction = full.inertias[joint].mass / total
+            T[rows, 10 * column:10 * column + 10] = fraction * shift_matrix(-origin)
+        return T
+
+    def rigid(self, q, v, a) -> np.ndarray:
+        """The rigid-body columns, (N, nq, 70) or (nq, 70)."""
+        psm = self.psm
+        qb, single = as_batch(q, psm.nq, "q")
+        vb, _ = as_batch(v, psm.nv, "v")
+        ab, _ = as_batch(a, psm.nv, "a")
+        G = psm.mimic_map.matrix
+        qf = psm.mimic_map.full_configuration(qb)
+        vf = vb @ G.T
+        af = ab @ G.T
+        full = psm.full_model
+        full.gravity = pin.Motion(psm.gravity, np.zeros(3))
+        data = full.createData()
+        out = np.empty((len(qb), psm.nv, self.n_inertial))
+        GT_T = None
+        for k in range(len(qb)):
+            Y = pin.computeJointTorqueRegressor(full, data, qf[k], vf[k], af[k])
+            if GT_T is None:
+                GT_T = self._body_map
+            out[k] = G.T @ (Y @ GT_T)
+        return out[0] if single else out
+
+    def matrix(self, q, v, a) -> np.ndarray:
+        """The whole regressor Y, (N, nq, n_parameters) or (nq, n_parameters)."""
+        rigid = self.rigid(q, v, a)
+        act = self.actuation.regressor(q, v, a)
+        return np.concatenate([rigid, act], axis=-1)
+
+    def parameters(self, parameter_set: ParameterSet, actuation: ActuationModel | None = None) -> np.ndarray:
+        """theta of a parameter set and actuation coefficients (0 when None)."""
+        act = np.zeros(self.n_actuation) if actuation is None else actuation.vector
+        return np.concatenate([parameter_set_vector(parameter_set), act])

@@ -1,0 +1,75 @@
+"""The actuation model: terms, motor-side coupling, the parameter-set section."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import assert_close
+
+from psm_model.actuation import WRIST_JOINTS, ActuationModel, instrument_coupling, wrist_coupling
+from psm_model.constants import PSM_JOINTS
+from psm_model.errors import InvalidChoiceError, InvalidValueError
+
+
+def test_coupling_figures_and_wrist_block():
+    A = wrist_coupling("400006")
+    assert A.shape == (3, 3)
+    assert_close(A[1], [-0.8306, 0.6089, 0.6089], atol=0, what="wrist_yaw row")
+    assert_close(instrument_coupling()[1:, 1:], A, atol=0, what="block")
+    with pytest.raises(InvalidChoiceError):
+        wrist_coupling("999999")
+
+
+def test_joint_side_terms(rng):
+    model = ActuationModel.zero().with_vector(np.zeros(len(ActuationModel.zero().labels)))
+    coefficients = {"joint.yaw.coulomb": 0.3, "joint.yaw.viscous": 0.2, "joint.yaw.offset": -0.1,
+                    "joint.yaw.armature": 0.05, "joint.roll.spring": 0.02}
+    model = ActuationModel(coefficients=coefficients)
+    q, v, a = rng.normal(size=(3, 10, 7))
+    tau = model.effort(q, v, a)
+    eps = model.smoothing["yaw"]
+    assert_close(tau[:, 0], 0.3 * np.tanh(v[:, 0] / eps) + 0.2 * v[:, 0] - 0.1 + 0.05 * a[:, 0], atol=1e-15, what="yaw")
+    assert_close(tau[:, 3], 0.02 * q[:, 3], atol=1e-15, what="roll spring")
+    assert_close(tau[:, [1, 2, 4, 5, 6]], 0.0, atol=0, what="the other joints")
+
+
+def test_motor_side_terms_balance_power(rng):
+    base = ActuationModel.zero()
+    motor = [i for i, t in enumerate(base.terms) if t.side == "motor"]
+    values = np.zeros(len(base.labels))
+    values[motor] = rng.uniform(0.1, 1.0, size=len(motor))
+    model = base.with_vector(values)
+    q, v, a = rng.normal(size=(3, 8, 7))
+    tau = model.effort(q, v, a)
+    wrist = [PSM_JOINTS.index(j) for j in WRIST_JOINTS]
+    A = model.coupling
+    v_motor = v[:, wrist] @ np.linalg.inv(A).T
+    a_motor = a[:, wrist] @ np.linalg.inv(A).T
+    c = {t.label: x for t, x in zip(model.terms, values)}
+    tau_motor = np.column_stack([
+        c[f"motor.{m}.coulomb"] * np.tanh(v_motor[:, k] / model.smoothing[m]) + c[f"motor.{m}.viscous"] * v_motor[:, k]
+        + c[f"motor.{m}.offset"] + c[f"motor.{m}.armature"] * a_motor[:, k] for k, m in enumerate(WRIST_JOINTS)])
+    assert_close(tau[:, wrist] @ A, tau_motor, atol=1e-14, what="A^T tau_joint = tau_motor")
+    assert_close(np.sum(tau[:, wrist] * v[:, wrist], axis=1), np.sum(tau_motor * v_motor, axis=1), atol=1e-13,
+                 what="power")
+    assert_close(tau[:, :4], 0.0, atol=0, what="arm joints untouched")
+
+
+def test_section_round_trip_and_errors(rng):
+    base = ActuationModel.zero()
+    model = base.with_vector(rng.uniform(0, 1, size=len(base.labels)))
+    again = ActuationModel.from_dict(model.to_dict())
+    assert_close(again.vector, model.vector, atol=0, what="coefficients")
+    assert again.smoothing == model.smoothing
+    section = model.to_dict()
+    section["joints"]["yaw"]["coulomb"] = -1.0
+    with pytest.raises(InvalidValueError, match=r"actuation.joints.yaw.coulomb: must be non-negative"):
+        ActuationModel.from_dict(section)
+    with pytest.raises(InvalidValueError, match=r"unknown term"):
+        ActuationModel.from_dict({"joints": {"yaw": {"spring": 1.0}}})
+    with pytest.raises(InvalidValueError, match=r"unknown name 'elbow'"):
+        ActuationModel.from_dict({"joints": {"elbow": {"coulomb": 1.0}}})
+    with pytest.raises(InvalidValueError, match=r"smoothing: must be positive"):
+        ActuationModel.from_dict({"motors": {"jaw": {"smoothing": 0.0}}})
+    with pytest.raises(InvalidValueError, match=r"must be a finite number"):
+        ActuationModel.from_dict({"joints": {"yaw": {"viscous": "1e-3"}}})
