@@ -158,7 +158,7 @@ class ActuationModel:
             raise InvalidValueError(f"the wrist coupling must be an invertible 3 x 3 matrix, got {self.coupling.tolist()}")
 
     @classmethod
-    def zero(cls, joint_names=PSM_JOINTS, tool: str | int = "400006") -> "ActuationModel":
+    def zero(cls, joint_names=PSM_JOINTS, tool: str | int = "400006") -> ActuationModel:
         """A model with every coefficient 0 (no actuation effort)."""
         return cls(joint_names=tuple(joint_names), coupling=wrist_coupling(tool), tool=str(tool))
 
@@ -178,7 +178,7 @@ class ActuationModel:
         """The coefficients in column order, (n_terms,)."""
         return np.array([float(self.coefficients.get(label, 0.0)) for label in self.labels])
 
-    def with_vector(self, values) -> "ActuationModel":
+    def with_vector(self, values) -> ActuationModel:
         """A copy with the coefficients set from a vector in column order."""
         values = np.asarray(values, dtype=float)
         if values.shape != (len(self.labels),):
@@ -249,14 +249,12 @@ class ActuationModel:
         for term in self.terms:
             target = joints if term.side == "joint" else motors
             target.setdefault(term.name, {})[term.term] = float(self.coefficients.get(term.label, 0.0))
-        for name in joints:
-            joints[name]["smoothing"] = float(self.smoothing[name])
-        for name in motors:
-            motors[name]["smoothing"] = float(self.smoothing[name])
+        for name, entry in list(joints.items()) + list(motors.items()):
+            entry["smoothing"] = float(self.smoothing[name])
         return {"tool": self.tool, "joints": joints, "motors": motors}
 
     @classmethod
-    def from_dict(cls, section: dict, joint_names=PSM_JOINTS, where: str = "actuation") -> "ActuationModel":
+    def from_dict(cls, section: dict, joint_names=PSM_JOINTS, where: str = "actuation") -> ActuationModel:
         """Build from an ``actuation:`` section (see :meth:`to_dict`); missing terms are 0.
 
         Raises:

@@ -64,7 +64,7 @@ class ProcessedLog:
     def __len__(self) -> int:
         return len(self.t)
 
-    def select(self, index) -> "ProcessedLog":
+    def select(self, index) -> ProcessedLog:
         """The samples ``index`` (a slice, mask or index array)."""
         return ProcessedLog(self.t[index], self.q[index], self.velocity[index], self.acceleration[index],
                             self.effort[index], self.name)

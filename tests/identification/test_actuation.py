@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 from helpers import assert_close
 
-from psm_model.actuation import WRIST_JOINTS, ActuationModel, instrument_coupling, wrist_coupling
+from psm_model.actuation import (
+    WRIST_JOINTS,
+    ActuationModel,
+    instrument_coupling,
+    wrist_coupling,
+)
 from psm_model.constants import PSM_JOINTS
 from psm_model.errors import InvalidChoiceError, InvalidValueError
 

@@ -9,7 +9,12 @@ from helpers import assert_close
 from psm_model.actuation import wrist_coupling
 from psm_model.errors import InputFileError
 from psm_model.identification.logs import JointLog
-from psm_model.identification.metric import DROP_SAMPLES, evaluate, preprocess, to_metric_space
+from psm_model.identification.metric import (
+    DROP_SAMPLES,
+    evaluate,
+    preprocess,
+    to_metric_space,
+)
 
 
 def _sine_log(count=1200, rate=200.0, noise=0.0, rng=None):
