@@ -18,7 +18,17 @@ actuator-to-joint position coupling (``q_wrist = A q_motor``), the motor rates a
 
 and power balance gives the joint efforts ``tau_wrist = A^-T tau_m`` (so ``tau_m = A^T tau``).
 The wrist joints have no joint-side offset (it would duplicate the motor offsets) and the
-spring acts on roll and the wrist joints only. Units: N m (insertion N); coulomb and offset in
+spring acts on roll and the wrist joints only.
+
+insertion counterbalance: the measured insertion effort of a dVRK PSM carries almost none of
+the weight of the instrument and carriage (the arm balances it), so the insertion joint has one
+more term, a counterbalancing mass ``m_c >= 0`` [kg] whose effort opposes the rigid-body
+gravity effort along the insertion axis::
+
+    tau_insertion += counterbalance * (g . z_insertion)
+
+with ``z_insertion`` the insertion axis in the world frame and g the gravity vector
+(:func:`axis_gravity` computes ``g . z`` from a model's kinematics). Units: N m (insertion N); coulomb and offset in
 N m, viscous N m s/rad, armature kg m^2 (insertion: N, N s/m, kg), spring N m/rad; smoothing in
 the joint's rate unit.
 """
@@ -44,8 +54,10 @@ SPRING_JOINTS: tuple[str, ...] = ("roll", "wrist_pitch", "wrist_yaw", "jaw")
 JOINT_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature", "spring")
 #: Motor-side terms, in column order.
 MOTOR_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature")
+#: The joint with the gravity counterbalance term, and the term's name.
+COUNTERBALANCE_JOINT = "insertion"
 #: Terms that must be non-negative in a physical model.
-NON_NEGATIVE_TERMS: tuple[str, ...] = ("coulomb", "viscous", "armature")
+NON_NEGATIVE_TERMS: tuple[str, ...] = ("coulomb", "viscous", "armature", "counterbalance")
 
 #: Default tanh smoothing of the Coulomb sign per joint and per motor, in rad/s (insertion m/s).
 DEFAULT_SMOOTHING: dict[str, float] = {
@@ -76,6 +88,20 @@ def instrument_coupling(tool: str | int = "400006") -> np.ndarray:
         [0.0, -0.8306, 0.6089, 0.6089],
         [0.0, 0.0, -1.2177, 1.2177],
     ])
+
+
+def axis_gravity(model, q, joint: str = COUNTERBALANCE_JOINT) -> np.ndarray:
+    """``g . z``: gravity [m/s^2] along a joint's axis (its child link's z, in the world frame).
+
+    Args:
+        model: a RobotModel (its ``forward_kinematics(q, frame=)`` and ``gravity`` are used).
+        q: joint positions (N, nq) or (nq,).
+    Returns:
+        (N,) or a float.
+    """
+    frame = f"{joint}_link"
+    poses = np.asarray(model.forward_kinematics(q, frame=frame))
+    return poses[..., :3, 2] @ np.asarray(model.gravity, dtype=float)
 
 
 def wrist_coupling(tool: str | int = "400006") -> np.ndarray:
@@ -118,6 +144,8 @@ def actuation_terms(joint_names=PSM_JOINTS) -> tuple[Term, ...]:
             if term == "offset" and has_wrist and joint in WRIST_JOINTS:
                 continue
             terms.append(Term("joint", joint, term))
+        if joint == COUNTERBALANCE_JOINT:
+            terms.append(Term("joint", joint, "counterbalance"))
     if has_wrist:
         for motor in WRIST_JOINTS:
             terms.extend(Term("motor", motor, term) for term in MOTOR_TERMS)
@@ -193,11 +221,13 @@ class ActuationModel:
         return None
 
     # ------------------------------------------------------------------ evaluation
-    def regressor(self, q, v, a) -> np.ndarray:
+    def regressor(self, q, v, a, gravity_along_axis=None) -> np.ndarray:
         """Columns of the actuation efforts: ``effort = regressor @ vector``.
 
         Args:
             q, v, a: joint positions, rates, accelerations, (N, nq) or (nq,).
+            gravity_along_axis: ``g . z_insertion`` [m/s^2], (N,) or a float
+                (:func:`axis_gravity`); None gives the counterbalance column zeros.
         Returns:
             (N, nq, n_terms), or (nq, n_terms) for unbatched input; joint-space efforts.
         """
@@ -215,6 +245,13 @@ class ActuationModel:
             a_motor = ab[:, wrist] @ inverse.T
             to_joint = inverse.T  # tau_wrist = A^-T tau_motor
         for column, term in enumerate(terms):
+            if term.term == "counterbalance":
+                if gravity_along_axis is not None:
+                    j = self.joint_names.index(term.name)
+                    out[:, j, column] = np.broadcast_to(np.asarray(gravity_along_axis, dtype=float).ravel()
+                                                        if np.ndim(gravity_along_axis) else gravity_along_axis,
+                                                        (count,))
+                continue
             if term.side == "joint":
                 j = self.joint_names.index(term.name)
                 out[:, j, column] = self._basis(term.term, qb[:, j], vb[:, j], ab[:, j], self.smoothing[term.name])
@@ -238,9 +275,26 @@ class ActuationModel:
             return q
         raise InvalidValueError(f"unknown actuation term {term!r}")
 
-    def effort(self, q, v, a) -> np.ndarray:
-        """Actuation efforts in joint space, [N m] (insertion [N]), (N, nq) or (nq,)."""
-        return self.regressor(q, v, a) @ self.vector
+    def effort(self, q, v, a, gravity_along_axis=None) -> np.ndarray:
+        """Actuation efforts in joint space, [N m] (insertion [N]), (N, nq) or (nq,).
+
+        Raises:
+            InvalidValueError: a non-zero counterbalance without ``gravity_along_axis``.
+        """
+        if gravity_along_axis is None and self.counterbalance != 0.0:
+            raise InvalidValueError("the insertion counterbalance needs gravity along the insertion axis "
+                                    "(psm_model.actuation.axis_gravity)")
+        return self.regressor(q, v, a, gravity_along_axis) @ self.vector
+
+    @property
+    def counterbalance(self) -> float:
+        """The insertion counterbalance mass [kg] (0 when absent)."""
+        return float(self.coefficients.get(Term("joint", COUNTERBALANCE_JOINT, "counterbalance").label, 0.0))
+
+    def model_effort(self, model, q, v, a) -> np.ndarray:
+        """:meth:`effort` with the counterbalance's gravity taken from ``model`` (a RobotModel)."""
+        along = axis_gravity(model, q) if self.counterbalance != 0.0 else None
+        return self.effort(q, v, a, along)
 
     # ------------------------------------------------------------------ export
     def to_dict(self) -> dict:
@@ -275,7 +329,7 @@ class ActuationModel:
         coefficients: dict[str, float] = {}
         smoothing = dict(DEFAULT_SMOOTHING)
         valid = {(t.side, t.name, t.term) for t in actuation_terms(joint_names)}
-        for side, key, allowed in (("joint", "joints", JOINT_TERMS), ("motor", "motors", MOTOR_TERMS)):
+        for side, key in (("joint", "joints"), ("motor", "motors")):
             entries = section.get(key, {}) or {}
             if not isinstance(entries, dict):
                 raise InvalidValueError(f"{where}.{key}: expected a mapping of name -> terms")
@@ -294,8 +348,9 @@ class ActuationModel:
                             raise InvalidValueError(f"{field_name}: must be positive, got {value!r}")
                         smoothing[name] = float(value)
                         continue
-                    if term not in allowed or (side, name, term) not in valid:
-                        choices = [t for t in allowed if (side, name, t) in valid] + ["smoothing"]
+                    if (side, name, term) not in valid:
+                        choices = [t.term for t in actuation_terms(joint_names) if (t.side, t.name) == (side, name)]
+                        choices.append("smoothing")
                         raise InvalidValueError(f"{field_name}: unknown term; valid: {', '.join(choices)}")
                     if term in NON_NEGATIVE_TERMS and value < 0:
                         raise InvalidValueError(f"{field_name}: must be non-negative, got {value!r}")

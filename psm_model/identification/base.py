@@ -85,7 +85,8 @@ def base_parameters(W: np.ndarray, tolerance: float = RANK_TOLERANCE, labels=())
     n = W.shape[1]
     norms = np.linalg.norm(W, axis=0)
     scale = np.where(norms > 0, norms, 1.0)
-    _, R, perm = scipy.linalg.qr(W / scale, mode="economic", pivoting=True)
+    R, perm = scipy.linalg.qr(W / scale, mode="r", pivoting=True)
+    R = R[: min(W.shape), :]
     diagonal = np.abs(np.diag(R))
     rank = int(np.sum(diagonal > tolerance * diagonal[0])) if diagonal.size and diagonal[0] > 0 else 0
     independent, dependent = perm[:rank], perm[rank:]

@@ -31,7 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from psm_model._arrays import as_batch
-from psm_model.actuation import ActuationModel
+from psm_model.actuation import ActuationModel, axis_gravity
 from psm_model.description.params import PARAMETER_LINKS, ParameterSet
 from psm_model.errors import DescriptionError
 
@@ -217,7 +217,8 @@ class Regressor:
     def matrix(self, q, v, a) -> np.ndarray:
         """The whole regressor Y, (N, nq, n_parameters) or (nq, n_parameters)."""
         rigid = self.rigid(q, v, a)
-        act = self.actuation.regressor(q, v, a)
+        along = axis_gravity(self.psm, q) if any(t.term == "counterbalance" for t in self.actuation.terms) else None
+        act = self.actuation.regressor(q, v, a, along)
         return np.concatenate([rigid, act], axis=-1)
 
     def parameters(self, parameter_set: ParameterSet, actuation: ActuationModel | None = None) -> np.ndarray:

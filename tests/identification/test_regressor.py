@@ -35,7 +35,7 @@ def test_regressor_times_parameters_is_rnea_plus_actuation(variant, psm_loader, 
     regressor = Regressor(psm, actuation)
     theta = regressor.parameters(load_parameter_set("rbe501"), actuation)
     q, v, a = _states(psm, rng, 20)
-    expected = np.array([psm.rnea(q[k], v[k], a[k]) for k in range(len(q))]) + actuation.effort(q, v, a)
+    expected = np.array([psm.rnea(q[k], v[k], a[k]) for k in range(len(q))]) + actuation.model_effort(psm, q, v, a)
     assert_close(regressor.matrix(q, v, a) @ theta, expected, atol=1e-10, what=f"Y theta vs rnea + actuation ({variant})")
     # unbatched input gives an unbatched matrix
     assert_close(regressor.matrix(q[0], v[0], a[0]) @ theta, expected[0], atol=1e-10, what="single sample")

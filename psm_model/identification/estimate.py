@@ -1,0 +1,257 @@
+"""Estimators: weighted least squares and the physically consistent semidefinite program.
+
+Both fit ``b ~ A theta`` where each sample contributes the seven metric rows (the arm joints
+in joint space, the wrist motors through ``A_c^T``: :func:`psm_model.identification.metric.metric_matrix`)
+of the regressor ``A`` and the filtered measured efforts ``b``. The rows of metric row ``j``
+are weighted by ``1 / sigma_j``, with ``sigma_j`` the rms residual of that row, re-estimated
+from the residuals of the previous fit (plain least squares would fit yaw, pitch and insertion
+and leave roll and the wrist, whose efforts are 10-100x smaller, far off).
+
+Parameters the data cannot see are pulled toward a prior ``theta_0`` by a small ridge term
+``lam * n_rows * ||(theta - theta_0) / s||^2`` with physical scales ``s`` (a link's prior mass,
+its mass times a length scale, times the length squared; the joint's rms effort for the
+actuation terms):
+
+- :func:`weighted_least_squares` fits the base parameters exactly (no ridge on them) and takes
+  the full vector nearest the prior among those with the fitted base parameters;
+- :func:`consistent_fit` solves the semidefinite program: minimise the weighted residual plus
+  the ridge, with every link's 4 x 4 pseudo-inertia positive semidefinite (at least ``eps``),
+  its mass within bounds, and Coulomb, viscous and armature coefficients non-negative
+  (cvxpy with the Clarabel interior-point solver, variables scaled by ``s``). A solution the
+  solver does not call optimal is refused.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from psm_model.actuation import NON_NEGATIVE_TERMS
+from psm_model.description.params import PARAMETER_LINKS
+from psm_model.errors import PsmModelError
+from psm_model.identification.base import BaseParameters
+
+logger = logging.getLogger(__name__)
+
+#: Default ridge weight toward the prior (relative to the weighted residual per row).
+DEFAULT_RIDGE = 1e-4
+#: Weight re-estimation rounds.
+DEFAULT_ITERATIONS = 4
+
+
+class IdentificationError(PsmModelError):
+    """The fit failed (a solver that did not reach an accurate optimum, a rank-deficient problem)."""
+
+
+@dataclass
+class Bounds:
+    """Physical bounds of the consistent fit.
+
+    Attributes:
+        mass: link -> (lowest, highest) mass [kg].
+        non_negative: indices of theta that must be >= 0 (friction, armature).
+        scales: link -> (mass scale M [kg], length scale L [m]).
+        eps: smallest eigenvalue of each link's scaled pseudo-inertia D J D,
+            D = diag(1/L, 1/L, 1/L, 1) / sqrt(M) (dimensionless).
+    """
+
+    mass: dict[str, tuple[float, float]]
+    non_negative: np.ndarray
+    scales: dict[str, tuple[float, float]]
+    eps: float = 1e-6
+
+
+@dataclass
+class Estimate:
+    """A fitted parameter vector.
+
+    Attributes:
+        theta: all parameters (70 inertial, then actuation), (n,).
+        weights: per-metric-row weights 1/sigma used in the last round, (7,).
+        sigma: per-metric-row rms residual of the final fit [N m; N], (7,).
+        method: ``"wls"`` or ``"consistent"``.
+        status: the solver's status (``"optimal"``) or ``"lstsq"``.
+        beta: base parameters of theta (when a base map was given).
+    """
+
+    theta: np.ndarray
+    weights: np.ndarray
+    sigma: np.ndarray
+    method: str
+    status: str
+    beta: np.ndarray | None = None
+
+
+@dataclass
+class Compressed:
+    """The fit data reduced per metric row by QR: ``||b_j - A_j theta||^2 = ||z_j - R_j theta||^2 + rest_j``.
+
+    Built once from the stacked rows (A (N, 7, n), b (N, 7)); every weighted fit then works on
+    the small (7 n x n) system, exactly.
+
+    Attributes:
+        R: (7, n, n); z: (7, n); rest: (7,) squared residual outside the column space; count: N;
+        b_rms: rms of b per row (7,).
+    """
+
+    R: np.ndarray
+    z: np.ndarray
+    rest: np.ndarray
+    count: int
+    b_rms: np.ndarray
+
+    @classmethod
+    def of(cls, A: np.ndarray, b: np.ndarray) -> Compressed:
+        rows = A.shape[1]
+        n = A.shape[-1]
+        if A.shape[0] < n:
+            raise IdentificationError(f"{A.shape[0]} samples cannot fit {n} parameters")
+        R = np.empty((rows, n, n))
+        z = np.empty((rows, n))
+        rest = np.empty(rows)
+        for j in range(rows):
+            # R of [A_j | b_j] holds R_j, Q_j^T b_j and the residual norm, without forming Q
+            augmented = scipy.linalg.qr(np.column_stack([A[:, j, :], b[:, j]]), mode="r")[0]
+            R[j] = augmented[:n, :n]
+            z[j] = augmented[:n, n]
+            rest[j] = float(augmented[n, n]) ** 2
+        return cls(R=R, z=z, rest=rest, count=A.shape[0], b_rms=np.sqrt(np.mean(b**2, axis=0)))
+
+    def sigma(self, theta: np.ndarray, columns=None) -> np.ndarray:
+        """rms residual per metric row (7,) of theta (over ``columns`` of the parameters if given)."""
+        R = self.R if columns is None else self.R[:, :, columns]
+        squared = np.sum((self.z - R @ theta) ** 2, axis=1) + self.rest
+        return np.sqrt(squared / self.count)
+
+    def weighted(self, weights: np.ndarray, columns=None) -> tuple[np.ndarray, np.ndarray]:
+        """The stacked weighted system (7 n x n', 7 n)."""
+        R = self.R if columns is None else self.R[:, :, columns]
+        return (R * weights[:, None, None]).reshape(-1, R.shape[-1]), (self.z * weights[:, None]).reshape(-1)
+
+
+def residual_sigma(A: np.ndarray, b: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """rms residual per metric row, (7,), of A (N, 7, n), b (N, 7)."""
+    residual = b - A @ theta
+    return np.sqrt(np.mean(residual**2, axis=0))
+
+
+def _safe_weights(sigma: np.ndarray, b_rms: np.ndarray) -> np.ndarray:
+    floor = 1e-9 * b_rms + 1e-300
+    return 1.0 / np.maximum(sigma, floor)
+
+
+def weighted_least_squares(data: Compressed, base: BaseParameters, prior: np.ndarray,
+                           scale: np.ndarray, iterations: int = DEFAULT_ITERATIONS,
+                           weights: np.ndarray | None = None) -> Estimate:
+    """Iteratively re-weighted least squares on the base parameters (see the module docstring).
+
+    Args:
+        data: the compressed metric-space rows (:class:`Compressed`).
+        base: the base-parameter map of the regressor.
+        prior: theta_0, (n,); scale: s, (n,) positive.
+        iterations: weight re-estimation rounds (>= 1).
+        weights: initial weights (default 1 / rms of b per row).
+    Raises:
+        IdentificationError: the data do not determine every base parameter.
+    """
+    weights = _safe_weights(data.b_rms, data.b_rms) if weights is None else np.asarray(weights, float)
+    columns = base.independent
+    for _ in range(max(1, int(iterations))):
+        Aw, bw = data.weighted(weights, columns)
+        norms = np.linalg.norm(Aw, axis=0)
+        norms = np.where(norms > 0, norms, 1.0)
+        beta_scaled, _, rank, singular = np.linalg.lstsq(Aw / norms, bw, rcond=None)
+        if rank < base.rank or singular[-1] < 1e-10 * singular[0]:
+            raise IdentificationError(f"the logs determine only {rank} of the {base.rank} base parameters "
+                                      f"(condition {singular[0] / max(singular[-1], 1e-300):.3g}): use a richer "
+                                      "excitation or more logs")
+        beta = beta_scaled / norms
+        sigma = data.sigma(beta, columns)
+        last, weights = weights, _safe_weights(sigma, data.b_rms)
+    # the full vector nearest the prior (in scaled units) with these base parameters
+    B = base.matrix
+    correction = np.linalg.lstsq(B * scale[None, :], beta - B @ prior, rcond=None)[0]
+    theta = prior + scale * correction
+    logger.info("weighted least squares: sigma %s", np.array2string(sigma, precision=4))
+    return Estimate(theta=theta, weights=last, sigma=sigma, method="wls", status="lstsq", beta=beta)
+
+
+def _pseudo_inertia_basis() -> list[np.ndarray]:
+    """E_k with J(theta10) = sum_k theta10[k] E_k."""
+    from psm_model.identification.regressor import pseudo_inertia
+
+    basis = []
+    for k in range(10):
+        e = np.zeros(10)
+        e[k] = 1.0
+        basis.append(pseudo_inertia(e))
+    return basis
+
+
+def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bounds: Bounds,
+                   weights: np.ndarray, ridge: float = DEFAULT_RIDGE, iterations: int = 2,
+                   base: BaseParameters | None = None) -> Estimate:
+    """The physically consistent fit (semidefinite program, see the module docstring).
+
+    Args:
+        data: as for :func:`weighted_least_squares`.
+        prior, scale: theta_0 and s, (n,).
+        bounds: masses, non-negative coefficients, pseudo-inertia margins.
+        weights: initial per-row weights (e.g. those of the weighted least squares).
+        ridge: lam.
+        iterations: solve, re-estimate the weights from the residuals, solve again ...
+    Raises:
+        IdentificationError: the solver did not report an optimal solution.
+    """
+    import cvxpy as cp
+
+    n = data.R.shape[-1]
+    basis = _pseudo_inertia_basis()
+    phi = cp.Variable(n)
+    theta = cp.multiply(scale, phi)
+    constraints = []
+    for index, link in enumerate(PARAMETER_LINKS):
+        block = theta[10 * index:10 * index + 10]
+        # the congruence D J D (D = diag(1/L, 1/L, 1/L, 1) / sqrt(M)) keeps J's cone and makes it O(1)
+        mass_scale, length = bounds.scales[link]
+        D = np.diag([1.0 / length] * 3 + [1.0]) / np.sqrt(mass_scale)
+        J = sum(block[k] * (D @ basis[k] @ D) for k in range(10))
+        constraints.append((J + J.T) / 2 - bounds.eps * np.eye(4) >> 0)
+        low, high = bounds.mass[link]
+        constraints += [block[0] >= low, block[0] <= high]
+    if len(bounds.non_negative):
+        constraints.append(theta[np.asarray(bounds.non_negative)] >= 0)
+    phi0 = prior / scale
+    weights = np.asarray(weights, dtype=float)
+    rows = data.count * len(weights)
+    status = "not solved"
+    value = None
+    for round_ in range(max(1, int(iterations))):
+        Aw, bw = data.weighted(weights)
+        augmented = scipy.linalg.qr(np.column_stack([Aw * scale[None, :], bw]), mode="r")[0]
+        R, z = augmented[:n, :n], augmented[:n, n]
+        # the norm (a second-order cone), not its square: the same minimiser, better conditioned
+        objective = cp.norm(cp.hstack([(R @ phi - z) / np.sqrt(rows), np.sqrt(ridge) * (phi - phi0)]), 2)
+        problem = cp.Problem(cp.Minimize(objective), constraints)
+        try:
+            problem.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError as exc:
+            raise IdentificationError(f"the semidefinite program failed: {exc}") from None
+        status = str(problem.status)
+        if status != cp.OPTIMAL or phi.value is None:
+            raise IdentificationError(f"the semidefinite program ended '{status}' (not optimal): refusing its solution")
+        value = scale * phi.value
+        sigma = data.sigma(value)
+        logger.info("consistent fit round %d: %s, sigma %s", round_ + 1, status, np.array2string(sigma, precision=4))
+        last, weights = weights, _safe_weights(sigma, data.b_rms)
+    beta = base.of(value) if base is not None else None
+    return Estimate(theta=value, weights=last, sigma=sigma, method="consistent", status=status, beta=beta)
+
+
+def non_negative_indices(labels) -> np.ndarray:
+    """Indices of the actuation labels whose term must be >= 0."""
+    return np.array([i for i, label in enumerate(labels) if label.rsplit(".", 1)[-1] in NON_NEGATIVE_TERMS
+                     and label.startswith(("joint.", "motor."))], dtype=int)

@@ -1,0 +1,189 @@
+"""Identification end to end: logs in, a fitted model and its metric tables out.
+
+:func:`identify` preprocesses the logs (the metric's filtering and rates), builds the
+regressor of the chosen variant and actuation model, finds the base parameters, fits them
+by weighted least squares and then (``consistent=True``, the default) by the physically
+consistent semidefinite program, and returns an :class:`Identification` that can be
+evaluated on other logs and exported as a parameter set (:mod:`psm_model.identification.export`).
+
+The prior (what the data cannot see is pulled toward it) is the ``rbe501`` set's centres of
+mass and inertia shapes scaled to plausible masses: the Si arm's gravity-compensation masses
+of sawIntuitiveResearchKit's ``PSM_Si_physical.json`` for yaw (0.994 kg), the parallelogram
+(1.005 + 2.060 + 2.041 kg) and insertion (0.637 kg), and small instrument parts (0.1 kg for the
+shaft, 0.01 kg for each wrist part); the actuation terms' prior is zero.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from psm_model.actuation import ActuationModel, wrist_coupling
+from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
+from psm_model.identification.base import BaseParameters, base_parameters
+from psm_model.identification.estimate import (
+    DEFAULT_ITERATIONS,
+    DEFAULT_RIDGE,
+    Bounds,
+    Compressed,
+    Estimate,
+    consistent_fit,
+    non_negative_indices,
+    weighted_least_squares,
+)
+from psm_model.identification.logs import JointLog
+from psm_model.identification.metric import MetricTable, ProcessedLog, evaluate, metric_matrix, preprocess
+from psm_model.identification.regressor import Regressor, parameter_set_vector
+
+logger = logging.getLogger(__name__)
+
+#: Prior masses [kg] (see the module docstring).
+PRIOR_MASS: dict[str, float] = {
+    "yaw_link": 0.994, "pitch_link": 5.106, "insertion_link": 0.637, "roll_link": 0.1,
+    "wrist_pitch_link": 0.01, "wrist_yaw_link": 0.01, "jaw_link": 0.01,
+}
+#: Mass bounds of the consistent fit [kg].
+MASS_BOUNDS: dict[str, tuple[float, float]] = {
+    "yaw_link": (0.05, 10.0), "pitch_link": (0.1, 15.0), "insertion_link": (0.05, 5.0), "roll_link": (0.005, 1.0),
+    "wrist_pitch_link": (1e-4, 0.2), "wrist_yaw_link": (1e-4, 0.2), "jaw_link": (1e-4, 0.2),
+}
+#: Length scales of the ridge [m]: first moments scale with mass * L, inertias with mass * L^2.
+LENGTH_SCALE: dict[str, float] = {
+    "yaw_link": 0.1, "pitch_link": 0.1, "insertion_link": 0.1, "roll_link": 0.1,
+    "wrist_pitch_link": 0.01, "wrist_yaw_link": 0.01, "jaw_link": 0.01,
+}
+#: Number of generic random states used to find the base parameters.
+BASE_SAMPLES = 300
+
+
+def prior_parameters() -> np.ndarray:
+    """theta_0 of the 70 inertial parameters (see the module docstring)."""
+    shapes = load_parameter_set("rbe501")
+    theta = parameter_set_vector(shapes)
+    for index, link in enumerate(PARAMETER_LINKS):
+        theta[10 * index:10 * index + 10] *= PRIOR_MASS[link] / shapes.links[link].mass
+    return theta
+
+
+def parameter_scales(actuation: ActuationModel, effort_rms: np.ndarray) -> np.ndarray:
+    """s: physical scales of every parameter (inertial from the prior masses and lengths;
+    actuation from the joint's rms effort ``effort_rms`` (7,) in joint space)."""
+    scales = []
+    for link in PARAMETER_LINKS:
+        m, L = PRIOR_MASS[link], LENGTH_SCALE[link]
+        scales += [m] + [m * L] * 3 + [m * L * L] * 6
+    names = list(actuation.joint_names)
+    for term in actuation.terms:
+        rms = float(effort_rms[names.index(term.name)])
+        scales.append(rms / 9.81 if term.term == "counterbalance" else rms)
+    return np.asarray(scales)
+
+
+@dataclass
+class Identification:
+    """A fit and what it was fitted with.
+
+    Attributes:
+        regressor: the :class:`Regressor` (model variant and actuation structure).
+        base: the base-parameter map.
+        estimate: the final :class:`Estimate` (consistent or weighted least squares).
+        wls: the weighted-least-squares estimate (the start of the consistent fit).
+        actuation: the fitted actuation model.
+        train: metric table per training log.
+        logs: names of the training logs.
+        settings: model, tool, ridge, iterations, smoothing.
+    """
+
+    regressor: Regressor
+    base: BaseParameters
+    estimate: Estimate
+    wls: Estimate
+    actuation: ActuationModel
+    train: list[MetricTable] = field(default_factory=list)
+    logs: list[str] = field(default_factory=list)
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def theta(self) -> np.ndarray:
+        """All fitted parameters."""
+        return self.estimate.theta
+
+    def predict(self, processed: ProcessedLog) -> np.ndarray:
+        """Predicted joint efforts (N, 7) along a preprocessed log, through the regressor."""
+        return self.regressor.matrix(processed.q, processed.velocity, processed.acceleration) @ self.theta
+
+    def evaluate(self, log: JointLog | ProcessedLog) -> MetricTable:
+        """The metric of this fit on a log (raw logs are preprocessed first)."""
+        processed = preprocess(log) if isinstance(log, JointLog) else log
+        return evaluate(processed.effort, self.predict(processed), self.actuation.coupling, name=processed.name)
+
+
+def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray):
+    A = np.concatenate([np.einsum("ij,njk->nik", P, regressor.matrix(p.q, p.velocity, p.acceleration))
+                        for p in processed])
+    b = np.concatenate([p.effort @ P.T for p in processed])
+    return A, b
+
+
+def identify(logs, model: str = "full", tool: str = "400006", consistent: bool = True,
+             ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | None = None,
+             gravity=None, progress=None) -> Identification:
+    """Fit the PSM's rigid-body and actuation parameters to joint logs.
+
+    Args:
+        logs: :class:`JointLog` or :class:`ProcessedLog` objects (raw logs are preprocessed).
+        model: ``"full"`` or ``"simplified"``: the variant whose dynamics are fitted.
+        tool: the instrument (its coupling maps the wrist motors).
+        consistent: solve the physically consistent program after the least squares.
+        ridge: weight of the pull toward the prior.
+        iterations: weight re-estimation rounds of the least squares.
+        smoothing: joint -> tanh smoothing of the Coulomb terms [rad/s, m/s] (defaults otherwise).
+        gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
+        progress: a callable taking a one-line status, or None.
+    Raises:
+        IdentificationError: rank-deficient logs or a solver that did not reach its optimum.
+    """
+    from psm_model import load_model
+
+    say = progress or (lambda text: None)
+    kwargs = {} if gravity is None else {"gravity": gravity}
+    psm = load_model(model, tool=tool, **kwargs)
+    processed = [preprocess(log) if isinstance(log, JointLog) else log for log in logs]
+    actuation = ActuationModel(joint_names=tuple(psm.joint_names), coupling=wrist_coupling(tool), tool=str(tool))
+    if smoothing:
+        actuation.smoothing.update({k: float(v) for k, v in smoothing.items()})
+        actuation = ActuationModel(joint_names=actuation.joint_names, smoothing=actuation.smoothing,
+                                   coupling=actuation.coupling, tool=actuation.tool)
+    regressor = Regressor(psm, actuation)
+    say("base parameters")
+    rng = np.random.default_rng(0)
+    W = regressor.matrix(psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
+                         rng.normal(size=(BASE_SAMPLES, psm.nv))).reshape(-1, regressor.n_parameters)
+    base = base_parameters(W, labels=regressor.labels)
+    say(f"regressor over {sum(len(p) for p in processed)} samples ({base.rank} base parameters)")
+    P = metric_matrix(actuation.coupling, psm.joint_names)
+    A, b = _stack(regressor, processed, P)
+    data = Compressed.of(A, b)
+    del A
+    effort_rms = np.sqrt(np.mean(np.concatenate([p.effort for p in processed]) ** 2, axis=0))
+    prior = np.concatenate([prior_parameters(), np.zeros(regressor.n_actuation)])
+    scale = parameter_scales(actuation, effort_rms)
+    say("weighted least squares")
+    wls = weighted_least_squares(data, base, prior, scale, iterations=iterations)
+    estimate = wls
+    if consistent:
+        say("consistent fit (semidefinite program)")
+        non_negative = regressor.n_inertial + non_negative_indices(actuation.labels)
+        scales = {link: (PRIOR_MASS[link], LENGTH_SCALE[link]) for link in PARAMETER_LINKS}
+        bounds = Bounds(mass=MASS_BOUNDS, non_negative=non_negative, scales=scales)
+        estimate = consistent_fit(data, prior, scale, bounds, wls.weights, ridge=ridge, base=base)
+    fitted = actuation.with_vector(estimate.theta[regressor.n_inertial:])
+    result = Identification(regressor=regressor, base=base, estimate=estimate, wls=wls, actuation=fitted,
+                            logs=[p.name for p in processed],
+                            settings={"model": model, "tool": str(tool), "ridge": ridge, "iterations": iterations,
+                                      "consistent": consistent, "gravity": list(map(float, psm.gravity)),
+                                      "smoothing": dict(fitted.smoothing)})
+    result.train = [result.evaluate(p) for p in processed]
+    return result
