@@ -15,6 +15,11 @@ of mass in link-frame axes)::
 Every set is validated before use: all links present and no unknown ones, positive finite
 masses, finite centres of mass, and rotational inertias that are symmetric positive definite
 and satisfy the triangle inequality (each principal moment at most the sum of the others).
+
+A set may also carry an ``actuation:`` section (friction, rotor inertia, springs, offsets:
+:class:`psm_model.actuation.ActuationModel`, validated there) and, when it was identified from
+logs, an ``identification:`` section whose ``model`` names the variant it was identified for.
+Sets without them behave as before (no actuation efforts).
 """
 
 from __future__ import annotations
@@ -26,8 +31,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from psm_model.actuation import ActuationModel
 from psm_model.description.resources import urdf_directory
-from psm_model.errors import InvalidChoiceError, ParameterSetError
+from psm_model.errors import InvalidChoiceError, InvalidValueError, ParameterSetError
 
 #: The links a parameter set describes, in joint order (link i is moved by joint i).
 PARAMETER_LINKS = (
@@ -66,11 +72,16 @@ class ParameterSet:
         name: the set's name (from the file, else the file stem).
         path: the YAML file it was read from.
         links: link name -> :class:`LinkInertial`.
+        actuation: the actuation model, or None (the set has no ``actuation:`` section).
+        identified_for: the variant (``"full"`` / ``"simplified"``) the set was identified
+            for, or None.
     """
 
     name: str
     path: Path
     links: dict[str, LinkInertial]
+    actuation: ActuationModel | None = None
+    identified_for: str | None = None
 
 
 def available_parameter_sets() -> list[str]:
@@ -191,4 +202,18 @@ def load_parameter_set(name_or_path: str | os.PathLike | None = None) -> Paramet
     if missing:
         raise ParameterSetError(f"{path}: missing link {missing[0]!r}; a set needs all of {', '.join(PARAMETER_LINKS)}")
     parsed = {name: _parse_link(path, name, links[name]) for name in PARAMETER_LINKS}
-    return ParameterSet(name=str(data.get("name", path.stem)), path=path, links=parsed)
+    actuation = None
+    if data.get("actuation") is not None:
+        try:
+            actuation = ActuationModel.from_dict(data["actuation"], where="actuation")
+        except InvalidValueError as exc:
+            raise ParameterSetError(f"{path}: {exc}") from None
+    identified_for = None
+    provenance = data.get("identification")
+    if provenance is not None:
+        model = provenance.get("model") if isinstance(provenance, dict) else None
+        if model not in ("full", "simplified"):
+            raise ParameterSetError(f"{path}: identification.model must be 'full' or 'simplified', got {model!r}")
+        identified_for = model
+    return ParameterSet(name=str(data.get("name", path.stem)), path=path, links=parsed, actuation=actuation,
+                        identified_for=identified_for)

@@ -244,6 +244,15 @@ def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bound
         if status != cp.OPTIMAL or phi.value is None:
             raise IdentificationError(f"the semidefinite program ended '{status}' (not optimal): refusing its solution")
         value = scale * phi.value
+        if len(bounds.non_negative):
+            # interior-point solutions meet bounds to the solver's tolerance: clip what is below
+            # zero by less than that, refuse anything else
+            index = np.asarray(bounds.non_negative)
+            worst = np.min(phi.value[index])
+            if worst < -1e-6:
+                raise IdentificationError(f"the semidefinite program returned a coefficient {worst:.3g} (scaled) "
+                                          "below its zero bound: refusing its solution")
+            value[index] = np.maximum(value[index], 0.0)
         sigma = data.sigma(value)
         logger.info("consistent fit round %d: %s, sigma %s", round_ + 1, status, np.array2string(sigma, precision=4))
         last, weights = weights, _safe_weights(sigma, data.b_rms)

@@ -1,0 +1,205 @@
+"""``psm-identify``: identify a real PSM's dynamics from joint logs, and check a parameter set.
+
+- ``psm-identify fit LOG.csv [LOG.csv ...] -o SET.yaml``: fit the rigid-body and actuation
+  parameters (physically consistent by default) and write them as a parameter set; the metric
+  table of every training (and ``--validate``) log goes to stdout.
+- ``psm-identify check SET LOG.csv``: the metric of a parameter set on a log.
+
+Logs: ``t``, the seven joints and ``<joint>_effort`` columns (docs/identification.md). Input
+errors give one line on stderr, exit 2, and write nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from psm_model._files import figure_png, write_bytes_atomically, write_text_atomically
+from psm_model.cli._common import (
+    ArgumentParser,
+    Progress,
+    add_verbosity,
+    check_outputs,
+    configure_logging,
+    finite_float,
+    positive_float,
+    report_errors,
+)
+from psm_model.constants import DEFAULT_GRAVITY
+from psm_model.description.render import MODELS, TOOLS
+
+PROGRAM = "psm-identify"
+
+
+def _name(text: str) -> str:
+    if not text or any(c.isspace() or c in "/\\:'\"" for c in text):
+        raise argparse.ArgumentTypeError(f"a set name must be a single word without slashes or quotes: {text!r}")
+    return text
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``psm-identify`` (sub-commands ``fit`` and ``check``)."""
+    parser = ArgumentParser(
+        prog=PROGRAM,
+        description="Identify the dynamics (inertial parameters, friction, rotor inertia, springs, offsets) of a "
+                    "real PSM from joint logs, and check a parameter set against a log with the metric of "
+                    "docs/identification.md.",
+        epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
+               "psm-identify check my_arm.yaml log2.csv --plot check.png",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check}",
+                                     parser_class=ArgumentParser)
+    fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
+                              description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
+                                          "joints, <joint>_effort) and write them as a parameter set (YAML).")
+    fit.add_argument("logs", type=Path, nargs="+", metavar="LOG.csv", help="training logs")
+    fit.add_argument("-o", "--output", type=Path, required=True, metavar="SET.yaml",
+                     help="the parameter set to write (atomically)")
+    fit.add_argument("--validate", type=Path, action="append", default=[], metavar="LOG.csv",
+                     help="a log not fitted on, to report the metric on (repeatable)")
+    fit.add_argument("--model", choices=MODELS, default="simplified",
+                     help="the variant whose dynamics are fitted; simplified (default): link 2 as one body turning "
+                          "about the RCM; full: link 2 split over the parallelogram bars with fixed fractions")
+    fit.add_argument("--tool", choices=TOOLS, default="400006", help="the instrument (default: 400006)")
+    method = fit.add_mutually_exclusive_group()
+    method.add_argument("--consistent", dest="consistent", action="store_true", default=True,
+                        help="physically consistent fit: a semidefinite program (default)")
+    method.add_argument("--unconstrained", dest="consistent", action="store_false",
+                        help="weighted least squares only (the set is written only if it is physical)")
+    fit.add_argument("--name", type=_name, metavar="NAME", help="the set's name (default: the output file's stem)")
+    fit.add_argument("--ridge", type=positive_float, default=None, metavar="LAMBDA",
+                     help="weight of the pull toward the prior for what the logs cannot see (default: 1e-6)")
+    fit.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+                     metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    fit.add_argument("--report", type=Path, metavar="R.json", help="write the fit's details here (JSON)")
+    fit.add_argument("--plot", type=Path, metavar="P.png",
+                     help="predicted vs measured efforts per joint on the first --validate log (else the first log)")
+    add_verbosity(fit)
+
+    check = commands.add_parser("check", help="the metric of a parameter set on a log",
+                                description="Predict a log's efforts with a parameter set (rigid bodies plus its "
+                                            "actuation section) and print the metric.")
+    check.add_argument("params", metavar="SET", help="a shipped set's name or a YAML file")
+    check.add_argument("log", type=Path, metavar="LOG.csv", help="the log")
+    check.add_argument("--model", choices=MODELS, default=None,
+                       help="the variant (default: the one the set was identified for, else full)")
+    check.add_argument("--tool", choices=TOOLS, default="400006", help="the instrument (default: 400006)")
+    check.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+                       metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    check.add_argument("--plot", type=Path, metavar="P.png", help="predicted vs measured efforts per joint")
+    add_verbosity(check)
+    return parser
+
+
+def plot_prediction(path: Path, processed, predicted: np.ndarray, coupling, title: str) -> None:
+    """Measured (filtered) and predicted efforts per metric row, written as a PNG."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from psm_model.identification.metric import METRIC_ROWS, to_metric_space
+
+    measured = to_metric_space(processed.effort, coupling)
+    model = to_metric_space(predicted, coupling)
+    rows = len(METRIC_ROWS)
+    figure = Figure(figsize=(9, 1.5 * rows + 0.8))
+    FigureCanvasAgg(figure)
+    figure.subplots_adjust(left=0.12, right=0.98, bottom=0.06, top=0.95, hspace=0.3)
+    first = None
+    for k, row in enumerate(METRIC_ROWS):
+        axes = figure.add_subplot(rows, 1, k + 1, sharex=first)
+        first = first or axes
+        axes.plot(processed.t, measured[:, k], lw=1.0, color="k", label="measured (filtered)")
+        axes.plot(processed.t, model[:, k], lw=1.0, color="tab:red", label="predicted")
+        unit = "N" if row == "insertion" else "N m"
+        axes.set_ylabel(f"{row.replace('_', ' ')}\n[{unit}]", fontsize="small")
+        axes.grid(alpha=0.3)
+        if k == 0:
+            axes.set_title(title, fontsize="medium")
+            axes.legend(fontsize="small", loc="upper right")
+    first.figure.axes[-1].set_xlabel("t [s]")
+    write_bytes_atomically(path, figure_png(figure, dpi=90))
+
+
+def _fit(args) -> int:
+    from psm_model.identification import identify, parameter_set_document, read_log, write_parameter_set
+    from psm_model.identification.estimate import DEFAULT_RIDGE
+    from psm_model.identification.export import physical_links
+
+    check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
+                  [(f"the log {p}", p) for p in list(args.logs) + list(args.validate)])
+    progress = Progress(PROGRAM)
+    try:
+        progress.update("reading logs", force=True)
+        logs = [read_log(p) for p in args.logs]
+        validation = [read_log(p) for p in args.validate]
+        ridge = DEFAULT_RIDGE if args.ridge is None else args.ridge
+        fit = identify(logs, model=args.model, tool=args.tool, consistent=args.consistent, ridge=ridge,
+                       gravity=args.gravity, progress=lambda text: progress.update(text, force=True))
+        progress.update("evaluating", force=True)
+        tables = [fit.evaluate(log) for log in validation]
+    finally:
+        progress.close()
+    for table in fit.train:
+        print(f"train {table.format()}")
+    for table in tables:
+        print(f"validation {table.format()}")
+    name = args.name or args.output.stem
+    status = f"{fit.estimate.method} fit ({fit.estimate.status}), {fit.base.rank} base parameters"
+    if not args.consistent:
+        try:
+            physical_links(fit.theta)
+        except Exception as exc:
+            print(f"{PROGRAM}: {status}; {exc}; nothing written", file=sys.stderr)
+            return 1
+    document = parameter_set_document(fit, name, tables)
+    written = []
+    if args.report is not None:
+        report = {"set": str(args.output), "document": document, "settings": fit.settings,
+                  "base_parameters": fit.base.describe(),
+                  "labels": list(fit.regressor.labels), "theta": [float(x) for x in fit.theta],
+                  "weights": [float(x) for x in fit.estimate.weights],
+                  "sigma": [float(x) for x in fit.estimate.sigma]}
+        write_text_atomically(args.report, json.dumps(report, indent=2, allow_nan=False) + "\n")
+        written.append(str(args.report))
+    write_parameter_set(args.output, document)
+    written.insert(0, str(args.output))
+    if args.plot is not None:
+        from psm_model.identification.metric import preprocess
+
+        source = validation[0] if validation else logs[0]
+        data = preprocess(source)
+        plot_prediction(args.plot, data, fit.predict(data), fit.actuation.coupling,
+                        f"{name} on {data.name} ({'validation' if validation else 'training'})")
+        written.append(str(args.plot))
+    print(f"{PROGRAM}: {status}; wrote {', '.join(written)}")
+    return 0
+
+
+def _check(args) -> int:
+    from psm_model.identification import check_parameter_set, read_log
+
+    params_file = Path(args.params) if Path(args.params).is_file() else None
+    check_outputs([("--plot", args.plot)], [("the log", args.log), ("the parameter set", params_file)])
+    log = read_log(args.log)
+    result = check_parameter_set(args.params, log, model=args.model, tool=args.tool, gravity=args.gravity)
+    print(result.table.format())
+    print(f"{PROGRAM}: {result.parameter_set.name} ({result.model} model"
+          f"{', with actuation' if result.parameter_set.actuation is not None else ', rigid bodies only'})")
+    if args.plot is not None:
+        coupling = result.parameter_set.actuation.coupling if result.parameter_set.actuation is not None else None
+        plot_prediction(args.plot, result.processed, result.predicted, coupling,
+                        f"{result.parameter_set.name} on {result.processed.name}")
+        print(f"{PROGRAM}: wrote {args.plot}")
+    return 0
+
+
+@report_errors(PROGRAM)
+def main(argv=None) -> int:
+    """Run ``psm-identify``; returns the exit code."""
+    args = get_argument_parser().parse_args(argv)
+    configure_logging(args.verbose)
+    return _fit(args) if args.command == "fit" else _check(args)

@@ -1,0 +1,76 @@
+"""Checking a parameter set against a log: its predicted efforts and the metric.
+
+The prediction goes through the ordinary dynamics path, not the regressor: the set is loaded
+into the model (``load_model(..., params=SET)``), the rigid-body efforts come from its
+``rnea`` and the actuation efforts from the set's ``actuation:`` section, so a check also
+tests that the exported set reproduces the fit.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from psm_model.description.params import ParameterSet, load_parameter_set
+from psm_model.identification.logs import JointLog
+from psm_model.identification.metric import MetricTable, ProcessedLog, evaluate, preprocess
+
+
+@dataclass
+class Check:
+    """A set's predictions along a processed log.
+
+    Attributes:
+        table: the metric.
+        processed: the preprocessed log.
+        predicted: predicted joint efforts (N, 7) [N m; N].
+        model: the variant used.
+        parameter_set: the set.
+    """
+
+    table: MetricTable
+    processed: ProcessedLog
+    predicted: np.ndarray
+    model: str
+    parameter_set: ParameterSet
+
+
+def predict_efforts(model, parameter_set: ParameterSet | None, q, v, a, rigid_only: bool = False) -> np.ndarray:
+    """Rigid-body efforts of ``model`` plus the set's actuation efforts, (N, nq).
+
+    Args:
+        model: a RobotModel loaded with the set.
+        parameter_set: its set (for the actuation section), or None.
+        rigid_only: leave the actuation efforts out.
+    """
+    effort = np.asarray(model.rnea(q, v, a), dtype=float)
+    actuation = None if parameter_set is None else parameter_set.actuation
+    if actuation is not None and not rigid_only:
+        effort = effort + actuation.model_effort(model, q, v, a)
+    return effort
+
+
+def check_parameter_set(params: str | os.PathLike | ParameterSet, log: JointLog | ProcessedLog,
+                        model: str | None = None, tool: str = "400006", gravity=None) -> Check:
+    """The metric of a parameter set on a log.
+
+    Args:
+        params: a set name, YAML path or loaded set.
+        log: a raw (preprocessed here) or processed log.
+        model: the variant; default the one the set was identified for, else ``"full"``.
+        tool: the instrument.
+        gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
+    """
+    from psm_model import load_model
+
+    parameter_set = params if isinstance(params, ParameterSet) else load_parameter_set(params)
+    variant = model or parameter_set.identified_for or "full"
+    kwargs = {} if gravity is None else {"gravity": gravity}
+    psm = load_model(variant, tool=tool, params=parameter_set.path, **kwargs)
+    processed = preprocess(log) if isinstance(log, JointLog) else log
+    predicted = predict_efforts(psm, parameter_set, processed.q, processed.velocity, processed.acceleration)
+    coupling = parameter_set.actuation.coupling if parameter_set.actuation is not None else None
+    table = evaluate(processed.effort, predicted, coupling, name=processed.name)
+    return Check(table=table, processed=processed, predicted=predicted, model=variant, parameter_set=parameter_set)
