@@ -125,8 +125,13 @@ def plot_prediction(path: Path, processed, predicted: np.ndarray, coupling, titl
 
 
 def _fit(args) -> int:
-    from psm_model.identification import identify, parameter_set_document, read_log, write_parameter_set
-    from psm_model.identification.estimate import DEFAULT_RIDGE
+    from psm_model.identification import (
+        identify,
+        parameter_set_document,
+        read_log,
+        write_parameter_set,
+    )
+    from psm_model.identification.estimate import DEFAULT_RIDGE, IdentificationError
     from psm_model.identification.export import physical_links
 
     check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
@@ -152,7 +157,7 @@ def _fit(args) -> int:
     if not args.consistent:
         try:
             physical_links(fit.theta)
-        except Exception as exc:
+        except IdentificationError as exc:
             print(f"{PROGRAM}: {status}; {exc}; nothing written", file=sys.stderr)
             return 1
     document = parameter_set_document(fit, name, tables)

@@ -22,13 +22,19 @@ from psm_model.identification.estimate import IdentificationError
 from psm_model.identification.export import parameter_set_document, write_parameter_set
 from psm_model.identification.fit import Identification, identify
 from psm_model.identification.logs import JointLog, read_log
-from psm_model.identification.metric import WANG_2019, MetricTable, ProcessedLog, evaluate, preprocess
+from psm_model.identification.metric import (
+    WANG_2019,
+    MetricTable,
+    ProcessedLog,
+    evaluate,
+    preprocess,
+)
 
 __all__ = [
     "WANG_2019",
     "Check",
-    "IdentificationError",
     "Identification",
+    "IdentificationError",
     "JointLog",
     "MetricTable",
     "ProcessedLog",

@@ -15,7 +15,12 @@ import numpy as np
 
 from psm_model.description.params import ParameterSet, load_parameter_set
 from psm_model.identification.logs import JointLog
-from psm_model.identification.metric import MetricTable, ProcessedLog, evaluate, preprocess
+from psm_model.identification.metric import (
+    MetricTable,
+    ProcessedLog,
+    evaluate,
+    preprocess,
+)
 
 
 @dataclass

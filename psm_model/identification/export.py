@@ -18,8 +18,13 @@ import yaml
 
 from psm_model._files import write_text_atomically
 from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
+from psm_model.errors import PsmModelError
 from psm_model.identification.estimate import IdentificationError
-from psm_model.identification.regressor import inertia_values, physical_parameters, pseudo_inertia
+from psm_model.identification.regressor import (
+    inertia_values,
+    physical_parameters,
+    pseudo_inertia,
+)
 
 
 def _round(value: float) -> float:
@@ -120,7 +125,7 @@ def write_parameter_set(path: str | os.PathLike, document: dict) -> Path:
     write_text_atomically(path, text)
     try:
         load_parameter_set(path)
-    except Exception as exc:  # a set we wrote must load; never leave a broken one behind
+    except PsmModelError as exc:  # a set we wrote must load; never leave a broken one behind
         path.unlink(missing_ok=True)
         raise IdentificationError(f"{path}: the written set does not load: {exc}") from None
     return path

@@ -34,7 +34,13 @@ from psm_model.identification.estimate import (
     weighted_least_squares,
 )
 from psm_model.identification.logs import JointLog
-from psm_model.identification.metric import MetricTable, ProcessedLog, evaluate, metric_matrix, preprocess
+from psm_model.identification.metric import (
+    MetricTable,
+    ProcessedLog,
+    evaluate,
+    metric_matrix,
+    preprocess,
+)
 from psm_model.identification.regressor import Regressor, parameter_set_vector
 
 logger = logging.getLogger(__name__)
