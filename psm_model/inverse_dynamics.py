@@ -95,7 +95,7 @@ def gravity_efforts(model: RobotModel, q) -> np.ndarray:
 
 
 def effort_profile(model: RobotModel, t, q, velocity=None, acceleration=None,
-                   gravity_only: bool = False) -> EffortProfile:
+                   gravity_only: bool = False, actuation=None) -> EffortProfile:
     """Efforts along a sampled trajectory.
 
     Args:
@@ -105,6 +105,9 @@ def effort_profile(model: RobotModel, t, q, velocity=None, acceleration=None,
         velocity: (N, nv) used exactly, or None to derive it.
         acceleration: (N, nv) used exactly, or None to derive it.
         gravity_only: return g(q) instead (the rates are still derived, for the record).
+        actuation: a :class:`psm_model.actuation.ActuationModel` whose efforts (friction,
+            rotor inertia, springs, offsets, counterbalance) are added to the rigid-body ones,
+            or None (rigid bodies only). With ``gravity_only`` its static efforts (v = a = 0).
     Returns:
         The :class:`EffortProfile`.
     """
@@ -115,6 +118,10 @@ def effort_profile(model: RobotModel, t, q, velocity=None, acceleration=None,
         effort = gravity_efforts(model, qb)
     else:
         effort = inverse_dynamics(model, qb, v, a)
+    if actuation is not None:
+        rest = np.zeros_like(qb)
+        effort = effort + (actuation.model_effort(model, qb, rest, rest) if gravity_only
+                           else actuation.model_effort(model, qb, v, a))
     name = backend_name(model)
     logger.info("inverse dynamics (%s): %d samples, rates from %s", name, len(t), rates)
     return EffortProfile(t=t, effort=effort, q=qb, velocity=v, acceleration=a, gravity_only=gravity_only,

@@ -22,6 +22,7 @@ from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, 
                                    non_negative_float, positive_float, report_errors)
 from psm_model.derivatives import JointReference
 from psm_model.constants import ARM_JOINTS, DEFAULT_GRAVITY, PSM_JOINTS
+from psm_model.description.params import load_parameter_set
 from psm_model.errors import InputFileError, InvalidValueError
 from psm_model.inverse_dynamics import effort_profile
 from psm_model._files import figure_png, write_bytes_atomically
@@ -44,6 +45,15 @@ def _threads(text: str) -> int:
 
 
 
+def _model_default_from_set(parser: argparse.ArgumentParser) -> None:
+    """--model defaults to the variant the parameter set was identified for, else full."""
+    for action in parser._actions:
+        if "--model" in action.option_strings:
+            action.default = None
+            action.help = action.help.replace("(default: full)", "(default: the variant the parameter set was "
+                                              "identified for, else full)")
+
+
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-id``."""
     parser = ArgumentParser(
@@ -63,10 +73,14 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="pinocchio: pin.rneaInParallel on the mimic model; poe: the hand-written batched "
                              "Newton-Euler (default: pinocchio)")
     add_model_options(parser)
+    _model_default_from_set(parser)
     parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                         metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     parser.add_argument("--gravity-only", action="store_true",
                         help="write the gravity-compensation efforts g(q) = rnea(q, 0, 0) instead")
+    parser.add_argument("--rigid-only", action="store_true",
+                        help="leave out the parameter set's actuation efforts (friction, rotor inertia, springs, "
+                             "offsets), if it has any")
     parser.add_argument("--threads", type=_threads, default=2, metavar="N",
                         help="threads of the pinocchio backend (default: 2)")
     parser.add_argument("--plot", type=Path, metavar="PNG",
@@ -95,6 +109,7 @@ def _report(args, trajectory, profile, results, joints) -> dict:
         "model": args.model,
         "tool": args.tool,
         "params": str(args.params),
+        "actuation_efforts": bool(getattr(args, "actuation_included", False)),
         "backend": args.backend,
         "gravity_m_per_s2": [float(g) for g in args.gravity],
         "rates": profile.rates,
@@ -180,6 +195,10 @@ def main(argv=None) -> int:
                   [("the joints file", args.joints), ("the --params file", params_file)])
 
     trajectory = read_joint_trajectory(args.joints)
+    parameter_set = load_parameter_set(args.params)
+    args.model = args.model or parameter_set.identified_for or "full"
+    actuation = None if args.rigid_only else parameter_set.actuation
+    args.actuation_included = actuation is not None
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
     psm = load_model(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
@@ -188,7 +207,7 @@ def main(argv=None) -> int:
         model=args.model, tool=args.tool, params=args.params, gravity=args.gravity, backend=args.backend)
     try:
         profile = effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
-                                 gravity_only=args.gravity_only)
+                                 gravity_only=args.gravity_only, actuation=actuation)
     except InvalidValueError as error:
         if error.index is None or len(error.index) != 2:
             raise

@@ -91,6 +91,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     check.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     check.add_argument("--plot", type=Path, metavar="P.png", help="predicted vs measured efforts per joint")
+    check.add_argument("--preprocessed", type=Path, metavar="JOINTS.csv",
+                       help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
+                            "_vel, _acc), the input of psm-id")
     add_verbosity(check)
     return parser
 
@@ -188,12 +191,16 @@ def _check(args) -> int:
     from psm_model.identification import check_parameter_set, read_log
 
     params_file = Path(args.params) if Path(args.params).is_file() else None
-    check_outputs([("--plot", args.plot)], [("the log", args.log), ("the parameter set", params_file)])
+    check_outputs([("--plot", args.plot), ("--preprocessed", args.preprocessed)],
+                  [("the log", args.log), ("the parameter set", params_file)])
     log = read_log(args.log)
     result = check_parameter_set(args.params, log, model=args.model, tool=args.tool, gravity=args.gravity)
     print(result.table.format())
     print(f"{PROGRAM}: {result.parameter_set.name} ({result.model} model"
           f"{', with actuation' if result.parameter_set.actuation is not None else ', rigid bodies only'})")
+    if args.preprocessed is not None:
+        write_text_atomically(args.preprocessed, result.processed.joints_csv())
+        print(f"{PROGRAM}: wrote {args.preprocessed}")
     if args.plot is not None:
         coupling = result.parameter_set.actuation.coupling if result.parameter_set.actuation is not None else None
         plot_prediction(args.plot, result.processed, result.predicted, coupling,

@@ -64,6 +64,14 @@ class ProcessedLog:
     def __len__(self) -> int:
         return len(self.t)
 
+    def joints_csv(self) -> str:
+        """The processed positions and rates as a joints CSV (``t``, the joints, ``_vel``, ``_acc``),
+        the input format of ``psm-id``."""
+        from psm_model.io import format_rows
+
+        header = ["t", *PSM_JOINTS] + [f"{j}_vel" for j in PSM_JOINTS] + [f"{j}_acc" for j in PSM_JOINTS]
+        return format_rows(header, np.column_stack([self.t, self.q, self.velocity, self.acceleration]))
+
     def select(self, index) -> ProcessedLog:
         """The samples ``index`` (a slice, mask or index array)."""
         return ProcessedLog(self.t[index], self.q[index], self.velocity[index], self.acceleration[index],
