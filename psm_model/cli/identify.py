@@ -70,9 +70,14 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="physically consistent fit: a semidefinite program (default)")
     method.add_argument("--unconstrained", dest="consistent", action="store_false",
                         help="weighted least squares only (the set is written only if it is physical)")
+    fit.add_argument("--source", metavar="TEXT",
+                     help="where the logs come from (the arm, who recorded them), stored in the set's source field")
     fit.add_argument("--name", type=_name, metavar="NAME", help="the set's name (default: the output file's stem)")
     fit.add_argument("--ridge", type=positive_float, default=None, metavar="LAMBDA",
                      help="weight of the pull toward the prior for what the logs cannot see (default: 1e-6)")
+    fit.add_argument("--smoothing", choices=("auto", "default"), default="auto",
+                     help="the Coulomb terms' tanh smoothing per joint: auto (default) chooses it by validation "
+                          "on a time split of the training logs; default uses psm_model.actuation's values")
     fit.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                      metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     fit.add_argument("--report", type=Path, metavar="R.json", help="write the fit's details here (JSON)")
@@ -146,7 +151,8 @@ def _fit(args) -> int:
         validation = [read_log(p) for p in args.validate]
         ridge = DEFAULT_RIDGE if args.ridge is None else args.ridge
         fit = identify(logs, model=args.model, tool=args.tool, consistent=args.consistent, ridge=ridge,
-                       gravity=args.gravity, progress=lambda text: progress.update(text, force=True))
+                       gravity=args.gravity, smoothing="auto" if args.smoothing == "auto" else None,
+                       progress=lambda text: progress.update(text, force=True))
         progress.update("evaluating", force=True)
         tables = [fit.evaluate(log) for log in validation]
     finally:
@@ -164,6 +170,8 @@ def _fit(args) -> int:
             print(f"{PROGRAM}: {status}; {exc}; nothing written", file=sys.stderr)
             return 1
     document = parameter_set_document(fit, name, tables)
+    if args.source:
+        document["source"] = f"{document['source']}; logs: {args.source}"
     written = []
     if args.report is not None:
         report = {"set": str(args.output), "document": document, "settings": fit.settings,

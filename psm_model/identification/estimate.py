@@ -17,8 +17,11 @@ actuation terms):
 - :func:`consistent_fit` solves the semidefinite program: minimise the weighted residual plus
   the ridge, with every link's 4 x 4 pseudo-inertia positive semidefinite (at least ``eps``),
   its mass within bounds, and Coulomb, viscous and armature coefficients non-negative
-  (cvxpy with the Clarabel interior-point solver, variables scaled by ``s``). A solution the
-  solver does not call optimal is refused.
+  (cvxpy with the Clarabel interior-point solver, variables scaled by ``s``); then, among the
+  solutions whose residual is within a relative ``slack`` (1e-4) of that optimum, it takes the
+  one nearest the prior, so that what the data cannot see (e.g. the masses of the yaw and
+  pitch links, whose frames turn about the fixed RCM) sits at the prior rather than at a
+  bound. A solution the solver does not call optimal is refused.
 """
 
 from __future__ import annotations
@@ -37,7 +40,9 @@ from psm_model.identification.base import BaseParameters
 logger = logging.getLogger(__name__)
 
 #: Default ridge weight toward the prior (relative to the weighted residual per row).
-DEFAULT_RIDGE = 1e-4
+DEFAULT_RIDGE = 1e-6
+#: Relative residual slack of the final, nearest-the-prior solve of the consistent fit.
+DEFAULT_SLACK = 1e-4
 #: Weight re-estimation rounds.
 DEFAULT_ITERATIONS = 4
 
@@ -193,7 +198,7 @@ def _pseudo_inertia_basis() -> list[np.ndarray]:
 
 def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bounds: Bounds,
                    weights: np.ndarray, ridge: float = DEFAULT_RIDGE, iterations: int = 2,
-                   base: BaseParameters | None = None) -> Estimate:
+                   base: BaseParameters | None = None, slack: float = DEFAULT_SLACK) -> Estimate:
     """The physically consistent fit (semidefinite program, see the module docstring).
 
     Args:
@@ -203,6 +208,8 @@ def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bound
         weights: initial per-row weights (e.g. those of the weighted least squares).
         ridge: lam.
         iterations: solve, re-estimate the weights from the residuals, solve again ...
+        slack: the final solve takes, among the solutions whose weighted residual norm is
+            within ``1 + slack`` of the best, the one nearest the prior (scaled units).
     Raises:
         IdentificationError: the solver did not report an optimal solution.
     """
@@ -229,13 +236,8 @@ def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bound
     rows = data.count * len(weights)
     status = "not solved"
     value = None
-    for round_ in range(max(1, int(iterations))):
-        Aw, bw = data.weighted(weights)
-        augmented = scipy.linalg.qr(np.column_stack([Aw * scale[None, :], bw]), mode="r")[0]
-        R, z = augmented[:n, :n], augmented[:n, n]
-        # the norm (a second-order cone), not its square: the same minimiser, better conditioned
-        objective = cp.norm(cp.hstack([(R @ phi - z) / np.sqrt(rows), np.sqrt(ridge) * (phi - phi0)]), 2)
-        problem = cp.Problem(cp.Minimize(objective), constraints)
+    def solve(objective, extra=()):
+        problem = cp.Problem(cp.Minimize(objective), constraints + list(extra))
         try:
             problem.solve(solver=cp.CLARABEL)
         except cp.error.SolverError as exc:
@@ -243,19 +245,35 @@ def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bound
         status = str(problem.status)
         if status != cp.OPTIMAL or phi.value is None:
             raise IdentificationError(f"the semidefinite program ended '{status}' (not optimal): refusing its solution")
-        value = scale * phi.value
+        value = np.array(phi.value)
         if len(bounds.non_negative):
             # interior-point solutions meet bounds to the solver's tolerance: clip what is below
             # zero by less than that, refuse anything else
             index = np.asarray(bounds.non_negative)
-            worst = np.min(phi.value[index])
+            worst = np.min(value[index])
             if worst < -1e-6:
                 raise IdentificationError(f"the semidefinite program returned a coefficient {worst:.3g} (scaled) "
                                           "below its zero bound: refusing its solution")
             value[index] = np.maximum(value[index], 0.0)
-        sigma = data.sigma(value)
+        return value, status
+
+    for round_ in range(max(1, int(iterations))):
+        Aw, bw = data.weighted(weights)
+        augmented = scipy.linalg.qr(np.column_stack([Aw * scale[None, :], bw]), mode="r")[0]
+        R, z = augmented[:n, :n], augmented[:n, n]
+        # the norm (a second-order cone), not its square: the same minimiser, better conditioned
+        fit_norm = cp.norm((R @ phi - z) / np.sqrt(rows), 2)
+        best, status = solve(cp.norm(cp.hstack([(R @ phi - z) / np.sqrt(rows), np.sqrt(ridge) * (phi - phi0)]), 2))
+        sigma = data.sigma(scale * best)
         logger.info("consistent fit round %d: %s, sigma %s", round_ + 1, status, np.array2string(sigma, precision=4))
         last, weights = weights, _safe_weights(sigma, data.b_rms)
+    # what the data cannot see: among the solutions that fit (almost) as well, the one nearest
+    # the prior, so unobservable parameters sit at the prior rather than wherever the solver left them
+    limit = float(np.linalg.norm(R @ best - z) / np.sqrt(rows)) * (1.0 + slack)
+    nearest, status = solve(cp.norm(phi - phi0, 2), [fit_norm <= limit])
+    value = scale * nearest
+    sigma = data.sigma(value)
+    logger.info("consistent fit, nearest the prior: %s, sigma %s", status, np.array2string(sigma, precision=4))
     beta = base.of(value) if base is not None else None
     return Estimate(theta=value, weights=last, sigma=sigma, method="consistent", status=status, beta=beta)
 

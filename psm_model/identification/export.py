@@ -84,6 +84,7 @@ def parameter_set_document(identification, name: str, validation=()) -> dict:
             "solver_status": estimate.status,
             "ridge": float(settings["ridge"]),
             "base_parameters": int(identification.base.rank),
+            "smoothing_selection": settings.get("smoothing_selection"),
             "date": datetime.date.today().isoformat(),
             "metric": {
                 "train": [_table(t) for t in identification.train],

@@ -22,6 +22,7 @@ import numpy as np
 
 from psm_model.actuation import ActuationModel, wrist_coupling
 from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
+from psm_model.errors import InvalidValueError
 from psm_model.identification.base import BaseParameters, base_parameters
 from psm_model.identification.estimate import (
     DEFAULT_ITERATIONS,
@@ -52,7 +53,7 @@ PRIOR_MASS: dict[str, float] = {
 }
 #: Mass bounds of the consistent fit [kg].
 MASS_BOUNDS: dict[str, tuple[float, float]] = {
-    "yaw_link": (0.05, 10.0), "pitch_link": (0.1, 15.0), "insertion_link": (0.05, 5.0), "roll_link": (0.005, 1.0),
+    "yaw_link": (0.05, 5.0), "pitch_link": (0.1, 8.0), "insertion_link": (0.05, 5.0), "roll_link": (0.005, 1.0),
     "wrist_pitch_link": (1e-4, 0.2), "wrist_yaw_link": (1e-4, 0.2), "jaw_link": (1e-4, 0.2),
 }
 #: Length scales of the ridge [m]: first moments scale with mass * L, inertias with mass * L^2.
@@ -133,8 +134,44 @@ def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray):
     return A, b
 
 
+#: Multiples of :data:`psm_model.actuation.DEFAULT_SMOOTHING` tried by :func:`select_smoothing`.
+SMOOTHING_FACTORS = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
+#: Fraction of each log fitted on by :func:`select_smoothing` (the rest is validated on).
+SPLIT_FRACTION = 0.6
+
+
+def select_smoothing(processed, model: str = "simplified", tool: str = "400006", factors=SMOOTHING_FACTORS,
+                     fraction: float = SPLIT_FRACTION, progress=None, **options) -> dict[str, float]:
+    """Choose each joint's Coulomb smoothing by validation on a time split of the training logs.
+
+    For each factor f, every joint's smoothing is f times its default; the model is fitted on
+    the first ``fraction`` of every log and evaluated on the rest; each joint takes the factor
+    with the smallest relative error of its metric row (the wrist joints that of their motor:
+    wrist_pitch - motor 1, wrist_yaw - motor 2, jaw - motor 3). Only the training logs are used.
+
+    Returns:
+        joint -> smoothing [rad/s; m/s for insertion].
+    """
+    from psm_model.actuation import DEFAULT_SMOOTHING
+
+    say = progress or (lambda text: None)
+    heads = [p.select(slice(0, int(fraction * len(p)))) for p in processed]
+    tails = [p.select(slice(int(fraction * len(p)), len(p))) for p in processed]
+    errors = []
+    for k, factor in enumerate(factors):
+        say(f"choosing the friction smoothing: {k + 1}/{len(factors)}")
+        smoothing = {j: e * factor for j, e in DEFAULT_SMOOTHING.items()}
+        fit = identify(heads, model=model, tool=tool, smoothing=smoothing, **options)
+        errors.append(np.mean([fit.evaluate(tail).relative for tail in tails], axis=0))
+    best = np.argmin(np.array(errors), axis=0)
+    joints = tuple(DEFAULT_SMOOTHING)  # metric rows are in this joint order (wrist joints = motors)
+    chosen = {j: DEFAULT_SMOOTHING[j] * factors[best[i]] for i, j in enumerate(joints)}
+    logger.info("smoothing chosen by time-split validation: %s", chosen)
+    return chosen
+
+
 def identify(logs, model: str = "full", tool: str = "400006", consistent: bool = True,
-             ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | None = None,
+             ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = None,
              gravity=None, progress=None) -> Identification:
     """Fit the PSM's rigid-body and actuation parameters to joint logs.
 
@@ -145,7 +182,8 @@ def identify(logs, model: str = "full", tool: str = "400006", consistent: bool =
         consistent: solve the physically consistent program after the least squares.
         ridge: weight of the pull toward the prior.
         iterations: weight re-estimation rounds of the least squares.
-        smoothing: joint -> tanh smoothing of the Coulomb terms [rad/s, m/s] (defaults otherwise).
+        smoothing: joint -> tanh smoothing of the Coulomb terms [rad/s, m/s] (defaults for
+            joints not given), or ``"auto"``: chosen by :func:`select_smoothing` on the logs.
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
         progress: a callable taking a one-line status, or None.
     Raises:
@@ -157,6 +195,14 @@ def identify(logs, model: str = "full", tool: str = "400006", consistent: bool =
     kwargs = {} if gravity is None else {"gravity": gravity}
     psm = load_model(model, tool=tool, **kwargs)
     processed = [preprocess(log) if isinstance(log, JointLog) else log for log in logs]
+    selection = None
+    if isinstance(smoothing, str):
+        if smoothing != "auto":
+            raise InvalidValueError(f"smoothing must be a mapping or 'auto', got {smoothing!r}")
+        smoothing = select_smoothing(processed, model=model, tool=tool, consistent=consistent, ridge=ridge,
+                                     iterations=iterations, gravity=gravity, progress=progress)
+        selection = {"method": "time-split validation on the training logs", "fraction": SPLIT_FRACTION,
+                     "factors_of_default": list(SMOOTHING_FACTORS)}
     actuation = ActuationModel(joint_names=tuple(psm.joint_names), coupling=wrist_coupling(tool), tool=str(tool))
     if smoothing:
         actuation.smoothing.update({k: float(v) for k, v in smoothing.items()})
@@ -190,6 +236,6 @@ def identify(logs, model: str = "full", tool: str = "400006", consistent: bool =
                             logs=[p.name for p in processed],
                             settings={"model": model, "tool": str(tool), "ridge": ridge, "iterations": iterations,
                                       "consistent": consistent, "gravity": list(map(float, psm.gravity)),
-                                      "smoothing": dict(fitted.smoothing)})
+                                      "smoothing": dict(fitted.smoothing), "smoothing_selection": selection})
     result.train = [result.evaluate(p) for p in processed]
     return result
