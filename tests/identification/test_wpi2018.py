@@ -6,18 +6,27 @@ copied here); the tests that need them skip, saying why, where that folder is ab
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
-from conftest import SHARED_REFERENCE
 from helpers import assert_close
 
 from psm_model import load_model
 from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
-from psm_model.identification import WANG_2019, check_parameter_set, identify, preprocess, read_log
+from psm_model.identification import (
+    WANG_2019,
+    check_parameter_set,
+    identify,
+    preprocess,
+    read_log,
+)
 from psm_model.identification.metric import METRIC_ROWS, to_metric_space
 from psm_model.identification.regressor import parameter_set_vector, pseudo_inertia
 
+#: ``<repo>/../shared/reference`` (as ``SHARED_REFERENCE`` in tests/conftest.py).
+SHARED_REFERENCE = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
 LOGS = SHARED_REFERENCE / "dvrk_logs"
 TRAIN = LOGS / "wpi_psm_excitation1_2018.csv"
 DRIFT = LOGS / "wpi_psm_excitation1_2019.csv"
