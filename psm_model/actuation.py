@@ -7,7 +7,12 @@ coefficients (so they join the inertial parameters in one regressor, see
 
 joint side, joint ``j`` (position q [rad or m], rate v, acceleration a)::
 
-    tau_j = coulomb * tanh(v / smoothing) + viscous * v + offset + armature * a + spring * q
+    tau_j = coulomb * tanh(v / smoothing) + viscous * v + offset + armature * a + spring * q + dahl * z
+
+with z the state of a Dahl friction element (hysteresis: after a reversal the friction turns
+over a travel of about 1 / dahl_shape rather than at once), ``dz/dt = dahl_shape (v - |v| z)``,
+z in [-1, 1], integrated along the trajectory (:func:`dahl_state`; it needs the sample times,
+and starts at ``sign(v)`` on the first sample);
 
 motor side, the three wrist actuators that drive ``wrist_pitch``, ``wrist_yaw`` and ``jaw``
 through the instrument's cables. With A the wrist block of the instrument's
@@ -29,8 +34,8 @@ gravity effort along the insertion axis::
 
 with ``z_insertion`` the insertion axis in the world frame and g the gravity vector
 (:func:`axis_gravity` computes ``g . z`` from a model's kinematics). Units: N m (insertion N); coulomb and offset in
-N m, viscous N m s/rad, armature kg m^2 (insertion: N, N s/m, kg), spring N m/rad; smoothing in
-the joint's rate unit.
+N m, viscous N m s/rad, armature kg m^2 (insertion: N, N s/m, kg), spring N m/rad, dahl N m;
+smoothing in the joint's rate unit, dahl_shape in 1/rad (insertion 1/m).
 """
 
 from __future__ import annotations
@@ -51,19 +56,57 @@ WRIST_JOINTS: tuple[str, ...] = ("wrist_pitch", "wrist_yaw", "jaw")
 #: The joints with a linear spring (the instrument's cables and the roll's).
 SPRING_JOINTS: tuple[str, ...] = ("roll", "wrist_pitch", "wrist_yaw", "jaw")
 #: Joint-side terms, in column order.
-JOINT_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature", "spring")
+JOINT_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature", "spring", "dahl")
 #: Motor-side terms, in column order.
-MOTOR_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature")
+MOTOR_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature", "spring")
 #: The joint with the gravity counterbalance term, and the term's name.
 COUNTERBALANCE_JOINT = "insertion"
 #: Terms that must be non-negative in a physical model.
-NON_NEGATIVE_TERMS: tuple[str, ...] = ("coulomb", "viscous", "armature", "counterbalance")
+NON_NEGATIVE_TERMS: tuple[str, ...] = ("coulomb", "viscous", "armature", "counterbalance", "dahl")
 
 #: Default tanh smoothing of the Coulomb sign per joint and per motor, in rad/s (insertion m/s).
 DEFAULT_SMOOTHING: dict[str, float] = {
     "yaw": 0.02, "pitch": 0.02, "insertion": 0.005, "roll": 0.05,
     "wrist_pitch": 0.05, "wrist_yaw": 0.05, "jaw": 0.05,
 }
+
+
+#: Default Dahl shape per joint [1/rad; 1/m for insertion]: the friction turns over a travel
+#: of about 1/shape after a reversal (50 mrad; 2.5 mm for insertion).
+DEFAULT_DAHL_SHAPE: dict[str, float] = {
+    "yaw": 20.0, "pitch": 20.0, "insertion": 400.0, "roll": 20.0,
+    "wrist_pitch": 20.0, "wrist_yaw": 20.0, "jaw": 20.0,
+}
+
+
+def dahl_state(t, v, shape) -> np.ndarray:
+    """The Dahl friction state z (N, n) along a trajectory: ``dz/dt = shape (v - |v| z)``.
+
+    Integrated exactly for a rate held constant over each sample interval (z relaxes toward
+    ``sign(v)`` as ``exp(-shape |v| dt)``), starting at ``sign(v[0])``.
+
+    Args:
+        t: sample times [s], (N,), non-decreasing.
+        v: joint rates, (N, n).
+        shape: (n,) positive [1/rad; 1/m].
+    """
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(v, dtype=float)
+    shape = np.asarray(shape, dtype=float)
+    if t.ndim != 1 or v.ndim != 2 or len(t) != len(v):
+        raise InvalidValueError(f"the Dahl state needs t (N,) and v (N, n), got {t.shape} and {v.shape}")
+    if len(t) > 1 and np.any(np.diff(t) < 0):
+        raise InvalidValueError("the Dahl state needs non-decreasing sample times")
+    z = np.empty_like(v)
+    if not len(t):
+        return z
+    sign = np.sign(v)
+    decay = np.exp(-shape[None, :] * np.abs(v) * np.diff(t, prepend=t[0])[:, None])
+    state = sign[0].copy()
+    for k in range(len(t)):
+        state = sign[k] + (state - sign[k]) * decay[k]
+        z[k] = state
+    return z
 
 
 def instrument_coupling(tool: str | int = "400006") -> np.ndarray:
@@ -160,6 +203,7 @@ class ActuationModel:
         joint_names: the model's joints in configuration order.
         coefficients: ``Term.label`` -> value (missing labels are 0).
         smoothing: joint name -> tanh smoothing [rad/s or m/s] for the joint and its motor.
+        dahl_shape: joint name -> Dahl shape [1/rad or 1/m].
         coupling: the wrist block A (3 x 3) of the instrument's actuator-to-joint coupling.
         tool: the instrument the coupling is of.
     """
@@ -167,6 +211,7 @@ class ActuationModel:
     joint_names: tuple[str, ...] = PSM_JOINTS
     coefficients: dict[str, float] = field(default_factory=dict)
     smoothing: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_SMOOTHING))
+    dahl_shape: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_DAHL_SHAPE))
     coupling: np.ndarray = field(default_factory=wrist_coupling)
     tool: str = "400006"
 
@@ -181,6 +226,10 @@ class ActuationModel:
             if not np.isfinite(eps) or eps <= 0.0:
                 raise InvalidValueError(f"actuation smoothing of {joint!r} must be positive, got {eps!r}")
             self.smoothing[joint] = eps
+            shape = float(self.dahl_shape.get(joint, DEFAULT_DAHL_SHAPE.get(joint, 20.0)))
+            if not np.isfinite(shape) or shape <= 0.0:
+                raise InvalidValueError(f"actuation dahl_shape of {joint!r} must be positive, got {shape!r}")
+            self.dahl_shape[joint] = shape
         self.coupling = np.asarray(self.coupling, dtype=float)
         if self.coupling.shape != (3, 3) or abs(np.linalg.det(self.coupling)) < 1e-9:
             raise InvalidValueError(f"the wrist coupling must be an invertible 3 x 3 matrix, got {self.coupling.tolist()}")
@@ -212,7 +261,8 @@ class ActuationModel:
         if values.shape != (len(self.labels),):
             raise InvalidValueError(f"expected {len(self.labels)} actuation coefficients, got shape {values.shape}")
         return ActuationModel(joint_names=self.joint_names, coefficients=dict(zip(self.labels, values.tolist())),
-                              smoothing=dict(self.smoothing), coupling=self.coupling.copy(), tool=self.tool)
+                              smoothing=dict(self.smoothing), dahl_shape=dict(self.dahl_shape),
+                              coupling=self.coupling.copy(), tool=self.tool)
 
     @property
     def _wrist_index(self) -> list[int] | None:
@@ -221,13 +271,15 @@ class ActuationModel:
         return None
 
     # ------------------------------------------------------------------ evaluation
-    def regressor(self, q, v, a, gravity_along_axis=None) -> np.ndarray:
+    def regressor(self, q, v, a, gravity_along_axis=None, t=None) -> np.ndarray:
         """Columns of the actuation efforts: ``effort = regressor @ vector``.
 
         Args:
             q, v, a: joint positions, rates, accelerations, (N, nq) or (nq,).
             gravity_along_axis: ``g . z_insertion`` [m/s^2], (N,) or a float
                 (:func:`axis_gravity`); None gives the counterbalance column zeros.
+            t: the sample times [s] (N,) of the trajectory, for the Dahl state; None gives the
+                Dahl columns zeros.
         Returns:
             (N, nq, n_terms), or (nq, n_terms) for unbatched input; joint-space efforts.
         """
@@ -241,10 +293,20 @@ class ActuationModel:
         wrist = self._wrist_index
         if wrist is not None:
             inverse = np.linalg.inv(self.coupling)
+            q_motor = qb[:, wrist] @ inverse.T
             v_motor = vb[:, wrist] @ inverse.T
             a_motor = ab[:, wrist] @ inverse.T
             to_joint = inverse.T  # tau_wrist = A^-T tau_motor
+        dahl = [t_.name for t_ in terms if t_.term == "dahl"]
+        if dahl and t is not None:
+            index = [self.joint_names.index(j) for j in dahl]
+            z = dahl_state(np.atleast_1d(np.asarray(t, dtype=float)), vb[:, index],
+                           [self.dahl_shape[j] for j in dahl])
         for column, term in enumerate(terms):
+            if term.term == "dahl":
+                if t is not None:
+                    out[:, self.joint_names.index(term.name), column] = z[:, dahl.index(term.name)]
+                continue
             if term.term == "counterbalance":
                 if gravity_along_axis is not None:
                     j = self.joint_names.index(term.name)
@@ -257,7 +319,8 @@ class ActuationModel:
                 out[:, j, column] = self._basis(term.term, qb[:, j], vb[:, j], ab[:, j], self.smoothing[term.name])
             else:
                 m = WRIST_JOINTS.index(term.name)
-                motor_effort = self._basis(term.term, None, v_motor[:, m], a_motor[:, m], self.smoothing[term.name])
+                motor_effort = self._basis(term.term, q_motor[:, m], v_motor[:, m], a_motor[:, m],
+                                           self.smoothing[term.name])
                 out[:, wrist, column] = motor_effort[:, None] * to_joint[:, m][None, :]
         return out[0] if single else out
 
@@ -275,26 +338,36 @@ class ActuationModel:
             return q
         raise InvalidValueError(f"unknown actuation term {term!r}")
 
-    def effort(self, q, v, a, gravity_along_axis=None) -> np.ndarray:
+    def effort(self, q, v, a, gravity_along_axis=None, t=None) -> np.ndarray:
         """Actuation efforts in joint space, [N m] (insertion [N]), (N, nq) or (nq,).
 
+        Args:
+            q, v, a, gravity_along_axis, t: as for :meth:`regressor`.
         Raises:
-            InvalidValueError: a non-zero counterbalance without ``gravity_along_axis``.
+            InvalidValueError: a non-zero counterbalance without ``gravity_along_axis``, or a
+                non-zero Dahl term without the sample times ``t``.
         """
         if gravity_along_axis is None and self.counterbalance != 0.0:
             raise InvalidValueError("the insertion counterbalance needs gravity along the insertion axis "
                                     "(psm_model.actuation.axis_gravity)")
-        return self.regressor(q, v, a, gravity_along_axis) @ self.vector
+        if t is None and self.has_dahl:
+            raise InvalidValueError("the Dahl friction terms need the trajectory's sample times")
+        return self.regressor(q, v, a, gravity_along_axis, t) @ self.vector
+
+    @property
+    def has_dahl(self) -> bool:
+        """Whether any Dahl coefficient is non-zero (the efforts then depend on the history)."""
+        return any(self.coefficients.get(t.label, 0.0) != 0.0 for t in self.terms if t.term == "dahl")
 
     @property
     def counterbalance(self) -> float:
         """The insertion counterbalance mass [kg] (0 when absent)."""
         return float(self.coefficients.get(Term("joint", COUNTERBALANCE_JOINT, "counterbalance").label, 0.0))
 
-    def model_effort(self, model, q, v, a) -> np.ndarray:
+    def model_effort(self, model, q, v, a, t=None) -> np.ndarray:
         """:meth:`effort` with the counterbalance's gravity taken from ``model`` (a RobotModel)."""
         along = axis_gravity(model, q) if self.counterbalance != 0.0 else None
-        return self.effort(q, v, a, along)
+        return self.effort(q, v, a, along, t)
 
     # ------------------------------------------------------------------ export
     def to_dict(self) -> dict:
@@ -305,6 +378,8 @@ class ActuationModel:
             target.setdefault(term.name, {})[term.term] = float(self.coefficients.get(term.label, 0.0))
         for name, entry in list(joints.items()) + list(motors.items()):
             entry["smoothing"] = float(self.smoothing[name])
+        for name, entry in joints.items():
+            entry["dahl_shape"] = float(self.dahl_shape[name])
         return {"tool": self.tool, "joints": joints, "motors": motors}
 
     @classmethod
@@ -328,6 +403,7 @@ class ActuationModel:
         joint_names = tuple(joint_names)
         coefficients: dict[str, float] = {}
         smoothing = dict(DEFAULT_SMOOTHING)
+        dahl_shape = dict(DEFAULT_DAHL_SHAPE)
         valid = {(t.side, t.name, t.term) for t in actuation_terms(joint_names)}
         for side, key in (("joint", "joints"), ("motor", "motors")):
             entries = section.get(key, {}) or {}
@@ -343,16 +419,17 @@ class ActuationModel:
                     field_name = f"{where}.{key}.{name}.{term}"
                     if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
                         raise InvalidValueError(f"{field_name}: must be a finite number, got {value!r}")
-                    if term == "smoothing":
+                    if term == "smoothing" or (term == "dahl_shape" and side == "joint"):
                         if value <= 0:
                             raise InvalidValueError(f"{field_name}: must be positive, got {value!r}")
-                        smoothing[name] = float(value)
+                        (smoothing if term == "smoothing" else dahl_shape)[name] = float(value)
                         continue
                     if (side, name, term) not in valid:
                         choices = [t.term for t in actuation_terms(joint_names) if (t.side, t.name) == (side, name)]
-                        choices.append("smoothing")
+                        choices += ["smoothing"] + (["dahl_shape"] if side == "joint" else [])
                         raise InvalidValueError(f"{field_name}: unknown term; valid: {', '.join(choices)}")
                     if term in NON_NEGATIVE_TERMS and value < 0:
                         raise InvalidValueError(f"{field_name}: must be non-negative, got {value!r}")
                     coefficients[Term(side, name, term).label] = float(value)
-        return cls(joint_names=joint_names, coefficients=coefficients, smoothing=smoothing, coupling=coupling, tool=tool)
+        return cls(joint_names=joint_names, coefficients=coefficients, smoothing=smoothing, dahl_shape=dahl_shape,
+                   coupling=coupling, tool=tool)

@@ -120,8 +120,8 @@ def effort_profile(model: RobotModel, t, q, velocity=None, acceleration=None,
         effort = inverse_dynamics(model, qb, v, a)
     if actuation is not None:
         rest = np.zeros_like(qb)
-        effort = effort + (actuation.model_effort(model, qb, rest, rest) if gravity_only
-                           else actuation.model_effort(model, qb, v, a))
+        effort = effort + (actuation.model_effort(model, qb, rest, rest, t) if gravity_only
+                           else actuation.model_effort(model, qb, v, a, t))
     name = backend_name(model)
     logger.info("inverse dynamics (%s): %d samples, rates from %s", name, len(t), rates)
     return EffortProfile(t=t, effort=effort, q=qb, velocity=v, acceleration=a, gravity_only=gravity_only,

@@ -42,18 +42,19 @@ class Check:
     parameter_set: ParameterSet
 
 
-def predict_efforts(model, parameter_set: ParameterSet | None, q, v, a, rigid_only: bool = False) -> np.ndarray:
+def predict_efforts(model, parameter_set: ParameterSet | None, q, v, a, t=None, rigid_only: bool = False) -> np.ndarray:
     """Rigid-body efforts of ``model`` plus the set's actuation efforts, (N, nq).
 
     Args:
         model: a RobotModel loaded with the set.
         parameter_set: its set (for the actuation section), or None.
+        q, v, a: (N, nq) SI; t: the sample times [s] (N,) (the Dahl terms need them).
         rigid_only: leave the actuation efforts out.
     """
     effort = np.asarray(model.rnea(q, v, a), dtype=float)
     actuation = None if parameter_set is None else parameter_set.actuation
     if actuation is not None and not rigid_only:
-        effort = effort + actuation.model_effort(model, q, v, a)
+        effort = effort + actuation.model_effort(model, q, v, a, t)
     return effort
 
 
@@ -75,7 +76,8 @@ def check_parameter_set(params: str | os.PathLike | ParameterSet, log: JointLog 
     kwargs = {} if gravity is None else {"gravity": gravity}
     psm = load_model(variant, tool=tool, params=parameter_set.path, **kwargs)
     processed = preprocess(log) if isinstance(log, JointLog) else log
-    predicted = predict_efforts(psm, parameter_set, processed.q, processed.velocity, processed.acceleration)
+    predicted = predict_efforts(psm, parameter_set, processed.q, processed.velocity, processed.acceleration,
+                                processed.t)
     coupling = parameter_set.actuation.coupling if parameter_set.actuation is not None else None
     table = evaluate(processed.effort, predicted, coupling, name=processed.name)
     return Check(table=table, processed=processed, predicted=predicted, model=variant, parameter_set=parameter_set)

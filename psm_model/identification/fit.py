@@ -119,7 +119,7 @@ class Identification:
 
     def predict(self, processed: ProcessedLog) -> np.ndarray:
         """Predicted joint efforts (N, 7) along a preprocessed log, through the regressor."""
-        return self.regressor.matrix(processed.q, processed.velocity, processed.acceleration) @ self.theta
+        return self.regressor.matrix(processed.q, processed.velocity, processed.acceleration, processed.t) @ self.theta
 
     def evaluate(self, log: JointLog | ProcessedLog) -> MetricTable:
         """The metric of this fit on a log (raw logs are preprocessed first)."""
@@ -128,7 +128,7 @@ class Identification:
 
 
 def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray):
-    A = np.concatenate([np.einsum("ij,njk->nik", P, regressor.matrix(p.q, p.velocity, p.acceleration))
+    A = np.concatenate([np.einsum("ij,njk->nik", P, regressor.matrix(p.q, p.velocity, p.acceleration, p.t))
                         for p in processed])
     b = np.concatenate([p.effort @ P.T for p in processed])
     return A, b
@@ -172,7 +172,7 @@ def select_smoothing(processed, model: str = "simplified", tool: str = "400006",
 
 def identify(logs, model: str = "full", tool: str = "400006", consistent: bool = True,
              ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = None,
-             gravity=None, progress=None) -> Identification:
+             gravity=None, progress=None, dahl_shape: dict | None = None) -> Identification:
     """Fit the PSM's rigid-body and actuation parameters to joint logs.
 
     Args:
@@ -186,6 +186,7 @@ def identify(logs, model: str = "full", tool: str = "400006", consistent: bool =
             joints not given), or ``"auto"``: chosen by :func:`select_smoothing` on the logs.
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
         progress: a callable taking a one-line status, or None.
+        dahl_shape: joint -> Dahl shape [1/rad; 1/m] (defaults for joints not given).
     Raises:
         IdentificationError: rank-deficient logs or a solver that did not reach its optimum.
     """
@@ -200,19 +201,22 @@ def identify(logs, model: str = "full", tool: str = "400006", consistent: bool =
         if smoothing != "auto":
             raise InvalidValueError(f"smoothing must be a mapping or 'auto', got {smoothing!r}")
         smoothing = select_smoothing(processed, model=model, tool=tool, consistent=consistent, ridge=ridge,
-                                     iterations=iterations, gravity=gravity, progress=progress)
+                                     iterations=iterations, gravity=gravity, progress=progress,
+                                     dahl_shape=dahl_shape)
         selection = {"method": "time-split validation on the training logs", "fraction": SPLIT_FRACTION,
                      "factors_of_default": list(SMOOTHING_FACTORS)}
     actuation = ActuationModel(joint_names=tuple(psm.joint_names), coupling=wrist_coupling(tool), tool=str(tool))
-    if smoothing:
-        actuation.smoothing.update({k: float(v) for k, v in smoothing.items()})
-        actuation = ActuationModel(joint_names=actuation.joint_names, smoothing=actuation.smoothing,
-                                   coupling=actuation.coupling, tool=actuation.tool)
+    actuation.smoothing.update({k: float(v) for k, v in (smoothing or {}).items()})
+    actuation.dahl_shape.update({k: float(v) for k, v in (dahl_shape or {}).items()})
+    actuation = ActuationModel(joint_names=actuation.joint_names, smoothing=actuation.smoothing,
+                               dahl_shape=actuation.dahl_shape, coupling=actuation.coupling, tool=actuation.tool)
     regressor = Regressor(psm, actuation)
     say("base parameters")
     rng = np.random.default_rng(0)
+    # generic states; the times only make the Dahl columns generic too
     W = regressor.matrix(psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
-                         rng.normal(size=(BASE_SAMPLES, psm.nv))).reshape(-1, regressor.n_parameters)
+                         rng.normal(size=(BASE_SAMPLES, psm.nv)),
+                         0.005 * np.arange(BASE_SAMPLES)).reshape(-1, regressor.n_parameters)
     base = base_parameters(W, labels=regressor.labels)
     say(f"regressor over {sum(len(p) for p in processed)} samples ({base.rank} base parameters)")
     P = metric_matrix(actuation.coupling, psm.joint_names)
@@ -236,6 +240,7 @@ def identify(logs, model: str = "full", tool: str = "400006", consistent: bool =
                             logs=[p.name for p in processed],
                             settings={"model": model, "tool": str(tool), "ridge": ridge, "iterations": iterations,
                                       "consistent": consistent, "gravity": list(map(float, psm.gravity)),
-                                      "smoothing": dict(fitted.smoothing), "smoothing_selection": selection})
+                                      "smoothing": dict(fitted.smoothing), "smoothing_selection": selection,
+                                      "dahl_shape": dict(fitted.dahl_shape)})
     result.train = [result.evaluate(p) for p in processed]
     return result

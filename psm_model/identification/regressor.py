@@ -214,11 +214,17 @@ class Regressor:
             out[k] = G.T @ (Y @ GT_T)
         return out[0] if single else out
 
-    def matrix(self, q, v, a) -> np.ndarray:
-        """The whole regressor Y, (N, nq, n_parameters) or (nq, n_parameters)."""
+    def matrix(self, q, v, a, t=None) -> np.ndarray:
+        """The whole regressor Y, (N, nq, n_parameters) or (nq, n_parameters).
+
+        Args:
+            q, v, a: (N, nq) joint positions, rates, accelerations (SI).
+            t: the sample times [s] (N,) when the samples are a trajectory (the Dahl friction
+                columns need them; without, those columns are zero).
+        """
         rigid = self.rigid(q, v, a)
-        along = axis_gravity(self.psm, q) if any(t.term == "counterbalance" for t in self.actuation.terms) else None
-        act = self.actuation.regressor(q, v, a, along)
+        along = axis_gravity(self.psm, q) if any(t_.term == "counterbalance" for t_ in self.actuation.terms) else None
+        act = self.actuation.regressor(q, v, a, along, t)
         return np.concatenate([rigid, act], axis=-1)
 
     def parameters(self, parameter_set: ParameterSet, actuation: ActuationModel | None = None) -> np.ndarray:

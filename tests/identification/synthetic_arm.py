@@ -27,7 +27,12 @@ PERIOD = 4.0
 #: a property of the metric, not of the estimator).
 SMOOTHING = {"yaw": 0.3, "pitch": 0.3, "insertion": 0.05, "roll": 1.0, "wrist_pitch": 0.5, "wrist_yaw": 0.5,
              "jaw": 0.5}
-_SIZES = {"coulomb": 0.05, "viscous": 0.02, "offset": 0.01, "armature": 0.002, "spring": 0.003, "counterbalance": 0.3}
+#: Dahl shapes of the true arm and the fit [1/rad; 1/m]: a friction turn-over slow enough to
+#: stay below the filter too.
+DAHL_SHAPE = {"yaw": 20.0, "pitch": 20.0, "insertion": 200.0, "roll": 20.0, "wrist_pitch": 20.0, "wrist_yaw": 20.0,
+              "jaw": 20.0}
+_SIZES = {"coulomb": 0.05, "viscous": 0.02, "offset": 0.01, "armature": 0.002, "spring": 0.003, "counterbalance": 0.3,
+          "dahl": 0.02}
 
 
 def write_true_set(path: Path) -> Path:
@@ -51,6 +56,7 @@ def make_arm(folder: Path):
               for t in actuation.terms]
     truth = actuation.with_vector(np.array(values))
     truth.smoothing.update(SMOOTHING)
+    truth.dahl_shape.update(DAHL_SHAPE)
     return psm, truth
 
 
@@ -70,9 +76,9 @@ def excitation(psm, t, rng):
     return centre + q * scale, v * scale, acc * scale
 
 
-def true_efforts(psm, actuation, q, v, a) -> np.ndarray:
-    """rnea + the actuation efforts, (N, 7)."""
-    return np.asarray(psm.rnea(q, v, a)) + actuation.model_effort(psm, q, v, a)
+def true_efforts(psm, actuation, t, q, v, a) -> np.ndarray:
+    """rnea + the actuation efforts along the trajectory sampled at t, (N, 7)."""
+    return np.asarray(psm.rnea(q, v, a)) + actuation.model_effort(psm, q, v, a, t)
 
 
 def write_log(path: Path, psm, actuation, periods: float, seed: int, noise: float = 0.0) -> Path:
@@ -80,7 +86,7 @@ def write_log(path: Path, psm, actuation, periods: float, seed: int, noise: floa
     rng = np.random.default_rng(seed)
     t = np.arange(0, periods * PERIOD, 1 / RATE)
     q, v, a = excitation(psm, t, rng)
-    effort = true_efforts(psm, actuation, q, v, a)
+    effort = true_efforts(psm, actuation, t, q, v, a)
     effort = effort + noise * np.sqrt(np.mean(effort**2, axis=0)) * rng.normal(size=effort.shape)
     header = ["t", *PSM_JOINTS, *(f"{j}_effort" for j in PSM_JOINTS)]
     write_csv(path, header, np.column_stack([t, q, effort]))

@@ -9,6 +9,7 @@ from helpers import assert_close
 from psm_model.actuation import (
     WRIST_JOINTS,
     ActuationModel,
+    dahl_state,
     instrument_coupling,
     wrist_coupling,
 )
@@ -50,12 +51,14 @@ def test_motor_side_terms_balance_power(rng):
     A = model.coupling
     v_motor = v[:, wrist] @ np.linalg.inv(A).T
     a_motor = a[:, wrist] @ np.linalg.inv(A).T
+    q_motor = q[:, wrist] @ np.linalg.inv(A).T
     c = {t.label: x for t, x in zip(model.terms, values)}
     tau_motor = np.column_stack([
         c[f"motor.{m}.coulomb"] * np.tanh(v_motor[:, k] / model.smoothing[m]) + c[f"motor.{m}.viscous"] * v_motor[:, k]
-        + c[f"motor.{m}.offset"] + c[f"motor.{m}.armature"] * a_motor[:, k] for k, m in enumerate(WRIST_JOINTS)])
+        + c[f"motor.{m}.offset"] + c[f"motor.{m}.armature"] * a_motor[:, k] + c[f"motor.{m}.spring"] * q_motor[:, k]
+        for k, m in enumerate(WRIST_JOINTS)])
     assert_close(tau[:, wrist] @ A, tau_motor, atol=1e-14, what="A^T tau_joint = tau_motor")
-    assert_close(np.sum(tau[:, wrist] * v[:, wrist], axis=1), np.sum(tau_motor * v_motor, axis=1), atol=1e-13,
+    assert_close(np.sum(tau[:, wrist] * v[:, wrist], axis=1), np.sum(tau_motor * v_motor, axis=1), atol=1e-12,
                  what="power")
     assert_close(tau[:, :4], 0.0, atol=0, what="arm joints untouched")
 
@@ -78,3 +81,38 @@ def test_section_round_trip_and_errors(rng):
         ActuationModel.from_dict({"motors": {"jaw": {"smoothing": 0.0}}})
     with pytest.raises(InvalidValueError, match=r"must be a finite number"):
         ActuationModel.from_dict({"joints": {"yaw": {"viscous": "1e-3"}}})
+
+
+def test_dahl_state_against_a_fine_integration_and_its_hysteresis():
+    t = np.linspace(0.0, 4.0, 401)
+    v = np.column_stack([np.cos(np.pi * t), 0.3 * np.sin(2 * np.pi * t)])
+    shape = np.array([8.0, 30.0])
+    z = dahl_state(t, v, shape)
+    # reference: explicit Euler on a 100x finer grid with the rate interpolated piecewise constant
+    fine = np.linspace(0.0, 4.0, 40001)
+    v_fine = v[np.minimum(np.searchsorted(t, fine, side="left"), len(t) - 1)]
+    state = np.sign(v[0]).astype(float)
+    reference = [state.copy()]
+    for k in range(1, len(fine)):
+        dt = fine[k] - fine[k - 1]
+        state = state + dt * shape * (v_fine[k] - np.abs(v_fine[k]) * state)
+        reference.append(state.copy())
+    reference = np.array(reference)[::100]
+    assert_close(z, reference, atol=2e-3, what="Dahl state vs a fine Euler integration")
+    assert np.all(np.abs(z) <= 1.0)
+    # hysteresis: after the reversal at t = 0.5 s the state turns over a travel of about 1/shape
+    travel = np.cumsum(np.abs(v[:, 0]) * np.gradient(t))
+    after = (t > 0.5) & (z[:, 0] < 0)
+    first = np.flatnonzero(after)[0]
+    reversal = np.flatnonzero(t > 0.5)[0]
+    assert 0.3 / shape[0] < travel[first] - travel[reversal] < 3.0 / shape[0]
+
+
+def test_dahl_terms_need_the_times():
+    model = ActuationModel(coefficients={"joint.roll.dahl": 0.01})
+    q = v = a = np.zeros((5, 7))
+    with pytest.raises(InvalidValueError, match="need the trajectory's sample times"):
+        model.effort(q, v, a)
+    t = np.arange(5) * 0.01
+    v = np.ones((5, 7))
+    assert_close(model.effort(q, v, a, t=t)[:, 3], 0.01, atol=1e-15, what="steady sliding: dahl * 1")

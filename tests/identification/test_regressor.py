@@ -35,10 +35,12 @@ def test_regressor_times_parameters_is_rnea_plus_actuation(variant, psm_loader, 
     regressor = Regressor(psm, actuation)
     theta = regressor.parameters(load_parameter_set("rbe501"), actuation)
     q, v, a = _states(psm, rng, 20)
-    expected = np.array([psm.rnea(q[k], v[k], a[k]) for k in range(len(q))]) + actuation.model_effort(psm, q, v, a)
-    assert_close(regressor.matrix(q, v, a) @ theta, expected, atol=1e-10, what=f"Y theta vs rnea + actuation ({variant})")
+    t = 0.01 * np.arange(20)
+    expected = np.array([psm.rnea(q[k], v[k], a[k]) for k in range(len(q))]) + actuation.model_effort(psm, q, v, a, t)
+    assert_close(regressor.matrix(q, v, a, t) @ theta, expected, atol=1e-10,
+                 what=f"Y theta vs rnea + actuation ({variant})")
     # unbatched input gives an unbatched matrix
-    assert_close(regressor.matrix(q[0], v[0], a[0]) @ theta, expected[0], atol=1e-10, what="single sample")
+    assert_close(regressor.matrix(q[0], v[0], a[0], t[:1]) @ theta, expected[0], atol=1e-10, what="single sample")
 
 
 def test_regressor_follows_the_gravity_vector(psm_loader, rng):
@@ -81,13 +83,13 @@ def test_base_parameters_reproduce_the_efforts(variant, psm_loader, rng):
     psm = psm_loader(variant, "400006")
     actuation = _random_actuation(rng, psm.joint_names)
     regressor = Regressor(psm, actuation)
-    W = regressor.matrix(*_states(psm, rng, 300)).reshape(-1, regressor.n_parameters)
+    W = regressor.matrix(*_states(psm, rng, 300), 0.01 * np.arange(300)).reshape(-1, regressor.n_parameters)
     base = base_parameters(W, labels=regressor.labels)
     assert 0 < base.rank < regressor.n_parameters
     norms = np.linalg.norm(W, axis=0)
     assert np.linalg.matrix_rank(W / np.where(norms > 0, norms, 1.0)) == base.rank
     theta = regressor.parameters(load_parameter_set("rbe501"), actuation)
     theta = theta + rng.normal(size=theta.shape) * 0.01  # any parameters, physical or not
-    Y = regressor.matrix(*_states(psm, rng, 30))  # fresh states
+    Y = regressor.matrix(*_states(psm, rng, 30), 0.01 * np.arange(30))  # fresh states
     assert_close(base.columns(Y) @ base.of(theta), Y @ theta, atol=1e-10, what="Y_1 beta vs Y theta")
     assert len(base.describe()) == base.rank

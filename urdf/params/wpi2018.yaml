@@ -16,7 +16,7 @@ identification:
   method: consistent
   solver_status: optimal
   ridge: 1.0e-06
-  base_parameters: 80
+  base_parameters: 89
   smoothing_selection:
     method: time-split validation on the training logs
     fraction: 0.6
@@ -26,70 +26,78 @@ identification:
     train:
     - log: wpi_psm_excitation1_2018.csv
       samples: 5599
-      relative: {yaw: 0.0225, pitch: 0.1217, insertion: 0.1279, roll: 0.0873, wrist_motor_1: 0.1859, wrist_motor_2: 0.146,
-        wrist_motor_3: 0.1777}
-      window_relative: {yaw: 0.0232, pitch: 0.1371, insertion: 0.1271, roll: 0.103, wrist_motor_1: 0.2, wrist_motor_2: 0.1586,
-        wrist_motor_3: 0.2066}
-      rms: {yaw: 0.0208, pitch: 0.0812, insertion: 0.1225, roll: 0.0005, wrist_motor_1: 0.0054, wrist_motor_2: 0.0035,
-        wrist_motor_3: 0.004}
+      relative: {yaw: 0.0169, pitch: 0.0973, insertion: 0.1136, roll: 0.051, wrist_motor_1: 0.0846, wrist_motor_2: 0.1281,
+        wrist_motor_3: 0.1529}
+      window_relative: {yaw: 0.0176, pitch: 0.1077, insertion: 0.1113, roll: 0.0548, wrist_motor_1: 0.0855, wrist_motor_2: 0.1308,
+        wrist_motor_3: 0.1813}
+      rms: {yaw: 0.0156, pitch: 0.0649, insertion: 0.1088, roll: 0.0003, wrist_motor_1: 0.0025, wrist_motor_2: 0.0031,
+        wrist_motor_3: 0.0034}
     validation:
     - log: wpi_psm_excitation1_2019.csv
       samples: 5599
-      relative: {yaw: 0.0237, pitch: 0.1472, insertion: 0.115, roll: 0.2296, wrist_motor_1: 0.3045, wrist_motor_2: 0.3551,
-        wrist_motor_3: 0.3474}
-      window_relative: {yaw: 0.0235, pitch: 0.1712, insertion: 0.109, roll: 0.2188, wrist_motor_1: 0.3236, wrist_motor_2: 0.3731,
-        wrist_motor_3: 0.3869}
-      rms: {yaw: 0.0219, pitch: 0.0995, insertion: 0.109, roll: 0.0017, wrist_motor_1: 0.0099, wrist_motor_2: 0.0106,
-        wrist_motor_3: 0.0097}
+      relative: {yaw: 0.0195, pitch: 0.1357, insertion: 0.1025, roll: 0.2127, wrist_motor_1: 0.2241, wrist_motor_2: 0.3396,
+        wrist_motor_3: 0.3264}
+      window_relative: {yaw: 0.0197, pitch: 0.1583, insertion: 0.0951, roll: 0.1987, wrist_motor_1: 0.2381, wrist_motor_2: 0.3459,
+        wrist_motor_3: 0.3614}
+      rms: {yaw: 0.018, pitch: 0.0917, insertion: 0.0972, roll: 0.0016, wrist_motor_1: 0.0073, wrist_motor_2: 0.0101,
+        wrist_motor_3: 0.0091}
 links:
   yaw_link:
-    mass: 4.999998814
-    com: [0.003475642296, 0.01912359252, -2.80402615e-19]
-    inertia: {ixx: 1.337762791e-06, iyy: 1.337411474e-06, izz: 2.090591449e-08, ixy: -6.605010739e-11, ixz: -9.709220244e-24,
-      iyz: 2.043072562e-23}
+    mass: 4.99997174
+    com: [0.00266206169, 0.01531087364, 1.416489183e-19]
+    inertia: {ixx: 0.0001077564833, iyy: 0.000107756555, izz: 2.949805761e-08, ixy: 4.247981337e-11, ixz: -6.207113487e-22,
+      iyz: -5.106662341e-21}
   pitch_link:
-    mass: 7.999999115
-    com: [0.001860179248, -0.01696638132, -0.02569976261]
-    inertia: {ixx: 0.1261932896, iyy: 0.03609328349, izz: 0.1210451809, ixy: -0.03948403366, ixz: 0.001421399131,
-      iyz: -0.006304573922}
+    mass: 7.999976826
+    com: [0.002311567326, -0.01684080921, -0.02039306606]
+    inertia: {ixx: 0.1358371915, iyy: 0.04037887749, izz: 0.130270847, ixy: -0.04250337613, ixz: 0.002730744894,
+      iyz: -0.007637439595}
   insertion_link:
-    mass: 0.1586216636
-    com: [-0.1072334427, 0.005631363416, -0.296834495]
-    inertia: {ixx: 0.01397846706, iyy: 0.01599290347, izz: 0.002031971551, ixy: -0.0001296878402, ixz: 0.005316277379,
-      iyz: 0.0003409974741}
+    mass: 0.1704158509
+    com: [-0.1193139067, -0.0381081784, -0.2914726598]
+    inertia: {ixx: 0.01361657089, iyy: 0.01517025585, izz: 0.00197754542, ixy: -0.0005932556506, ixz: 0.004863945178,
+      iyz: 0.001642301586}
   roll_link:
-    mass: 0.01655881194
-    com: [-0.01288927284, 3.454473466e-05, -0.5475378653]
-    inertia: {ixx: 0.006350142031, iyy: 0.00635078334, izz: 3.611640791e-06, ixy: 1.776100501e-06, ixz: 0.0001161618504,
-      iyz: -9.706912143e-05}
+    mass: 0.008823890948
+    com: [-0.007526873573, 0.001918116112, -0.568297302]
+    inertia: {ixx: 0.003317037052, iyy: 0.003317500557, izz: 9.101330565e-07, ixy: 3.904724427e-07, ixz: 4.769338223e-05,
+      iyz: -2.715450255e-05}
   wrist_pitch_link:
-    mass: 0.01147729566
-    com: [-0.03540239433, 0.02806631507, 0.02253226944]
-    inertia: {ixx: 2.904780011e-06, iyy: 0.0003596830633, izz: 0.0003602293175, ixy: 2.487170473e-05, ixz: -2.056131538e-05,
-      iyz: 1.426463826e-06}
+    mass: 0.0001000261387
+    com: [0.0007401108741, 0.01786109909, 0.01337140544]
+    inertia: {ixx: 2.368095663e-06, iyy: 0.0003284373453, izz: 0.0003292153388, ixy: 2.270229553e-05, ixz: -1.613973577e-05,
+      iyz: 1.118318084e-06}
   wrist_yaw_link:
-    mass: 0.005690786327
-    com: [-0.003870849926, 0.02241123327, 0.005081707526]
-    inertia: {ixx: 3.368340526e-06, iyy: 8.613210949e-06, izz: 7.475061243e-06, ixy: -2.663066689e-06, ixz: -3.785571218e-06,
-      iyz: -1.585109369e-06}
+    mass: 0.006041154106
+    com: [-0.004866351297, -0.03447547343, 0.03320698937]
+    inertia: {ixx: 7.590002412e-07, iyy: 3.476308048e-06, izz: 3.641582031e-06, ixy: -1.212144275e-06, ixz: 9.715035712e-07,
+      iyz: 3.703920598e-07}
   jaw_link:
-    mass: 0.003588517812
-    com: [-0.004082011776, 0.01954456452, -0.002108150367]
-    inertia: {ixx: 5.999002377e-12, iyy: 2.338181893e-12, izz: 6.052122223e-12, ixy: 7.951533626e-13, ixz: -7.54525844e-14,
-      iyz: 4.425222308e-13}
+    mass: 0.007202853482
+    com: [0.01451459643, 0.0230268194, -0.01553303999]
+    inertia: {ixx: 9.967091035e-06, iyy: 4.341024298e-06, izz: 5.630211745e-06, ixy: -1.079108832e-07, ixz: 9.474870538e-08,
+      iyz: 4.941680847e-06}
 actuation:
   tool: '400006'
   joints:
-    yaw: {coulomb: 0.1655098915, viscous: 2.375471987e-10, offset: -1.035205222, armature: 3.045133885e-10, smoothing: 0.64}
-    pitch: {coulomb: 0.3352803766, viscous: 5.821962415e-10, offset: -0.07351610041, armature: 0.0, smoothing: 0.64}
-    insertion: {coulomb: 0.7452718507, viscous: 3.398918091e-09, offset: 0.002951860924, armature: 0.5246695825,
-      counterbalance: 0.184509944, smoothing: 0.08}
-    roll: {coulomb: 0.00279302734, viscous: 0.001046394734, offset: -0.004877605032, armature: 0.0, spring: 0.002732387847,
-      smoothing: 0.2}
-    wrist_pitch: {coulomb: 0.024679935, viscous: 1.414864192e-11, armature: 0.0, spring: 0.0337788231, smoothing: 0.8}
-    wrist_yaw: {coulomb: 0.001490997452, viscous: 0.006891882301, armature: 0.0, spring: 0.007143831508, smoothing: 0.2}
-    jaw: {coulomb: 0.004152330068, viscous: 0.003157642242, armature: 0.0, spring: 0.003501334192, smoothing: 0.8}
+    yaw: {coulomb: 0.09545365923, viscous: 1.250804845e-08, offset: -0.8852378634, armature: 4.342257847e-09, dahl: 0.07384923908,
+      smoothing: 0.32, dahl_shape: 20.0}
+    pitch: {coulomb: 0.1959536649, viscous: 2.043778971e-09, offset: -0.08595891271, armature: 0.0, dahl: 0.140213945,
+      smoothing: 0.64, dahl_shape: 20.0}
+    insertion: {coulomb: 0.3911553262, viscous: 0.4120733027, offset: 0.03666071043, armature: 0.5586962737, dahl: 0.213945955,
+      counterbalance: 0.1778752923, smoothing: 0.04, dahl_shape: 400.0}
+    roll: {coulomb: 0.002220880743, viscous: 0.0003844457311, offset: -0.005013147609, armature: 0.0, spring: 0.001591552991,
+      dahl: 0.00161595119, smoothing: 0.2, dahl_shape: 20.0}
+    wrist_pitch: {coulomb: 0.00631782763, viscous: 0.0003255342343, armature: 0.0, spring: 0.0006046505406, dahl: 0.01291094639,
+      smoothing: 0.2, dahl_shape: 20.0}
+    wrist_yaw: {coulomb: 1.470048222e-10, viscous: 0.002645097308, armature: 0.0, spring: -0.0006985106855, dahl: 0.005012433322,
+      smoothing: 0.4, dahl_shape: 20.0}
+    jaw: {coulomb: 0.001963439238, viscous: 0.003261353439, armature: 0.0, spring: 0.0004682528739, dahl: 0.00104782687,
+      smoothing: 0.8, dahl_shape: 20.0}
   motors:
-    wrist_pitch: {coulomb: 1.016351352e-09, viscous: 1.468208688e-11, offset: 0.02234143362, armature: 0.0, smoothing: 0.8}
-    wrist_yaw: {coulomb: 0.007588114462, viscous: 0.00393739142, offset: -0.01376568516, armature: 0.0, smoothing: 0.2}
-    jaw: {coulomb: 0.01742446248, viscous: 0.0006395693269, offset: -0.007989117179, armature: 0.0, smoothing: 0.8}
+    wrist_pitch: {coulomb: 4.946011765e-08, viscous: 0.000334786732, offset: 0.0217218078, armature: 0.0, spring: 0.000582769886,
+      smoothing: 0.2}
+    wrist_yaw: {coulomb: 0.009058744043, viscous: 0.003785703603, offset: -0.01400371661, armature: 0.0, spring: 0.007613396568,
+      smoothing: 0.4}
+    jaw: {coulomb: 0.01832427224, viscous: 0.0009630748007, offset: -0.005814366026, armature: 0.0, spring: 0.003429643173,
+      smoothing: 0.8}

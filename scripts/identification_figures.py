@@ -1,0 +1,130 @@
+#!/usr/bin/env python
+"""The tables and the figure of docs/identification.md, from the shared dVRK logs.
+
+Usage::
+
+    python scripts/identification_figures.py [--logs DIR] [--figure PNG]
+
+Reads ``wpi_psm_excitation1_2018.csv`` (train) and ``wpi_psm_excitation1_2019.csv`` (drift)
+from ``DIR`` (default ``<repo>/../shared/reference/dvrk_logs``; the logs are never copied into
+the repository), and prints, as Markdown, the metric of the ``rbe501`` set, the shipped
+``wpi2018`` set and Wang et al.'s published figures:
+
+- on the 2018 log (the training log of wpi2018);
+- on a time split of it: fitted (the same way as wpi2018, its smoothing) on the first 60 %,
+  evaluated on the last 40 % that the fit never saw; also the unconstrained weighted least
+  squares of the same split (not physical: negative masses), to show what consistency costs;
+- on the 2019 re-recording (drift).
+
+The figure (default ``docs/figures/identification_wpi2018.png``) shows measured and predicted
+efforts per metric row on the 2019 log, for wpi2018 and rbe501. Everything goes through the
+public API (``psm_model.identification``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from psm_model.description.params import load_parameter_set
+from psm_model.identification import WANG_2019, check_parameter_set, identify, preprocess, read_log
+from psm_model.identification.metric import METRIC_ROWS, to_metric_space
+
+REPO = Path(__file__).resolve().parents[1]
+LOGS = REPO.parent / "shared" / "reference" / "dvrk_logs"
+FIGURE = REPO / "docs" / "figures" / "identification_wpi2018.png"
+
+
+def _row(name: str, values) -> str:
+    return f"| {name} | " + " | ".join(f"{v:.3f}" for v in values) + " |"
+
+
+def _table(title: str, rows: list[tuple[str, np.ndarray]]) -> str:
+    head = "| " + title + " | " + " | ".join(r.replace("wrist_motor_", "wrist motor ") for r in METRIC_ROWS) + " |"
+    rule = "|---" * (len(METRIC_ROWS) + 1) + "|"
+    return "\n".join([head, rule] + [_row(name, values) for name, values in rows])
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--logs", type=Path, default=LOGS)
+    parser.add_argument("--figure", type=Path, default=FIGURE)
+    args = parser.parse_args(argv)
+    train_path = args.logs / "wpi_psm_excitation1_2018.csv"
+    drift_path = args.logs / "wpi_psm_excitation1_2019.csv"
+    if not train_path.is_file() or not drift_path.is_file():
+        print(f"identification_figures: the logs are not in {args.logs}", file=sys.stderr)
+        return 2
+    train, drift = preprocess(read_log(train_path)), preprocess(read_log(drift_path))
+    wang = np.array([WANG_2019[r] for r in METRIC_ROWS])
+    shipped = load_parameter_set("wpi2018")
+
+    checks = {(name, log.name): check_parameter_set(name, log) for name in ("rbe501", "wpi2018")
+              for log in (train, drift)}
+    cut = int(0.6 * len(train))
+    head, tail = train.select(slice(0, cut)), train.select(slice(cut, len(train)))
+    split = identify([head], model="simplified", smoothing=shipped.actuation.smoothing)
+    split_wls = identify([head], model="simplified", smoothing=shipped.actuation.smoothing, consistent=False)
+
+    print("Relative error in Wang et al.'s window (the first 1,111 samples after the cut):\n")
+    print(_table("2018 log (train)", [
+        ("rbe501 (full model)", checks[("rbe501", train.name)].table.window_relative),
+        ("wpi2018", checks[("wpi2018", train.name)].table.window_relative),
+        ("Wang et al., their held-out log", wang)]))
+    print("\nRelative error over the last 40 % of the 2018 log, fitted on the first 60 %:\n")
+    print(_table("time split", [
+        ("consistent (as wpi2018)", split.evaluate(tail).relative),
+        ("unconstrained least squares (not physical)", split_wls.evaluate(tail).relative),
+        ("Wang et al., their held-out log", wang)]))
+    print("\nRelative error in the window on the 2019 re-recording (drift):\n")
+    print(_table("2019 log (drift)", [
+        ("rbe501 (full model)", checks[("rbe501", drift.name)].table.window_relative),
+        ("wpi2018", checks[("wpi2018", drift.name)].table.window_relative),
+        ("Wang et al., their held-out log", wang)]))
+    print("\nrms error [N m; N] over the whole processed log:\n")
+    print(_table("rms error", [
+        ("wpi2018, 2018", checks[("wpi2018", train.name)].table.rms),
+        ("wpi2018, 2019", checks[("wpi2018", drift.name)].table.rms)]))
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from psm_model._files import figure_png, write_bytes_atomically
+
+    measured = to_metric_space(drift.effort)
+    figure = Figure(figsize=(9, 11))
+    FigureCanvasAgg(figure)
+    figure.subplots_adjust(left=0.12, right=0.98, bottom=0.05, top=0.95, hspace=0.3)
+    window = slice(0, 1111)
+    t = drift.t[window]
+    first = None
+    for k, row in enumerate(METRIC_ROWS):
+        axes = figure.add_subplot(len(METRIC_ROWS), 1, k + 1, sharex=first)
+        first = first or axes
+        axes.plot(t, measured[window, k], color="k", lw=1.2, label="measured (filtered)")
+        axes.plot(t, to_metric_space(checks[("wpi2018", drift.name)].predicted)[window, k], color="tab:red",
+                  lw=1.0, label="wpi2018")
+        rbe = to_metric_space(checks[("rbe501", drift.name)].predicted)[window, k]
+        axes.plot(t, np.clip(rbe, *_limits(measured[window, k])), color="tab:blue", lw=0.8, ls="--",
+                  label="rbe501 (clipped)")
+        axes.set_ylabel(f"{row.replace('_', ' ')}\n[{'N' if row == 'insertion' else 'N m'}]", fontsize="small")
+        axes.grid(alpha=0.3)
+        if k == 0:
+            axes.set_title("2019 re-recording (not fitted on), Wang et al.'s window", fontsize="medium")
+            axes.legend(fontsize="small", loc="upper right", ncol=3)
+    figure.axes[-1].set_xlabel("t [s]")
+    write_bytes_atomically(args.figure, figure_png(figure, dpi=80))
+    print(f"\nwrote {args.figure}")
+    return 0
+
+
+def _limits(values: np.ndarray) -> tuple[float, float]:
+    span = float(np.max(values) - np.min(values))
+    return float(np.min(values) - 0.5 * span), float(np.max(values) + 0.5 * span)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
