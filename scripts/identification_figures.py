@@ -30,7 +30,13 @@ from pathlib import Path
 import numpy as np
 
 from psm_model.description.params import load_parameter_set
-from psm_model.identification import WANG_2019, check_parameter_set, identify, preprocess, read_log
+from psm_model.identification import (
+    WANG_2019,
+    check_parameter_set,
+    identify,
+    preprocess,
+    read_log,
+)
 from psm_model.identification.metric import METRIC_ROWS, to_metric_space
 
 REPO = Path(__file__).resolve().parents[1]
