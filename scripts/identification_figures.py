@@ -44,14 +44,14 @@ LOGS = REPO.parent / "shared" / "reference" / "dvrk_logs"
 FIGURE = REPO / "docs" / "figures" / "identification_wpi2018.png"
 
 
-def _row(name: str, values) -> str:
-    return f"| {name} | " + " | ".join(f"{v:.3f}" for v in values) + " |"
+def _row(name: str, values, digits: str = ".3f") -> str:
+    return f"| {name} | " + " | ".join(format(v, digits) for v in values) + " |"
 
 
-def _table(title: str, rows: list[tuple[str, np.ndarray]]) -> str:
+def _table(title: str, rows: list[tuple[str, np.ndarray]], digits: str = ".3f") -> str:
     head = "| " + title + " | " + " | ".join(r.replace("wrist_motor_", "wrist motor ") for r in METRIC_ROWS) + " |"
     rule = "|---" * (len(METRIC_ROWS) + 1) + "|"
-    return "\n".join([head, rule] + [_row(name, values) for name, values in rows])
+    return "\n".join([head, rule] + [_row(name, values, digits) for name, values in rows])
 
 
 def main(argv=None) -> int:
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     print("\nrms error [N m; N] over the whole processed log:\n")
     print(_table("rms error", [
         ("wpi2018, 2018", checks[("wpi2018", train.name)].table.rms),
-        ("wpi2018, 2019", checks[("wpi2018", drift.name)].table.rms)]))
+        ("wpi2018, 2019", checks[("wpi2018", drift.name)].table.rms)], digits=".2g"))
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure

@@ -121,3 +121,13 @@ def test_docs_cli_lists_every_option():
             for option in action.option_strings:
                 if option.startswith("--") and option != "--help":
                     assert f"`{option}" in section.group(1), f"psm-identify {name} {option} is not documented"
+
+
+def test_the_identification_page_examples_run(capsys):
+    page = DOCS.parent / "identification.md"
+    blocks = re.findall(r"^( *)```python\n(.*?)^\1```", page.read_text(), flags=re.DOTALL | re.MULTILINE)
+    assert blocks, "docs/identification.md has no python example"
+    for number, (indent, body) in enumerate(blocks, start=1):
+        source = re.sub(rf"^{indent}", "", body, flags=re.MULTILINE)
+        exec(compile(source, f"docs/identification.md (python block {number})", "exec"), {"__name__": "example"})
+    assert "actuation share" in capsys.readouterr().out
