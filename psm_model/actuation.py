@@ -113,24 +113,17 @@ def instrument_coupling(tool: str | int = "400006") -> np.ndarray:
     """The instrument's actuator-to-joint position coupling over roll, wrist_pitch, wrist_yaw, jaw.
 
     ``q_joint = C q_actuator`` (4 x 4, dimensionless; rows and columns in the order roll,
-    wrist_pitch, wrist_yaw, jaw). Figures from sawIntuitiveResearchKit's instrument files
-    (``actuator_to_joint_position`` of LARGE_NEEDLE_DRIVER_400006.json; 420006 has the same).
-
-    This is the one place the coupling comes from here; it is to be read from the instrument
-    catalogue (``psm_model.description.instruments``) once that exists.
+    wrist_pitch, wrist_yaw, jaw), read from the instrument catalogue
+    (:func:`psm_model.description.instruments.get_instrument`; for 400006, from
+    sawIntuitiveResearchKit's LARGE_NEEDLE_DRIVER_400006.json:
+    ``[[-1.5632, 0, 0, 0], [0, 1.0186, 0, 0], [0, -0.8306, 0.6089, 0.6089], [0, 0, -1.2177, 1.2177]]``).
 
     Raises:
-        InvalidChoiceError: a tool this function has no figures for.
+        InvalidChoiceError: a part number the catalogue does not have.
     """
-    tool = str(tool)
-    if tool not in ("400006", "420006"):
-        raise InvalidChoiceError("instrument for the actuator coupling", tool, ["400006", "420006"])
-    return np.array([
-        [-1.5632, 0.0, 0.0, 0.0],
-        [0.0, 1.0186, 0.0, 0.0],
-        [0.0, -0.8306, 0.6089, 0.6089],
-        [0.0, 0.0, -1.2177, 1.2177],
-    ])
+    from psm_model.description.instruments import get_instrument
+
+    return np.array(get_instrument(tool).coupling, dtype=float)
 
 
 def axis_gravity(model, q, joint: str = COUNTERBALANCE_JOINT) -> np.ndarray:
