@@ -6,7 +6,8 @@ Formats (header row first, one sample per row, SI units, comma-separated):
   ``qx,qy,qz,qw`` the tip orientation quaternion (scalar last).
 - **joints** (``psm-ik`` output, ``psm-id`` / ``psm-view`` input): ``t`` then
   ``yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw`` and optionally ``jaw`` [rad, m], and
-  optionally ``<joint>_vel`` / ``<joint>_acc`` rate columns.
+  optionally ``<joint>_vel`` / ``<joint>_acc`` rate columns; ``<joint>_effort`` columns (a
+  measured joint log, docs/identification.md) are accepted and ignored.
 - **efforts** (``psm-id`` output): ``t`` then the joint columns, [N m] (insertion [N]).
 
 Written files use ``%.17g`` (round-trips every double) and are written to a temporary file in
@@ -178,7 +179,8 @@ def read_joint_trajectory(path: str | os.PathLike) -> JointTrajectory:
         InputFileError: any malformed input, or t not strictly increasing.
     """
     rates = [f"{j}_{kind}" for kind in ("vel", "acc") for j in PSM_JOINTS]
-    table = read_table(path, ("t",) + ARM_JOINTS, ("jaw",) + tuple(rates))
+    efforts = [f"{j}_effort" for j in PSM_JOINTS]  # a measured joint log's efforts: read past, unused
+    table = read_table(path, ("t",) + ARM_JOINTS, ("jaw",) + tuple(rates) + tuple(efforts))
     check_increasing_time(table)
     has_jaw = "jaw" in table.columns
     count = len(table)

@@ -131,3 +131,24 @@ def test_the_identification_page_examples_run(capsys):
         source = re.sub(rf"^{indent}", "", body, flags=re.MULTILINE)
         exec(compile(source, f"docs/identification.md (python block {number})", "exec"), {"__name__": "example"})
     assert "actuation share" in capsys.readouterr().out
+
+
+def test_psm_id_reads_a_measured_log_with_effort_columns(fitted, tmp_path, capsys):
+    _, log, _, out = fitted
+    if not out.exists():
+        assert main(["fit", str(log), "-o", str(out)]) == 0
+    efforts = tmp_path / "e.csv"
+    assert psm_id([str(log), "--params", str(out), "-o", str(efforts)]) == 0, capsys.readouterr().err
+    assert read_table(efforts, ["t", *PSM_JOINTS]).header == ["t", *PSM_JOINTS]
+
+
+def test_unconstrained_fit_writes_a_set_only_if_it_is_physical(fitted, tmp_path, capsys):
+    _, log, _, _ = fitted
+    out = tmp_path / "wls.yaml"
+    code = main(["fit", str(log), "-o", str(out), "--unconstrained", "--smoothing", "default"])
+    captured = capsys.readouterr()
+    if code == 0:
+        load_parameter_set(out)  # physical, so it loads
+    else:
+        assert code == 1 and "nothing written" in captured.err and not out.exists()
+    assert "train log.csv" in captured.out
