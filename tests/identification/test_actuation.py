@@ -116,3 +116,20 @@ def test_dahl_terms_need_the_times():
     t = np.arange(5) * 0.01
     v = np.ones((5, 7))
     assert_close(model.effort(q, v, a, t=t)[:, 3], 0.01, atol=1e-15, what="steady sliding: dahl * 1")
+
+
+def test_a_counterbalance_of_the_inserted_mass_cancels_the_insertion_gravity(rng):
+    from psm_model import load_model
+    from psm_model.description.params import load_parameter_set
+
+    psm = load_model("full")
+    links = load_parameter_set("rbe501").links
+    carried = sum(links[name].mass for name in ("insertion_link", "roll_link", "wrist_pitch_link",
+                                                "wrist_yaw_link", "jaw_link"))
+    model = ActuationModel(coefficients={"joint.insertion.counterbalance": carried})
+    q = psm.random_configuration(rng, 20)
+    rest = np.zeros_like(q)
+    gravity = np.asarray(psm.gravity_torque(q))
+    total = gravity + model.model_effort(psm, q, rest, rest)
+    assert np.max(np.abs(gravity[:, 2])) > 1.0, "the test needs configurations where insertion carries weight"
+    assert_close(total[:, 2], 0.0, atol=1e-12, what="insertion gravity + counterbalance")

@@ -129,7 +129,7 @@ def test_the_identification_page_examples_run(capsys):
     assert blocks, "docs/identification.md has no python example"
     for number, (indent, body) in enumerate(blocks, start=1):
         source = re.sub(rf"^{indent}", "", body, flags=re.MULTILINE)
-        exec(compile(source, f"docs/identification.md (python block {number})", "exec"), {"__name__": "example"})
+        exec(compile(source, f"docs/identification.md (python block {number})", "exec"), {"__name__": "example"})  # noqa: S102
     assert "actuation share" in capsys.readouterr().out
 
 
