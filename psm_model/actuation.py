@@ -20,10 +20,12 @@ actuator-to-joint position coupling (``q_wrist = A q_motor``), the motor rates a
 ``v_m = A^-1 v_wrist``, ``a_m = A^-1 a_wrist``, each motor needs::
 
     tau_m = coulomb * tanh(v_m / smoothing) + viscous * v_m + offset + armature * a_m
+            + spring * q_m + dahl * z_m
 
-and power balance gives the joint efforts ``tau_wrist = A^-T tau_m`` (so ``tau_m = A^T tau``).
+(z_m the Dahl state of the motor's rate; a motor shares the smoothing and Dahl shape of the
+joint it is named after), with ``q_m = A^-1 q_wrist``, and power balance gives the joint efforts ``tau_wrist = A^-T tau_m`` (so ``tau_m = A^T tau``).
 The wrist joints have no joint-side offset (it would duplicate the motor offsets) and the
-spring acts on roll and the wrist joints only.
+joint-side spring acts on roll and the wrist joints only.
 
 insertion counterbalance: the measured insertion effort of a dVRK PSM carries almost none of
 the weight of the instrument and carriage (the arm balances it), so the insertion joint has one
@@ -33,7 +35,9 @@ gravity effort along the insertion axis::
     tau_insertion += counterbalance * (g . z_insertion)
 
 with ``z_insertion`` the insertion axis in the world frame and g the gravity vector
-(:func:`axis_gravity` computes ``g . z`` from a model's kinematics). Units: N m (insertion N); coulomb and offset in
+(:func:`axis_gravity` computes ``g . z`` from a model's kinematics).
+
+Units: N m (insertion N); coulomb and offset in
 N m, viscous N m s/rad, armature kg m^2 (insertion: N, N s/m, kg), spring N m/rad, dahl N m;
 smoothing in the joint's rate unit, dahl_shape in 1/rad (insertion 1/m).
 """
@@ -58,7 +62,7 @@ SPRING_JOINTS: tuple[str, ...] = ("roll", "wrist_pitch", "wrist_yaw", "jaw")
 #: Joint-side terms, in column order.
 JOINT_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature", "spring", "dahl")
 #: Motor-side terms, in column order.
-MOTOR_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature", "spring")
+MOTOR_TERMS: tuple[str, ...] = ("coulomb", "viscous", "offset", "armature", "spring", "dahl")
 #: The joint with the gravity counterbalance term, and the term's name.
 COUNTERBALANCE_JOINT = "insertion"
 #: Terms that must be non-negative in a physical model.
@@ -290,15 +294,21 @@ class ActuationModel:
             v_motor = vb[:, wrist] @ inverse.T
             a_motor = ab[:, wrist] @ inverse.T
             to_joint = inverse.T  # tau_wrist = A^-T tau_motor
-        dahl = [t_.name for t_ in terms if t_.term == "dahl"]
+            if t is not None and any(t_.term == "dahl" and t_.side == "motor" for t_ in terms):
+                z_motor = dahl_state(np.atleast_1d(np.asarray(t, dtype=float)), v_motor,
+                                     [self.dahl_shape[j] for j in WRIST_JOINTS])
+        dahl = [t_.name for t_ in terms if t_.term == "dahl" and t_.side == "joint"]
         if dahl and t is not None:
             index = [self.joint_names.index(j) for j in dahl]
             z = dahl_state(np.atleast_1d(np.asarray(t, dtype=float)), vb[:, index],
                            [self.dahl_shape[j] for j in dahl])
         for column, term in enumerate(terms):
             if term.term == "dahl":
-                if t is not None:
+                if t is not None and term.side == "joint":
                     out[:, self.joint_names.index(term.name), column] = z[:, dahl.index(term.name)]
+                elif t is not None:
+                    m = WRIST_JOINTS.index(term.name)
+                    out[:, wrist, column] = z_motor[:, m][:, None] * to_joint[:, m][None, :]
                 continue
             if term.term == "counterbalance":
                 if gravity_along_axis is not None:

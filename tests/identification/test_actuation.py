@@ -46,17 +46,19 @@ def test_motor_side_terms_balance_power(rng):
     values[motor] = rng.uniform(0.1, 1.0, size=len(motor))
     model = base.with_vector(values)
     q, v, a = rng.normal(size=(3, 8, 7))
-    tau = model.effort(q, v, a)
+    t = 0.01 * np.arange(8)
+    tau = model.effort(q, v, a, t=t)
     wrist = [PSM_JOINTS.index(j) for j in WRIST_JOINTS]
     A = model.coupling
     v_motor = v[:, wrist] @ np.linalg.inv(A).T
     a_motor = a[:, wrist] @ np.linalg.inv(A).T
     q_motor = q[:, wrist] @ np.linalg.inv(A).T
-    c = {t.label: x for t, x in zip(model.terms, values)}
+    c = {term.label: x for term, x in zip(model.terms, values)}
+    z_motor = dahl_state(t, v_motor, [model.dahl_shape[m] for m in WRIST_JOINTS])
     tau_motor = np.column_stack([
         c[f"motor.{m}.coulomb"] * np.tanh(v_motor[:, k] / model.smoothing[m]) + c[f"motor.{m}.viscous"] * v_motor[:, k]
         + c[f"motor.{m}.offset"] + c[f"motor.{m}.armature"] * a_motor[:, k] + c[f"motor.{m}.spring"] * q_motor[:, k]
-        for k, m in enumerate(WRIST_JOINTS)])
+        + c[f"motor.{m}.dahl"] * z_motor[:, k] for k, m in enumerate(WRIST_JOINTS)])
     assert_close(tau[:, wrist] @ A, tau_motor, atol=1e-14, what="A^T tau_joint = tau_motor")
     assert_close(np.sum(tau[:, wrist] * v[:, wrist], axis=1), np.sum(tau_motor * v_motor, axis=1), atol=1e-12,
                  what="power")
