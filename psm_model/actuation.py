@@ -375,7 +375,8 @@ class ActuationModel:
     # ------------------------------------------------------------------ export
     def to_dict(self) -> dict:
         """The ``actuation:`` section of a parameter set (plain floats, YAML-ready)."""
-        joints, motors = {}, {}
+        joints: dict[str, dict[str, float]] = {}
+        motors: dict[str, dict[str, float]] = {}
         for term in self.terms:
             target = joints if term.side == "joint" else motors
             target.setdefault(term.name, {})[term.term] = float(self.coefficients.get(term.label, 0.0))

@@ -128,7 +128,7 @@ def plot_prediction(path: Path, processed, predicted: np.ndarray, coupling, titl
         if k == 0:
             axes.set_title(title, fontsize="medium")
             axes.legend(fontsize="small", loc="upper right")
-    first.figure.axes[-1].set_xlabel("t [s]")
+    figure.axes[-1].set_xlabel("t [s]")
     write_bytes_atomically(path, figure_png(figure, dpi=90))
 
 

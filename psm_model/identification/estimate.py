@@ -61,12 +61,15 @@ class Bounds:
         scales: link -> (mass scale M [kg], length scale L [m]).
         eps: smallest eigenvalue of each link's scaled pseudo-inertia D J D,
             D = diag(1/L, 1/L, 1/L, 1) / sqrt(M) (dimensionless).
+        ellipsoids: link -> (centre, semi-axes) [m, link frame] of an ellipsoid that holds the
+            link's mass (Wensing, Kim and Slotine 2017: ``tr(Q J) >= 0``, linear in J), or None.
     """
 
     mass: dict[str, tuple[float, float]]
     non_negative: np.ndarray
     scales: dict[str, tuple[float, float]]
     eps: float = 1e-6
+    ellipsoids: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]] | None = None
 
 
 @dataclass
@@ -227,6 +230,12 @@ def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bound
         D = np.diag([1.0 / length] * 3 + [1.0]) / np.sqrt(mass_scale)
         J = sum(block[k] * (D @ basis[k] @ D) for k in range(10))
         constraints.append((J + J.T) / 2 - bounds.eps * np.eye(4) >> 0)
+        if bounds.ellipsoids and link in bounds.ellipsoids:
+            centre, semi = (np.asarray(x, dtype=float) for x in bounds.ellipsoids[link])
+            P = np.diag(1.0 / semi**2)
+            Q = np.block([[-P, (P @ centre)[:, None]], [(P @ centre)[None, :], np.array([[1.0 - centre @ P @ centre]])]])
+            # the mass lies in the ellipsoid: integral of 1 - (x - c)^T P (x - c) dm = tr(Q J) >= 0
+            constraints.append(sum(block[k] * float(np.trace(Q @ basis[k])) for k in range(10)) / mass_scale >= 0)
         low, high = bounds.mass[link]
         constraints += [block[0] >= low, block[0] <= high]
     if len(bounds.non_negative):

@@ -6,8 +6,9 @@ by weighted least squares and then (``consistent=True``, the default) by the phy
 consistent semidefinite program, and returns an :class:`Identification` that can be
 evaluated on other logs and exported as a parameter set (:mod:`psm_model.identification.export`).
 
-The prior (what the data cannot see is pulled toward it) is the ``rbe501`` set's centres of
-mass and inertia shapes scaled to plausible masses: the Si arm's gravity-compensation masses
+The prior (what the data cannot see is pulled toward it) is the ``rbe501`` set's rotational
+inertia shapes scaled to plausible masses, with each centre of mass at the centre of the
+link's :data:`ELLIPSOIDS` entry; the masses are the Si arm's gravity-compensation masses
 of sawIntuitiveResearchKit's ``PSM_Si_physical.json`` for yaw (0.994 kg), the parallelogram
 (1.005 + 2.060 + 2.041 kg) and insertion (0.637 kg), and small instrument parts (0.1 kg for the
 shaft, 0.01 kg for each wrist part); the actuation terms' prior is zero.
@@ -42,7 +43,7 @@ from psm_model.identification.metric import (
     metric_matrix,
     preprocess,
 )
-from psm_model.identification.regressor import Regressor, parameter_set_vector
+from psm_model.identification.regressor import Regressor, standard_parameters
 
 logger = logging.getLogger(__name__)
 
@@ -61,17 +62,35 @@ LENGTH_SCALE: dict[str, float] = {
     "yaw_link": 0.1, "pitch_link": 0.1, "insertion_link": 0.1, "roll_link": 0.1,
     "wrist_pitch_link": 0.01, "wrist_yaw_link": 0.01, "jaw_link": 0.01,
 }
+#: Where each link's mass may lie (centre, semi-axes) [m] in its link frame (the DH frames;
+#: pitch_link's is the pitch frame in both variants, the full one splitting it): generous
+#: ellipsoids around the link's hardware (docs/model.md's frames): the yaw link up to the
+#: parallelogram pivot (0.52 m up the yaw axis), the parallelogram within 0.45 m of its middle,
+#: the instrument's housing and carriage, the shaft (0.416 m long, behind the wrist), the wrist
+#: parts within 2 cm of their axes.
+ELLIPSOIDS: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]] = {
+    "yaw_link": ((0.0, 0.0, 0.3), (0.25, 0.25, 0.45)),
+    "pitch_link": ((0.26, 0.2, 0.0), (0.45, 0.45, 0.2)),
+    "insertion_link": ((0.0, 0.0, 0.1), (0.15, 0.15, 0.3)),
+    "roll_link": ((0.0, 0.0, -0.21), (0.04, 0.04, 0.26)),
+    "wrist_pitch_link": ((0.0, 0.0, 0.0), (0.02, 0.02, 0.02)),
+    "wrist_yaw_link": ((0.0, 0.0, 0.0), (0.02, 0.02, 0.02)),
+    "jaw_link": ((0.0, 0.01, 0.0), (0.02, 0.02, 0.02)),
+}
 #: Number of generic random states used to find the base parameters.
 BASE_SAMPLES = 300
 
 
 def prior_parameters() -> np.ndarray:
-    """theta_0 of the 70 inertial parameters (see the module docstring)."""
+    """theta_0 of the 70 inertial parameters (see the module docstring): per link the prior
+    mass, the centre of its :data:`ELLIPSOIDS` entry as centre of mass, and rbe501's rotational
+    inertia scaled by the mass ratio."""
     shapes = load_parameter_set("rbe501")
-    theta = parameter_set_vector(shapes)
-    for index, link in enumerate(PARAMETER_LINKS):
-        theta[10 * index:10 * index + 10] *= PRIOR_MASS[link] / shapes.links[link].mass
-    return theta
+    blocks = []
+    for link in PARAMETER_LINKS:
+        ratio = PRIOR_MASS[link] / shapes.links[link].mass
+        blocks.append(standard_parameters(PRIOR_MASS[link], ELLIPSOIDS[link][0], ratio * shapes.links[link].inertia))
+    return np.concatenate(blocks)
 
 
 def parameter_scales(actuation: ActuationModel, effort_rms: np.ndarray) -> np.ndarray:
@@ -170,14 +189,14 @@ def select_smoothing(processed, model: str = "simplified", tool: str = "400006",
     return chosen
 
 
-def identify(logs, model: str = "full", tool: str = "400006", consistent: bool = True,
+def identify(logs, model: str = "simplified", tool: str = "400006", consistent: bool = True,
              ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = None,
              gravity=None, progress=None, dahl_shape: dict | None = None) -> Identification:
     """Fit the PSM's rigid-body and actuation parameters to joint logs.
 
     Args:
         logs: :class:`JointLog` or :class:`ProcessedLog` objects (raw logs are preprocessed).
-        model: ``"full"`` or ``"simplified"``: the variant whose dynamics are fitted.
+        model: ``"simplified"`` (default) or ``"full"``: the variant whose dynamics are fitted.
         tool: the instrument (its coupling maps the wrist motors).
         consistent: solve the physically consistent program after the least squares.
         ridge: weight of the pull toward the prior.
@@ -233,7 +252,10 @@ def identify(logs, model: str = "full", tool: str = "400006", consistent: bool =
         say("consistent fit (semidefinite program)")
         non_negative = regressor.n_inertial + non_negative_indices(actuation.labels)
         scales = {link: (PRIOR_MASS[link], LENGTH_SCALE[link]) for link in PARAMETER_LINKS}
-        bounds = Bounds(mass=MASS_BOUNDS, non_negative=non_negative, scales=scales)
+        # in the full variant pitch_link's parameters describe five bodies at other places
+        # (the xacro's split), so its ellipsoid in the pitch frame does not apply there
+        ellipsoids = {k: v for k, v in ELLIPSOIDS.items() if model == "simplified" or k != "pitch_link"}
+        bounds = Bounds(mass=MASS_BOUNDS, non_negative=non_negative, scales=scales, ellipsoids=ellipsoids)
         estimate = consistent_fit(data, prior, scale, bounds, wls.weights, ridge=ridge, base=base)
     fitted = actuation.with_vector(estimate.theta[regressor.n_inertial:])
     result = Identification(regressor=regressor, base=base, estimate=estimate, wls=wls, actuation=fitted,

@@ -26,78 +26,78 @@ identification:
     train:
     - log: wpi_psm_excitation1_2018.csv
       samples: 5599
-      relative: {yaw: 0.0169, pitch: 0.0972, insertion: 0.1135, roll: 0.0518, wrist_motor_1: 0.088, wrist_motor_2: 0.0842,
-        wrist_motor_3: 0.0588}
-      window_relative: {yaw: 0.0176, pitch: 0.1077, insertion: 0.1113, roll: 0.0559, wrist_motor_1: 0.0927, wrist_motor_2: 0.0884,
-        wrist_motor_3: 0.071}
-      rms: {yaw: 0.0156, pitch: 0.0649, insertion: 0.1087, roll: 0.0003, wrist_motor_1: 0.0026, wrist_motor_2: 0.002,
+      relative: {yaw: 0.0177, pitch: 0.0983, insertion: 0.115, roll: 0.0515, wrist_motor_1: 0.0804, wrist_motor_2: 0.082,
+        wrist_motor_3: 0.0605}
+      window_relative: {yaw: 0.0185, pitch: 0.1074, insertion: 0.1125, roll: 0.0592, wrist_motor_1: 0.0867, wrist_motor_2: 0.0872,
+        wrist_motor_3: 0.0738}
+      rms: {yaw: 0.0163, pitch: 0.0656, insertion: 0.1102, roll: 0.0003, wrist_motor_1: 0.0023, wrist_motor_2: 0.002,
         wrist_motor_3: 0.0013}
     validation:
     - log: wpi_psm_excitation1_2019.csv
       samples: 5599
-      relative: {yaw: 0.0195, pitch: 0.1356, insertion: 0.1025, roll: 0.2125, wrist_motor_1: 0.2263, wrist_motor_2: 0.3093,
-        wrist_motor_3: 0.2707}
-      window_relative: {yaw: 0.0197, pitch: 0.1583, insertion: 0.0951, roll: 0.1991, wrist_motor_1: 0.238, wrist_motor_2: 0.3118,
-        wrist_motor_3: 0.2941}
-      rms: {yaw: 0.018, pitch: 0.0917, insertion: 0.0971, roll: 0.0016, wrist_motor_1: 0.0074, wrist_motor_2: 0.0092,
+      relative: {yaw: 0.02, pitch: 0.1373, insertion: 0.1038, roll: 0.2119, wrist_motor_1: 0.2193, wrist_motor_2: 0.3092,
+        wrist_motor_3: 0.2708}
+      window_relative: {yaw: 0.0205, pitch: 0.1585, insertion: 0.0963, roll: 0.1974, wrist_motor_1: 0.2309, wrist_motor_2: 0.3122,
+        wrist_motor_3: 0.2943}
+      rms: {yaw: 0.0185, pitch: 0.0928, insertion: 0.0983, roll: 0.0015, wrist_motor_1: 0.0072, wrist_motor_2: 0.0092,
         wrist_motor_3: 0.0075}
 links:
   yaw_link:
-    mass: 4.99999173
-    com: [0.00271357459, 0.01528804961, 4.042499865e-20]
-    inertia: {ixx: 2.542070404e-05, iyy: 2.542048176e-05, izz: 2.267097606e-08, ixy: -4.011598586e-11, ixz: 3.123745005e-22,
-      iyz: -1.620368658e-22}
+    mass: 1.096842107
+    com: [0.008997209141, -0.0002915567818, 0.2675041638]
+    inertia: {ixx: 0.01142612232, iyy: 0.01146137698, izz: 3.536642217e-05, ixy: 1.146589732e-06, ixz: 0.0006350130604,
+      iyz: -2.063074259e-05}
   pitch_link:
-    mass: 7.999994547
-    com: [0.002313126718, -0.01687729553, -0.02035731703]
-    inertia: {ixx: 0.1356650353, iyy: 0.04025224575, izz: 0.1300642044, ixy: -0.04236906998, ixz: 0.002762502242,
-      iyz: -0.007570197499}
+    mass: 5.106038927
+    com: [0.005057195853, -0.02527524492, -0.01604330405]
+    inertia: {ixx: 0.1749439516, iyy: 0.04513018456, izz: 0.1650372941, ixy: -0.04514218862, ixz: 0.00301449001,
+      iyz: -0.01011041277}
   insertion_link:
-    mass: 0.1710792114
-    com: [-0.1194126415, -0.03792253213, -0.2870519796]
-    inertia: {ixx: 0.01393097773, iyy: 0.01552786935, izz: 0.002005373353, ixy: -0.0006028952007, ixz: 0.004972058332,
-      iyz: 0.001665854676}
+    mass: 0.241457601
+    com: [-0.09842819446, -0.04116364441, -0.1108776649]
+    inertia: {ixx: 2.167122437e-08, iyy: 2.676012614e-08, izz: 1.999220412e-08, ixy: -2.579386346e-09, ixz: -6.947725767e-09,
+      iyz: -2.905596799e-09}
   roll_link:
-    mass: 0.007045500183
-    com: [-0.005437036835, 0.001239444922, -0.7174087295]
-    inertia: {ixx: 0.003057405903, iyy: 0.003057409987, izz: 8.99041411e-07, ixy: 4.485162606e-07, ixz: 3.711191121e-05,
-      iyz: -3.694372996e-05}
+    mass: 0.009457451177
+    com: [0.01000203188, -0.009609328177, -0.44833074]
+    inertia: {ixx: 1.997639077e-05, iyy: 1.98504696e-05, izz: 1.279485394e-07, ixy: -7.062631542e-10, ixz: -8.534789595e-09,
+      iyz: -1.580590929e-06}
   wrist_pitch_link:
-    mass: 0.005593347667
-    com: [-0.01184960172, 0.01623194957, 0.01969366854]
-    inertia: {ixx: 1.676066806e-06, iyy: 0.0003356702236, izz: 0.0003357440399, ixy: 1.711693974e-05, ixz: -1.637895877e-05,
-      iyz: 8.372124743e-07}
+    mass: 0.009704509888
+    com: [-0.01667885928, -0.00241818934, 0.0107688098]
+    inertia: {ixx: 3.281315204e-12, iyy: 6.068955764e-12, izz: 4.986996125e-12, ixy: -3.694179693e-13, ixz: 1.77792494e-12,
+      iyz: 2.904762062e-13}
   wrist_yaw_link:
-    mass: 0.001780601098
-    com: [-0.04967204729, -0.06046556808, 0.05433785584]
-    inertia: {ixx: 7.141128244e-11, iyy: 6.314167468e-11, izz: 7.094325416e-11, ixy: -3.086105082e-11, ixz: 2.804304841e-11,
-      iyz: 3.432163239e-11}
+    mass: 0.00482867356
+    com: [-0.002084370706, -0.01929685779, 0.004825469555]
+    inertia: {ixx: 6.081560637e-12, iyy: 2.501362118e-12, izz: 6.036738072e-12, ixy: -4.806693642e-13, ixz: 1.442830599e-13,
+      iyz: 9.715103839e-13}
   jaw_link:
-    mass: 0.004211110992
-    com: [0.01900643086, 0.03504313295, -0.02115162924]
-    inertia: {ixx: 1.488298164e-05, iyy: 2.863107553e-06, izz: 1.20228798e-05, ixy: -1.342035782e-07, ixz: 6.547832221e-08,
-      iyz: 5.865186151e-06}
+    mass: 0.005713656399
+    com: [0.008898424877, 0.02069734589, -0.01368650594]
+    inertia: {ixx: 6.779850837e-08, iyy: 4.192374259e-08, izz: 1.08132306e-07, ixy: 5.249038346e-08, ixz: -5.706268201e-09,
+      iyz: 7.287568793e-09}
 actuation:
   tool: '400006'
   joints:
-    yaw: {coulomb: 0.0954427383, viscous: 2.221893255e-09, offset: -0.8838749376, armature: 1.034986799e-09, dahl: 0.07391656549,
+    yaw: {coulomb: 0.09542303837, viscous: 5.534167028e-10, offset: -0.8690347163, armature: 8.654127985e-09, dahl: 0.07179922537,
       smoothing: 0.32, dahl_shape: 20.0}
-    pitch: {coulomb: 0.1965887375, viscous: 7.076999795e-11, offset: -0.08521715456, armature: 0.0, dahl: 0.1396442551,
+    pitch: {coulomb: 0.1978532754, viscous: 1.660207112e-10, offset: -0.1253012648, armature: 7.669904382e-09, dahl: 0.1402747196,
       smoothing: 0.64, dahl_shape: 20.0}
-    insertion: {coulomb: 0.3914120433, viscous: 0.4110709945, offset: 0.03815859571, armature: 0.5616590865, dahl: 0.2138682483,
-      counterbalance: 0.1747756771, smoothing: 0.04, dahl_shape: 400.0}
-    roll: {coulomb: 0.002154881047, viscous: 0.0004435169379, offset: -0.005028315813, armature: 0.0, spring: 0.001792364275,
-      dahl: 0.001577478849, smoothing: 0.2, dahl_shape: 20.0}
-    wrist_pitch: {coulomb: 8.139357461e-09, viscous: 0.001642157014, armature: 6.658140595e-06, spring: 0.002133541365,
-      dahl: 0.01187512143, smoothing: 0.1, dahl_shape: 20.0}
-    wrist_yaw: {coulomb: 0.0009410598351, viscous: 0.003836007679, armature: 7.641419918e-05, spring: 0.0006023789078,
-      dahl: 0.002314096649, smoothing: 0.1, dahl_shape: 20.0}
-    jaw: {coulomb: 0.00100772705, viscous: 0.003587586311, armature: 0.0, spring: 0.0006403898565, dahl: 0.001269185958,
+    insertion: {coulomb: 0.386715449, viscous: 0.3759459963, offset: 0.08470726007, armature: 0.4647582193, dahl: 0.2220449995,
+      counterbalance: 0.2517424065, smoothing: 0.04, dahl_shape: 400.0}
+    roll: {coulomb: 0.002128050455, viscous: 0.0004276929724, offset: -0.005021183971, armature: 0.0, spring: 0.001647363058,
+      dahl: 0.001437282959, smoothing: 0.2, dahl_shape: 20.0}
+    wrist_pitch: {coulomb: 1.831668758e-09, viscous: 0.001607957002, armature: 0.0001789812389, spring: 0.002576562199,
+      dahl: 0.01184121683, smoothing: 0.1, dahl_shape: 20.0}
+    wrist_yaw: {coulomb: 0.0008583539845, viscous: 0.003701693977, armature: 5.829968499e-12, spring: -0.0004602326155,
+      dahl: 0.002338775814, smoothing: 0.1, dahl_shape: 20.0}
+    jaw: {coulomb: 0.001011751732, viscous: 0.003551054917, armature: 0.0, spring: 0.0006329337889, dahl: 0.001326950974,
       smoothing: 0.4, dahl_shape: 20.0}
   motors:
-    wrist_pitch: {coulomb: 0.004958559564, viscous: 0.001557037049, offset: 0.02273493832, armature: 6.907968797e-06,
-      spring: 0.002056334318, dahl: 8.548690519e-10, smoothing: 0.1}
-    wrist_yaw: {coulomb: 0.004970906436, viscous: 0.001779998947, offset: -0.01493262434, armature: 0.0002581187062,
-      spring: 0.005235924991, dahl: 0.00768699613, smoothing: 0.1}
-    jaw: {coulomb: 0.006475093751, viscous: 0.001696809775, offset: -0.005545155682, armature: 5.213714285e-05,
-      spring: 0.0001229997563, dahl: 0.009807150169, smoothing: 0.4}
+    wrist_pitch: {coulomb: 0.005133131672, viscous: 0.001549896196, offset: 0.02366527567, armature: 0.0001735979372,
+      spring: 0.002483323437, dahl: 1.82300254e-10, smoothing: 0.1}
+    wrist_yaw: {coulomb: 0.004951167387, viscous: 0.001930250787, offset: -0.01445177325, armature: 0.0002972188043,
+      spring: 0.005684454872, dahl: 0.007674972087, smoothing: 0.1}
+    jaw: {coulomb: 0.006427797268, viscous: 0.001661690121, offset: -0.005476705408, armature: 0.0001591598247,
+      spring: 0.001130733464, dahl: 0.009995097387, smoothing: 0.4}
