@@ -1,20 +1,180 @@
-"""Atomic file writes: a temporary file in the target folder, then a rename.
+"""File-system mechanics of the input and output policy: bounded reads, safe all-or-nothing writes.
 
-A reader (or a failed run) never sees a partial file. The new file gets the permissions of
-the file it replaces, or those of an ordinarily created file (``tempfile.mkstemp`` alone would
-leave it readable by its owner only).
+Outputs. A path is written according to what is there now:
+
+- nothing (a new file) or a regular file: the bytes go to a temporary file in the same folder,
+  which is renamed over the path once complete, so a reader or a failed run never sees a
+  partial file. The new file keeps the permissions of the file it replaces (else those of an
+  ordinarily created file). A regular file without any write permission bit is refused, even
+  when running as root (who could otherwise write anything).
+- a symbolic link: followed; the file it points to is replaced, never the link. A link to a
+  missing file and a link loop are refused.
+- a character device (``/dev/null``, a terminal) or a FIFO: written to as a stream, never
+  replaced. A FIFO nobody reads from is refused rather than waited on.
+- anything else (a directory, a socket, a block device): refused.
+
+:class:`OutputSet` stages several outputs and commits them together, or none: every regular
+file is written to its temporary file first; only when all of them are written are the
+streams written and the temporary files renamed. An exception (including the
+KeyboardInterrupt the commands raise on SIGINT, SIGTERM and SIGHUP) removes every temporary
+file.
+
+Inputs. :func:`open_input` accepts a regular file, a FIFO or pipe (``<(cmd)``), or ``-`` for
+stdin, and refuses other files (``/dev/zero``, a directory, a socket); every read is bounded by
+a byte count, so no input can make a command read without end.
 """
 
 from __future__ import annotations
 
 import errno
+import fcntl
+import io
 import os
 import stat
+import sys
 import tempfile
 from pathlib import Path
 
+from psm_model.errors import InputFileError
 
-def _file_mode(path: Path) -> int:
+#: Largest input file read by the commands (CSV trajectories) [bytes].
+MAX_INPUT_BYTES = 64 * 1024 * 1024
+#: Temporary files of outputs not yet committed (removed on any exception).
+_LIVE_TEMPORARIES: set[str] = set()
+
+
+def display_path(path: object) -> str:
+    """``path`` as text safe for a one-line message: control characters (newlines, escape
+    codes) and undecodable bytes are shown as ``\\n``, ``\\x1b``, ``\\udc..`` escapes."""
+    return escape_text(os.fspath(path) if isinstance(path, os.PathLike) else str(path))
+
+
+def escape_text(text: str) -> str:
+    """``text`` with every control character, line separator and lone surrogate escaped."""
+    out = []
+    for char in text:
+        code = ord(char)
+        if code < 0x20 or 0x7F <= code < 0xA0 or code in (0x2028, 0x2029) or 0xD800 <= code < 0xE000:
+            out.append(char.encode("unicode_escape", "backslashreplace").decode("ascii")
+                       if code < 0xD800 else f"\\u{code:04x}")
+        else:
+            out.append(char)
+    return "".join(out)
+
+
+def shorten(text: str, limit: int = 60) -> str:
+    """``repr(text)`` for a message, cut to about ``limit`` characters with the full length named."""
+    if len(text) <= limit:
+        return escape_text(repr(text))
+    return escape_text(repr(text[:limit])) + f"... ({len(text):,} characters)"
+
+
+def _refuse(path, option: str | None, reason: str, code: int = errno.EINVAL) -> OSError:
+    """An OSError naming ``path`` (as given) and why it cannot be written (the CLI prints
+    ``<path>: cannot write <option>: <reason>``)."""
+    what = f"cannot write {option}: " if option else "cannot write: "
+    cls = {errno.ENOENT: FileNotFoundError, errno.EISDIR: IsADirectoryError, errno.ENOTDIR: NotADirectoryError,
+           errno.EACCES: PermissionError}.get(code, OSError)
+    return cls(code, what + reason, os.fspath(path))
+
+
+def _name_limit(folder: str) -> int:
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError):  # pragma: no cover - exotic file systems
+        return 255
+
+
+def output_target(path: str | os.PathLike, option: str | None = None) -> tuple[str, str]:
+    """Classify an output path under the policy of the module docstring.
+
+    Args:
+        path: the path given.
+        option: the option that named it (``"-o"``), for messages.
+
+    Returns:
+        ``(kind, target)``: kind ``"file"`` (a new or regular file, replaced through a rename
+        of ``target``, the symbolic links resolved) or ``"stream"`` (a character device or FIFO,
+        written in place).
+
+    Raises:
+        OSError: (``filename`` the path given, ``strerror`` ``"cannot write <option>: <why>"``)
+            a directory, socket, block device, read-only file, dangling link, link loop,
+            missing or unwritable folder, or a name longer than the file system allows.
+    """
+    text = os.fspath(path)
+    try:
+        link = os.lstat(text)
+    except FileNotFoundError:
+        link = None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise _refuse(path, option, "a symbolic link loop", errno.ELOOP) from None
+        if exc.errno == errno.ENAMETOOLONG:
+            raise _refuse(path, option, "the file name is too long for the file system", errno.ENAMETOOLONG) from None
+        if exc.errno == errno.ENOTDIR:
+            raise _refuse(path, option, "a part of the path is not a folder", errno.ENOTDIR) from None
+        raise _refuse(path, option, exc.strerror or str(exc)) from None
+    if link is not None and stat.S_ISLNK(link.st_mode):
+        try:
+            info = os.stat(text)
+        except OSError as exc:
+            if exc.errno == errno.ELOOP:
+                raise _refuse(path, option, "a symbolic link loop", errno.ELOOP) from None
+            raise _refuse(path, option, "a symbolic link to a missing file", errno.ENOENT) from None
+        target = os.path.realpath(text)
+    else:
+        info = link
+        target = text
+    if info is not None:
+        mode = info.st_mode
+        if stat.S_ISDIR(mode):
+            raise _refuse(path, option, "is a directory", errno.EISDIR)
+        if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+            return "stream", target
+        if not stat.S_ISREG(mode):
+            kind = "a socket" if stat.S_ISSOCK(mode) else "a block device" if stat.S_ISBLK(mode) else "not a file"
+            raise _refuse(path, option, f"{kind}, not a regular file (only files, FIFOs and character devices "
+                                        "are written)")
+        if not (stat.S_IMODE(mode) & 0o222) or not os.access(target, os.W_OK):
+            raise _refuse(path, option, "the file is read-only (no write permission); remove it or make it "
+                                        "writable first", errno.EACCES)
+    folder = os.path.dirname(target) or "."
+    name = os.path.basename(target)
+    if not os.path.exists(folder):
+        raise _refuse(path, option, f"no such folder {display_path(folder)!r}", errno.ENOENT)
+    if not os.path.isdir(folder):
+        raise _refuse(path, option, f"{display_path(folder)!r} is not a folder", errno.ENOTDIR)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise _refuse(path, option, f"folder {display_path(folder)!r} is not writable", errno.EACCES)
+    limit = _name_limit(folder)
+    if len(os.fsencode(name)) > limit:
+        raise _refuse(path, option, f"the file name is {len(os.fsencode(name))} bytes long, more than the "
+                                    f"{limit} the file system allows", errno.ENAMETOOLONG)
+    return "file", target
+
+
+def _temporary_prefix(name: str) -> str:
+    """A temporary file name prefix short enough for any file name the file system accepts."""
+    if len(os.fsencode(name)) > 100:
+        name = name[:20] + "~"
+    return f".{name}."
+
+
+def _open_stream(target: str, option: str | None) -> int:
+    """Open a character device or FIFO for writing, without creating, truncating or waiting."""
+    try:
+        handle = os.open(target, os.O_WRONLY | os.O_NOCTTY | os.O_NONBLOCK)
+    except OSError as exc:
+        if exc.errno == errno.ENXIO:
+            raise _refuse(target, option, "a FIFO that nobody reads from", errno.ENXIO) from None
+        raise
+    flags = fcntl.fcntl(handle, fcntl.F_GETFL)
+    fcntl.fcntl(handle, fcntl.F_SETFL, flags & ~os.O_NONBLOCK)
+    return handle
+
+
+def _file_mode(path: str) -> int:
     """The permission bits for (re)writing ``path``: the existing file's, else 0o666 less the umask."""
     try:
         return stat.S_IMODE(os.stat(path).st_mode)
@@ -24,55 +184,228 @@ def _file_mode(path: Path) -> int:
         return 0o666 & ~umask
 
 
-def write_bytes_atomically(path: str | os.PathLike, payload: bytes) -> Path:
-    """Write ``payload`` to ``path`` through a temporary file in the same folder and a rename.
+def _discard(temporary: str) -> None:
+    _LIVE_TEMPORARIES.discard(temporary)
+    try:
+        os.unlink(temporary)
+    except FileNotFoundError:
+        pass
 
-    The folder must exist (it is not created). The file gets the permissions of the file it
-    replaces, or those of a newly created file (``tempfile.mkstemp`` alone would leave it
-    readable by its owner only).
+
+class OutputSet:
+    """Outputs written all together or not at all (see the module docstring).
+
+    Use as a context manager: ``add`` each output, then ``commit``; leaving the block without
+    committing (an error, an interrupt) removes every temporary file and leaves every output
+    as it was.
+
+    Example::
+
+        with OutputSet() as outputs:
+            outputs.add("a.csv", csv_bytes, "-o")
+            outputs.add("a.png", png_bytes, "--plot")
+            outputs.commit()
+    """
+
+    def __init__(self):
+        self._files: list[tuple[str, str, str]] = []  # (path given, target, temporary)
+        self._streams: list[tuple[str, str | None, bytes, str | None]] = []
+        self.committed = False
+
+    def __enter__(self) -> "OutputSet":
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        if not self.committed:
+            self.discard()
+
+    def add(self, path: str | os.PathLike, payload: bytes, option: str | None = None) -> None:
+        """Stage ``payload`` for ``path``: a file is written to its temporary file now.
+
+        Raises:
+            OSError: the path is refused by the policy (see :func:`output_target`), or the
+                write fails (``filename`` is ``path``, never the temporary file).
+        """
+        if not isinstance(payload, (bytes, bytearray, memoryview)):
+            raise TypeError(f"payload must be bytes, got {type(payload).__name__}")
+        kind, target = output_target(path, option)
+        if kind == "stream":
+            self._streams.append((os.fspath(path), target, bytes(payload), option))
+            return
+        folder = os.path.dirname(target) or "."
+        mode = _file_mode(target)
+        temporary = None
+        try:
+            handle, temporary = tempfile.mkstemp(dir=folder, prefix=_temporary_prefix(os.path.basename(target)),
+                                                 suffix=".tmp")
+            _LIVE_TEMPORARIES.add(temporary)
+            os.fchmod(handle, mode)
+            with os.fdopen(handle, "wb") as stream:
+                stream.write(payload)
+        except OSError as exc:
+            if temporary is not None:
+                _discard(temporary)
+            raise type(exc)(exc.errno, exc.strerror or str(exc), os.fspath(path)) from None
+        except BaseException:
+            if temporary is not None:
+                _discard(temporary)
+            raise
+        self._files.append((os.fspath(path), target, temporary))
+
+    def add_stdout(self, text: str) -> None:
+        """Stage ``text`` for stdout (written first at commit, before any file is renamed)."""
+        self._streams.append(("<stdout>", None, text.encode("utf-8"), None))
+
+    def commit(self) -> None:
+        """Write the streams (stdout first), then rename every temporary file over its target."""
+        try:
+            for given, target, payload, option in self._streams:
+                if target is None:
+                    sys.stdout.write(payload.decode("utf-8"))
+                    sys.stdout.flush()
+                    continue
+                try:
+                    handle = _open_stream(target, option)
+                    with os.fdopen(handle, "wb") as stream:
+                        stream.write(payload)
+                except OSError as exc:
+                    raise type(exc)(exc.errno, exc.strerror or str(exc), given) from None
+            for given, target, temporary in self._files:
+                try:
+                    os.replace(temporary, target)
+                except OSError as exc:
+                    raise type(exc)(exc.errno, exc.strerror or str(exc), given) from None
+                _LIVE_TEMPORARIES.discard(temporary)
+        finally:
+            self.discard()
+        self.committed = True
+
+    def discard(self) -> None:
+        """Remove every temporary file not yet renamed."""
+        for _, _, temporary in self._files:
+            if temporary in _LIVE_TEMPORARIES:
+                _discard(temporary)
+        self._files.clear()
+        self._streams.clear()
+
+
+def write_bytes_atomically(path: str | os.PathLike, payload: bytes, option: str | None = None) -> Path:
+    """Write ``payload`` to ``path`` under the output policy (a file atomically, a stream in place).
 
     Raises:
-        OSError: whose ``filename`` is ``path`` (never the temporary file): ``path`` is a
-            directory, its folder is missing or not a folder, or the write fails.
+        OSError: whose ``filename`` is ``path`` (never the temporary file): the path is
+            refused (a directory, a read-only file, a link loop, ...; see :func:`output_target`)
+            or the write fails.
     """
-    path = Path(path)
-    folder = path.parent
-    if path.is_dir():
-        raise IsADirectoryError(errno.EISDIR, "is a directory", str(path))
-    if not folder.is_dir():
-        reason = "not a folder" if folder.exists() else "no such folder"
-        raise FileNotFoundError(errno.ENOENT if reason == "no such folder" else errno.ENOTDIR,
-                                f"{reason} {str(folder)!r}", str(path))
-    mode = _file_mode(path)
-    temporary = None
-    try:
-        handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-        os.fchmod(handle, mode)
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(payload)
-        os.replace(temporary, path)
-    except OSError as exc:
-        if temporary is not None and os.path.exists(temporary):
-            os.unlink(temporary)
-        raise type(exc)(exc.errno, exc.strerror or str(exc), str(path)) from None
-    except BaseException:
-        if temporary is not None and os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
-    return path
+    with OutputSet() as outputs:
+        outputs.add(path, payload, option)
+        outputs.commit()
+    return Path(path)
 
 
-def write_text_atomically(path: str | os.PathLike, text: str) -> Path:
+def write_text_atomically(path: str | os.PathLike, text: str, option: str | None = None) -> Path:
     """Text twin of :func:`write_bytes_atomically` (UTF-8)."""
     if not isinstance(text, str):
         raise TypeError(f"text must be a str, got {type(text).__name__}")
-    return write_bytes_atomically(path, text.encode("utf-8"))
+    return write_bytes_atomically(path, text.encode("utf-8"), option)
 
 
 def figure_png(figure, dpi: float = 100) -> bytes:
     """A matplotlib figure rendered to PNG bytes (write them with :func:`write_bytes_atomically`)."""
-    import io
-
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=dpi)
     return buffer.getvalue()
+
+
+class _BoundedReader(io.RawIOBase):
+    """A binary stream that refuses to deliver more than ``limit`` bytes."""
+
+    def __init__(self, raw, limit: int, label: str, what: str):
+        self._raw = raw
+        self._left = limit
+        self._limit = limit
+        self._label = label
+        self._what = what
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer) -> int:
+        if self._left < 0:
+            return 0
+        view = memoryview(buffer)
+        count = self._raw.readinto(view[: min(len(view), self._left + 1)])
+        if not count:
+            return 0
+        self._left -= count
+        if self._left < 0:
+            raise InputFileError(self._label, None, f"larger than {self._limit:,} bytes, the limit for {self._what}")
+        return count
+
+    def close(self) -> None:
+        try:
+            if self._raw is not getattr(sys.stdin, "buffer", None):
+                self._raw.close()
+        finally:
+            super().close()
+
+
+def open_input(path: str | os.PathLike, what: str = "an input file", limit: int = MAX_INPUT_BYTES):
+    """Open an input for reading under the input policy, as a buffered binary stream.
+
+    Args:
+        path: a regular file, a FIFO or pipe, or ``-`` for stdin.
+        what: what the input is, for messages (``"a joints CSV"``).
+        limit: the most bytes read; more is refused.
+
+    Returns:
+        ``(stream, label)``: a binary stream (close it) and the path as shown in messages.
+
+    Raises:
+        InputFileError: missing, not a file (a directory, a device such as ``/dev/zero``, a
+            socket), a symbolic link loop, unreadable, or larger than ``limit`` (also raised
+            while reading a stream that grows past it).
+    """
+    text = os.fspath(path)
+    if text == "-":
+        label = "<stdin>"
+        stdin = getattr(sys.stdin, "buffer", None)
+        if stdin is None:
+            raise InputFileError(label, None, "stdin is closed")
+        raw = stdin
+    else:
+        label = display_path(text)
+        try:
+            info = os.stat(text)
+        except FileNotFoundError:
+            raise InputFileError(label, None, "no such file") from None
+        except OSError as exc:
+            reason = "a symbolic link loop" if exc.errno == errno.ELOOP else f"cannot read: {exc.strerror}"
+            raise InputFileError(label, None, reason) from None
+        mode = info.st_mode
+        if stat.S_ISDIR(mode):
+            raise InputFileError(label, None, f"is a directory, not {what}")
+        if not (stat.S_ISREG(mode) or stat.S_ISFIFO(mode)):
+            kind = "a character device" if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode) \
+                else "a socket" if stat.S_ISSOCK(mode) else "not a regular file"
+            raise InputFileError(label, None, f"{kind}, not {what}: give a file, a pipe or - for stdin")
+        if stat.S_ISREG(mode) and info.st_size > limit:
+            raise InputFileError(label, None, f"{info.st_size:,} bytes, larger than {limit:,}, the limit for {what}")
+        try:
+            raw = open(text, "rb", buffering=0)
+        except OSError as exc:
+            raise InputFileError(label, None, f"cannot read: {exc.strerror}") from None
+    return io.BufferedReader(_BoundedReader(raw, limit, label, what)), label
+
+
+def read_input_bytes(path: str | os.PathLike, what: str = "an input file", limit: int = MAX_INPUT_BYTES
+                     ) -> tuple[bytes, str]:
+    """The whole content of an input (see :func:`open_input`) and its label for messages."""
+    stream, label = open_input(path, what, limit)
+    with stream:
+        try:
+            return stream.read(), label
+        except InputFileError:
+            raise
+        except OSError as exc:
+            raise InputFileError(label, None, f"cannot read: {exc.strerror}") from None

@@ -9,6 +9,10 @@ Formats (header row first, one sample per row, SI units, comma-separated):
   optionally ``<joint>_vel`` / ``<joint>_acc`` rate columns.
 - **efforts** (``psm-id`` output): ``t`` then the joint columns, [N m] (insertion [N]).
 
+Inputs are bounded: at most :data:`MAX_ROWS` data rows, :data:`MAX_COLUMNS` columns and
+:data:`psm_model._files.MAX_INPUT_BYTES` bytes, read as a stream (a regular file, a pipe, or
+``-`` for stdin; never a device such as ``/dev/zero``).
+
 Written files use ``%.17g`` (round-trips every double) and are written to a temporary file in
 the target folder and renamed, so a failed run never leaves a partial file.
 """
@@ -22,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from psm_model._files import MAX_INPUT_BYTES, open_input, shorten
 from psm_model._files import write_bytes_atomically, write_text_atomically  # noqa: F401 (re-exported)
 from psm_model.errors import InputFileError
 
@@ -30,6 +35,14 @@ ARM_JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw")
 ALL_JOINTS = ARM_JOINTS + ("jaw",)
 TARGET_POSITION = ("x", "y", "z")
 TARGET_QUATERNION = ("qx", "qy", "qz", "qw")
+#: The most data rows read from a CSV file.
+MAX_ROWS = 1_000_000
+#: The most columns in a CSV file's header.
+MAX_COLUMNS = 1_000
+#: Rows parsed per block of memory.
+_CHUNK_ROWS = 4096
+#: A cell longer than this many characters is not a number (the longest double needs 24).
+_MAX_CELL = 400
 
 
 @dataclass
@@ -56,83 +69,141 @@ class Table:
         return np.column_stack([self.columns[n] for n in names]) if names else np.zeros((len(self), 0))
 
 
-def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False) -> Table:
-    """Read a numeric CSV with a header row.
-
-    Args:
-        path: the file.
-        required: columns that must be present.
-        optional: columns that may be present.
-        allow_extra: accept columns that are neither (else an error names them).
-
-    Raises:
-        InputFileError: missing or unreadable file, empty file, missing/unknown/duplicate
-            column, short or long row, non-numeric, NaN or infinite cell; names file and line
-            (and column for a bad cell).
-    """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # a leading byte-order mark is dropped
-    except FileNotFoundError:
-        raise InputFileError(path, None, "no such file") from None
-    except IsADirectoryError:
-        raise InputFileError(path, None, "is a directory, not a CSV file") from None
-    except UnicodeDecodeError:
-        raise InputFileError(path, None, "not a text file") from None
-    except OSError as exc:
-        raise InputFileError(path, None, f"cannot read: {exc.strerror}") from None
-    raw_lines = text.splitlines()
-    numbered = [(i + 1, line) for i, line in enumerate(raw_lines) if line.strip() and not line.lstrip().startswith("#")]
-    if not numbered:
-        raise InputFileError(path, None, "empty file: expected a header row and at least one data row")
-    header_line, header_text = numbered[0]
-    header = [name.strip() for name in header_text.split(",")]
+def _header_problems(path, line_no: int, header: list[str], required, optional, allow_extra: bool) -> None:
+    """Check the header in linear time (sets, one pass); raise InputFileError on a problem."""
     if any(not name for name in header):
-        raise InputFileError(path, header_line, "empty column name in the header")
-    duplicates = sorted({n for n in header if header.count(n) > 1})
-    if duplicates:
-        raise InputFileError(path, header_line, f"duplicate column {duplicates[0]!r}")
-    missing = [name for name in required if name not in header]
+        raise InputFileError(path, line_no, "empty column name in the header")
+    seen: set[str] = set()
+    for name in header:
+        if name in seen:
+            raise InputFileError(path, line_no, f"duplicate column {shorten(name)}")
+        seen.add(name)
+    missing = [name for name in required if name not in seen]
     if missing:
         try:
             float(header[0])
             hint = " (the first row must be a header)"
         except ValueError:
             hint = ""
-        raise InputFileError(path, header_line, f"missing column {missing[0]!r}; required: {','.join(required)}; "
-                             f"read header {header!r}{hint}")
+        shown = repr(header)
+        if len(shown) > 120:
+            shown = f"{shown[:100]}... ({len(header):,} columns)"
+        raise InputFileError(path, line_no, f"missing column {missing[0]!r}; required: {','.join(required)}; "
+                             f"read header {shown}{hint}")
     if not allow_extra:
         known = set(required) | set(optional)
         unknown = [name for name in header if name not in known]
         if unknown:
-            raise InputFileError(path, header_line, f"unknown column {', '.join(map(repr, unknown))}; "
+            more = f" (and {len(unknown) - 3:,} more)" if len(unknown) > 3 else ""
+            raise InputFileError(path, line_no, f"unknown column {', '.join(shorten(u, 40) for u in unknown[:3])}{more}; "
                                  f"valid: {','.join(list(required) + list(optional))}")
-    rows = numbered[1:]
-    if not rows:
-        raise InputFileError(path, header_line, "no data rows after the header")
+
+
+def _lines(stream, path):
+    """(1-based line number, text) of a binary stream, decoded as UTF-8 one line at a time.
+
+    A first-line byte-order mark is dropped; line breaks are those of ``str.splitlines``.
+
+    Raises:
+        InputFileError: a byte sequence that is not UTF-8, naming its line and column.
+    """
+    line_no = 0
+    for index, raw in enumerate(stream):
+        if index == 0 and raw.startswith(b"\xef\xbb\xbf"):
+            raw = raw[3:]
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise InputFileError(path, line_no + 1 + raw[:exc.start].count(b"\r"),
+                                 f"not UTF-8 text (byte 0x{raw[exc.start]:02x})",
+                                 exc.start - max(raw.rfind(b"\r", 0, exc.start), -1)) from None
+        for part in text.splitlines() or [""]:
+            line_no += 1
+            yield line_no, part
+
+
+def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False,
+               max_rows: int = MAX_ROWS, max_bytes: int = MAX_INPUT_BYTES) -> Table:
+    """Read a numeric CSV with a header row, streaming it (the file is never held whole).
+
+    Args:
+        path: a regular file, a pipe or FIFO, or ``-`` for stdin (see :func:`psm_model._files.open_input`).
+        required: columns that must be present.
+        optional: columns that may be present.
+        allow_extra: accept columns that are neither (else an error names them).
+        max_rows: the most data rows read (default :data:`MAX_ROWS`).
+        max_bytes: the most bytes read (default :data:`psm_model._files.MAX_INPUT_BYTES`).
+
+    Raises:
+        InputFileError: missing, unreadable or oversized file (or not a file: a device, a
+            directory), not UTF-8, empty, too many rows or columns, missing/unknown/duplicate
+            column, short or long row, non-numeric, NaN or infinite cell; names file and line
+            (and column for a bad cell). Quoted cells and headers are cut to a few dozen
+            characters.
+    """
+    stream, label = open_input(path, "a CSV file", max_bytes)
+    with stream:
+        try:
+            return _parse_table(stream, label, Path(path), required, optional, allow_extra, max_rows)
+        except InputFileError:
+            raise
+        except OSError as exc:
+            raise InputFileError(label, None, f"cannot read: {exc.strerror}") from None
+
+
+def _parse_table(stream, label: str, path: Path, required, optional, allow_extra: bool, max_rows: int) -> Table:
+    lines = (item for item in _lines(stream, label) if item[1].strip() and not item[1].lstrip().startswith("#"))
+    first = next(lines, None)
+    if first is None:
+        raise InputFileError(label, None, "empty file: expected a header row and at least one data row")
+    header_line, header_text = first
+    if header_text.count(",") >= MAX_COLUMNS:
+        raise InputFileError(label, header_line, f"{header_text.count(',') + 1:,} columns in the header, more than "
+                             f"{MAX_COLUMNS:,}")
+    header = [name.strip() for name in header_text.split(",")]
+    _header_problems(label, header_line, header, required, optional, allow_extra)
     width = len(header)
-    values = np.empty((len(rows), width))
-    for r, (line_no, line) in enumerate(rows):
+    chunks: list[np.ndarray] = []
+    chunk = np.empty((_CHUNK_ROWS, width))
+    filled = 0
+    line_numbers: list[int] = []
+    for line_no, line in lines:
+        if len(line_numbers) >= max_rows:
+            raise InputFileError(label, line_no, f"more than {max_rows:,} data rows, the limit for a CSV file")
+        count = line.count(",") + 1  # before splitting: a row of a million commas stays cheap
+        if count != width:
+            kind = "short" if count < width else "long"
+            raise InputFileError(label, line_no, f"{kind} row: {count:,} values, the header has {width}")
         cells = line.split(",")
-        if len(cells) != width:
-            kind = "short" if len(cells) < width else "long"
-            raise InputFileError(path, line_no, f"{kind} row: {len(cells)} values, the header has {width}")
         offset = 0
+        row = chunk[filled]
         for c, cell in enumerate(cells):
             column = offset + 1 + (len(cell) - len(cell.lstrip()))
             offset += len(cell) + 1
             stripped = cell.strip()
             try:
-                if "_" in stripped:  # float() accepts 1_0
+                if "_" in stripped or len(stripped) > _MAX_CELL:  # float() accepts 1_0
                     raise ValueError(stripped)
                 number = float(stripped)
             except ValueError:
-                raise InputFileError(path, line_no, f"column {header[c]!r}: not a number: {stripped!r}", column) from None
+                raise InputFileError(label, line_no, f"column {shorten(header[c], 40)}: not a number: "
+                                     f"{shorten(stripped, 40)}", column) from None
             if not math.isfinite(number):
-                raise InputFileError(path, line_no, f"column {header[c]!r}: not finite: {stripped!r}", column)
-            values[r, c] = number
+                raise InputFileError(label, line_no, f"column {shorten(header[c], 40)}: not finite: "
+                                     f"{shorten(stripped, 40)}", column)
+            row[c] = number
+        line_numbers.append(line_no)
+        filled += 1
+        if filled == _CHUNK_ROWS:
+            chunks.append(chunk)
+            chunk = np.empty((_CHUNK_ROWS, width))
+            filled = 0
+    if not line_numbers:
+        raise InputFileError(label, header_line, "no data rows after the header")
+    chunks.append(chunk[:filled])
+    values = np.concatenate(chunks) if len(chunks) > 1 else chunks[0]
     columns = {name: values[:, i].copy() for i, name in enumerate(header)}
-    return Table(path=path, header=header, columns=columns, lines=np.array([n for n, _ in rows]))
+    return Table(path=path, header=header, columns=columns, lines=np.array(line_numbers))
 
 
 def check_increasing_time(table: Table, name: str = "t") -> None:

@@ -1,25 +1,45 @@
-"""What every command shares: model options, error reporting, exit codes, output checks, progress.
+"""What every command shares: model options, error reporting, exit codes, the input and output
+policy, progress.
 
 Exit codes: 0 success; 2 bad input or options (one line on stderr, no traceback, no output
-file); 3 unreachable targets (psm-ik).
+file); 3 unreachable targets (psm-ik); 130 interrupted (SIGINT), 128 + N stopped by signal N
+(SIGTERM 143, SIGHUP 129), with every temporary file removed.
+
+The policy (mechanics in :mod:`psm_model._files`, documented in docs/cli.md):
+
+- inputs: a regular file, a pipe or FIFO, or ``-`` for stdin; nothing else (``/dev/zero``,
+  a directory); at most :data:`MAX_INPUT_BYTES`; CSVs at most :data:`MAX_ROWS` data rows and
+  :data:`MAX_COLUMNS` columns (:mod:`psm_model.io`), parameter sets at most
+  :data:`MAX_PARAMS_BYTES` (:mod:`psm_model.description.params`).
+- outputs: checked before any work (:func:`check_outputs`), then written all together or not at
+  all (:class:`OutputSet`): a regular file through a temporary file and a rename, a symbolic
+  link's target (never the link), a character device or FIFO as a stream (never replaced);
+  read-only files, link loops, directories and names the file system cannot hold refused.
+- messages: one line; file names and quoted input are escaped (no raw newline or escape code)
+  and long cells or headers cut.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
+import io
 import math
 import logging
 import os
+import signal
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from psm_model.description.params import available_parameter_sets
+from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, display_path, escape_text,  # noqa: F401
+                              output_target, shorten)
+from psm_model.description.params import MAX_PARAMS_BYTES, available_parameter_sets  # noqa: F401
 from psm_model.description.render import MODELS, TOOLS
 from psm_model.errors import InputFileError, PsmModelError, UnreachableError
+from psm_model.io import MAX_COLUMNS, MAX_ROWS  # noqa: F401
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -28,11 +48,45 @@ EXIT_UNREACHABLE = 3
 LIMIT_TOLERANCE = 1e-9
 
 
+#: The most threads a command starts (also at most 4 per CPU).
+MAX_THREADS = 64
+#: The signals a command turns into a clean stop (temporary files removed), besides SIGINT.
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
+#: The name of the command running now (for log messages), set by :func:`report_errors`.
+_PROGRAM = ["psm-model"]
+
+
 class ArgumentParser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr (exit code 2), no usage block."""
+    """An ArgumentParser whose usage errors are one line on stderr (exit code 2), no usage block.
+
+    A negative number (``-9.81``, ``-1e-3``, ``-.5``) is read as a value, never as an option.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse's own test ('^-\\d+$|^-\\d*\\.\\d+$') misses exponents such as -9.81e0.
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str):
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {escape_text(message)} (see {self.prog} --help)\n")
+
+
+class _NegativeNumber:
+    """Matches what ``float()`` reads as a negative number (argparse calls ``.match``), so that
+    ``-9.81e0`` or ``-inf`` reaches the option's type (which says what is wrong with it)."""
+
+    @staticmethod
+    def match(text: str):
+        if not text.startswith("-") or text.startswith("--") or len(text) > 400:
+            return None
+        try:
+            float(text)
+        except ValueError:
+            return None
+        return True
+
+
+_NEGATIVE_NUMBER = _NegativeNumber()
 
 
 def finite_float(text: str) -> float:
@@ -40,10 +94,47 @@ def finite_float(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        raise argparse.ArgumentTypeError(f"not a number: {shorten(text)}") from None
     if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"not finite: {text!r}")
+        raise argparse.ArgumentTypeError(f"not finite: {shorten(text)}")
     return value
+
+
+def bounded_float(low: float, high: float, unit: str = "", low_inclusive: bool = True):
+    """argparse type: a finite number in ``[low, high]`` (``(low, high]`` with ``low_inclusive=False``)."""
+
+    def parse(text: str) -> float:
+        value = finite_float(text)
+        below = value < low if low_inclusive else value <= low
+        if below or value > high:
+            left = "[" if low_inclusive else "("
+            raise argparse.ArgumentTypeError(f"must lie in {left}{low:g}, {high:g}]{unit}: {shorten(text)}")
+        return value
+
+    parse.__name__ = "number"
+    return parse
+
+
+def bounded_int(low: int, high: int):
+    """argparse type: an integer in ``[low, high]`` (digits only, at most 20 of them)."""
+
+    def parse(text: str) -> int:
+        stripped = text.strip()
+        digits = stripped[1:] if stripped[:1] in "+-" else stripped
+        if not digits.isdigit() or not digits.isascii() or len(digits) > 20:
+            raise argparse.ArgumentTypeError(f"not an integer: {shorten(text)}")
+        value = int(stripped)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be an integer from {low:,} to {high:,}: {shorten(text)}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def max_threads() -> int:
+    """The most threads a command may start: 4 per CPU, at most :data:`MAX_THREADS`."""
+    return max(1, min(MAX_THREADS, 4 * (os.cpu_count() or 1)))
 
 
 def non_negative_float(text: str) -> float:
@@ -84,10 +175,78 @@ def add_verbosity(parser: argparse.ArgumentParser) -> None:
                         help="log library messages to stderr (-v info, -vv debug)")
 
 
+class _CommandFormatter(logging.Formatter):
+    """``<command>: warning: <message>`` (the logger's name added at debug level), escaped to one line."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = super().format(record)
+        origin = f" ({record.name})" if logging.getLogger().level <= logging.DEBUG else ""
+        return f"{_PROGRAM[0]}: {record.levelname.lower()}: {escape_text(text)}{origin}"
+
+
 def configure_logging(verbose: int) -> None:
-    """Send library log messages to stderr at the chosen level (warnings always)."""
+    """Send library log messages to stderr at the chosen level (warnings always), each line
+    starting with the command's name."""
     level = logging.WARNING if verbose <= 0 else logging.INFO if verbose == 1 else logging.DEBUG
-    logging.basicConfig(level=level, format="%(name)s: %(levelname)s: %(message)s", stream=sys.stderr)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_CommandFormatter("%(message)s"))
+    logging.basicConfig(level=level, handlers=[handler])
+
+
+def warn(text: str) -> None:
+    """Print one warning line on stderr: ``<command>: warning: <text>`` (escaped)."""
+    print(f"{_PROGRAM[0]}: warning: {escape_text(text)}", file=sys.stderr)
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised by the handler of SIGTERM or SIGHUP, so that a command stops like on Ctrl-C.
+
+    Attributes:
+        signum: the signal's number.
+    """
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _stop_on_signals():
+    """Turn SIGTERM and SIGHUP into :class:`Terminated` while a command runs (main thread only)."""
+
+    def stop(signum, frame):
+        raise Terminated(signum)
+
+    previous = {}
+    try:
+        for signum in STOP_SIGNALS:
+            if signal.getsignal(signum) is signal.SIG_IGN:  # nohup: stay ignored
+                continue
+            previous[signum] = signal.signal(signum, stop)
+    except ValueError:  # not the main thread
+        pass
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+def check_stdout(what: str) -> None:
+    """Refuse, before any work, to write ``what`` to a closed stdout (``cmd >&-``).
+
+    Raises:
+        InputFileError: naming what would have gone there and how to write it to a file.
+    """
+    stream = sys.stdout
+    try:
+        usable = stream is not None and not stream.closed and os.fstat(stream.fileno()) is not None
+    except io.UnsupportedOperation:  # a stdout without a descriptor (captured in tests): usable
+        usable = True
+    except (OSError, ValueError, AttributeError):
+        usable = False
+    if not usable:
+        raise InputFileError("<stdout>", None, f"stdout is closed: nowhere to write {what}; give -o FILE")
 
 
 def report_errors(program: str):
@@ -98,29 +257,51 @@ def report_errors(program: str):
     instead.
     """
 
+    def say(text: str) -> None:
+        print(f"{program}: {escape_text(text)}", file=sys.stderr)
+
     def decorate(function):
         @functools.wraps(function)
         def wrapper(argv=None) -> int:
+            outer = _PROGRAM[0]
+            _PROGRAM[0] = program
             try:
-                with np.errstate(all="ignore"):
+                with _stop_on_signals(), np.errstate(all="ignore"):
                     return function(argv)
             except UnreachableError as exc:
-                print(f"{program}: error: {exc}", file=sys.stderr)
+                say(f"error: {exc}")
                 return EXIT_UNREACHABLE
             except PsmModelError as exc:
-                print(f"{program}: error: {exc}", file=sys.stderr)
+                say(f"error: {exc}")
                 return EXIT_BAD_INPUT
+            except BrokenPipeError:
+                # The reader of stdout went away (``| head``): stop quietly, as a killed pipe would.
+                with contextlib.suppress(OSError, ValueError, AttributeError):
+                    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+                return 128 + 13
             except OSError as exc:
-                where = f"{exc.filename}: " if exc.filename else ""
-                print(f"{program}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+                where = f"{display_path(exc.filename)}: " if exc.filename else ""
+                say(f"error: {where}{exc.strerror or exc}")
+                return EXIT_BAD_INPUT
+            except RecursionError:
+                say("error: input nested too deeply")
                 return EXIT_BAD_INPUT
             except MemoryError:
-                print(f"{program}: error: out of memory (try a smaller input, fewer samples or frames)",
-                      file=sys.stderr)
+                say("error: out of memory (try a smaller input, fewer samples or frames)")
                 return EXIT_BAD_INPUT
+            except Terminated as exc:
+                name = signal.Signals(exc.signum).name
+                say(f"stopped by {name}")
+                return 128 + exc.signum
             except KeyboardInterrupt:
-                print(f"{program}: interrupted", file=sys.stderr)
+                say("interrupted")
                 return 130
+            finally:
+                _PROGRAM[0] = outer
+                for temporary in list(_LIVE_TEMPORARIES):  # left by an interrupted write
+                    _LIVE_TEMPORARIES.discard(temporary)
+                    with contextlib.suppress(OSError):
+                        os.unlink(temporary)
 
         return wrapper
 
@@ -128,42 +309,38 @@ def report_errors(program: str):
 
 
 def check_outputs(outputs, inputs=()) -> None:
-    """Refuse output files that cannot be written, before any work is done.
+    """Refuse outputs that cannot be written, before any work is done.
 
-    Each output must be a file name (not ``-``: no file output here goes to stdout) in an
-    existing, writable folder, must not be a directory, and must differ from the other outputs
-    and from the inputs (compared as resolved paths).
+    Each output must be a file name (not ``-``: no file output here goes to stdout) that the
+    output policy accepts (:func:`psm_model._files.output_target`: a new or writable regular
+    file in an existing, writable folder, or a symbolic link to one, or a character device or
+    FIFO; a name the file system can hold), and must differ from the other outputs and from
+    the inputs (compared as resolved paths).
 
     Args:
         outputs: ``(option, path)`` pairs, e.g. ``("-o", Path("a.csv"))``; a None path is skipped.
-        inputs: ``(what, path)`` pairs of the files read; a None path is skipped.
+        inputs: ``(what, path)`` pairs of the files read; a None path (or ``-``) is skipped.
 
     Raises:
-        InputFileError: naming the output path and the reason.
+        OSError: naming the output path and the reason (see :func:`psm_model._files.output_target`).
+        InputFileError: ``-`` given, or an output that is an input or another output.
     """
-    seen: dict[Path, str] = {}
+    seen: dict[str, str] = {}
     for what, path in inputs:
-        if path is not None:
-            seen.setdefault(Path(path).resolve(), what)
+        if path is not None and os.fspath(path) != "-":
+            seen.setdefault(os.path.realpath(path), what)
     for option, path in outputs:
         if path is None:
             continue
-        path = Path(path)
-        if str(path) == "-":
+        if os.fspath(path) == "-":
             hint = "leave -o out to write to stdout" if option == "-o" else "this output cannot go to stdout"
-            raise InputFileError(path, None, f"{option} needs a file name; {hint}")
-        if path.is_dir():
-            raise InputFileError(path, None, f"cannot write {option}: is a directory")
-        folder = path.parent
-        if not folder.exists():
-            raise InputFileError(path, None, f"cannot write {option}: no such folder {str(folder)!r}")
-        if not folder.is_dir():
-            raise InputFileError(path, None, f"cannot write {option}: {str(folder)!r} is not a folder")
-        if not os.access(folder, os.W_OK | os.X_OK):
-            raise InputFileError(path, None, f"cannot write {option}: folder {str(folder)!r} is not writable")
-        resolved = path.resolve()
+            raise InputFileError("-", None, f"{option} needs a file name; {hint}")
+        kind, target = output_target(path, option)
+        if kind == "stream":  # a device or FIFO may take several outputs
+            continue
+        resolved = os.path.realpath(target)
         if resolved in seen:
-            raise InputFileError(path, None, f"{option} names the same file as {seen[resolved]}")
+            raise InputFileError(display_path(path), None, f"{option} names the same file as {seen[resolved]}")
         seen[resolved] = option
 
 

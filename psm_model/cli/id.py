@@ -17,29 +17,20 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, add_verbosity, check_outputs,
-                                   configure_logging, finite_float, first_non_finite, limits_warning,
-                                   non_negative_float, positive_float, report_errors)
-from psm_model.derivatives import JointReference
+from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
+                                   bounded_int, check_outputs, check_stdout, configure_logging, finite_float,
+                                   first_non_finite, limits_warning, max_threads, non_negative_float,
+                                   positive_float, report_errors, warn)
+from psm_model.derivatives import JointReference, complete_rates
 from psm_model.errors import DimensionError
 from psm_model.inverse_dynamics import BACKENDS, effort_profile, make_backend
-from psm_model._files import figure_png, write_bytes_atomically
-from psm_model.io import ALL_JOINTS, ARM_JOINTS, format_rows, read_joint_trajectory, write_text_atomically
+from psm_model._files import display_path, figure_png
+from psm_model.io import ALL_JOINTS, ARM_JOINTS, format_rows, read_joint_trajectory
 from psm_model.model import DEFAULT_GRAVITY, PSM_JOINTS, PsmModel
 from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
 
 PROGRAM = "psm-id"
-
-
-def _threads(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1: {text!r}")
-    return value
 
 
 
@@ -66,8 +57,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     parser.add_argument("--gravity-only", action="store_true",
                         help="write the gravity-compensation efforts g(q) = rnea(q, 0, 0) instead")
-    parser.add_argument("--threads", type=_threads, default=2, metavar="N",
-                        help="threads of the pinocchio backend (default: 2)")
+    parser.add_argument("--threads", type=bounded_int(1, max_threads()), default=min(2, max_threads()), metavar="N",
+                        help=f"threads of the pinocchio backend, 1 to {max_threads()} (4 per CPU, at most 64; "
+                             "default: 2)")
     parser.add_argument("--plot", type=Path, metavar="PNG",
                         help="plot the efforts per joint over time (and, with --simulate, the tracking errors)")
     sim = parser.add_argument_group("forward simulation")
@@ -116,7 +108,7 @@ def _envelope(t: np.ndarray, values: np.ndarray, points: int = 1500) -> tuple[np
     return t[edges[:-1]], np.maximum.reduceat(values, edges[:-1])
 
 
-def _plot(path: Path, profile, joints, results=None) -> None:
+def _plot_png(profile, joints, results=None) -> bytes:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -160,7 +152,7 @@ def _plot(path: Path, profile, joints, results=None) -> None:
         tip_axes.grid(alpha=0.3)
     else:
         figure.axes[-1].set_xlabel("t [s]")
-    write_bytes_atomically(path, figure_png(figure, dpi=100))
+    return figure_png(figure, dpi=100)
 
 
 @report_errors(PROGRAM)
@@ -177,12 +169,15 @@ def main(argv=None) -> int:
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot)],
                   [("the joints file", args.joints), ("the --params file", params_file)])
+    if args.output is None:
+        check_stdout("the efforts CSV")
 
     trajectory = read_joint_trajectory(args.joints)
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
     psm = PsmModel.from_variant(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
     backend = make_backend(args.backend, psm, threads=args.threads)
+    _check_rates(trajectory)
     profile = effort_profile(backend, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
                              gravity_only=args.gravity_only)
     joints = ALL_JOINTS if trajectory.has_jaw else ARM_JOINTS
@@ -191,7 +186,7 @@ def main(argv=None) -> int:
     warning = limits_warning(psm, trajectory.q, trajectory.t, trajectory.lines, trajectory.path,
                              "efforts computed as given")
     if warning is not None:
-        print(f"{PROGRAM}: warning: {warning}", file=sys.stderr)
+        warn(warning)
 
     results = None
     if args.simulate is not None:
@@ -215,23 +210,38 @@ def main(argv=None) -> int:
 
     messages = sys.stderr if args.output is None else sys.stdout
     text = format_rows(("t",) + joints, np.column_stack([profile.t, profile.effort[:, columns]]))
-    if args.output is None:
-        sys.stdout.write(text)
-    else:
-        write_text_atomically(args.output, text)
-    print(f"{PROGRAM}: {args.joints}: {profile.summary(joints)}", file=messages)
+    with OutputSet() as outputs:  # every output written first, then all committed together, or none
+        if args.output is None:
+            outputs.add_stdout(text)
+        else:
+            outputs.add(args.output, text.encode("utf-8"), "-o")
+        if results is not None:
+            report = _report(args, trajectory, profile, results, joints)
+            outputs.add(args.simulate, (json.dumps(report, indent=2, allow_nan=False) + "\n").encode("utf-8"),
+                        "--simulate")
+        if args.plot is not None:
+            outputs.add(args.plot, _plot_png(profile, joints, results), "--plot")
+        outputs.commit()
+    print(f"{PROGRAM}: {display_path(args.joints)}: {profile.summary(joints)}", file=messages)
     if results is not None:
-        report = _report(args, trajectory, profile, results, joints)
-        write_text_atomically(args.simulate, json.dumps(report, indent=2, allow_nan=False) + "\n")
         for result in results.values():
             print(f"{PROGRAM}: {result.summary(joints)}", file=messages)
-        print(f"{PROGRAM}: computed torque: {COMPUTED_TORQUE_LAW}; report: {args.simulate}", file=messages)
-    if args.plot is not None:
-        _plot(args.plot, profile, joints, results)
-    written = [str(p) for p in (args.output, args.simulate, args.plot) if p is not None]
+        print(f"{PROGRAM}: computed torque: {COMPUTED_TORQUE_LAW}; report: {display_path(args.simulate)}",
+              file=messages)
+    written = [display_path(p) for p in (args.output, args.simulate, args.plot) if p is not None]
     if written:
         print(f"{PROGRAM}: wrote {', '.join(written)}", file=messages)
     return 0
+
+
+def _check_rates(trajectory) -> None:
+    """Refuse velocities or accelerations that are not finite (given, or derived from extreme
+    positions or times), naming the input line of the first such sample."""
+    v, a, _ = complete_rates(trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration)
+    for what, values, given in (("velocity", v, trajectory.velocity), ("acceleration", a, trajectory.acceleration)):
+        reason = ("the input's rates are too large" if given is not None
+                  else "derived from the positions and times, which are too large or too close together")
+        first_non_finite(values, trajectory.t, trajectory.lines, trajectory.path, what, ALL_JOINTS, reason)
 
 
 def _check_step_count(t: np.ndarray, step: float) -> None:

@@ -7,7 +7,7 @@ iterative). The joints go to ``-o FILE`` (atomically) or, without ``-o``, to std
 the one-line summary goes to stdout after ``-o`` and to stderr when the CSV goes to stdout.
 
 Exit codes: 0 success; 2 bad options or input file; 3 unreachable targets. On failure no
-output file (CSV or plot) is written.
+output file (CSV or plot) is written: both are committed together or not at all.
 """
 
 from __future__ import annotations
@@ -20,18 +20,25 @@ from pathlib import Path
 import numpy as np
 
 from psm_model import trajectory
-from psm_model._files import figure_png, write_bytes_atomically
-from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, add_verbosity, check_outputs,
-                                   configure_logging, report_errors)
+from psm_model._files import figure_png
+from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
+                                   bounded_float, bounded_int, check_outputs, check_stdout, configure_logging,
+                                   finite_float, report_errors)
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
 from psm_model.ik.iterative import IterativeOptions
-from psm_model.io import ARM_JOINTS, format_rows, read_targets, write_text_atomically
+from psm_model.io import ARM_JOINTS, format_rows, read_targets
 
 PROGRAM = "psm-ik"
 #: Generated paths by name.
 PATH_NAMES = tuple(trajectory.PATHS)
 #: The largest --samples accepted for a generated path (each sample costs a few kB).
 MAX_SAMPLES = 1_000_000
+#: The shortest and longest --duration of a generated path [s].
+DURATION_RANGE = (1e-3, 1e6)
+#: The loosest and tightest --tolerance [m, rad].
+TOLERANCE_RANGE = (1e-15, 1e-3)
+#: The largest --max-iterations (per attempt; the solver also stops an attempt that stagnates).
+MAX_ITERATIONS = 10_000
 
 #: Show progress on a terminal for runs longer than this many samples.
 PROGRESS_MIN_SAMPLES = 200
@@ -60,23 +67,27 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="ignore the targets' orientations and solve for the tip position only")
     add_model_options(parser, params=False)
     path = parser.add_argument_group("generated paths (crown, circle, line)")
-    path.add_argument("--samples", type=int, metavar="N", help="number of samples (default 200)")
-    path.add_argument("--duration", type=float, metavar="S", help="duration [s] (default 10 for crown and circle, 5 for line)")
+    path.add_argument("--samples", type=bounded_int(2, MAX_SAMPLES), metavar="N",
+                      help=f"number of samples, 2 to {MAX_SAMPLES:,} (default 200)")
+    path.add_argument("--duration", type=bounded_float(*DURATION_RANGE, unit=" s"), metavar="S",
+                      help=f"duration [s], {DURATION_RANGE[0]:g} to {DURATION_RANGE[1]:g} "
+                           "(default 10 for crown and circle, 5 for line)")
     path.add_argument("--preset", choices=tuple(trajectory.CROWN_PRESETS),
                       help="crown sizes: default (a=0.04, b=0.02, c=0.10 m, inside the workspace) or report "
                            "(a=0.1, b=0.05, c=0.1 m, the report's section 5.1)")
     path.add_argument("--timing", choices=trajectory.TIMINGS,
                       help="crown and circle parameter timing: quintic (eq 19, rest to rest; default) or uniform")
     iterative = parser.add_argument_group("iterative method")
-    iterative.add_argument("--tolerance", type=float, metavar="TOL", default=1e-11,
-                           help="convergence tolerance on the position [m] and orientation [rad] error (default 1e-11)")
-    iterative.add_argument("--max-iterations", type=int, metavar="N", default=100,
-                           help="iteration cap per attempt; a sample that fails is retried from up to "
-                                f"{IterativeOptions().restarts} more seeds (default 100)")
+    iterative.add_argument("--tolerance", type=bounded_float(*TOLERANCE_RANGE), metavar="TOL", default=1e-11,
+                           help="convergence tolerance on the position [m] and orientation [rad] error, "
+                                f"{TOLERANCE_RANGE[0]:g} to {TOLERANCE_RANGE[1]:g} (default 1e-11)")
+    iterative.add_argument("--max-iterations", type=bounded_int(1, MAX_ITERATIONS), metavar="N", default=100,
+                           help=f"iteration cap per attempt, at most {MAX_ITERATIONS:,}; a sample that fails is "
+                                f"retried from up to {IterativeOptions().restarts} more seeds (default 100)")
     parser.add_argument("--plot", type=Path, metavar="PNG",
                         help="also write a PNG: target and achieved tip paths in 3-D, residual per sample and, "
                              "for the iterative method, the error over iterations")
-    parser.add_argument("--jaw", type=float, metavar="RAD",
+    parser.add_argument("--jaw", type=finite_float, metavar="RAD",
                         help="add a constant jaw column with this angle [rad] to the output")
     add_verbosity(parser)
     return parser
@@ -116,18 +127,10 @@ def main(argv=None) -> int:
     from psm_model import ik
     from psm_model.model import load_model
 
-    if not (np.isfinite(args.tolerance) and args.tolerance > 0):
-        raise DimensionError(f"--tolerance must be positive, got {args.tolerance!r}")
-    if args.max_iterations < 1:
-        raise DimensionError(f"--max-iterations must be >= 1, got {args.max_iterations}")
-    if args.jaw is not None and not np.isfinite(args.jaw):
-        raise DimensionError(f"--jaw must be finite, got {args.jaw!r}")
-    if args.samples is not None and not 2 <= args.samples <= MAX_SAMPLES:
-        raise DimensionError(f"--samples must be an integer >= 2 and at most {MAX_SAMPLES:,}, got {args.samples}")
-    if args.duration is not None and not (np.isfinite(args.duration) and args.duration > 0):
-        raise DimensionError(f"--duration must be positive [s], got {args.duration!r}")
     target_file = None if args.target in PATH_NAMES else Path(args.target)
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the targets file", target_file)])
+    if args.output is None:
+        check_stdout("the joints CSV")
     targets, label = _load_targets(args)
     t, position, rotation = ik.targets_of(targets)
     mode = "position" if (args.position_only or rotation is None) else "pose"
@@ -183,20 +186,17 @@ def main(argv=None) -> int:
                + f" (Pinocchio FK), {elapsed * 1000:.3g} ms")
     if result.iterations is not None:
         summary += f", {result.iterations.mean():.3g} iterations per sample"
-    if args.output is None:
-        sys.stdout.write(csv_text)
-        sys.stdout.flush()
+    with OutputSet() as outputs:  # all outputs or none
+        if args.output is None:
+            outputs.add_stdout(csv_text)
+        else:
+            outputs.add(args.output, csv_text.encode("utf-8"), "-o")
         if png is not None:
-            write_bytes_atomically(args.plot, png)
+            outputs.add(args.plot, png, "--plot")
+        outputs.commit()
+    if args.output is None:
         print(summary, file=sys.stderr)
     else:
-        write_text_atomically(args.output, csv_text)
-        if png is not None:
-            try:
-                write_bytes_atomically(args.plot, png)
-            except BaseException:
-                args.output.unlink(missing_ok=True)
-                raise
         print(summary + f"; wrote {args.output}" + (f" and {args.plot}" if png is not None else ""))
     return 0
 

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
-                                   configure_logging, report_errors)
+                                   check_stdout, configure_logging, display_path, report_errors)
 from psm_model.description.render import render_urdf, write_atomically
 
 PROGRAM = "psm-urdf"
@@ -37,12 +37,15 @@ def main(argv=None) -> int:
     configure_logging(args.verbose)
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
+    if args.output is None:
+        check_stdout("the URDF")
     text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params)
     if args.output is None:
         sys.stdout.write(text)
     else:
-        write_atomically(args.output, text)
-        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params})", file=sys.stderr)
+        write_atomically(args.output, text, "-o")
+        print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "
+              f"params={display_path(args.params)})", file=sys.stderr)
     return 0
 
 

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from psm_model.cli._common import (ArgumentParser, positive_float, add_model_options, add_verbosity, check_outputs,
-                                   configure_logging, first_non_finite, limits_warning, report_errors)
+                                   configure_logging, display_path, first_non_finite, limits_warning, report_errors,
+                                   warn)
 from psm_model.errors import DimensionError
 from psm_model.io import read_joint_trajectory, read_targets
 from psm_model.model import load_model
@@ -123,15 +124,15 @@ def main(argv=None) -> int:
                      ("x", "y", "z"), reason="in single precision, as meshcat draws it; a joint value is too large")
     warning = limits_warning(psm, trajectory.q, trajectory.t, trajectory.lines, trajectory.path, "shown as given")
     if warning is not None:
-        print(f"{PROGRAM}: warning: {warning}", file=sys.stderr)
+        warn(warning)
     geometry = ArmGeometry(psm)
     replay = prepare_replay(geometry, trajectory, None if targets is None else targets.position,
                             fps=args.fps, speed=args.speed)
     if args.html is None:
         return _serve(replay, trajectory, args)
     write_replay_html(args.html, replay, loop=args.loop, title=f"psm-view {args.joints.name}")
-    print(f"{PROGRAM}: wrote {args.html} ({len(replay.q)} frames, {replay.duration:g} s at speed {args.speed:g}; "
-          f"open {args.html}#t=T to pause at trajectory time T)", file=sys.stderr)
+    print(f"{PROGRAM}: wrote {display_path(args.html)} ({len(replay.q)} frames, {replay.duration:g} s at speed {args.speed:g}; "
+          f"open {display_path(args.html)}#t=T to pause at trajectory time T)", file=sys.stderr)
     return 0
 
 

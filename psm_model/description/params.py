@@ -15,19 +15,37 @@ of mass in link-frame axes)::
 Every set is validated before use: all links present and no unknown ones, positive finite
 masses, finite centres of mass, and rotational inertias that are symmetric positive definite
 and satisfy the triangle inequality (each principal moment at most the sum of the others).
+
+The file is read once (at most :data:`MAX_PARAMS_BYTES`, UTF-8) and parsed with bounds
+checked while the document is composed, before anything is built from it, so that no file can
+make the parser work without end: at most :data:`MAX_YAML_NODES` nodes, an alias (``*a``)
+counting as all the nodes it repeats (so a "billion laughs" document of nested aliases is
+refused at once), nested at most :data:`MAX_YAML_DEPTH` deep, scalars of at most
+:data:`MAX_YAML_SCALAR` characters, mapping keys that are text and unique. Errors name the file and, where there is one, the line and column.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from psm_model._files import display_path, escape_text, read_input_bytes, shorten
 from psm_model.description.resources import urdf_directory
-from psm_model.errors import InvalidChoiceError, ParameterSetError
+from psm_model.errors import InvalidChoiceError, ParameterSetError, PsmModelError
+
+#: Largest parameter-set file read [bytes] (a set is about 2 kB).
+MAX_PARAMS_BYTES = 1024 * 1024
+#: The most YAML nodes (mappings, lists, scalars) in a parameter set (a set has about 150).
+MAX_YAML_NODES = 10_000
+#: The deepest nesting of YAML mappings and lists (a set needs 4).
+MAX_YAML_DEPTH = 16
+#: The longest YAML scalar [characters].
+MAX_YAML_SCALAR = 1_000
 
 #: The links a parameter set describes, in joint order (link i is moved by joint i).
 PARAMETER_LINKS = (
@@ -71,6 +89,183 @@ class ParameterSet:
     name: str
     path: Path
     links: dict[str, LinkInertial]
+    digest: str = field(default="", compare=False)
+
+    def to_yaml(self) -> str:
+        """The validated set as YAML text that any YAML 1.1 reader (xacro's) reads back exactly:
+        every number written with a decimal point and a signed exponent, keys in a fixed order."""
+        lines = [f"name: {_yaml_string(self.name)}", "links:"]
+        for link, entry in self.links.items():
+            lines.append(f"  {link}:")
+            lines.append(f"    mass: {_yaml_float(entry.mass)}")
+            lines.append(f"    com: [{', '.join(_yaml_float(c) for c in entry.com)}]")
+            matrix = entry.inertia
+            values = {"ixx": matrix[0, 0], "iyy": matrix[1, 1], "izz": matrix[2, 2],
+                      "ixy": matrix[0, 1], "ixz": matrix[0, 2], "iyz": matrix[1, 2]}
+            lines.append("    inertia: {" + ", ".join(f"{k}: {_yaml_float(values[k])}" for k in _INERTIA_KEYS) + "}")
+        return "\n".join(lines) + "\n"
+
+
+def _yaml_float(value: float) -> str:
+    """``value`` as a YAML 1.1 float: ``5.0``, ``1.0e-5``, ``1.0e+300`` (a bare ``1e300`` is text)."""
+    text = repr(float(value))
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        if "." not in mantissa:
+            mantissa += ".0"
+        sign = "-" if exponent.startswith("-") else "+"
+        return f"{mantissa}e{sign}{exponent.lstrip('+-').lstrip('0') or '0'}"
+    return text if "." in text else text + ".0"
+
+
+def _show(value: object, limit: int = 60) -> str:
+    """``repr(value)`` for a message: escaped, and cut when long."""
+    text = repr(value)
+    return escape_text(text if len(text) <= limit else text[:limit] + f"... ({len(text):,} characters)")
+
+
+def _yaml_string(text: str) -> str:
+    """``text`` as a double-quoted YAML string."""
+    import json
+
+    return json.dumps(text, ensure_ascii=True)
+
+
+class _Mapping(dict):
+    """A YAML mapping that remembers where each value starts (``marks[key]``)."""
+
+    marks: dict
+
+
+class _Sequence(list):
+    """A YAML list that remembers where each item starts (``marks[i]``)."""
+
+    marks: list
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with the bounds of the module docstring checked as each node is
+    composed (before any object is built) and mappings that keep the places of their values."""
+
+    def __init__(self, stream, label: str):
+        super().__init__(stream)
+        self.label = label
+        self.nodes = 0
+        self.depth = 0
+        self.sizes: dict[str, int] = {}
+
+    def _refuse(self, mark, message: str) -> ParameterSetError:
+        where = f"{self.label}:{mark.line + 1}:{mark.column + 1}" if mark is not None else self.label
+        return ParameterSetError(f"{where}: {message}")
+
+    def _count(self, mark, count: int) -> None:
+        self.nodes += count
+        if self.nodes > MAX_YAML_NODES:
+            raise self._refuse(mark, f"more than {MAX_YAML_NODES:,} YAML nodes (aliases counted as the nodes "
+                                     "they repeat), the limit for a parameter set")
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent):
+            # An alias repeats its anchor's nodes: count them, so that nested aliases (a "billion
+            # laughs" document) are refused long before anything is built from them.
+            self._count(event.start_mark, self.sizes.get(event.anchor, 1))
+            return super().compose_node(parent, index)
+        before = self.nodes
+        self._count(event.start_mark, 1)
+        if isinstance(event, yaml.ScalarEvent) and len(event.value) > MAX_YAML_SCALAR:
+            raise self._refuse(event.start_mark, f"a value of {len(event.value):,} characters, more than "
+                                                 f"{MAX_YAML_SCALAR:,}: {shorten(event.value, 30)}")
+        nested = isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent))
+        if nested:
+            self.depth += 1
+            if self.depth > MAX_YAML_DEPTH:
+                raise self._refuse(event.start_mark, f"YAML nested more than {MAX_YAML_DEPTH} levels deep")
+        try:
+            node = super().compose_node(parent, index)
+        finally:
+            if nested:
+                self.depth -= 1
+        anchor = getattr(event, "anchor", None)
+        if anchor is not None:
+            self.sizes[anchor] = self.nodes - before
+        return node
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            self.flatten_mapping(node)
+            seen = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=deep)
+                if not isinstance(key, str):
+                    raise self._refuse(key_node.start_mark, f"a key must be text, got {type(key).__name__} "
+                                                            f"{shorten(str(key_node.value), 30)}")
+                if key in seen:
+                    raise self._refuse(key_node.start_mark, f"duplicate key {shorten(key, 40)}")
+                seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def _construct_map(loader: _BoundedLoader, node):
+    data = _Mapping()
+    data.marks = {}
+    yield data
+    data.update(loader.construct_mapping(node))
+    data.marks = {key_node.value: value_node.start_mark for key_node, value_node in node.value}
+
+
+def _construct_sequence(loader: _BoundedLoader, node):
+    data = _Sequence()
+    data.marks = []
+    yield data
+    data.extend(loader.construct_sequence(node))
+    data.marks = [item.start_mark for item in node.value]
+
+
+_BoundedLoader.add_constructor("tag:yaml.org,2002:map", _construct_map)
+_BoundedLoader.add_constructor("tag:yaml.org,2002:seq", _construct_sequence)
+
+
+def _where(label: str, container: object, key) -> str:
+    """``file:line:col`` of ``container[key]`` when known, else the file."""
+    marks = getattr(container, "marks", None)
+    try:
+        mark = marks[key] if marks is not None else None
+    except (KeyError, IndexError, TypeError):
+        mark = None
+    return f"{label}:{mark.line + 1}:{mark.column + 1}" if mark is not None else label
+
+
+def parse_parameter_yaml(payload: bytes, label: str) -> object:
+    """Parse a parameter set's bytes under the bounds of the module docstring.
+
+    Args:
+        payload: the file's bytes (UTF-8, a leading byte-order mark allowed).
+        label: the file as named in messages.
+
+    Raises:
+        ParameterSetError: not UTF-8, not valid YAML, or past a bound; naming ``label:line:col``.
+    """
+    if payload.startswith(b"\xef\xbb\xbf"):
+        payload = payload[3:]
+    try:
+        text = payload.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = payload.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (payload.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ParameterSetError(f"{label}:{line}:{column}: not UTF-8 text (byte 0x{payload[exc.start]:02x})") from None
+    loader = _BoundedLoader(text, label)
+    try:
+        return loader.get_single_data()
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{label}:{mark.line + 1}:{mark.column + 1}" if mark else label
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ParameterSetError(f"{where}: not valid YAML: {problem}") from None
+    except RecursionError:
+        raise ParameterSetError(f"{label}: YAML nested too deeply") from None
+    finally:
+        loader.dispose()
 
 
 def available_parameter_sets() -> list[str]:
@@ -90,7 +285,15 @@ def resolve_parameter_set(name_or_path: str | os.PathLike | None) -> Path:
     """
     if name_or_path is None:
         name_or_path = "rbe501"
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise ParameterSetError(f"params must be a parameter-set name or the path of a YAML file (a str or a "
+                                f"path), got {type(name_or_path).__name__} {_show(name_or_path)}")
     text = os.fspath(name_or_path)
+    if not isinstance(text, str):
+        raise ParameterSetError(f"params must be a parameter-set name or the path of a YAML file as text, got a "
+                                f"bytes path {_show(text)}: decode it first")
+    if not text or "\x00" in text:
+        raise ParameterSetError(f"params must name a parameter set or a YAML file, got {shorten(text, 40)}")
     shipped = urdf_directory() / "params" / f"{text}.yaml"
     if os.sep not in text and "/" not in text and not text.endswith((".yaml", ".yml")):
         if shipped.is_file():
@@ -99,49 +302,62 @@ def resolve_parameter_set(name_or_path: str | os.PathLike | None) -> Path:
             "parameter set", text, available_parameter_sets() + ["<path to a .yaml file>"]
         )
     path = Path(text).expanduser()
-    if not path.is_file():
-        raise ParameterSetError(f"{path}: parameter set file not found")
-    return path.resolve()
+    if not os.path.lexists(path):
+        raise ParameterSetError(f"{display_path(path)}: parameter set file not found")
+    return Path(os.path.realpath(path))
 
 
-def _number(path: Path, link: str, field: str, value: object) -> float:
+def _number(where: str, link: str, field: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         hint = ""
         if isinstance(value, str):
             try:
-                float(value)
-                hint = " (YAML reads an exponent without a decimal point as text: write e.g. 1.0e-5, not 1e-5)"
-            except ValueError:
-                pass
-        raise ParameterSetError(f"{path}: link {link!r}: {field} must be a number, got {value!r}{hint}")
-    value = float(value)
-    if not np.isfinite(value):
-        raise ParameterSetError(f"{path}: link {link!r}: {field} must be finite, got {value!r}")
-    return value
+                number = float(value)
+            except (ValueError, OverflowError):
+                number = None
+            if number is not None and np.isfinite(number):
+                hint = (" (YAML reads a number with an exponent as text unless it has a decimal point and a "
+                        f"signed exponent: write e.g. {_yaml_float(number)})")
+        shown = shorten(value, 40) if isinstance(value, str) else _show(value)
+        raise ParameterSetError(f"{where}: link {link!r}: {field} must be a number, got {shown}{hint}")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise ParameterSetError(f"{where}: link {link!r}: {field} is too large ({len(str(abs(value)))} digits)") from None
+    if not np.isfinite(number):
+        raise ParameterSetError(f"{where}: link {link!r}: {field} must be finite, got {number!r}")
+    return number
 
 
-def _parse_link(path: Path, link: str, entry: object) -> LinkInertial:
+def _parse_link(label: str, link: str, entry: object, where: str) -> LinkInertial:
     if not isinstance(entry, dict):
-        raise ParameterSetError(f"{path}: link {link!r}: expected a mapping with mass, com, inertia")
+        raise ParameterSetError(f"{where}: link {link!r}: expected a mapping with mass, com, inertia")
     for key in ("mass", "com", "inertia"):
         if key not in entry:
-            raise ParameterSetError(f"{path}: link {link!r}: missing {key!r}")
-    unknown = sorted(set(entry) - {"mass", "com", "inertia"})
+            raise ParameterSetError(f"{where}: link {link!r}: missing {key!r}")
+    unknown = sorted(str(k) for k in set(entry) - {"mass", "com", "inertia"})
     if unknown:
-        raise ParameterSetError(f"{path}: link {link!r}: unknown keys {unknown}; valid: mass, com, inertia")
-    mass = _number(path, link, "mass", entry["mass"])
+        shown = ", ".join(shorten(u, 40) for u in unknown[:3]) + (f" (and {len(unknown) - 3} more)" if len(unknown) > 3 else "")
+        raise ParameterSetError(f"{_where(label, entry, unknown[0])}: link {link!r}: unknown keys "
+                                f"{shown}; valid: mass, com, inertia")
+    mass = _number(_where(label, entry, "mass"), link, "mass", entry["mass"])
     if mass <= 0.0:
-        raise ParameterSetError(f"{path}: link {link!r}: mass must be positive, got {mass!r}")
+        raise ParameterSetError(f"{_where(label, entry, 'mass')}: link {link!r}: mass must be positive, got {mass!r}")
     com = entry["com"]
     if not isinstance(com, list) or len(com) != 3:
-        raise ParameterSetError(f"{path}: link {link!r}: com must be a list of 3 numbers, got {com!r}")
-    com = np.array([_number(path, link, f"com[{i}]", c) for i, c in enumerate(com)])
+        shown = f"{len(com)} items" if isinstance(com, list) else _show(com)
+        raise ParameterSetError(f"{_where(label, entry, 'com')}: link {link!r}: com must be a list of 3 numbers, "
+                                f"got {shown}")
+    com = np.array([_number(_where(label, com, i), link, f"com[{i}]", c) for i, c in enumerate(com)])
     inertia = entry["inertia"]
     if not isinstance(inertia, dict) or set(inertia) != set(_INERTIA_KEYS):
         raise ParameterSetError(
-            f"{path}: link {link!r}: inertia must have exactly the keys {', '.join(_INERTIA_KEYS)}"
+            f"{_where(label, entry, 'inertia')}: link {link!r}: inertia must have exactly the keys "
+            f"{', '.join(_INERTIA_KEYS)}"
         )
-    ixx, iyy, izz, ixy, ixz, iyz = (_number(path, link, f"inertia.{k}", inertia[k]) for k in _INERTIA_KEYS)
+    path = _where(label, entry, "inertia")
+    ixx, iyy, izz, ixy, ixz, iyz = (_number(_where(label, inertia, k), link, f"inertia.{k}", inertia[k])
+                                    for k in _INERTIA_KEYS)
     matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     moments = np.linalg.eigvalsh(matrix)
     if moments[0] <= 0.0:
@@ -171,24 +387,38 @@ def load_parameter_set(name_or_path: str | os.PathLike | None = None) -> Paramet
     """
     path = resolve_parameter_set(name_or_path)
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ParameterSetError(f"{where}: not valid YAML: {problem}") from None
-    except OSError as exc:
-        raise ParameterSetError(f"{path}: cannot read: {exc.strerror}") from None
+        payload, label = read_input_bytes(path, "a parameter set", MAX_PARAMS_BYTES)
+    except PsmModelError as exc:
+        raise ParameterSetError(str(exc)) from None
+    return parse_parameter_set(payload, path, label)
+
+
+def parse_parameter_set(payload: bytes, path: str | os.PathLike, label: str | None = None) -> ParameterSet:
+    """Validate a parameter set from the bytes of its file (see :func:`load_parameter_set`).
+
+    Args:
+        payload: the YAML file's bytes.
+        path: the file they were read from (recorded in the result).
+        label: the file as named in messages (default: ``path``, escaped).
+    """
+    path = Path(path)
+    label = display_path(path) if label is None else label
+    data = parse_parameter_yaml(payload, label)
     if not isinstance(data, dict) or not isinstance(data.get("links"), dict):
-        raise ParameterSetError(f"{path}: expected a mapping with a 'links' mapping")
+        raise ParameterSetError(f"{label}: expected a mapping with a 'links' mapping")
     links = data["links"]
-    unknown = sorted(set(links) - set(PARAMETER_LINKS))
+    unknown = [name for name in links if name not in PARAMETER_LINKS]
     if unknown:
         raise ParameterSetError(
-            f"{path}: unknown link {unknown[0]!r}; valid links: {', '.join(PARAMETER_LINKS)}"
+            f"{_where(label, links, unknown[0])}: unknown link {shorten(unknown[0], 40)}; valid links: "
+            f"{', '.join(PARAMETER_LINKS)}"
         )
     missing = [name for name in PARAMETER_LINKS if name not in links]
     if missing:
-        raise ParameterSetError(f"{path}: missing link {missing[0]!r}; a set needs all of {', '.join(PARAMETER_LINKS)}")
-    parsed = {name: _parse_link(path, name, links[name]) for name in PARAMETER_LINKS}
-    return ParameterSet(name=str(data.get("name", path.stem)), path=path, links=parsed)
+        raise ParameterSetError(f"{_where(label, data, 'links')}: missing link {missing[0]!r}; a set needs all of "
+                                f"{', '.join(PARAMETER_LINKS)}")
+    parsed = {name: _parse_link(label, name, links[name], _where(label, links, name)) for name in PARAMETER_LINKS}
+    name = data.get("name", path.stem)
+    if not isinstance(name, (str, int, float)) or isinstance(name, bool):
+        raise ParameterSetError(f"{_where(label, data, 'name')}: name must be text, got {type(name).__name__}")
+    return ParameterSet(name=str(name), path=path, links=parsed, digest=hashlib.sha256(payload).hexdigest())

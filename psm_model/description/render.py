@@ -1,10 +1,18 @@
 """Render the PSM xacro to URDF, cached on disk by a hash of every input.
 
 The cache folder is ``$PSM_MODEL_CACHE`` if set, else ``$XDG_CACHE_HOME/psm-model`` or
-``~/.cache/psm-model``. A cache entry's name is the SHA-256 of the xacro sources, the parameter
-file's bytes, the xacro arguments and the xacro version, so editing any of them renders anew.
+``~/.cache/psm-model``. A cache entry's name is the SHA-256 of the xacro sources, the validated
+parameter set, the xacro arguments and the xacro version, so editing any of them renders anew.
 Files are written to a temporary name in the same folder and renamed, so a reader never sees a
-partial URDF.
+partial URDF. An entry's name ends with the SHA-256 of its content (``_<16 hex digits>.urdf``);
+an entry that does not match it (truncated, edited) is logged, removed and rendered anew, never
+used.
+
+Nothing the caller gives is evaluated by xacro: the parameter file is read once and validated
+(:func:`psm_model.description.params.load_parameter_set`), and xacro reads those validated
+values from a private copy, never the caller's path (in which ``$(...)`` would be expanded);
+the name prefix is put into the rendered URDF afterwards, verbatim (xacro would turn ``1e5``
+into ``100000.0`` and ``true`` into ``True``).
 """
 
 from __future__ import annotations
@@ -12,13 +20,16 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
-from dataclasses import dataclass
+import tempfile
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
+from xml.sax.saxutils import escape
 
-from psm_model.description.params import load_parameter_set
-from psm_model.description.resources import MAIN_XACRO, urdf_directory
+from psm_model._files import display_path
 from psm_model._files import write_text_atomically as write_atomically
+from psm_model.description.params import ParameterSet, load_parameter_set
+from psm_model.description.resources import MAIN_XACRO, urdf_directory
 from psm_model.errors import DescriptionError, InvalidChoiceError
 
 logger = logging.getLogger(__name__)
@@ -35,8 +46,14 @@ class _InvalidPrefixError(InvalidChoiceError):
 
     def __init__(self, prefix: object):
         super().__init__("prefix", prefix, ["a string without spaces or XML characters"])
-        self.args = (f"invalid prefix {prefix!r}: link and joint name prefixes cannot hold spaces or any of "
-                     "< > & \" '",)
+        self.args = (f"invalid prefix {display_path(repr(prefix))}: link and joint name prefixes cannot hold "
+                     "spaces, control characters or any of < > & \" '",)
+
+
+#: Rendered in place of a non-empty prefix, then replaced by it (xacro sees only this word).
+_PREFIX_TOKEN = "PsmModelPrefixPlaceholderQx"
+#: Changes when the cache layout or the rendering changes (part of every cache key).
+_CACHE_FORMAT = "2"
 
 
 @dataclass(frozen=True)
@@ -54,6 +71,7 @@ class Variant:
     tool: str = "400006"
     prefix: str = ""
     params: Path | None = None
+    parameter_set: ParameterSet | None = field(default=None, compare=False, repr=False)
 
     @classmethod
     def make(
@@ -75,18 +93,20 @@ class Variant:
         tool = str(tool)
         if tool not in TOOLS:
             raise InvalidChoiceError("tool", tool, TOOLS)
-        if not isinstance(prefix, str) or any(c.isspace() or c in "<>&\"'" for c in prefix):
+        if not isinstance(prefix, str) or not prefix.isprintable() or any(
+                c.isspace() or c in "<>&\"'" for c in prefix) or _PREFIX_TOKEN in prefix or len(prefix) > 200:
             raise _InvalidPrefixError(prefix)
         parameter_set = load_parameter_set(params)
-        return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path)
+        return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path, parameter_set=parameter_set)
 
-    def mappings(self) -> dict[str, str]:
-        """The xacro ``name:=value`` arguments."""
+    def mappings(self, params_copy: str | os.PathLike | None = None) -> dict[str, str]:
+        """The xacro ``name:=value`` arguments (the prefix as a placeholder word, see the module
+        docstring; ``params`` the private copy of the validated set, when given)."""
         return {
             "model": self.model,
             "tool": self.tool,
-            "prefix": self.prefix,
-            "params": str(self.params) if self.params else "",
+            "prefix": _PREFIX_TOKEN if self.prefix else "",
+            "params": os.fspath(params_copy) if params_copy is not None else "",
         }
 
 
@@ -97,15 +117,20 @@ def _cache_directory() -> Path:
     return Path(base) / "psm-model"
 
 
+def _parameter_set(variant: Variant) -> ParameterSet:
+    return variant.parameter_set if variant.parameter_set is not None else load_parameter_set(variant.params)
+
+
 def _input_hash(variant: Variant) -> str:
-    digest = hashlib.sha256()
+    digest = hashlib.sha256(f"format={_CACHE_FORMAT}\n".encode())
     folder = urdf_directory()
     for source in sorted(folder.glob("*.xacro")):
         digest.update(source.name.encode())
         digest.update(source.read_bytes())
-    if variant.params is not None:
-        digest.update(Path(variant.params).read_bytes())
-    for key, value in sorted(variant.mappings().items()):
+    parameter_set = _parameter_set(variant)
+    digest.update(parameter_set.digest.encode())  # the file's bytes, as read once
+    digest.update(parameter_set.to_yaml().encode())
+    for key, value in sorted({"model": variant.model, "tool": variant.tool, "prefix": variant.prefix}.items()):
         digest.update(f"{key}={value}\n".encode())
     try:
         digest.update(metadata.version("xacro").encode())
@@ -115,14 +140,75 @@ def _input_hash(variant: Variant) -> str:
 
 
 def _render(variant: Variant) -> str:
+    """The URDF text of ``variant``: xacro on the packaged sources with the validated parameter
+    set (a private copy), then the prefix put in verbatim."""
     import xacro  # heavy import, only when a render is needed
 
     source = urdf_directory() / MAIN_XACRO
-    try:
-        document = xacro.process_file(str(source), mappings=variant.mappings())
-    except Exception as exc:  # xacro raises many types; report them as one
-        raise DescriptionError(f"{source}: xacro failed: {str(exc).splitlines()[0]}") from None
-    return document.toprettyxml(indent="  ")
+    with tempfile.TemporaryDirectory(prefix="psm-model-") as folder:
+        copy = Path(folder) / "params.yaml"
+        if "$" in os.fspath(copy):
+            raise DescriptionError(f"the temporary folder {display_path(folder)!r} holds '$', which xacro would "
+                                   "expand: set TMPDIR to a folder without it")
+        copy.write_text(_parameter_set(variant).to_yaml(), encoding="utf-8")
+        try:
+            document = xacro.process_file(str(source), mappings=variant.mappings(copy))
+        except Exception as exc:  # xacro raises many types; report them as one
+            raise DescriptionError(f"{source}: xacro failed: {str(exc).splitlines()[0]}") from None
+    text = document.toprettyxml(indent="  ")
+    if variant.prefix:
+        text = text.replace(_PREFIX_TOKEN, escape(variant.prefix, {'"': "&quot;"}))
+    return text
+
+
+def _content_digest(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
+def _cached(folder: Path, stem: str) -> tuple[Path, str] | None:
+    """The cache entry ``<stem>_<content hash>.urdf`` whose content matches the hash in its name,
+    else None; an entry that does not (truncated, edited) is logged and removed."""
+    if not folder.is_dir():
+        return None
+    for candidate in sorted(folder.glob(f"{stem}_*.urdf")):
+        recorded = candidate.stem[len(stem) + 1:]
+        try:
+            text = candidate.read_bytes().decode("utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            logger.warning("URDF cache entry %s is unreadable (%s); rendering it anew", candidate, exc)
+            continue
+        if _content_digest(text) == recorded:
+            return candidate, text
+        logger.warning("URDF cache entry %s does not match the content hash in its name (damaged or edited); "
+                       "rendering it anew", candidate)
+        try:
+            candidate.unlink()
+        except OSError:
+            pass
+    return None
+
+
+def _cached_urdf(variant: Variant) -> tuple[Path, str]:
+    """The cache entry of ``variant`` and its text, rendering it when missing or damaged."""
+    key = _input_hash(variant)
+    folder = _cache_directory()
+    stem = f"psm_{variant.model}_{variant.tool}_{key[:20]}"
+    hit = _cached(folder, stem)
+    if hit is not None:
+        logger.debug("URDF cache hit: %s", hit[0])
+        return hit
+    text = _render(variant)
+    path = folder / f"{stem}_{_content_digest(text)}.urdf"
+    logger.info("rendered %s (model=%s, tool=%s) to %s", MAIN_XACRO, variant.model, variant.tool, path)
+    folder.mkdir(parents=True, exist_ok=True)
+    write_atomically(path, text)
+    return path, text
+
+
+def variant_urdf(variant: Variant) -> tuple[Path, str]:
+    """The URDF of an already validated :class:`Variant`: its cache path and text (the
+    parameter file is not read again)."""
+    return _cached_urdf(variant)
 
 
 def urdf_path(
@@ -142,16 +228,7 @@ def urdf_path(
     Returns:
         A path inside the cache folder; treat the file as read-only.
     """
-    variant = Variant.make(model, tool, prefix, params)
-    key = _input_hash(variant)
-    path = _cache_directory() / f"psm_{variant.model}_{variant.tool}_{key[:20]}.urdf"
-    if path.is_file():
-        logger.debug("URDF cache hit: %s", path)
-        return path
-    logger.info("rendering %s (model=%s, tool=%s) to %s", MAIN_XACRO, variant.model, variant.tool, path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomically(path, _render(variant))
-    return path
+    return _cached_urdf(Variant.make(model, tool, prefix, params))[0]
 
 
 def render_urdf(
@@ -161,4 +238,4 @@ def render_urdf(
     params: str | os.PathLike | None = None,
 ) -> str:
     """Return the URDF text of a variant (through the cache); arguments as for :func:`urdf_path`."""
-    return urdf_path(model, tool, prefix, params).read_text()
+    return _cached_urdf(Variant.make(model, tool, prefix, params))[1]

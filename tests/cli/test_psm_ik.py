@@ -155,7 +155,7 @@ def test_unreachable_targets_exit_3_naming_the_rows_and_write_nothing(tmp_path, 
     (["crown", "--tool", "999"], "invalid choice: '999'"),
     (["crown", "--preset", "huge"], "invalid choice: 'huge' (choose from 'default', 'report')"),
     (["crown", "--bogus"], "unrecognized arguments: --bogus"),
-    (["crown", "--samples", "many"], "invalid int value"),
+    (["crown", "--samples", "many"], "argument --samples: not an integer: 'many'"),
 ])
 def test_bad_options_exit_2_with_the_valid_choices(capsys, argv, message):
     with pytest.raises(SystemExit) as caught:
@@ -168,17 +168,27 @@ def test_bad_options_exit_2_with_the_valid_choices(capsys, argv, message):
     (["TARGETS.csv", "--samples", "5"], "--samples applies to the generated paths"),
     (["circle", "--preset", "report"], "unknown option for circle '--preset'"),
     (["line", "--timing", "uniform"], "unknown option for line '--timing'"),
-    (["crown", "--samples", "1"], "samples must be an integer >= 2"),
-    (["crown", "--duration", "-1"], "duration must be positive"),
-    (["line", "--duration", "0"], "--duration must be positive [s], got 0.0"),
-    (["crown", "--samples", "1000001"], "at most 1,000,000, got 1000001"),
+    (["crown", "--samples", "1"], "--samples: must be an integer from 2 to 1,000,000: '1'"),
+    (["crown", "--duration", "-1"], "--duration: must lie in [0.001, 1e+06] s: '-1'"),
+    (["line", "--duration", "0"], "--duration: must lie in [0.001, 1e+06] s: '0'"),
+    (["crown", "--samples", "1000001"], "from 2 to 1,000,000: '1000001'"),
     (["crown", "--jaw", "100"], "--jaw 100 is outside the jaw limits -0.698132 .. 1.39626 rad"),
-    (["crown", "--tolerance", "0"], "--tolerance must be positive"),
-    (["crown", "--max-iterations", "0"], "--max-iterations must be >= 1"),
+    (["crown", "--jaw", "nan"], "--jaw: not finite: 'nan'"),
+    (["crown", "--tolerance", "0"], "--tolerance: must lie in [1e-15, 0.001]: '0'"),
+    (["crown", "--max-iterations", "0"], "--max-iterations: must be an integer from 1 to 10,000: '0'"),
     (["missing.csv"], "missing.csv: no such file"),
+    # numbers that once overflowed inside the path generator or the solver (tracebacks)
+    (["crown", "--duration", "1e308"], "--duration: must lie in [0.001, 1e+06] s: '1e308'"),
+    (["crown", "--duration", "1e-320"], "--duration: must lie in [0.001, 1e+06] s: '1e-320'"),
+    (["crown", "--position-only", "--tolerance", "1e300"], "--tolerance: must lie in [1e-15, 0.001]: '1e300'"),
+    (["crown", "--max-iterations", "1" + "0" * 30], "--max-iterations: not an integer"),
 ])
 def test_bad_values_exit_2_with_one_line(tmp_path, capsys, argv, message):
-    assert main(argv + ["-o", str(tmp_path / "out.csv")]) == 2
+    try:
+        code = main(argv + ["-o", str(tmp_path / "out.csv")])
+    except SystemExit as stop:  # argparse's errors
+        code = stop.code
+    assert code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
     assert list(tmp_path.iterdir()) == []
@@ -313,7 +323,8 @@ def test_max_iterations_help_counts_the_retries(capsys):
     text = " ".join(capsys.readouterr().out.split())
     restarts = IterativeOptions().restarts
     assert restarts >= 1
-    assert f"iteration cap per attempt; a sample that fails is retried from up to {restarts} more seeds" in text
+    assert f"iteration cap per attempt, at most 10,000; a sample that fails is retried from up to {restarts} more " \
+           "seeds" in text
     docs = " ".join((Path(__file__).resolve().parents[2] / "docs" / "cli.md").read_text().split())
     assert f"iteration cap per attempt; a sample that fails is retried from up to {restarts} more seeds" in docs
     assert f"up to {restarts + 1} times this many iterations" in docs
