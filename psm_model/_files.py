@@ -111,7 +111,12 @@ def output_target(path: str | os.PathLike, option: str | None = None) -> tuple[s
         if exc.errno == errno.ELOOP:
             raise _refuse(path, option, "a symbolic link loop", errno.ELOOP) from None
         if exc.errno == errno.ENAMETOOLONG:
-            raise _refuse(path, option, "the file name is too long for the file system", errno.ENAMETOOLONG) from None
+            name = os.fsencode(os.path.basename(text))
+            folder = os.path.dirname(text) or "."
+            limit = _name_limit(folder) if os.path.isdir(folder) else 255
+            reason = (f"the file name is {len(name)} bytes long, more than the {limit} the file system allows"
+                      if len(name) > limit else "the path is too long for the file system")
+            raise _refuse(path, option, reason, errno.ENAMETOOLONG) from None
         if exc.errno == errno.ENOTDIR:
             raise _refuse(path, option, "a part of the path is not a folder", errno.ENOTDIR) from None
         raise _refuse(path, option, exc.strerror or str(exc)) from None

@@ -26,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model._files import MAX_INPUT_BYTES, open_input, shorten
+from psm_model import _files
+from psm_model._files import open_input, shorten
 from psm_model._files import write_bytes_atomically, write_text_atomically  # noqa: F401 (re-exported)
 from psm_model.errors import InputFileError
 
@@ -123,7 +124,7 @@ def _lines(stream, path):
 
 
 def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False,
-               max_rows: int = MAX_ROWS, max_bytes: int = MAX_INPUT_BYTES) -> Table:
+               max_rows: int | None = None, max_bytes: int | None = None) -> Table:
     """Read a numeric CSV with a header row, streaming it (the file is never held whole).
 
     Args:
@@ -131,8 +132,8 @@ def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False
         required: columns that must be present.
         optional: columns that may be present.
         allow_extra: accept columns that are neither (else an error names them).
-        max_rows: the most data rows read (default :data:`MAX_ROWS`).
-        max_bytes: the most bytes read (default :data:`psm_model._files.MAX_INPUT_BYTES`).
+        max_rows: the most data rows read (None: :data:`MAX_ROWS`).
+        max_bytes: the most bytes read (None: :data:`psm_model._files.MAX_INPUT_BYTES`).
 
     Raises:
         InputFileError: missing, unreadable or oversized file (or not a file: a device, a
@@ -141,7 +142,8 @@ def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False
             (and column for a bad cell). Quoted cells and headers are cut to a few dozen
             characters.
     """
-    stream, label = open_input(path, "a CSV file", max_bytes)
+    max_rows = MAX_ROWS if max_rows is None else max_rows
+    stream, label = open_input(path, "a CSV file", _files.MAX_INPUT_BYTES if max_bytes is None else max_bytes)
     with stream:
         try:
             return _parse_table(stream, label, Path(path), required, optional, allow_extra, max_rows)

@@ -22,7 +22,7 @@ from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_mode
                                    first_non_finite, limits_warning, max_threads, non_negative_float,
                                    positive_float, report_errors, warn)
 from psm_model.derivatives import JointReference, complete_rates
-from psm_model.errors import DimensionError
+from psm_model.errors import DimensionError, InputFileError
 from psm_model.inverse_dynamics import BACKENDS, effort_profile, make_backend
 from psm_model._files import display_path, figure_png
 from psm_model.io import ALL_JOINTS, ARM_JOINTS, format_rows, read_joint_trajectory
@@ -235,13 +235,34 @@ def main(argv=None) -> int:
 
 
 def _check_rates(trajectory) -> None:
-    """Refuse velocities or accelerations that are not finite (given, or derived from extreme
-    positions or times), naming the input line of the first such sample."""
-    v, a, _ = complete_rates(trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration)
-    for what, values, given in (("velocity", v, trajectory.velocity), ("acceleration", a, trajectory.acceleration)):
-        reason = ("the input's rates are too large" if given is not None
-                  else "derived from the positions and times, which are too large or too close together")
-        first_non_finite(values, trajectory.t, trajectory.lines, trajectory.path, what, ALL_JOINTS, reason)
+    """Refuse velocities or accelerations that are not finite, naming the input line to blame.
+
+    A rate column's bad sample is its own line. A rate derived by the spline (which is global:
+    one extreme sample makes every derived value overflow) blames the sample with the largest
+    value for its spacing, |q| / dt (|q| / dt^2 for an acceleration), the likeliest cause.
+    """
+    t, lines, path = trajectory.t, trajectory.lines, trajectory.path
+    v, a, _ = complete_rates(t, trajectory.q, trajectory.velocity, trajectory.acceleration)
+    sources = (("velocity", v, trajectory.velocity, trajectory.q, 1),
+               ("acceleration", a, trajectory.acceleration,
+                trajectory.velocity if trajectory.velocity is not None else trajectory.q,
+                1 if trajectory.velocity is not None else 2))
+    for what, values, given, source, order in sources:
+        if np.isfinite(values).all():
+            continue
+        if given is not None:
+            first_non_finite(values, t, lines, path, what, ALL_JOINTS, "the input's rates are too large")
+        gaps = np.diff(t) if len(t) > 1 else np.ones(1)
+        spacing = np.minimum(np.r_[gaps[:1], gaps], np.r_[gaps, gaps[-1:]])
+        with np.errstate(all="ignore"):
+            scale = np.abs(source) / spacing[:, None] ** order
+        scale[~np.isfinite(scale)] = np.inf
+        k, j = np.unravel_index(int(np.argmax(scale)), scale.shape)
+        kind = "velocity" if source is trajectory.velocity else "position"
+        raise InputFileError(path, int(lines[k]) if lines is not None else None,
+                             f"the {what} of {ALL_JOINTS[j]} derived by the spline is not finite: the {kind} "
+                             f"{float(source[k, j]):g} at t = {float(t[k]):g} s is too large for samples "
+                             f"{float(spacing[k]):g} s apart")
 
 
 def _check_step_count(t: np.ndarray, step: float) -> None:
