@@ -1,0 +1,302 @@
+"""A seeded, time-bounded fuzz test: malformed CSV and YAML inputs to every command.
+
+Each case starts from a valid input (a joints CSV, a targets CSV or the rbe501 parameter set),
+breaks it with one or two mutations that always make it invalid (a cell that is not a finite
+number, a short or long row, bytes that are not UTF-8, a missing, unknown or duplicate column,
+time running backwards, no data, garbage; for YAML also a broken syntax, an alias bomb, deep
+nesting, a non-text or duplicate key, a missing link, an unphysical inertia), and runs a
+command on it in-process. Every case must exit 2 with one line on stderr, no traceback,
+nothing on stdout, and no file created or changed in its folder.
+
+The seed is fixed; a failure message names the case (command, mutations) to replay it.
+At most ``CASES`` cases run, and no new case starts after ``BUDGET_S`` seconds.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from psm_model.cli.id import main as psm_id
+from psm_model.cli.ik import main as psm_ik
+from psm_model.cli.urdf import main as psm_urdf
+from psm_model.cli.view import main as psm_view
+from psm_model.description import urdf_directory
+from psm_model.io import ALL_JOINTS, format_rows
+
+SEED = 20261215
+CASES = 160
+BUDGET_S = 40.0
+RBE501 = (urdf_directory() / "params" / "rbe501.yaml").read_text()
+
+#: Cell texts that are never a finite number for ``float()`` (after stripping).
+NOT_NUMBERS = ["abc", "1_0", "nan", "inf", "-inf", "1e999", "0x10", "", " ", "\x00", "1.2.3", "--1", "1e", "e5",
+               "9" * 400 + "e999", "\x1b[31m", "\u2028", "'1'", "\"2\"", "1 2"]
+
+
+def _joints_csv(rng) -> str:
+    n = int(rng.integers(2, 30))
+    t = np.cumsum(rng.uniform(0.01, 0.2, n))
+    q = np.zeros((n, 7))
+    q[:, 2] = 0.12
+    q[:, 0] = 0.3 * np.sin(t)
+    return format_rows(("t",) + ALL_JOINTS, np.column_stack([t, q]))
+
+
+def _targets_csv(rng) -> str:
+    n = int(rng.integers(2, 30))
+    t = np.cumsum(rng.uniform(0.01, 0.2, n))
+    p = np.column_stack([0.01 * np.sin(t), 0.01 * np.cos(t), np.full(n, -0.12)])
+    if rng.random() < 0.5:
+        return format_rows(("t", "x", "y", "z"), np.column_stack([t, p]))
+    return format_rows(("t", "x", "y", "z", "qx", "qy", "qz", "qw"),
+                       np.column_stack([t, p, np.zeros((n, 3)), np.ones(n)]))
+
+
+# --------------------------------------------------------------------------- CSV mutations
+def _rows(text):
+    return [line.split(",") for line in text.splitlines()]
+
+
+def _join(rows):
+    return "\n".join(",".join(r) for r in rows) + "\n"
+
+
+def csv_bad_cell(text, rng):
+    rows = _rows(text)
+    r, c = int(rng.integers(1, len(rows))), int(rng.integers(0, len(rows[0])))
+    rows[r][c] = str(rng.choice(NOT_NUMBERS)).replace(",", ";").replace("\n", "")
+    return _join(rows)
+
+
+def csv_short_row(text, rng):
+    rows = _rows(text)
+    r = int(rng.integers(1, len(rows)))
+    del rows[r][int(rng.integers(0, len(rows[r])))]
+    return _join(rows)
+
+
+def csv_long_row(text, rng):
+    rows = _rows(text)
+    rows[int(rng.integers(1, len(rows)))].append("0")
+    return _join(rows)
+
+
+def csv_not_utf8(text, rng):
+    data = text.encode()
+    k = int(rng.integers(0, len(data)))
+    return data[:k] + bytes(rng.choice([b"\xff", b"\xc3", b"\xe9", b"\x80\x80", b"\xed\xa0\x80"])) + data[k:]
+
+
+def csv_bad_header(text, rng):
+    rows = _rows(text)
+    c = int(rng.integers(0, 4))  # t or a position/joint column, always required
+    original = rows[0][c]
+    rows[0][c] = str(rng.choice(["T", "time", "", "x y", "q1", "yaw ", "\u00e9", "t" * 5000]))
+    if rows[0][c].strip() == original:  # the reader strips names: " yaw" is still yaw
+        rows[0][c] = "bogus"
+    return _join(rows)
+
+
+def csv_duplicate_column(text, rng):
+    rows = _rows(text)
+    c = int(rng.integers(1, len(rows[0])))
+    rows[0][c] = rows[0][0]
+    return _join(rows)
+
+
+def csv_time_backwards(text, rng):
+    rows = _rows(text)
+    r = int(rng.integers(2, len(rows)))
+    rows[r][0], rows[r - 1][0] = rows[r - 1][0], rows[r][0]
+    return _join(rows)
+
+
+def csv_no_data(text, rng):
+    return rng.choice([text.splitlines()[0] + "\n", "", "\n\n# only a comment\n"])
+
+
+def csv_garbage(text, rng):
+    return bytes(rng.integers(0, 256, int(rng.integers(1, 400)), dtype=np.uint8)) + b"\xff\n"
+
+
+def csv_wrong_separator(text, rng):
+    return text.replace(",", rng.choice([";", "\t", " "]))
+
+
+TERMINAL = {csv_not_utf8, csv_no_data, csv_garbage, csv_wrong_separator}
+CSV_MUTATIONS = [csv_bad_cell, csv_short_row, csv_long_row, csv_not_utf8, csv_bad_header, csv_duplicate_column,
+                 csv_time_backwards, csv_no_data, csv_garbage, csv_wrong_separator]
+
+
+# --------------------------------------------------------------------------- YAML mutations
+def yaml_bad_number(text, rng):
+    fields = ["mass: 5.0", "mass: 2.0", "ixx: 0.002458", "izz: 0.00015", "mass: 1.0"]
+    field = str(rng.choice([f for f in fields if f in text]))
+    key = field.split(":")[0]
+    bad = str(rng.choice(["abc", "1e5", ".nan", ".inf", "-.inf", "[1.0]", "{a: 1}", "true", "null", "'3.0'",
+                          "9" * 400, "0x1p3", "!!binary aGk="]))
+    if key == "mass":
+        bad = str(rng.choice([bad, "-1.0", "0.0"]))
+    return text.replace(field, f"{key}: {bad}", 1)
+
+
+def yaml_missing_link(text, rng):
+    data = yaml.safe_load(text)
+    del data["links"][str(rng.choice(list(data["links"])))]
+    return yaml.safe_dump(data)
+
+
+def yaml_bomb(text, rng):
+    width = int(rng.integers(8, 12))
+    lines = ["a0: &a0 [" + ", ".join(["lol"] * width) + "]"]
+    for k in range(1, 9):
+        lines.append(f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * width) + "]")
+    use = str(rng.choice(["name: *a8", "source: *a8"]))
+    return "\n".join(lines) + "\n" + use + "\n" + text.replace("name: rbe501", "", 1).replace("source:", "src:", 1)
+
+
+def yaml_not_utf8(text, rng):
+    data = text.encode()
+    k = int(rng.integers(0, len(data)))
+    return data[:k] + b"\xff\xfe" + data[k:]
+
+
+def yaml_syntax(text, rng):
+    broken = str(rng.choice(["links: {", "\tmass: 1.0", "links:\n  - [", "  yaw_link: : :", "%YAML 9.9\n---",
+                             "!!python/object:os.system {}", "*undefined", "key: 'unterminated"]))
+    lines = text.splitlines()
+    k = int(rng.integers(0, len(lines)))
+    return "\n".join(lines[:k] + [broken] + lines[k:]) + "\n"
+
+
+def yaml_non_text_key(text, rng):
+    key = str(rng.choice(["1", "2.5", "true", "null", "[a, b]"]))
+    return text.replace("links:\n", f"links:\n  {key}: {{mass: 1.0}}\n", 1)
+
+
+def yaml_duplicate_key(text, rng):
+    return text.replace("    mass: 2.0", "    mass: 2.0\n    mass: 2.0", 1)
+
+
+def yaml_deep(text, rng):
+    depth = int(rng.integers(20, 3000))
+    return "name: " + "[" * depth + "]" * depth + "\n" + text.replace("name: rbe501", "", 1)
+
+
+def yaml_top_level(text, rng):
+    return str(rng.choice(["- a\n- b\n", "just text\n", "42\n", "", "~\n", "links: [1, 2]\n"]))
+
+
+def yaml_unphysical(text, rng):
+    return text.replace("ixx: 0.002458", str(rng.choice(["ixx: -1.0", "ixx: 0.0", "ixx: 100.0"])), 1)
+
+
+YAML_MUTATIONS = [yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, yaml_syntax, yaml_non_text_key,
+                  yaml_duplicate_key, yaml_deep, yaml_top_level, yaml_unphysical]
+
+
+# --------------------------------------------------------------------------- the commands
+def _case_csv(kind, rng):
+    text = _joints_csv(rng) if kind == "joints" else _targets_csv(rng)
+    chosen = [CSV_MUTATIONS[i] for i in rng.choice(len(CSV_MUTATIONS), size=int(rng.integers(1, 3)), replace=False)]
+    chosen.sort(key=lambda m: m in TERMINAL)  # a mutation after which rows are gone comes last
+    data = text
+    applied = []
+    for mutation in chosen:
+        data = mutation(data, rng)
+        applied.append(mutation.__name__)
+        if mutation in TERMINAL:
+            break
+    return data, applied
+
+
+def _case_yaml(rng):
+    mutation = YAML_MUTATIONS[int(rng.integers(0, len(YAML_MUTATIONS)))]
+    return mutation(RBE501, rng), [mutation.__name__]
+
+
+def _commands(folder, rng):
+    """One (name, main, argv, input name, input bytes/text, mutation names) case for each command kind."""
+    cases = []
+    data, names = _case_csv("joints", rng)
+    cases.append(("psm-id", psm_id, ["in.csv", "-o", "tau.csv", "--plot", "tau.png"], "in.csv", data, names))
+    data, names = _case_yaml(rng)
+    good = _joints_csv(rng)
+    cases.append(("psm-id --params", psm_id, ["good.csv", "--params", "p.yaml", "-o", "tau.csv"], "p.yaml", data,
+                  names + [("good.csv", good)]))
+    data, names = _case_csv("targets", rng)
+    cases.append(("psm-ik", psm_ik, ["./in.csv", "-o", "j.csv", "--plot", "j.png"], "in.csv", data, names))
+    data, names = _case_yaml(rng)
+    cases.append(("psm-urdf", psm_urdf, ["--params", "p.yaml", "-o", "psm.urdf"], "p.yaml", data, names))
+    data, names = _case_csv("joints", rng)
+    cases.append(("psm-view --html", psm_view, ["in.csv", "--html", "a.html"], "in.csv", data, names))
+    data, names = _case_csv("targets", rng)
+    cases.append(("psm-view --targets", psm_view, ["good.csv", "--targets", "in.csv", "--html", "a.html"], "in.csv",
+                  data, names + [("good.csv", _joints_csv(rng))]))
+    return cases
+
+
+def _snapshot(folder):
+    result = {}
+    for name in sorted(os.listdir(folder)):
+        with open(os.path.join(folder, name), "rb") as handle:
+            result[name] = handle.read()
+    return result
+
+
+def test_malformed_inputs_exit_2_with_one_line_and_change_nothing(tmp_path, capsys, monkeypatch):
+    rng = np.random.default_rng(SEED)
+    started = time.monotonic()
+    done = 0
+    seen = set()
+    while done < CASES and time.monotonic() - started < BUDGET_S:
+        for label, main, argv, input_name, data, names in _commands(tmp_path, rng):
+            folder = tmp_path / f"case{done:03d}"
+            folder.mkdir()
+            extra = [n for n in names if isinstance(n, tuple)]
+            names = [n for n in names if not isinstance(n, tuple)]
+            for name, text in extra:
+                (folder / name).write_text(text)
+            payload = data if isinstance(data, bytes) else data.encode("utf-8", "surrogateescape")
+            (folder / input_name).write_bytes(payload)
+            before = _snapshot(folder)
+            monkeypatch.chdir(folder)
+            try:
+                code = main(argv)
+            except SystemExit as stop:
+                code = stop.code
+            out, err = capsys.readouterr()
+            case = f"case {done} ({label}, {'+'.join(names)}): input {payload[:200]!r}"
+            assert code == 2, f"{case}: exit {code}, stderr {err!r}"
+            assert err.count("\n") == 1 and err.endswith("\n"), f"{case}: stderr {err!r}"
+            assert err.startswith(label.split()[0] + ": error: "), f"{case}: stderr {err!r}"
+            assert "Traceback" not in err and "\x1b" not in err and "\r" not in err, f"{case}: stderr {err!r}"
+            assert len(err) < 1000, f"{case}: stderr of {len(err)} characters"
+            assert out == "", f"{case}: stdout {out[:200]!r}"
+            assert _snapshot(folder) == before, f"{case}: files changed"
+            seen.update(names)
+            done += 1
+    assert done >= 30, f"only {done} cases ran in {BUDGET_S} s"
+    every = {m.__name__ for m in CSV_MUTATIONS + YAML_MUTATIONS}
+    if done >= CASES:
+        assert seen == every, f"mutations never tried: {sorted(every - seen)}"
+
+
+@pytest.mark.parametrize("mutation", CSV_MUTATIONS, ids=lambda m: m.__name__)
+def test_every_csv_mutation_is_refused_by_the_reader(tmp_path, mutation):
+    """Each mutation alone breaks a joints CSV (so the fuzz cases are malformed by design)."""
+    from psm_model.errors import InputFileError
+    from psm_model.io import read_joint_trajectory
+
+    rng = np.random.default_rng(SEED)
+    for k in range(20):
+        data = mutation(_joints_csv(rng), rng)
+        path = tmp_path / f"in{k}.csv"
+        path.write_bytes(data if isinstance(data, bytes) else data.encode("utf-8", "surrogateescape"))
+        with pytest.raises(InputFileError):
+            read_joint_trajectory(path)
