@@ -112,3 +112,28 @@ def test_atomic_write_into_a_read_only_folder_names_the_target(tmp_path):
     finally:
         folder.chmod(0o700)
     assert list(folder.iterdir()) == []
+
+
+def test_line_endings_and_a_byte_order_mark_read_alike_while_streaming(tmp_path):
+    rows = ["t,x,y,z", "0,0.01,0.02,-0.1", "# a comment", "1,0.03,0.04,-0.1"]
+    tables = []
+    for k, ending in enumerate(["\n", "\r\n", "\r"]):
+        path = tmp_path / f"t{k}.csv"
+        path.write_bytes(b"\xef\xbb\xbf" + ending.join(rows).encode() + ending.encode())
+        tables.append(read_table(path, ("t", "x", "y", "z")))
+    for table in tables:
+        assert table.header == ["t", "x", "y", "z"] and list(table.lines) == [2, 4]
+        assert table.stack(["x", "y"]).tolist() == [[0.01, 0.02], [0.03, 0.04]]
+    bad = tmp_path / "bad.csv"
+    bad.write_bytes(b"t,x,y,z\r0,0,0,0\r1,0,zz,0\r")
+    with pytest.raises(InputFileError, match=r"bad.csv:3:5: column 'y': not a number: 'zz'$"):
+        read_table(bad, ("t", "x", "y", "z"))
+
+
+def test_a_table_larger_than_one_block_of_rows_is_read_whole(tmp_path):
+    t = np.arange(10_000) * 0.001
+    path = tmp_path / "long.csv"
+    path.write_text("t,x,y,z\n" + "".join(f"{v!r},{v!r},0,-0.1\n" for v in t.tolist()))
+    table = read_table(path, ("t", "x", "y", "z"))
+    assert table.columns["t"].tolist() == t.tolist() and table.columns["x"].tolist() == t.tolist()
+    assert table.lines[0] == 2 and table.lines[-1] == 10_001
