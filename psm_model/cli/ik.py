@@ -26,7 +26,8 @@ from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_mode
                                    finite_float, report_errors)
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
 from psm_model.ik.iterative import IterativeOptions
-from psm_model.io import ARM_JOINTS, format_rows, read_targets
+from psm_model.constants import ARM_JOINTS
+from psm_model.io import format_rows, read_targets
 
 PROGRAM = "psm-ik"
 #: Generated paths by name.
@@ -125,7 +126,7 @@ def main(argv=None) -> int:
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
     from psm_model import ik
-    from psm_model.model import load_model
+    from psm_model.robot_model import load_model
 
     target_file = None if args.target in PATH_NAMES else Path(args.target)
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the targets file", target_file)])

@@ -26,7 +26,8 @@ from psm_model.cli.ik import main as psm_ik
 from psm_model.cli.urdf import main as psm_urdf
 from psm_model.cli.view import main as psm_view
 from psm_model.description import urdf_directory
-from psm_model.io import ALL_JOINTS, format_rows
+from psm_model.constants import PSM_JOINTS
+from psm_model.io import format_rows
 
 SEED = 20261215
 CASES = 160
@@ -44,7 +45,7 @@ def _joints_csv(rng) -> str:
     q = np.zeros((n, 7))
     q[:, 2] = 0.12
     q[:, 0] = 0.3 * np.sin(t)
-    return format_rows(("t",) + ALL_JOINTS, np.column_stack([t, q]))
+    return format_rows(("t",) + PSM_JOINTS, np.column_stack([t, q]))
 
 
 def _targets_csv(rng) -> str:

@@ -24,7 +24,8 @@ from psm_model.cli.id import main as psm_id
 from psm_model.cli.ik import main as psm_ik
 from psm_model.cli.view import main as psm_view
 from psm_model.errors import InputFileError
-from psm_model.io import ALL_JOINTS, read_joint_trajectory, read_table, write_csv
+from psm_model.constants import PSM_JOINTS
+from psm_model.io import read_joint_trajectory, read_table, write_csv
 
 
 def _joints(path, samples=21):
@@ -32,7 +33,7 @@ def _joints(path, samples=21):
     q = np.zeros((samples, 7))
     q[:, 2] = 0.12
     q[:, 0] = 0.2 * np.sin(2 * t)
-    write_csv(path, ["t", *ALL_JOINTS], np.column_stack([t, q]))
+    write_csv(path, ["t", *PSM_JOINTS], np.column_stack([t, q]))
     return path
 
 
@@ -129,7 +130,7 @@ def test_more_rows_than_the_cap_are_refused_at_the_first_extra_row(tmp_path, mon
 
 def test_a_header_of_many_columns_is_refused_in_one_short_line(tmp_path, capsys):
     path = tmp_path / "wide.csv"
-    path.write_text(",".join(["t", *ALL_JOINTS] + [f"c{k}" for k in range(200_000)]) + "\n" + "0," * 200_007 + "0\n")
+    path.write_text(",".join(["t", *PSM_JOINTS] + [f"c{k}" for k in range(200_000)]) + "\n" + "0," * 200_007 + "0\n")
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 2
     line = _one_line(capsys.readouterr().err)
     assert line == f"psm-id: error: {path}:1: 200,008 columns in the header, more than 1,000", line
@@ -207,7 +208,7 @@ def test_overflowing_derived_rates_name_the_line_of_the_sample_to_blame(tmp_path
     q = np.zeros((5, 7))
     v = np.zeros((5, 7))
     v[3, 1] = 1e308  # given velocities: the accelerations derived from them overflow near line 5
-    write_csv(rates, ["t", *ALL_JOINTS, *[f"{j}_vel" for j in ALL_JOINTS]], np.column_stack([t, q, v]))
+    write_csv(rates, ["t", *PSM_JOINTS, *[f"{j}_vel" for j in PSM_JOINTS]], np.column_stack([t, q, v]))
     assert psm_id([str(rates), "-o", str(tmp_path / "tau.csv")]) == 2
     line = _one_line(capsys.readouterr().err)
     assert line.startswith(f"psm-id: error: {rates}:5: the acceleration of pitch derived by the spline is not "

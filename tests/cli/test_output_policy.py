@@ -19,7 +19,8 @@ from psm_model._files import OutputSet, output_target, write_bytes_atomically
 from psm_model.cli.id import main as psm_id
 from psm_model.cli.ik import main as psm_ik
 from psm_model.cli.urdf import main as psm_urdf
-from psm_model.io import ALL_JOINTS, write_csv
+from psm_model.constants import PSM_JOINTS
+from psm_model.io import write_csv
 
 
 def _joints(path, samples=21):
@@ -27,7 +28,7 @@ def _joints(path, samples=21):
     q = np.zeros((samples, 7))
     q[:, 2] = 0.12 + 0.01 * np.sin(3 * t)
     q[:, 0] = 0.2 * np.sin(2 * t)
-    write_csv(path, ["t", *ALL_JOINTS], np.column_stack([t, q]))
+    write_csv(path, ["t", *PSM_JOINTS], np.column_stack([t, q]))
     return path
 
 
@@ -103,7 +104,12 @@ def test_a_fifo_output_is_written_as_a_stream_and_stays_a_fifo(tmp_path, capsys)
     assert sorted(os.listdir(tmp_path)) == ["efforts.fifo", "j.csv"]
 
 
-def test_a_fifo_nobody_reads_is_refused_not_waited_on(tmp_path, capsys):
+@pytest.fixture
+def short_fifo_wait(monkeypatch):
+    monkeypatch.setattr("psm_model._files.FIFO_WAIT_S", 0.2)
+
+
+def test_a_fifo_nobody_reads_is_refused_not_waited_on(tmp_path, capsys, short_fifo_wait):
     joints = _joints(tmp_path / "j.csv")
     fifo = tmp_path / "nobody.fifo"
     os.mkfifo(fifo)
@@ -198,7 +204,7 @@ def test_a_name_longer_than_the_file_system_allows_is_refused_before_the_work(tm
 
 
 # --------------------------------------------------------------------------- all or nothing
-def test_when_the_plot_cannot_be_written_no_output_changes(tmp_path, capsys):
+def test_when_the_plot_cannot_be_written_no_output_changes(tmp_path, capsys, short_fifo_wait):
     """--plot goes to a FIFO without a reader: the checks pass (a FIFO may be written), the
     write fails at the end; the CSV and the simulation report already produced stay unwritten
     and the old files stay as they were."""
@@ -216,7 +222,7 @@ def test_when_the_plot_cannot_be_written_no_output_changes(tmp_path, capsys):
     assert _snapshot(tmp_path) == before
 
 
-def test_psm_ik_commits_its_csv_and_plot_together(tmp_path, capsys):
+def test_psm_ik_commits_its_csv_and_plot_together(tmp_path, capsys, short_fifo_wait):
     (tmp_path / "j.csv").write_text("old\n")
     fifo = tmp_path / "plot.fifo"
     os.mkfifo(fifo)

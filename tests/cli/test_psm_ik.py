@@ -16,7 +16,8 @@ from scipy.spatial.transform import Rotation
 from helpers import assert_close
 from psm_model import load_model, trajectory
 from psm_model.cli.ik import main
-from psm_model.io import ARM_JOINTS, read_joint_trajectory, read_table, write_csv
+from psm_model.constants import ARM_JOINTS
+from psm_model.io import read_joint_trajectory, read_table, write_csv
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 HEADER = "t," + ",".join(ARM_JOINTS)
@@ -326,5 +327,6 @@ def test_max_iterations_help_counts_the_retries(capsys):
     assert f"iteration cap per attempt, at most 10,000; a sample that fails is retried from up to {restarts} more " \
            "seeds" in text
     docs = " ".join((Path(__file__).resolve().parents[2] / "docs" / "cli.md").read_text().split())
-    assert f"iteration cap per attempt; a sample that fails is retried from up to {restarts} more seeds" in docs
+    assert f"iteration cap per attempt, 1 to 10,000 (default 100); a sample that fails is retried from up to " \
+           f"{restarts} more seeds" in docs
     assert f"up to {restarts + 1} times this many iterations" in docs

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 from psm_model.cli._common import OutputSet, report_errors
-from psm_model.io import ALL_JOINTS, write_csv
+from psm_model.constants import PSM_JOINTS
+from psm_model.io import write_csv
 
 
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
@@ -66,7 +67,7 @@ def test_sigterm_stops_the_installed_script_cleanly(tmp_path):
     q[:, 0] = 0.3 * np.sin(t)
     q[:, 2] = 0.12
     joints = tmp_path / "j.csv"
-    write_csv(joints, ["t", *ALL_JOINTS], np.column_stack([t, q]))
+    write_csv(joints, ["t", *PSM_JOINTS], np.column_stack([t, q]))
     old = {name: f"old {name}\n" for name in ("tau.csv", "r.json")}
     for name, text in old.items():
         (tmp_path / name).write_text(text)

@@ -12,7 +12,6 @@ import re
 import threading
 import xml.etree.ElementTree as ET
 
-import numpy as np
 import pytest
 import yaml
 
