@@ -10,7 +10,8 @@ Outputs. A path is written according to what is there now:
 - a symbolic link: followed; the file it points to is replaced, never the link. A link to a
   missing file and a link loop are refused.
 - a character device (``/dev/null``, a terminal) or a FIFO: written to as a stream, never
-  replaced. A FIFO nobody reads from is refused rather than waited on.
+  replaced. A FIFO nobody reads from within :data:`FIFO_WAIT_S` is refused rather than
+  waited on for ever.
 - anything else (a directory, a socket, a block device): refused.
 
 :class:`OutputSet` stages several outputs and commits them together, or none: every regular
@@ -33,12 +34,15 @@ import os
 import stat
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from psm_model.errors import InputFileError
 
 #: Largest input file read by the commands (CSV trajectories) [bytes].
 MAX_INPUT_BYTES = 64 * 1024 * 1024
+#: How long a FIFO output waits for a reader before it is refused [s].
+FIFO_WAIT_S = 5.0
 #: Temporary files of outputs not yet committed (removed on any exception).
 _LIVE_TEMPORARIES: set[str] = set()
 
@@ -167,13 +171,19 @@ def _temporary_prefix(name: str) -> str:
 
 
 def _open_stream(target: str, option: str | None) -> int:
-    """Open a character device or FIFO for writing, without creating, truncating or waiting."""
-    try:
-        handle = os.open(target, os.O_WRONLY | os.O_NOCTTY | os.O_NONBLOCK)
-    except OSError as exc:
-        if exc.errno == errno.ENXIO:
-            raise _refuse(target, option, "a FIFO that nobody reads from", errno.ENXIO) from None
-        raise
+    """Open a character device or FIFO for writing, without creating or truncating it, waiting
+    at most :data:`FIFO_WAIT_S` for a FIFO's reader."""
+    deadline = time.monotonic() + FIFO_WAIT_S
+    while True:
+        try:
+            handle = os.open(target, os.O_WRONLY | os.O_NOCTTY | os.O_NONBLOCK)
+            break
+        except OSError as exc:
+            if exc.errno != errno.ENXIO:
+                raise
+            if time.monotonic() >= deadline:
+                raise _refuse(target, option, "a FIFO that nobody reads from", errno.ENXIO) from None
+            time.sleep(0.02)
     flags = fcntl.fcntl(handle, fcntl.F_GETFL)
     fcntl.fcntl(handle, fcntl.F_SETFL, flags & ~os.O_NONBLOCK)
     return handle
