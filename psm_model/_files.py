@@ -106,7 +106,8 @@ def output_target(path: str | os.PathLike, option: str | None = None) -> tuple[s
             a directory, socket, block device, read-only file, dangling link, link loop,
             missing or unwritable folder, or a name longer than the file system allows.
     """
-    text = os.fspath(path)
+    text = os.fsdecode(path)
+    info: os.stat_result | None
     try:
         link = os.lstat(text)
     except FileNotFoundError:
@@ -115,11 +116,11 @@ def output_target(path: str | os.PathLike, option: str | None = None) -> tuple[s
         if exc.errno == errno.ELOOP:
             raise _refuse(path, option, "a symbolic link loop", errno.ELOOP) from None
         if exc.errno == errno.ENAMETOOLONG:
-            name = os.fsencode(os.path.basename(text))
-            folder = os.path.dirname(text) or "."
-            limit = _name_limit(folder) if os.path.isdir(folder) else 255
-            reason = (f"the file name is {len(name)} bytes long, more than the {limit} the file system allows"
-                      if len(name) > limit else "the path is too long for the file system")
+            encoded = os.fsencode(os.path.basename(text))
+            parent = os.path.dirname(text) or "."
+            limit = _name_limit(parent) if os.path.isdir(parent) else 255
+            reason = (f"the file name is {len(encoded)} bytes long, more than the {limit} the file system allows"
+                      if len(encoded) > limit else "the path is too long for the file system")
             raise _refuse(path, option, reason, errno.ENAMETOOLONG) from None
         if exc.errno == errno.ENOTDIR:
             raise _refuse(path, option, "a part of the path is not a folder", errno.ENOTDIR) from None
