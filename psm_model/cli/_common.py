@@ -344,6 +344,31 @@ def check_outputs(outputs, inputs=()) -> None:
         seen[resolved] = option
 
 
+@contextlib.contextmanager
+def readable_params(value):
+    """The ``--params`` value as something the model loaders may read more than once.
+
+    A shipped name or a regular file is returned as is. A pipe or FIFO (``--params <(cmd)``)
+    can be read only once: it is read here (bounded, validated, errors naming it as given) and
+    a private temporary copy of its bytes is yielded, removed afterwards.
+    """
+    text = os.fspath(value) if isinstance(value, (str, os.PathLike)) else value
+    if not isinstance(text, str) or os.path.isfile(text) or not os.path.lexists(text):
+        yield value
+        return
+    import tempfile
+
+    from psm_model.description import params as parameter_sets
+
+    payload, label = parameter_sets.read_input_bytes(text, "a parameter set", parameter_sets.MAX_PARAMS_BYTES)
+    parameter_sets.parse_parameter_set(payload, text, label)
+    with tempfile.TemporaryDirectory(prefix="psm-model-params-") as folder:
+        copy = os.path.join(folder, "params.yaml")
+        with open(copy, "wb") as handle:
+            handle.write(payload)
+        yield copy
+
+
 def limits_warning(psm, q: np.ndarray, t: np.ndarray, lines, path, consequence: str) -> str | None:
     """A one-line warning when joint positions leave the joint limits, else None.
 

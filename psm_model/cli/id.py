@@ -21,7 +21,7 @@ from psm_model._files import display_path, figure_png
 from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
                                    bounded_int, check_outputs, check_stdout, configure_logging, finite_float,
                                    first_non_finite, limits_warning, max_threads, non_negative_float,
-                                   positive_float, report_errors, warn)
+                                   positive_float, readable_params, report_errors, warn)
 from psm_model.constants import ARM_JOINTS, DEFAULT_GRAVITY, PSM_JOINTS
 from psm_model.derivatives import JointReference, complete_rates
 from psm_model.errors import InputFileError, InvalidValueError
@@ -176,10 +176,11 @@ def main(argv=None) -> int:
     trajectory = read_joint_trajectory(args.joints)
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
-    psm = load_model(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity)
-    psm.threads = args.threads
-    model = psm if args.backend == "pinocchio" else load_model(
-        model=args.model, tool=args.tool, params=args.params, gravity=args.gravity, backend=args.backend)
+    with readable_params(args.params) as params:  # a pipe is read once, into a private copy
+        psm = load_model(model=args.model, tool=args.tool, params=params, gravity=args.gravity)
+        psm.threads = args.threads
+        model = psm if args.backend == "pinocchio" else load_model(
+            model=args.model, tool=args.tool, params=params, gravity=args.gravity, backend=args.backend)
     _check_rates(trajectory)
     try:
         profile = effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,

@@ -304,7 +304,9 @@ def resolve_parameter_set(name_or_path: str | os.PathLike | None) -> Path:
     path = Path(text).expanduser()
     if not os.path.lexists(path):
         raise ParameterSetError(f"{display_path(path)}: parameter set file not found")
-    return Path(os.path.realpath(path))
+    # A regular file by its real path; anything else (a pipe such as /dev/fd/63) as given, for
+    # load_parameter_set to read or refuse.
+    return Path(os.path.realpath(path)) if os.path.isfile(path) else path
 
 
 def _number(where: str, link: str, field: str, value: object) -> float:

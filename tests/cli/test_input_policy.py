@@ -25,6 +25,7 @@ from psm_model.cli.ik import main as psm_ik
 from psm_model.cli.view import main as psm_view
 from psm_model.errors import InputFileError
 from psm_model.constants import PSM_JOINTS
+from psm_model.description import urdf_directory
 from psm_model.io import read_joint_trajectory, read_table, write_csv
 
 
@@ -70,6 +71,33 @@ def test_a_pipe_given_on_purpose_is_read(tmp_path, capsys):
     assert psm_id([str(fifo), "-o", str(tmp_path / "tau.csv")]) == 0, capsys.readouterr().err
     writer.join(10)
     assert (tmp_path / "tau.csv").read_text().count("\n") == 22
+
+
+def test_a_params_pipe_is_read_once_by_psm_id(tmp_path, capsys):
+    """psm-id loads the model twice (both backends may need it): a pipe can be read only once,
+    so it is copied; the efforts equal those from the same set given as a file."""
+    joints = _joints(tmp_path / "j.csv")
+    shipped = urdf_directory() / "params" / "rbe501.yaml"
+    payload = shipped.read_text().replace("mass: 2.0", "mass: 2.5", 1).encode()
+    (tmp_path / "p.yaml").write_bytes(payload)
+    fifo = tmp_path / "params.fifo"
+    os.mkfifo(fifo)
+
+    def feed():
+        with open(fifo, "wb") as handle:
+            handle.write(payload)
+
+    writer = threading.Thread(target=feed, daemon=True)
+    writer.start()
+    assert psm_id([str(joints), "--params", str(fifo), "--backend", "poe", "-o", str(tmp_path / "a.csv")]) == 0, \
+        capsys.readouterr().err
+    writer.join(10)
+    assert psm_id([str(joints), "--params", str(tmp_path / "p.yaml"), "--backend", "poe",
+                   "-o", str(tmp_path / "b.csv")]) == 0
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
+    default = tmp_path / "c.csv"
+    assert psm_id([str(joints), "--backend", "poe", "-o", str(default)]) == 0
+    assert default.read_bytes() != (tmp_path / "a.csv").read_bytes()  # the edited mass was used
 
 
 def test_stdin_is_read_for_a_dash(tmp_path, capsys, monkeypatch):
