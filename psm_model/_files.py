@@ -366,13 +366,13 @@ class _BoundedReader(io.RawIOBase):
             super().close()
 
 
-def open_input(path: str | os.PathLike, what: str = "an input file", limit: int = MAX_INPUT_BYTES):
+def open_input(path: str | os.PathLike, what: str = "an input file", limit: int | None = None):
     """Open an input for reading under the input policy, as a buffered binary stream.
 
     Args:
         path: a regular file, a FIFO or pipe, or ``-`` for stdin.
         what: what the input is, for messages (``"a joints CSV"``).
-        limit: the most bytes read; more is refused.
+        limit: the most bytes read, more is refused (None: :data:`MAX_INPUT_BYTES`).
 
     Returns:
         ``(stream, label)``: a binary stream (close it) and the path as shown in messages.
@@ -382,7 +382,8 @@ def open_input(path: str | os.PathLike, what: str = "an input file", limit: int 
             socket), a symbolic link loop, unreadable, or larger than ``limit`` (also raised
             while reading a stream that grows past it).
     """
-    text = os.fspath(path)
+    limit = MAX_INPUT_BYTES if limit is None else limit
+    text = os.fsdecode(path)
     if text == "-":
         label = "<stdin>"
         stdin = getattr(sys.stdin, "buffer", None)
@@ -414,7 +415,7 @@ def open_input(path: str | os.PathLike, what: str = "an input file", limit: int 
     return io.BufferedReader(_BoundedReader(raw, limit, label, what)), label
 
 
-def read_input_bytes(path: str | os.PathLike, what: str = "an input file", limit: int = MAX_INPUT_BYTES
+def read_input_bytes(path: str | os.PathLike, what: str = "an input file", limit: int | None = None
                      ) -> tuple[bytes, str]:
     """The whole content of an input (see :func:`open_input`) and its label for messages."""
     stream, label = open_input(path, what, limit)
