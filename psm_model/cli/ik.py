@@ -38,7 +38,7 @@ MAX_SAMPLES = 1_000_000
 DURATION_RANGE = (1e-3, 1e6)
 #: The loosest and tightest --tolerance [m, rad].
 TOLERANCE_RANGE = (1e-15, 1e-3)
-#: The largest --max-iterations (per attempt; the solver also stops an attempt that stagnates).
+#: The largest --max-iterations (per attempt; a sample gets at most 1 + restarts attempts).
 MAX_ITERATIONS = 10_000
 
 #: Show progress on a terminal for runs longer than this many samples.
