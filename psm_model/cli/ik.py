@@ -23,7 +23,7 @@ from psm_model import trajectory
 from psm_model._files import figure_png
 from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
                                    bounded_float, bounded_int, check_outputs, check_stdout, configure_logging,
-                                   finite_float, report_errors)
+                                   display_path, finite_float, report_errors)
 from psm_model.errors import DimensionError, InvalidChoiceError, UnreachableError
 from psm_model.ik.iterative import IterativeOptions
 from psm_model.constants import ARM_JOINTS
@@ -117,7 +117,7 @@ def _load_targets(args):
     if given:
         raise DimensionError(f"{given[0]} applies to the generated paths ({', '.join(PATH_NAMES)}), "
                              f"not to the CSV file {args.target}")
-    return read_targets(args.target), args.target
+    return read_targets(args.target), display_path(args.target)
 
 
 @report_errors(PROGRAM)
@@ -198,7 +198,8 @@ def main(argv=None) -> int:
     if args.output is None:
         print(summary, file=sys.stderr)
     else:
-        print(summary + f"; wrote {args.output}" + (f" and {args.plot}" if png is not None else ""))
+        print(summary + f"; wrote {display_path(args.output)}"
+              + (f" and {display_path(args.plot)}" if png is not None else ""))
     return 0
 
 

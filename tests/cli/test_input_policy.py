@@ -212,6 +212,19 @@ def test_a_file_name_with_a_newline_or_escape_code_is_escaped(tmp_path, capsys):
     assert "no\\rfolder" in line and "\r" not in line, line
 
 
+def test_summaries_escape_file_names_too(tmp_path, capsys):
+    targets = tmp_path / "tar\ngets.csv"
+    targets.write_text("t,x,y,z\n0,0.01,0.01,-0.1\n1,0.01,0.02,-0.1\n")
+    out = tmp_path / "jo\x1bints.csv"
+    assert psm_ik([str(targets), "-o", str(out)]) == 0, capsys.readouterr().err
+    captured = capsys.readouterr()
+    assert captured.out.count("\n") == 1 and "\x1b" not in captured.out, captured.out
+    assert "tar\\ngets.csv: 2 samples" in captured.out and "jo\\x1bints.csv" in captured.out
+    assert psm_id([str(out), "-o", str(tmp_path / "e\nfforts.csv")]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.count("\n") == 2 and "e\\nfforts.csv" in captured.out, captured.out
+
+
 def test_a_non_utf8_file_name_is_escaped_not_a_crash(tmp_path, capsys):
     name = os.fsdecode(os.fsencode(str(tmp_path)) + b"/caf\xe9.csv")
     assert psm_id([name, "-o", str(tmp_path / "tau.csv")]) == 2
