@@ -1,4 +1,5 @@
-"""A seeded, time-bounded fuzz test: malformed CSV and YAML inputs to every command.
+"""A seeded, time-bounded fuzz test: malformed CSV and YAML inputs to every command
+(psm-id, psm-ik, psm-urdf, psm-mjcf, psm-view --html).
 
 Each case starts from a valid input (a joints CSV, a targets CSV or the rbe501 parameter set),
 breaks it with one or two mutations that always make it invalid (a cell that is not a finite
@@ -23,6 +24,7 @@ import yaml
 
 from psm_model.cli.id import main as psm_id
 from psm_model.cli.ik import main as psm_ik
+from psm_model.cli.mjcf import main as psm_mjcf
 from psm_model.cli.urdf import main as psm_urdf
 from psm_model.cli.view import main as psm_view
 from psm_model.description import urdf_directory
@@ -30,7 +32,7 @@ from psm_model.constants import PSM_JOINTS
 from psm_model.io import format_rows
 
 SEED = 20261215
-CASES = 160
+CASES = 175
 BUDGET_S = 40.0
 RBE501 = (urdf_directory() / "params" / "rbe501.yaml").read_text()
 
@@ -205,6 +207,8 @@ YAML_MUTATIONS = [yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, 
 def _case_csv(kind, rng):
     text = _joints_csv(rng) if kind == "joints" else _targets_csv(rng)
     chosen = [CSV_MUTATIONS[i] for i in rng.choice(len(CSV_MUTATIONS), size=int(rng.integers(1, 3)), replace=False)]
+    if csv_short_row in chosen and csv_long_row in chosen:  # on one row they would cancel out
+        chosen.remove(csv_long_row)
     chosen.sort(key=lambda m: m in TERMINAL)  # a mutation after which rows are gone comes last
     data = text
     applied = []
@@ -234,6 +238,8 @@ def _commands(folder, rng):
     cases.append(("psm-ik", psm_ik, ["./in.csv", "-o", "j.csv", "--plot", "j.png"], "in.csv", data, names))
     data, names = _case_yaml(rng)
     cases.append(("psm-urdf", psm_urdf, ["--params", "p.yaml", "-o", "psm.urdf"], "p.yaml", data, names))
+    data, names = _case_yaml(rng)
+    cases.append(("psm-mjcf", psm_mjcf, ["--params", "p.yaml", "-o", "psm.xml"], "p.yaml", data, names))
     data, names = _case_csv("joints", rng)
     cases.append(("psm-view --html", psm_view, ["in.csv", "--html", "a.html"], "in.csv", data, names))
     data, names = _case_csv("targets", rng)
