@@ -145,11 +145,14 @@ def _render(variant: Variant) -> str:
     import xacro  # heavy import, only when a render is needed
 
     source = urdf_directory() / MAIN_XACRO
-    with tempfile.TemporaryDirectory(prefix="psm-model-") as folder:
+    # xacro expands $(...) in the path it is given: use a temporary folder whose path has no '$'.
+    bases = [b for b in (tempfile.gettempdir(), "/tmp", os.fspath(_cache_directory().parent))
+             if "$" not in b and os.path.isdir(b)]
+    if not bases:
+        raise DescriptionError(f"the temporary folder {display_path(tempfile.gettempdir())!r} holds '$', which "
+                               "xacro would expand: set TMPDIR to a folder without it")
+    with tempfile.TemporaryDirectory(prefix="psm-model-", dir=bases[0]) as folder:
         copy = Path(folder) / "params.yaml"
-        if "$" in os.fspath(copy):
-            raise DescriptionError(f"the temporary folder {display_path(folder)!r} holds '$', which xacro would "
-                                   "expand: set TMPDIR to a folder without it")
         copy.write_text(_parameter_set(variant).to_yaml(), encoding="utf-8")
         try:
             document = xacro.process_file(str(source), mappings=variant.mappings(copy))

@@ -224,3 +224,13 @@ def test_an_edited_cache_entry_does_not_change_the_model(own_cache):
     masses = [inertia.mass for inertia in psm.model.inertias]
     assert 20.0 not in masses and 2.0 in masses
     assert urdf_path("simplified").read_text() == good
+
+
+def test_a_temporary_folder_with_substitutions_does_not_reach_xacro(own_cache, tmp_path, monkeypatch):
+    import tempfile
+
+    odd = tmp_path / "$(cwd)"
+    odd.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(odd))
+    text = render_urdf("simplified", "420006", prefix="P_")
+    assert 'name="P_yaw_link"' in text and os.listdir(odd) == []
