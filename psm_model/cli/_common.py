@@ -274,7 +274,10 @@ def report_errors(program: str):
             except PsmModelError as exc:
                 say(f"error: {exc}")
                 return EXIT_BAD_INPUT
-            except BrokenPipeError:
+            except BrokenPipeError as exc:
+                if exc.filename:  # an output FIFO whose reader went away: an error like any other
+                    say(f"error: {display_path(exc.filename)}: the reader went away ({exc.strerror})")
+                    return EXIT_BAD_INPUT
                 # The reader of stdout went away (``| head``): stop quietly, as a killed pipe would.
                 with contextlib.suppress(OSError, ValueError, AttributeError):
                     os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

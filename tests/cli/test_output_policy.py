@@ -257,3 +257,21 @@ def test_an_output_set_commits_streams_and_files(tmp_path):
         _stop_reader(fifo, reader)
     assert reader.data == b"stream\n" and (tmp_path / "a.csv").read_bytes() == b"file\n"
     assert sorted(os.listdir(tmp_path)) == ["a.csv", "s.fifo"]
+
+
+def test_a_fifo_reader_that_goes_away_is_one_line(tmp_path, capsys):
+    joints = _joints(tmp_path / "j.csv", samples=20_000)  # more than a pipe holds
+    fifo = tmp_path / "out.fifo"
+    os.mkfifo(fifo)
+
+    def read_a_little():
+        with open(fifo, "rb") as handle:
+            handle.read(10)
+
+    reader = threading.Thread(target=read_a_little, daemon=True)
+    reader.start()
+    assert psm_id([str(joints), "--gravity-only", "-o", str(fifo)]) == 2
+    reader.join(10)
+    line = _one_line(capsys.readouterr().err)
+    assert line.startswith(f"psm-id: error: {fifo}: the reader went away"), line
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
