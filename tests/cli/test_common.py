@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import io
+import os
+import re
 import warnings
 
 import numpy as np
@@ -113,3 +115,49 @@ def test_progress_writes_only_to_a_terminal():
     progress.update("second")  # within the interval: skipped
     progress.update("last", force=True)
     assert throttled.getvalue() == "\rfirst\033[K\rlast\033[K"
+
+
+def test_bounded_number_types_say_the_range():
+    import argparse
+
+    from psm_model.cli._common import bounded_float, bounded_int
+
+    count = bounded_int(1, 64)
+    assert count("1") == 1 and count(" 64 ") == 64 and count("+7") == 7
+    for text, message in (("0", "must be an integer from 1 to 64: '0'"), ("65", "from 1 to 64: '65'"),
+                          ("1.5", "not an integer: '1.5'"), ("1" * 21, "not an integer"), ("١", "not an integer"),
+                          ("1e3", "not an integer")):
+        with pytest.raises(argparse.ArgumentTypeError, match=re.escape(message)):
+            count(text)
+    duration = bounded_float(1e-3, 1e6, unit=" s")
+    assert duration("0.001") == 1e-3 and duration("1e6") == 1e6
+    for text in ("1e-320", "1e308", "-1", "nan", "inf", "x"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            duration(text)
+    with pytest.raises(argparse.ArgumentTypeError, match=re.escape("must lie in (0, 1]: '0'")):
+        bounded_float(0, 1, low_inclusive=False)("0")
+
+
+def test_messages_escape_control_characters_and_cut_long_text():
+    from psm_model._files import display_path, escape_text, shorten
+
+    assert escape_text("a\nb\rc\x1b[0m\u2028d\x85") == "a\\nb\\rc\\x1b[0m\\u2028d\\x85"
+    assert escape_text("café ü") == "café ü"
+    assert display_path(os.fsdecode(b"/x/caf\xe9")) == "/x/caf\\udce9"
+    assert shorten("abc") == "'abc'"
+    long = shorten("9" * 10_000, 20)
+    assert long == "'" + "9" * 20 + "'... (10,000 characters)"
+
+
+@report_errors("psm-x")
+def _raise(error):
+    raise error
+
+
+def test_every_error_message_is_one_escaped_line(capsys):
+    assert _raise(InputFileError("a\nb.csv", 3, "bad \x1b[31m cell")) == 2
+    assert capsys.readouterr().err == "psm-x: error: a\\nb.csv:3: bad \\x1b[31m cell\n"
+    assert _raise(FileNotFoundError(2, "No such file or directory", "x\ry")) == 2
+    assert capsys.readouterr().err == "psm-x: error: x\\ry: No such file or directory\n"
+    assert _raise(RecursionError()) == 2
+    assert capsys.readouterr().err == "psm-x: error: input nested too deeply\n"
