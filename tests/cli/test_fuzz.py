@@ -32,7 +32,7 @@ from psm_model.constants import PSM_JOINTS
 from psm_model.io import format_rows
 
 SEED = 20261215
-CASES = 175
+CASES = 420
 BUDGET_S = 40.0
 RBE501 = (urdf_directory() / "params" / "rbe501.yaml").read_text()
 
