@@ -307,3 +307,17 @@ def test_every_csv_mutation_is_refused_by_the_reader(tmp_path, mutation):
         path.write_bytes(data if isinstance(data, bytes) else data.encode("utf-8", "surrogateescape"))
         with pytest.raises(InputFileError):
             read_joint_trajectory(path)
+
+
+@pytest.mark.parametrize("mutation", YAML_MUTATIONS, ids=lambda m: m.__name__)
+def test_every_yaml_mutation_is_refused_by_the_loader(tmp_path, mutation):
+    """Each YAML mutation breaks the rbe501 set (so the fuzz cases are malformed by design)."""
+    from psm_model import ParameterSetError, load_parameter_set
+
+    rng = np.random.default_rng(SEED)
+    for k in range(6):
+        data = mutation(RBE501, rng)
+        path = tmp_path / f"p{k}.yaml"
+        path.write_bytes(data if isinstance(data, bytes) else data.encode())
+        with pytest.raises(ParameterSetError):
+            load_parameter_set(path)
