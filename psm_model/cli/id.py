@@ -95,6 +95,7 @@ def _report(args, trajectory, profile, results, joints) -> dict:
         "duration_s": float(trajectory.t[-1] - trajectory.t[0]),
         "model": args.model,
         "tool": args.tool,
+        "arm": args.arm,
         "params": str(args.params),
         "backend": args.backend,
         "gravity_m_per_s2": [float(g) for g in args.gravity],
@@ -193,10 +194,11 @@ def main(argv=None) -> int:
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
-        psm = load_model(model=args.model, tool=args.tool, params=params, gravity=args.gravity)
+        psm = load_model(model=args.model, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)
         psm.threads = args.threads
         model = psm if args.backend == "pinocchio" else load_model(
-            model=args.model, tool=args.tool, params=params, gravity=args.gravity, backend=args.backend)
+            model=args.model, tool=args.tool, params=params, gravity=args.gravity, backend=args.backend,
+            arm=args.arm)
     _check_rates(trajectory)
     try:
         profile = effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,

@@ -64,13 +64,14 @@ def main(argv=None) -> int:
         check_stdout("the MJCF")
     with readable_params(args.params) as params:  # a pipe is read once
         text = mjcf_text(model=args.model, tool=args.tool, params=params, prefix=args.prefix,
-                         gravity=args.gravity, timestep=args.timestep)
+                         gravity=args.gravity, timestep=args.timestep, arm=args.arm)
     if args.output is None:
         sys.stdout.write(text)
     else:
         write_text_atomically(args.output, text, "-o")
+        arm = f", arm={args.arm}" if args.arm != "classic" else ""
         print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "
-              f"params={display_path(args.params)})", file=sys.stderr)
+              f"params={display_path(args.params)}{arm})", file=sys.stderr)
     return 0
 
 

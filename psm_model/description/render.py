@@ -27,6 +27,7 @@ from pathlib import Path
 from xml.sax.saxutils import escape
 
 from psm_model._files import display_path
+from psm_model.description.instruments import CATALOGUE_FILE, available_instruments, catalogue_extract, get_instrument
 from psm_model._files import write_text_atomically as write_atomically
 from psm_model.description.params import ParameterSet, load_parameter_set
 from psm_model.description.resources import MAIN_XACRO, urdf_directory
@@ -36,8 +37,11 @@ logger = logging.getLogger(__name__)
 
 #: Model variants: the parallelogram as mimic joints, or the report's serial chain.
 MODELS = ("full", "simplified")
-#: Instruments: Large Needle Driver (400006) and Large Needle Driver Si (420006).
-TOOLS = ("400006", "420006")
+#: Instruments: every part of the catalogue (``urdf/instruments.yaml``; default 400006, the
+#: Large Needle Driver).
+TOOLS = available_instruments()
+#: Arms: the Classic PSM and the PSM Si (its insertion offset and joint limits).
+ARMS = ("classic", "si")
 
 
 class _InvalidPrefixError(InvalidChoiceError):
@@ -62,15 +66,17 @@ class Variant:
 
     Attributes:
         model: ``"full"`` or ``"simplified"``.
-        tool: ``"400006"`` or ``"420006"``.
+        tool: a catalogued instrument part (:data:`TOOLS`), e.g. ``"400006"``.
         prefix: prepended to every link and joint name.
         params: path of the (validated) inertial parameter set.
+        arm: ``"classic"`` or ``"si"``.
     """
 
     model: str = "full"
     tool: str = "400006"
     prefix: str = ""
     params: Path | None = None
+    arm: str = "classic"
     parameter_set: ParameterSet | None = field(default=None, compare=False, repr=False)
 
     @classmethod
@@ -80,24 +86,26 @@ class Variant:
         tool: str | int = "400006",
         prefix: str = "",
         params: str | os.PathLike | None = None,
+        arm: str = "classic",
     ) -> "Variant":
         """Validate the arguments and resolve and validate the parameter set.
 
         Raises:
-            InvalidChoiceError: an unknown model, tool or parameter-set name.
+            InvalidChoiceError: an unknown model, tool, arm or parameter-set name.
             InvalidChoiceError: also a prefix with spaces or XML characters ("invalid prefix ...").
             ParameterSetError: a parameter file that is not physical.
         """
         if model not in MODELS:
             raise InvalidChoiceError("model", model, MODELS)
-        tool = str(tool)
-        if tool not in TOOLS:
-            raise InvalidChoiceError("tool", tool, TOOLS)
+        tool = get_instrument(tool).part  # InvalidChoiceError listing the catalogue
+        if arm not in ARMS:
+            raise InvalidChoiceError("arm", arm, ARMS)
         if not isinstance(prefix, str) or not prefix.isprintable() or any(
                 c.isspace() or c in "<>&\"'" for c in prefix) or _PREFIX_TOKEN in prefix or len(prefix) > 200:
             raise _InvalidPrefixError(prefix)
         parameter_set = load_parameter_set(params)
-        return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path, parameter_set=parameter_set)
+        return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path, arm=arm,
+                   parameter_set=parameter_set)
 
     def mappings(self, params_copy: str | os.PathLike | None = None) -> dict[str, str]:
         """The xacro ``name:=value`` arguments (the prefix as a placeholder word, see the module
@@ -105,6 +113,7 @@ class Variant:
         return {
             "model": self.model,
             "tool": self.tool,
+            "arm": self.arm,
             "prefix": _PREFIX_TOKEN if self.prefix else "",
             "params": os.fspath(params_copy) if params_copy is not None else "",
         }
@@ -124,13 +133,14 @@ def _parameter_set(variant: Variant) -> ParameterSet:
 def _input_hash(variant: Variant) -> str:
     digest = hashlib.sha256(f"format={_CACHE_FORMAT}\n".encode())
     folder = urdf_directory()
-    for source in sorted(folder.glob("*.xacro")):
+    for source in sorted([*folder.glob("*.xacro"), folder / CATALOGUE_FILE]):
         digest.update(source.name.encode())
         digest.update(source.read_bytes())
     parameter_set = _parameter_set(variant)
     digest.update(parameter_set.digest.encode())  # the file's bytes, as read once
     digest.update(parameter_set.to_yaml().encode())
-    for key, value in sorted({"model": variant.model, "tool": variant.tool, "prefix": variant.prefix}.items()):
+    for key, value in sorted({"model": variant.model, "tool": variant.tool, "arm": variant.arm,
+                              "prefix": variant.prefix}.items()):
         digest.update(f"{key}={value}\n".encode())
     try:
         digest.update(metadata.version("xacro").encode())
@@ -154,8 +164,12 @@ def _render(variant: Variant) -> str:
     with tempfile.TemporaryDirectory(prefix="psm-model-", dir=bases[0]) as folder:
         copy = Path(folder) / "params.yaml"
         copy.write_text(_parameter_set(variant).to_yaml(), encoding="utf-8")
+        # The xacro's optional "instruments" argument: a catalogue holding only this variant's
+        # entry (the same numbers; xacro's YAML loader takes ~0.5 s on the whole catalogue).
+        extract = Path(folder) / CATALOGUE_FILE
+        extract.write_text(catalogue_extract(variant.tool), encoding="utf-8")
         try:
-            document = xacro.process_file(str(source), mappings=variant.mappings(copy))
+            document = xacro.process_file(str(source), mappings={**variant.mappings(copy), "instruments": str(extract)})
         except Exception as exc:  # xacro raises many types; report them as one
             raise DescriptionError(f"{source}: xacro failed: {str(exc).splitlines()[0]}") from None
     text = document.toprettyxml(indent="  ")
@@ -195,14 +209,16 @@ def _cached_urdf(variant: Variant) -> tuple[Path, str]:
     """The cache entry of ``variant`` and its text, rendering it when missing or damaged."""
     key = _input_hash(variant)
     folder = _cache_directory()
-    stem = f"psm_{variant.model}_{variant.tool}_{key[:20]}"
+    arm_tag = "" if variant.arm == "classic" else f"_{variant.arm}"
+    stem = f"psm_{variant.model}_{variant.tool}{arm_tag}_{key[:20]}"
     hit = _cached(folder, stem)
     if hit is not None:
         logger.debug("URDF cache hit: %s", hit[0])
         return hit
     text = _render(variant)
     path = folder / f"{stem}_{_content_digest(text)}.urdf"
-    logger.info("rendered %s (model=%s, tool=%s) to %s", MAIN_XACRO, variant.model, variant.tool, path)
+    logger.info("rendered %s (arm=%s, model=%s, tool=%s) to %s", MAIN_XACRO, variant.arm, variant.model,
+                variant.tool, path)
     folder.mkdir(parents=True, exist_ok=True)
     write_atomically(path, text)
     return path, text
@@ -219,19 +235,21 @@ def urdf_path(
     tool: str | int = "400006",
     prefix: str = "",
     params: str | os.PathLike | None = None,
+    arm: str = "classic",
 ) -> Path:
     """Return the path of the rendered URDF for a variant, rendering it if not cached.
 
     Args:
         model: ``"full"`` or ``"simplified"``.
-        tool: ``"400006"`` or ``"420006"``.
+        tool: a catalogued instrument part (:data:`TOOLS`, default ``"400006"``).
         prefix: prepended to every link and joint name.
         params: parameter-set name or YAML path (default ``rbe501``).
+        arm: ``"classic"`` (default) or ``"si"``.
 
     Returns:
         A path inside the cache folder; treat the file as read-only.
     """
-    return _cached_urdf(Variant.make(model, tool, prefix, params))[0]
+    return _cached_urdf(Variant.make(model, tool, prefix, params, arm))[0]
 
 
 def render_urdf(
@@ -239,6 +257,7 @@ def render_urdf(
     tool: str | int = "400006",
     prefix: str = "",
     params: str | os.PathLike | None = None,
+    arm: str = "classic",
 ) -> str:
     """Return the URDF text of a variant (through the cache); arguments as for :func:`urdf_path`."""
-    return _cached_urdf(Variant.make(model, tool, prefix, params))[1]
+    return _cached_urdf(Variant.make(model, tool, prefix, params, arm))[1]

@@ -567,17 +567,19 @@ def mjcf_text(
     prefix: str = "",
     gravity=DEFAULT_GRAVITY,
     timestep: float = DEFAULT_TIMESTEP,
+    arm: str = "classic",
 ) -> str:
     """The MJCF of a packaged PSM variant (rendered through the URDF cache).
 
     Args:
         model: ``"full"`` (parallelogram as joint equalities) or ``"simplified"``.
-        tool: ``"400006"`` or ``"420006"``.
+        tool: a catalogued instrument part (``psm_model.TOOLS``, e.g. ``"400006"``).
         params: inertial parameter set, by name or YAML path (default ``rbe501``); its joint
             actuation (armature, damping, friction loss), when it has one, goes on the joints.
         prefix: link and joint name prefix.
         gravity: gravity in rcm_link, [m/s^2].
         timestep: the simulation step written into ``<option>``, [s].
+        arm: ``"classic"`` (default) or ``"si"``.
 
     Raises:
         InvalidChoiceError, ParameterSetError, DescriptionError: as for
@@ -585,7 +587,7 @@ def mjcf_text(
     """
     from psm_model.description import load_parameter_set, urdf_path
 
-    path = urdf_path(model, tool, prefix, params)
+    path = urdf_path(model, tool, prefix, params, arm)
     actuation = _actuation(load_parameter_set(params), prefix)
     return urdf_to_mjcf(path.read_text(), source=f"psm {model} {tool}", gravity=gravity, timestep=timestep,
                         actuation=actuation)

@@ -165,9 +165,11 @@ class MujocoModel:
     # ------------------------------------------------------------------ construction
     @classmethod
     def from_variant(cls, model: str = "full", tool: str | int = "400006", params: str | os.PathLike | None = None,
-                     prefix: str = "", gravity=DEFAULT_GRAVITY, timestep: float = DEFAULT_TIMESTEP) -> MujocoModel:
+                     prefix: str = "", gravity=DEFAULT_GRAVITY, timestep: float = DEFAULT_TIMESTEP,
+                     arm: str = "classic") -> MujocoModel:
         """The packaged PSM through the MJCF writer (arguments as for :func:`psm_model.mujoco.mjcf_text`)."""
-        xml = mjcf_text(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity, timestep=timestep)
+        xml = mjcf_text(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity, timestep=timestep,
+                        arm=arm)
         return cls(xml, source=f"psm {model} {tool} (MJCF)", prefix=prefix)
 
     @classmethod
