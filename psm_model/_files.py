@@ -366,6 +366,46 @@ class _BoundedReader(io.RawIOBase):
             super().close()
 
 
+def check_input_file(path: str | os.PathLike, what: str = "an input file", limit: int | None = None,
+                     streams: bool = True) -> str:
+    """Refuse an input that the policy does not accept, without reading it (for readers that
+    take a path, such as URDF parsers).
+
+    Args:
+        path: the input.
+        what: what the input is, for messages.
+        limit: the largest regular file accepted [bytes] (None: :data:`MAX_INPUT_BYTES`).
+        streams: accept a FIFO or pipe too (False: a regular file only).
+
+    Returns:
+        The path as named in messages.
+
+    Raises:
+        InputFileError: as :func:`open_input`, and a pipe when ``streams`` is False.
+    """
+    limit = MAX_INPUT_BYTES if limit is None else limit
+    text = os.fsdecode(path)
+    label = display_path(text)
+    try:
+        info = os.stat(text)
+    except FileNotFoundError:
+        raise InputFileError(label, None, "no such file") from None
+    except OSError as exc:
+        reason = "a symbolic link loop" if exc.errno == errno.ELOOP else f"cannot read: {exc.strerror}"
+        raise InputFileError(label, None, reason) from None
+    mode = info.st_mode
+    if stat.S_ISDIR(mode):
+        raise InputFileError(label, None, f"is a directory, not {what}")
+    if not (stat.S_ISREG(mode) or (streams and stat.S_ISFIFO(mode))):
+        kind = "a character device" if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode) \
+            else "a socket" if stat.S_ISSOCK(mode) else "a pipe" if stat.S_ISFIFO(mode) else "not a regular file"
+        wanted = "a file, a pipe or - for stdin" if streams else "a regular file"
+        raise InputFileError(label, None, f"{kind}, not {what}: give {wanted}")
+    if stat.S_ISREG(mode) and info.st_size > limit:
+        raise InputFileError(label, None, f"{info.st_size:,} bytes, larger than {limit:,}, the limit for {what}")
+    return label
+
+
 def open_input(path: str | os.PathLike, what: str = "an input file", limit: int | None = None):
     """Open an input for reading under the input policy, as a buffered binary stream.
 
@@ -391,23 +431,7 @@ def open_input(path: str | os.PathLike, what: str = "an input file", limit: int 
             raise InputFileError(label, None, "stdin is closed")
         raw = stdin
     else:
-        label = display_path(text)
-        try:
-            info = os.stat(text)
-        except FileNotFoundError:
-            raise InputFileError(label, None, "no such file") from None
-        except OSError as exc:
-            reason = "a symbolic link loop" if exc.errno == errno.ELOOP else f"cannot read: {exc.strerror}"
-            raise InputFileError(label, None, reason) from None
-        mode = info.st_mode
-        if stat.S_ISDIR(mode):
-            raise InputFileError(label, None, f"is a directory, not {what}")
-        if not (stat.S_ISREG(mode) or stat.S_ISFIFO(mode)):
-            kind = "a character device" if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode) \
-                else "a socket" if stat.S_ISSOCK(mode) else "not a regular file"
-            raise InputFileError(label, None, f"{kind}, not {what}: give a file, a pipe or - for stdin")
-        if stat.S_ISREG(mode) and info.st_size > limit:
-            raise InputFileError(label, None, f"{info.st_size:,} bytes, larger than {limit:,}, the limit for {what}")
+        label = check_input_file(text, what, limit)
         try:
             raw = open(text, "rb", buffering=0)
         except OSError as exc:

@@ -34,8 +34,8 @@ import time
 
 import numpy as np
 
-from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, display_path, escape_text,  # noqa: F401
-                              output_target, shorten)
+from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, check_input_file,  # noqa: F401
+                              display_path, escape_text, output_target, shorten)
 from psm_model.description.params import MAX_PARAMS_BYTES, available_parameter_sets  # noqa: F401
 from psm_model.description.render import ARMS, MODELS, TOOLS
 from psm_model.errors import InputFileError, PsmModelError, UnreachableError

@@ -326,3 +326,15 @@ def test_psm_view_refuses_a_device_input(tmp_path, capsys):
     assert psm_view(["/dev/zero", "--html", str(tmp_path / "a.html")]) == 2
     assert "a character device, not a CSV file" in _one_line(capsys.readouterr().err)
     assert os.listdir(tmp_path) == []
+
+
+def test_psm_view_refuses_a_urdf_that_is_not_a_regular_file(tmp_path, capsys):
+    joints = _joints(tmp_path / "j.csv")
+    fifo = tmp_path / "psm.fifo"
+    os.mkfifo(fifo)
+    for urdf, kind in (("/dev/zero", "a character device"), (str(fifo), "a pipe"), (str(tmp_path), "")):
+        assert psm_view([str(joints), "--urdf", urdf, "--html", str(tmp_path / "a.html")]) == 2
+        line = _one_line(capsys.readouterr().err)
+        wanted = f"{kind}, not a URDF file: give a regular file" if kind else "is a directory, not a URDF file"
+        assert line == f"psm-view: error: {urdf}: {wanted}", line
+    assert sorted(os.listdir(tmp_path)) == ["j.csv", "psm.fifo"]
