@@ -296,7 +296,8 @@ def test_a_library_warning_starts_with_the_command_name(tmp_path):
     path = _joints(tmp_path / "j.csv")
     script = str(Path(sys.executable).with_name("psm-id"))
     run = subprocess.run([script, str(path), "-o", str(tmp_path / "tau.csv"), "--simulate", str(tmp_path / "r.json"),
-                          "--kp", "1e12", "--kd", "1e6", "--step", "0.05"], capture_output=True, text=True, timeout=300)
+                          "--engine", "model", "--kp", "1e12", "--kd", "1e6", "--step", "0.05"],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     warnings = [line for line in run.stderr.splitlines() if ": warning: " in line]
     assert any("simulation diverged" in line for line in warnings), run.stderr

@@ -204,10 +204,11 @@ def test_a_name_longer_than_the_file_system_allows_is_refused_before_the_work(tm
 
 
 # --------------------------------------------------------------------------- all or nothing
-def test_when_the_plot_cannot_be_written_no_output_changes(tmp_path, capsys, short_fifo_wait):
+def test_when_the_plot_cannot_be_written_no_output_changes(tmp_path, capsys, short_fifo_wait, monkeypatch):
     """--plot goes to a FIFO without a reader: the checks pass (a FIFO may be written), the
     write fails at the end; the CSV and the simulation report already produced stay unwritten
     and the old files stay as they were."""
+    monkeypatch.chdir(tmp_path)  # anything a simulation engine might log lands here, and is seen
     joints = _joints(tmp_path / "j.csv")
     (tmp_path / "tau.csv").write_text("old efforts\n")
     (tmp_path / "r.json").write_text("{}\n")
@@ -215,7 +216,7 @@ def test_when_the_plot_cannot_be_written_no_output_changes(tmp_path, capsys, sho
     os.mkfifo(fifo)
     before = _snapshot(tmp_path)
     code = psm_id([str(joints), "-o", str(tmp_path / "tau.csv"), "--simulate", str(tmp_path / "r.json"),
-                   "--step", "0.01", "--plot", str(fifo)])
+                   "--engine", "model", "--step", "0.01", "--plot", str(fifo)])
     assert code == 2
     line = _one_line(capsys.readouterr().err)
     assert line == f"psm-id: error: {fifo}: cannot write --plot: a FIFO that nobody reads from", line

@@ -73,9 +73,9 @@ def test_sigterm_stops_the_installed_script_cleanly(tmp_path):
         (tmp_path / name).write_text(text)
     script = str(Path(sys.executable).with_name("psm-id"))
     process = subprocess.Popen([script, str(joints), "-o", str(tmp_path / "tau.csv"), "--simulate",
-                                str(tmp_path / "r.json"), "--step", "0.0005"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)  # loaded and simulating (about 240,000 steps of 0.1 ms each, far from done)
+                                str(tmp_path / "r.json"), "--engine", "model", "--step", "0.0005"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    time.sleep(4.0)  # loaded and simulating (about 240,000 RK4 steps of 0.1 ms each, far from done)
     process.send_signal(signal.SIGTERM)
     out, err = process.communicate(timeout=120)
     assert process.returncode == 143, (out, err)
