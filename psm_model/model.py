@@ -33,7 +33,7 @@ from scipy.linalg.lapack import dposv
 from psm_model._arrays import as_batch, as_batches, as_vector, finite_result, is_sample
 from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
 from psm_model.description.official import load_urdf_text_for_pinocchio
-from psm_model.description.render import Variant, urdf_path
+from psm_model.description.render import Variant, variant_urdf
 from psm_model.errors import DescriptionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError
 from psm_model.mimic import MimicMap, mimic_map
 from psm_model.poe.lie import skew
@@ -108,10 +108,9 @@ class PsmModel:
             gravity: gravity vector in rcm_link, [m/s^2].
             arm: ``"classic"`` (default) or ``"si"``.
         """
-        path = urdf_path(model, tool, prefix, params, arm)
-        variant = Variant.make(model, tool, prefix, params, arm)
-        return cls(path.read_text(), source=str(path), urdf_file=path, variant=variant,
-                   gravity=gravity, prefix=prefix)
+        variant = Variant.make(model, tool, prefix, params, arm)  # reads the parameter file once
+        path, text = variant_urdf(variant)
+        return cls(text, source=str(path), urdf_file=path, variant=variant, gravity=gravity, prefix=prefix)
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike, gravity=DEFAULT_GRAVITY, prefix: str = "") -> "PsmModel":
