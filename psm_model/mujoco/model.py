@@ -45,12 +45,20 @@ from psm_model.errors import (
     UnknownJointError,
 )
 from psm_model.mimic import MimicMap
+from psm_model.robot_model import JACOBIAN_REFERENCES
 from psm_model.mujoco.mjcf import DEFAULT_TIMESTEP, mjcf_text
 
 logger = logging.getLogger(__name__)
 
-#: The frame-Jacobian reference names (Pinocchio's).
-JACOBIAN_REFERENCES = ("LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED")
+
+def _log_mujoco_warning(message: str) -> None:
+    logger.warning("MuJoCo: %s", message)
+
+
+# MuJoCo's own warnings (e.g. an unstable simulation) go to logging: by default MuJoCo appends
+# them to MUJOCO_LOG.TXT in the working folder. A hook the application set first is kept.
+if mujoco.get_mju_user_warning() is None:
+    mujoco.set_mju_user_warning(_log_mujoco_warning)
 
 
 def _load(xml: str, source: str, path: Path | None = None):

@@ -155,3 +155,17 @@ def test_bad_arguments(mujoco_models):
         mj.rnea(np.zeros((3, 7)), np.zeros((2, 7)), np.zeros((3, 7)))
     with pytest.raises(DimensionError):
         mj.forward_kinematics(np.zeros(11))
+
+
+def test_mujoco_warnings_go_to_logging_not_to_a_file_in_the_working_folder(mujoco, tmp_path, monkeypatch, caplog):
+    import psm_model.mujoco.model  # noqa: F401 (installs the warning hook)
+
+    monkeypatch.chdir(tmp_path)
+    model = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body><freejoint/><geom size="0.1"/></body></worldbody></mujoco>')
+    data = mujoco.MjData(model)
+    data.qvel[:] = 1e300  # MuJoCo warns "Nan, Inf or huge value in QVEL" and resets
+    with caplog.at_level("WARNING", logger="psm_model.mujoco.model"):
+        mujoco.mj_step(model, data)
+    assert any("QVEL" in record.getMessage() for record in caplog.records), caplog.text
+    assert list(tmp_path.iterdir()) == [], "MuJoCo wrote a log file into the working folder"
