@@ -17,32 +17,23 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.cli._common import (ArgumentParser, Progress, add_model_options, add_verbosity, check_outputs,
-                                   configure_logging, finite_float, first_non_finite, limits_warning,
-                                   non_negative_float, positive_float, report_errors)
-from psm_model.derivatives import JointReference
+from psm_model._files import display_path, figure_png
+from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
+                                   bounded_int, check_outputs, check_stdout, configure_logging, finite_float,
+                                   first_non_finite, limits_warning, max_threads, non_negative_float,
+                                   positive_float, readable_params, report_errors, warn)
 from psm_model.constants import ARM_JOINTS, DEFAULT_GRAVITY, PSM_JOINTS
+from psm_model.derivatives import JointReference, complete_rates
 from psm_model.description.params import load_parameter_set
 from psm_model.errors import InputFileError, InvalidValueError
 from psm_model.inverse_dynamics import effort_profile
-from psm_model._files import figure_png, write_bytes_atomically
-from psm_model.io import format_rows, read_joint_trajectory, write_text_atomically
+from psm_model.io import format_rows, read_joint_trajectory
 from psm_model.mujoco import available as mujoco_available
 from psm_model.robot_model import BACKENDS, load_model
 from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
 
 PROGRAM = "psm-id"
-
-
-def _threads(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1: {text!r}")
-    return value
 
 
 
@@ -82,8 +73,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--rigid-only", action="store_true",
                         help="leave out the parameter set's actuation efforts (friction, rotor inertia, springs, "
                              "offsets), if it has any")
-    parser.add_argument("--threads", type=_threads, default=2, metavar="N",
-                        help="threads of the pinocchio backend (default: 2)")
+    parser.add_argument("--threads", type=bounded_int(1, max_threads()), default=min(2, max_threads()), metavar="N",
+                        help=f"threads of the pinocchio backend, 1 to {max_threads()} (4 per CPU, at most 64; "
+                             "default: 2)")
     parser.add_argument("--plot", type=Path, metavar="PNG",
                         help="plot the efforts per joint over time (and, with --simulate, the tracking errors)")
     sim = parser.add_argument_group("forward simulation")
@@ -144,7 +136,7 @@ def _envelope(t: np.ndarray, values: np.ndarray, points: int = 1500) -> tuple[np
     return t[edges[:-1]], np.maximum.reduceat(values, edges[:-1])
 
 
-def _plot(path: Path, profile, joints, results=None) -> None:
+def _plot_png(profile, joints, results=None) -> bytes:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -188,7 +180,7 @@ def _plot(path: Path, profile, joints, results=None) -> None:
         tip_axes.grid(alpha=0.3)
     else:
         figure.axes[-1].set_xlabel("t [s]")
-    write_bytes_atomically(path, figure_png(figure, dpi=100))
+    return figure_png(figure, dpi=100)
 
 
 @report_errors(PROGRAM)
@@ -210,18 +202,23 @@ def main(argv=None) -> int:
     check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot),
                    ("--simulated-joints", args.simulated_joints)],
                   [("the joints file", args.joints), ("the --params file", params_file)])
+    if args.output is None:
+        check_stdout("the efforts CSV")
 
     trajectory = read_joint_trajectory(args.joints)
-    parameter_set = load_parameter_set(args.params)
-    args.model = args.model or parameter_set.identified_for or "full"
-    actuation = None if args.rigid_only else parameter_set.actuation
-    args.actuation_included = actuation is not None
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
-    psm = load_model(model=args.model, tool=args.tool, params=args.params, gravity=args.gravity, arm=args.arm)
-    psm.threads = args.threads
-    model = psm if args.backend == "pinocchio" else load_model(
-        model=args.model, tool=args.tool, params=args.params, gravity=args.gravity, backend=args.backend, arm=args.arm)
+    with readable_params(args.params) as params:  # a pipe is read once, into a private copy
+        parameter_set = load_parameter_set(params)
+        args.model = args.model or parameter_set.identified_for or "full"
+        actuation = None if args.rigid_only else parameter_set.actuation
+        args.actuation_included = actuation is not None
+        psm = load_model(model=args.model, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)
+        psm.threads = args.threads
+        model = psm if args.backend == "pinocchio" else load_model(
+            model=args.model, tool=args.tool, params=params, gravity=args.gravity, backend=args.backend,
+            arm=args.arm)
+    _check_rates(trajectory)
     try:
         profile = effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
                                  gravity_only=args.gravity_only, actuation=actuation)
@@ -238,7 +235,7 @@ def main(argv=None) -> int:
     warning = limits_warning(psm, trajectory.q, trajectory.t, trajectory.lines, trajectory.path,
                              "efforts computed as given")
     if warning is not None:
-        print(f"{PROGRAM}: warning: {warning}", file=sys.stderr)
+        warn(warning)
 
     results = None
     if args.simulate is not None:
@@ -264,27 +261,64 @@ def main(argv=None) -> int:
 
     messages = sys.stderr if args.output is None else sys.stdout
     text = format_rows(("t",) + joints, np.column_stack([profile.t, profile.effort[:, columns]]))
-    if args.output is None:
-        sys.stdout.write(text)
-    else:
-        write_text_atomically(args.output, text)
-    print(f"{PROGRAM}: {args.joints}: {profile.summary(joints)}", file=messages)
+    with OutputSet() as outputs:  # every output written first, then all committed together, or none
+        if args.output is None:
+            outputs.add_stdout(text)
+        else:
+            outputs.add(args.output, text.encode("utf-8"), "-o")
+        if results is not None:
+            report = _report(args, trajectory, profile, results, joints)
+            outputs.add(args.simulate, (json.dumps(report, indent=2, allow_nan=False) + "\n").encode("utf-8"),
+                        "--simulate")
+        if results is not None and args.simulated_joints is not None:
+            run = results["feedforward"]
+            outputs.add(args.simulated_joints, format_rows(("t",) + joints, np.column_stack(
+                [run.t, run.q[:, columns]])).encode("utf-8"), "--simulated-joints")
+        if args.plot is not None:
+            outputs.add(args.plot, _plot_png(profile, joints, results), "--plot")
+        outputs.commit()
+    print(f"{PROGRAM}: {display_path(args.joints)}: {profile.summary(joints)}", file=messages)
     if results is not None:
-        report = _report(args, trajectory, profile, results, joints)
-        write_text_atomically(args.simulate, json.dumps(report, indent=2, allow_nan=False) + "\n")
         for result in results.values():
             print(f"{PROGRAM}: {result.summary(joints)}", file=messages)
-        print(f"{PROGRAM}: computed torque: {COMPUTED_TORQUE_LAW}; report: {args.simulate}", file=messages)
-        if args.simulated_joints is not None:
-            run = results["feedforward"]
-            write_text_atomically(args.simulated_joints, format_rows(
-                ("t",) + joints, np.column_stack([run.t, run.q[:, columns]])))
-    if args.plot is not None:
-        _plot(args.plot, profile, joints, results)
-    written = [str(p) for p in (args.output, args.simulate, args.simulated_joints, args.plot) if p is not None]
+        print(f"{PROGRAM}: computed torque: {COMPUTED_TORQUE_LAW}; report: {display_path(args.simulate)}",
+              file=messages)
+    written = [display_path(p) for p in (args.output, args.simulate, args.simulated_joints, args.plot)
+               if p is not None]
     if written:
         print(f"{PROGRAM}: wrote {', '.join(written)}", file=messages)
     return 0
+
+
+def _check_rates(trajectory) -> None:
+    """Refuse velocities or accelerations that are not finite, naming the input line to blame.
+
+    A rate column's bad sample is its own line. A rate derived by the spline (which is global:
+    one extreme sample makes every derived value overflow) blames the sample with the largest
+    value for its spacing, |q| / dt (|q| / dt^2 for an acceleration), the likeliest cause.
+    """
+    t, lines, path = trajectory.t, trajectory.lines, trajectory.path
+    v, a, _ = complete_rates(t, trajectory.q, trajectory.velocity, trajectory.acceleration)
+    sources = (("velocity", v, trajectory.velocity, trajectory.q, 1),
+               ("acceleration", a, trajectory.acceleration,
+                trajectory.velocity if trajectory.velocity is not None else trajectory.q,
+                1 if trajectory.velocity is not None else 2))
+    for what, values, given, source, order in sources:
+        if np.isfinite(values).all():
+            continue
+        if given is not None:
+            first_non_finite(values, t, lines, path, what, PSM_JOINTS, "the input's rates are too large")
+        gaps = np.diff(t) if len(t) > 1 else np.ones(1)
+        spacing = np.minimum(np.r_[gaps[:1], gaps], np.r_[gaps, gaps[-1:]])
+        with np.errstate(all="ignore"):
+            scale = np.abs(source) / spacing[:, None] ** order
+        scale[~np.isfinite(scale)] = np.inf
+        k, j = np.unravel_index(int(np.argmax(scale)), scale.shape)
+        kind = "velocity" if source is trajectory.velocity else "position"
+        raise InputFileError(path, int(lines[k]) if lines is not None else None,
+                             f"the {what} of {PSM_JOINTS[j]} derived by the spline is not finite: the {kind} "
+                             f"{float(source[k, j]):g} at t = {float(t[k]):g} s is too large for samples "
+                             f"{float(spacing[k]):g} s apart")
 
 
 def _check_step_count(t: np.ndarray, step: float) -> None:

@@ -16,9 +16,12 @@ from psm_model.cli._common import (
     add_model_options,
     add_verbosity,
     check_outputs,
+    check_stdout,
     configure_logging,
+    display_path,
     finite_float,
     positive_float,
+    readable_params,
     report_errors,
 )
 from psm_model.constants import DEFAULT_GRAVITY
@@ -57,15 +60,18 @@ def main(argv=None) -> int:
     configure_logging(args.verbose)
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
-    text = mjcf_text(model=args.model, tool=args.tool, params=args.params, prefix=args.prefix,
-                     gravity=args.gravity, timestep=args.timestep, arm=args.arm)
+    if args.output is None:
+        check_stdout("the MJCF")
+    with readable_params(args.params) as params:  # a pipe is read once
+        text = mjcf_text(model=args.model, tool=args.tool, params=params, prefix=args.prefix,
+                         gravity=args.gravity, timestep=args.timestep, arm=args.arm)
     if args.output is None:
         sys.stdout.write(text)
     else:
-        write_text_atomically(args.output, text)
+        write_text_atomically(args.output, text, "-o")
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
-        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params}{arm})",
-              file=sys.stderr)
+        print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "
+              f"params={display_path(args.params)}{arm})", file=sys.stderr)
     return 0
 
 
