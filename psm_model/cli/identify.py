@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model._files import figure_png, write_bytes_atomically, write_text_atomically
+from psm_model._files import OutputSet, display_path, figure_png
 from psm_model.cli._common import (
     ArgumentParser,
     Progress,
@@ -27,6 +27,7 @@ from psm_model.cli._common import (
     configure_logging,
     finite_float,
     positive_float,
+    readable_params,
     report_errors,
 )
 from psm_model.constants import DEFAULT_GRAVITY
@@ -103,8 +104,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def plot_prediction(path: Path, processed, predicted: np.ndarray, coupling, title: str) -> None:
-    """Measured (filtered) and predicted efforts per metric row, written as a PNG."""
+def plot_prediction(processed, predicted: np.ndarray, coupling, title: str) -> bytes:
+    """Measured (filtered) and predicted efforts per metric row, as PNG bytes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -129,18 +130,14 @@ def plot_prediction(path: Path, processed, predicted: np.ndarray, coupling, titl
             axes.set_title(title, fontsize="medium")
             axes.legend(fontsize="small", loc="upper right")
     figure.axes[-1].set_xlabel("t [s]")
-    write_bytes_atomically(path, figure_png(figure, dpi=90))
+    return figure_png(figure, dpi=90)
 
 
 def _fit(args) -> int:
-    from psm_model.identification import (
-        identify,
-        parameter_set_document,
-        read_log,
-        write_parameter_set,
-    )
+    from psm_model.identification import identify, parameter_set_document, read_log
     from psm_model.identification.estimate import DEFAULT_RIDGE, IdentificationError
-    from psm_model.identification.export import physical_links
+    from psm_model.identification.export import parameter_set_text, physical_links
+    from psm_model.identification.metric import preprocess
 
     check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
                   [(f"the log {p}", p) for p in list(args.logs) + list(args.validate)])
@@ -172,25 +169,24 @@ def _fit(args) -> int:
     document = parameter_set_document(fit, name, tables)
     if args.source:
         document["source"] = f"{document['source']}; logs: {args.source}"
-    written = []
-    if args.report is not None:
-        report = {"set": str(args.output), "document": document, "settings": fit.settings,
-                  "base_parameters": fit.base.describe(),
-                  "labels": list(fit.regressor.labels), "theta": [float(x) for x in fit.theta],
-                  "weights": [float(x) for x in fit.estimate.weights],
-                  "sigma": [float(x) for x in fit.estimate.sigma]}
-        write_text_atomically(args.report, json.dumps(report, indent=2, allow_nan=False) + "\n")
-        written.append(str(args.report))
-    write_parameter_set(args.output, document)
-    written.insert(0, str(args.output))
-    if args.plot is not None:
-        from psm_model.identification.metric import preprocess
-
-        source = validation[0] if validation else logs[0]
-        data = preprocess(source)
-        plot_prediction(args.plot, data, fit.predict(data), fit.actuation.coupling,
-                        f"{name} on {data.name} ({'validation' if validation else 'training'})")
-        written.append(str(args.plot))
+    text = parameter_set_text(document, args.output)
+    with OutputSet() as outputs:  # every output staged first, then all committed together, or none
+        outputs.add(args.output, text.encode("utf-8"), "-o")
+        if args.report is not None:
+            report = {"set": str(args.output), "document": document, "settings": fit.settings,
+                      "base_parameters": fit.base.describe(),
+                      "labels": list(fit.regressor.labels), "theta": [float(x) for x in fit.theta],
+                      "weights": [float(x) for x in fit.estimate.weights],
+                      "sigma": [float(x) for x in fit.estimate.sigma]}
+            outputs.add(args.report, (json.dumps(report, indent=2, allow_nan=False) + "\n").encode("utf-8"),
+                        "--report")
+        if args.plot is not None:
+            data = preprocess(validation[0] if validation else logs[0])
+            outputs.add(args.plot, plot_prediction(data, fit.predict(data), fit.actuation.coupling,
+                                                   f"{name} on {data.name} "
+                                                   f"({'validation' if validation else 'training'})"), "--plot")
+        outputs.commit()
+    written = [display_path(p) for p in (args.output, args.report, args.plot) if p is not None]
     print(f"{PROGRAM}: {status}; wrote {', '.join(written)}")
     return 0
 
@@ -202,18 +198,23 @@ def _check(args) -> int:
     check_outputs([("--plot", args.plot), ("--preprocessed", args.preprocessed)],
                   [("the log", args.log), ("the parameter set", params_file)])
     log = read_log(args.log)
-    result = check_parameter_set(args.params, log, model=args.model, tool=args.tool, gravity=args.gravity)
+    with readable_params(args.params) as params:  # a pipe is read once, into a private copy
+        result = check_parameter_set(params, log, model=args.model, tool=args.tool, gravity=args.gravity)
     print(result.table.format())
     print(f"{PROGRAM}: {result.parameter_set.name} ({result.model} model"
           f"{', with actuation' if result.parameter_set.actuation is not None else ', rigid bodies only'})")
-    if args.preprocessed is not None:
-        write_text_atomically(args.preprocessed, result.processed.joints_csv())
-        print(f"{PROGRAM}: wrote {args.preprocessed}")
-    if args.plot is not None:
-        coupling = result.parameter_set.actuation.coupling if result.parameter_set.actuation is not None else None
-        plot_prediction(args.plot, result.processed, result.predicted, coupling,
-                        f"{result.parameter_set.name} on {result.processed.name}")
-        print(f"{PROGRAM}: wrote {args.plot}")
+    with OutputSet() as outputs:
+        if args.preprocessed is not None:
+            outputs.add(args.preprocessed, result.processed.joints_csv().encode("utf-8"), "--preprocessed")
+        if args.plot is not None:
+            coupling = result.parameter_set.actuation.coupling if result.parameter_set.actuation is not None else None
+            outputs.add(args.plot, plot_prediction(result.processed, result.predicted, coupling,
+                                                   f"{result.parameter_set.name} on {result.processed.name}"),
+                        "--plot")
+        outputs.commit()
+    written = [display_path(p) for p in (args.preprocessed, args.plot) if p is not None]
+    if written:
+        print(f"{PROGRAM}: wrote {', '.join(written)}")
     return 0
 
 

@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from psm_model._files import write_text_atomically
-from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
+from psm_model.description.params import PARAMETER_LINKS, parse_parameter_set
 from psm_model.errors import PsmModelError
 from psm_model.identification.estimate import IdentificationError
 from psm_model.identification.regressor import (
@@ -113,20 +113,28 @@ HEADER = """\
 """
 
 
-def write_parameter_set(path: str | os.PathLike, document: dict) -> Path:
-    """Write a parameter-set document atomically (with a header comment) and check it loads.
+def parameter_set_text(document: dict, path: str | os.PathLike = "<set>") -> str:
+    """The YAML text of a parameter-set document (with a header comment), checked to load.
 
     Raises:
-        IdentificationError: the written set does not load (it is removed again).
+        IdentificationError: the text does not load as a parameter set.
     """
-    path = Path(path)
     text = HEADER.format(name=document["name"], model=document["identification"]["model"],
                          tool=document["identification"]["tool"])
     text += yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=110)
-    write_text_atomically(path, text)
     try:
-        load_parameter_set(path)
-    except PsmModelError as exc:  # a set we wrote must load; never leave a broken one behind
-        path.unlink(missing_ok=True)
-        raise IdentificationError(f"{path}: the written set does not load: {exc}") from None
+        parse_parameter_set(text.encode("utf-8"), path)
+    except PsmModelError as exc:  # a set we write must load
+        raise IdentificationError(f"{path}: the identified set does not load: {exc}") from None
+    return text
+
+
+def write_parameter_set(path: str | os.PathLike, document: dict) -> Path:
+    """Write a parameter-set document atomically (see :func:`parameter_set_text`).
+
+    Raises:
+        IdentificationError: the set would not load (nothing is written).
+    """
+    path = Path(path)
+    write_text_atomically(path, parameter_set_text(document, path))
     return path
