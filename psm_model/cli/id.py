@@ -211,6 +211,9 @@ def main(argv=None) -> int:
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         parameter_set = load_parameter_set(params)
         args.model = args.model or parameter_set.identified_for or "full"
+        if parameter_set.identified_for not in (None, args.model):
+            warn(f"the parameter set {parameter_set.name!r} was identified for the {parameter_set.identified_for} "
+                 f"variant; with --model {args.model} its efforts are not the identified arm's")
         actuation = None if args.rigid_only else parameter_set.actuation
         args.actuation_included = actuation is not None
         psm = load_model(model=args.model, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)

@@ -200,6 +200,10 @@ def _check(args) -> int:
     log = read_log(args.log)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         result = check_parameter_set(params, log, model=args.model, tool=args.tool, gravity=args.gravity)
+    identified = result.parameter_set.identified_for
+    if identified not in (None, result.model):
+        print(f"{PROGRAM}: warning: {result.parameter_set.name!r} was identified for the {identified} variant; "
+              f"with --model {result.model} its efforts are not the identified arm's", file=sys.stderr)
     print(result.table.format())
     print(f"{PROGRAM}: {result.parameter_set.name} ({result.model} model"
           f"{', with actuation' if result.parameter_set.actuation is not None else ', rigid bodies only'})")

@@ -152,3 +152,17 @@ def test_unconstrained_fit_writes_a_set_only_if_it_is_physical(fitted, tmp_path,
     else:
         assert code == 1 and "nothing written" in captured.err and not out.exists()
     assert "train log.csv" in captured.out
+
+
+def test_a_set_used_with_another_variant_draws_a_warning(fitted, tmp_path, capsys):
+    _, log, other, out = fitted
+    if not out.exists():
+        assert main(["fit", str(log), "-o", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["check", str(out), str(other), "--model", "full"]) == 0
+    assert "was identified for the simplified variant" in capsys.readouterr().err
+    joints = tmp_path / "pp.csv"
+    assert main(["check", str(out), str(other), "--preprocessed", str(joints)]) == 0
+    assert "warning" not in capsys.readouterr().err
+    assert psm_id([str(joints), "--params", str(out), "--model", "full", "-o", str(tmp_path / "e.csv")]) == 0
+    assert "was identified for the simplified variant" in capsys.readouterr().err
