@@ -23,7 +23,8 @@ actuator-to-joint position coupling (``q_wrist = A q_motor``), the motor rates a
             + spring * q_m + dahl * z_m
 
 (z_m the Dahl state of the motor's rate; a motor shares the smoothing and Dahl shape of the
-joint it is named after), with ``q_m = A^-1 q_wrist``, and power balance gives the joint efforts ``tau_wrist = A^-T tau_m`` (so ``tau_m = A^T tau``).
+joint it is named after), with ``q_m = A^-1 q_wrist``, and power balance gives the joint
+efforts ``tau_wrist = A^-T tau_m`` (so ``tau_m = A^T tau``).
 The wrist joints have no joint-side offset (it would duplicate the motor offsets) and the
 joint-side spring acts on roll and the wrist joints only.
 

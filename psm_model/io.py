@@ -258,7 +258,7 @@ def read_joint_trajectory(path: str | os.PathLike) -> JointTrajectory:
     has_jaw = "jaw" in table.columns
     count = len(table)
     q = np.column_stack([table.columns[j] if j in table.columns else np.zeros(count) for j in PSM_JOINTS])
-    found = {}
+    found: dict[str, np.ndarray | None] = {}
     for kind in ("vel", "acc"):
         names = [f"{j}_{kind}" for j in PSM_JOINTS]
         present = [n for n in names if n in table.columns]

@@ -220,7 +220,7 @@ class PsmModel:
         """
         return self.model.effortLimit.copy()
 
-    def within_limits(self, q, tolerance: float = 0.0) -> np.ndarray:
+    def within_limits(self, q, tolerance: float = 0.0) -> bool | np.ndarray:
         """Whether each configuration is inside the limits (widened by ``tolerance``).
 
         Args:

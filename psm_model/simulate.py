@@ -216,7 +216,7 @@ class SimulationResult:
             out["closure_error_max_rad"] = float(self.closure_error.max()) if len(self.closure_error) else 0.0
         if self.limit_overshoot:
             out["joint_limit_overshoot_max"] = {j: self.limit_overshoot.get(j, 0.0) for j in joints}
-        if self.controller == "computed_torque":
+        if self.controller == "computed_torque" and self.kp is not None and self.kd is not None:
             out["law"] = COMPUTED_TORQUE_LAW
             out["kp_per_s2"] = self.kp.tolist()
             out["kd_per_s"] = self.kd.tolist()

@@ -95,9 +95,10 @@ class CartesianPath:
         """Header and data of the targets CSV format (``t,x,y,z[,qx,qy,qz,qw]``)."""
         header = ["t", "x", "y", "z"]
         data = [self.t[:, None], self.position]
-        if self.rotation is not None:
+        quaternion = self.quaternion
+        if quaternion is not None:
             header += ["qx", "qy", "qz", "qw"]
-            data.append(self.quaternion)
+            data.append(quaternion)
         return header, np.hstack(data)
 
 

@@ -44,14 +44,16 @@ def rewrite_continuous_mimics(urdf_text: str, source: str = "<string>") -> tuple
     for joint in root.iter("joint"):
         if joint.get("type") == "continuous" and joint.find("mimic") is not None:
             joint.set("type", "revolute")
-            if joint.find("limit") is None:
+            found = joint.find("limit")
+            if found is None:
                 limit = ET.SubElement(joint, "limit")
                 limit.set("effort", "1000")
                 limit.set("velocity", "10")
-            limit = joint.find("limit")
+            else:
+                limit = found
             limit.set("lower", repr(-2 * math.pi))
             limit.set("upper", repr(2 * math.pi))
-            changed.append(joint.get("name"))
+            changed.append(str(joint.get("name")))
     for name in changed:
         logger.info("%s: continuous mimic joint %r declared revolute for Pinocchio", source, name)
     return ET.tostring(root, encoding="unicode"), changed

@@ -26,7 +26,8 @@ checked while the document is composed, before anything is built from it, so tha
 make the parser work without end: at most :data:`MAX_YAML_NODES` nodes, an alias (``*a``)
 counting as all the nodes it repeats (so a "billion laughs" document of nested aliases is
 refused at once), nested at most :data:`MAX_YAML_DEPTH` deep, scalars of at most
-:data:`MAX_YAML_SCALAR` characters, mapping keys that are text and unique. Errors name the file and, where there is one, the line and column.
+:data:`MAX_YAML_SCALAR` characters, mapping keys that are text and unique. Errors name the
+file and, where there is one, the line and column.
 """
 
 from __future__ import annotations

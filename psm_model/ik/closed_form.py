@@ -115,7 +115,7 @@ def _kernel(geometry: PsmGeometry, x_tip, y_tip, z_tip, p6, x5, z4=None):
         z4 = (p6 - a * x5) * (sigma / n5)
         q5 = np.arctan2(-sigma * alpha, np.abs(c))
     else:
-        sigma = 1.0
+        sigma = np.ones(1)
         n5 = np.zeros(x5.shape[1])
         q5 = None
     q = np.empty((6, x5.shape[1]))

@@ -71,7 +71,9 @@ def _load(xml: str, source: str, path: Path | None = None):
 
 def _joint_map(model, joint_names, source: str) -> MimicMap:
     """G and offset of ``qpos = G q + offset`` from the motors and the joint equalities."""
-    name = lambda kind, i: mujoco.mj_id2name(model, kind, i)
+    def name(kind, i):
+        return mujoco.mj_id2name(model, kind, i)
+
     for j in range(model.njnt):
         if int(model.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
             raise DescriptionError(f"{source}: joint {name(mujoco.mjtObj.mjOBJ_JOINT, j)!r} is not a hinge or a "

@@ -418,13 +418,13 @@ class PoeModel:
         a = np.linalg.solve(M, (tb - h)[:, :, None])[:, :, 0]
         return a[0] if single else a
 
-    def kinetic_energy(self, q, v) -> np.ndarray:
+    def kinetic_energy(self, q, v) -> float | np.ndarray:
         """``sum_i 1/2 V_i^T G_i V_i`` over the bodies, [J]: a float or (N,)."""
         (qb, vb), single = self._inputs((q, "q"), (v, "v"))
         energy = dynamics.kinetic_energy(self.tree, self.full_configuration(qb), self._coupling.full_rate(vb))
         return float(energy[0]) if single else energy
 
-    def potential_energy(self, q) -> np.ndarray:
+    def potential_energy(self, q) -> float | np.ndarray:
         """Gravitational potential energy ``-sum_i m_i g . c_i``, [J], zero at the world origin: a float or (N,)."""
         (qb,), single = self._inputs((q, "q"))
         energy = dynamics.potential_energy(self.tree, self.full_configuration(qb), self._gravity)

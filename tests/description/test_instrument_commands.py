@@ -3,7 +3,6 @@ new structures (snake wrists, the stapler, the Si arm) agree between the two bac
 
 from __future__ import annotations
 
-import json
 
 import numpy as np
 import pytest

@@ -9,7 +9,6 @@ import re
 import shutil
 import xml.etree.ElementTree as ET
 
-import numpy as np
 import pytest
 import yourdfpy
 

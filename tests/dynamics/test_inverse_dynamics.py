@@ -93,7 +93,8 @@ def test_effort_profile_with_and_without_rate_columns(full_psm, rng):
     assert_close(profile.effort, reference_efforts(reference, q, v, a), atol=1e-10, rtol=1e-10,
                  what="efforts with spline rates")
     assert_close(profile.peak, np.abs(profile.effort).max(axis=0), atol=0, what="peak")
-    assert_close(profile.rms, np.sqrt((profile.effort ** 2).mean(axis=0)), atol=0, rtol=1e-15, what="rms (relative: the computation is scaled against overflow)")
+    assert_close(profile.rms, np.sqrt((profile.effort ** 2).mean(axis=0)), atol=0, rtol=1e-15,
+                 what="rms (relative: the computation is scaled against overflow)")
     line = profile.summary()
     assert "51 samples" in line and "\n" not in line and "insertion" in line
     gravity = effort_profile(backend, t, q, gravity_only=True)

@@ -213,7 +213,7 @@ def test_open_loop_run_reports_when_it_leaves_the_joint_limits(full_psm):
     reference = JointReference(t, q, np.zeros_like(q), np.zeros_like(q))
     runs = simulate_tracking(full_psm, reference)
     arm = full_psm.joint_names[:6]
-    for name, run in runs.items():
+    for run in runs.values():
         for joints in (full_psm.joint_names, arm):
             index = [full_psm.joint_names.index(j) for j in joints]
             outside = ((run.q < full_psm.lower_limits) | (run.q > full_psm.upper_limits))[:, index]

@@ -91,7 +91,7 @@ def _bad(tmp_path, name, mutate):
 
 
 @pytest.mark.parametrize("case, mutate, message", [
-    ("no_effort", lambda ls: [",".join(c for c in l.split(",")[:8]) for l in ls], "missing column 'yaw_effort'"),
+    ("no_effort", lambda ls: [",".join(line.split(",")[:8]) for line in ls], "missing column 'yaw_effort'"),
     ("short", lambda ls: ls[:500], "too short"),
     ("non_increasing", lambda ls: ls[:100] + [ls[99]] + ls[101:], "t must increase strictly"),
     ("nan", lambda ls: ls[:50] + [ls[50].replace(ls[50].split(",")[3], "nan", 1)] + ls[51:], "not finite"),

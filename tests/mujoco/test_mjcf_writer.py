@@ -66,7 +66,9 @@ def test_the_full_model_has_the_four_parallelogram_equalities(mujoco):
     text = mjcf_text("full")
     m = mujoco.MjModel.from_xml_string(text)
     assert m.neq >= 4, "the exported parallelogram has fewer than four equality constraints"
-    name = lambda kind, i: mujoco.mj_id2name(m, kind, i)
+    def name(kind, i):
+        return mujoco.mj_id2name(m, kind, i)
+
     found = {}
     for e in range(m.neq):
         assert m.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT
