@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
-                                   configure_logging, report_errors)
+                                   check_stdout, configure_logging, display_path, report_errors)
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.meshes import apply_meshes, locate_meshes
 from psm_model.description.render import render_urdf, write_atomically
@@ -61,6 +61,8 @@ def main(argv=None) -> int:
         return 0
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
+    if args.output is None:
+        check_stdout("the URDF")
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None)
     text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params, arm=args.arm)
     if meshes is not None:
@@ -70,10 +72,10 @@ def main(argv=None) -> int:
     if args.output is None:
         sys.stdout.write(text)
     else:
-        write_atomically(args.output, text)
+        write_atomically(args.output, text, "-o")
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
-        print(f"{PROGRAM}: wrote {args.output} (model={args.model}, tool={args.tool}, params={args.params}{arm})",
-              file=sys.stderr)
+        print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "
+              f"params={display_path(args.params)}{arm})", file=sys.stderr)
     return 0
 
 
