@@ -603,17 +603,18 @@ def run_scaling(sizes: Sizes, progress: Progress) -> dict:
             row = {"samples": n}
             progress.update(f"bench --scaling: {n} samples, library")
             path = trajectory.crown(samples=n)
-            row["ik_closed_form_s"] = timed(lambda: ik.solve_path(psm, path), repeats, warmup=1)
-            row["ik_iterative_s"] = timed(lambda: ik.solve_path(psm, path, method="iterative"), repeats,
+            row["ik_closed_form_s"] = timed(lambda path=path: ik.solve_path(psm, path), repeats, warmup=1)
+            row["ik_iterative_s"] = timed(lambda path=path: ik.solve_path(psm, path, method="iterative"), repeats,
                                           warmup=1 if n < 100_000 else 0)
             t, Q = joint_trajectory(psm, n)
             for name, backend in backends.items():
-                row[f"id_{name}_s"] = timed(lambda: effort_profile(backend, t, Q), repeats, warmup=3)
+                row[f"id_{name}_s"] = timed(lambda backend=backend, t=t, Q=Q: effort_profile(backend, t, Q), repeats,
+                                            warmup=3)
             V, A = spline_rates(t, Q)
-            row["spline_rates_s"] = timed(lambda: spline_rates(t, Q), repeats, warmup=1)
+            row["spline_rates_s"] = timed(lambda t=t, Q=Q: spline_rates(t, Q), repeats, warmup=1)
             for name, backend in backends.items():
-                row[f"id_{name}_rates_given_s"] = timed(lambda: effort_profile(backend, t, Q, V, A), repeats,
-                                                        warmup=3)
+                row[f"id_{name}_rates_given_s"] = timed(
+                    lambda backend=backend, t=t, Q=Q, V=V, A=A: effort_profile(backend, t, Q, V, A), repeats, warmup=3)
             progress.update(f"bench --scaling: {n} samples, programs")
             joints = folder / f"joints_{n}.csv"
             efforts = folder / f"efforts_{n}.csv"

@@ -406,7 +406,7 @@ def figure_crown(crown: dict, full, simplified) -> bytes:
     axes.grid(alpha=0.3)
 
     axes = figure.add_subplot(grid[1, 1])
-    for (name, (position, orientation)), colour, style in zip(crown["residual"].items(), ("C1", "C4", "C5"),
+    for (name, (position, _orientation)), colour, style in zip(crown["residual"].items(), ("C1", "C4", "C5"),
                                                               ("-", "--", "-")):
         axes.semilogy(path.t, np.maximum(position, floor), color=colour, lw=1, ls=style,
                       label={"simplified": "iterative IK, simplified FK",

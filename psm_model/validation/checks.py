@@ -26,6 +26,7 @@ import math
 import zlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import cast
 from pathlib import Path
 
 import numpy as np
@@ -239,6 +240,14 @@ class Context:
 
 
 # ---------------------------------------------------------------------------------- measures
+def default_path(name: str, **options):
+    """psm-ik's path ``name`` (``crown``, ``circle``, ``line``) with its defaults, as a CartesianPath."""
+    from psm_model import trajectory
+
+    generator = cast(Callable[..., trajectory.CartesianPath], trajectory.PATHS[name])
+    return generator(**options)
+
+
 def worst_difference(actual, expected) -> float:
     """Largest absolute difference (after broadcasting)."""
     return float(np.max(np.abs(np.asarray(actual, dtype=float) - np.asarray(expected, dtype=float))))

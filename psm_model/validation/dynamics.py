@@ -13,6 +13,7 @@ from psm_model.validation.checks import (
     Check,
     Context,
     at_most,
+    default_path,
     figure,
     register,
     section,
@@ -112,7 +113,7 @@ def _psm_ik_paths(ctx: Context) -> dict:
     full = ctx.psm("full")
     tip = orientation = 0.0
     for name in sorted(trajectory.PATHS):
-        path = trajectory.PATHS[name]()
+        path = default_path(name)
         solution = ik.solve_path(full, path)
         solution.raise_for_status()
         profile = effort_profile(full, path.t, solution.configurations())

@@ -15,6 +15,7 @@ from psm_model.validation.checks import (
     Check,
     Context,
     at_most,
+    default_path,
     figure,
     register,
     section,
@@ -111,7 +112,7 @@ def iterative_vs_closed_form_paths(ctx: Context) -> float:
     full = ctx.psm("full")
     out = 0.0
     for name in sorted(trajectory.PATHS):
-        path = trajectory.PATHS[name]()
+        path = default_path(name)
         closed = ik.solve_path(full, path, method="closed-form")
         iterative = ik.solve_path(full, path, method="iterative")
         out = max(out, worst_difference(iterative.q, closed.q) if closed.ok and iterative.ok else np.inf)
@@ -125,7 +126,7 @@ def joint_rates_vs_tip_twist(ctx: Context) -> float:
     full = ctx.psm("full")
     out = 0.0
     for name in sorted(trajectory.PATHS):
-        path = trajectory.PATHS[name](samples=1001)
+        path = default_path(name, samples=1001)
         joints = ik.joint_path(full, path, jaw=0.0)
         for k in range(0, 1001, 50):
             twist = np.hstack([path.velocity[k], path.angular_velocity[k]])

@@ -77,6 +77,7 @@ def test_no_issue_numbers_in_code_or_docs():
 def test_render_readme_picture_check_renders_and_writes_nothing(tmp_path):
     output = tmp_path / "picture.png"
     done = subprocess.run([sys.executable, str(REPO_ROOT / "scripts" / "render_readme_picture.py"), "--check",
-                           "--meshes", "none", "--size", "320x200", "-o", str(output)], capture_output=True, text=True, timeout=600)
+                           "--meshes", "none", "--size", "320x200", "-o", str(output)],
+                          capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert "rendered a 320 x 200 PNG" in done.stdout and not output.exists()
