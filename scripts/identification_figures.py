@@ -3,7 +3,7 @@
 
 Usage::
 
-    python scripts/identification_figures.py [--logs DIR] [--figure PNG]
+    python scripts/identification_figures.py [--logs DIR] [--figure PNG] [--check]
 
 Reads ``wpi_psm_excitation1_2018.csv`` (train) and ``wpi_psm_excitation1_2019.csv`` (drift)
 from ``DIR`` (default ``<repo>/../shared/reference/dvrk_logs``; the logs are never copied into
@@ -18,17 +18,19 @@ the repository), and prints, as Markdown, the metric of the ``rbe501`` set, the 
 
 The figure (default ``docs/figures/identification_wpi2018.png``) shows measured and predicted
 efforts per metric row on the 2019 log, for wpi2018 and rbe501. Everything goes through the
-public API (``psm_model.identification``).
+public API (``psm_model.identification``). ``--check`` writes nothing: it exits 1 when
+docs/identification.md does not hold every table as printed. Exit codes: 0; 1 (``--check``
+found the page out of date); 2 for a bad option or when the logs are not there.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from psm_model.cli import ArgumentParser, figure_png
 from psm_model.description.params import load_parameter_set
 from psm_model.identification import (
     WANG_2019,
@@ -38,10 +40,13 @@ from psm_model.identification import (
     read_log,
 )
 from psm_model.identification.metric import METRIC_ROWS, to_metric_space
+from psm_model.io import write_bytes_atomically
 
 REPO = Path(__file__).resolve().parents[1]
 LOGS = REPO.parent / "shared" / "reference" / "dvrk_logs"
 FIGURE = REPO / "docs" / "figures" / "identification_wpi2018.png"
+DOCUMENT = REPO / "docs" / "identification.md"
+PROGRAM = "identification_figures.py"
 
 
 def _row(name: str, values, digits: str = ".3f") -> str:
@@ -54,11 +59,17 @@ def _table(title: str, rows: list[tuple[str, np.ndarray]], digits: str = ".3f") 
     return "\n".join([head, rule] + [_row(name, values, digits) for name, values in rows])
 
 
+def get_argument_parser() -> ArgumentParser:
+    parser = ArgumentParser(prog=PROGRAM, description=__doc__.splitlines()[0])
+    parser.add_argument("--logs", type=Path, default=LOGS, help="folder of the dVRK logs (default: %(default)s)")
+    parser.add_argument("--figure", type=Path, default=FIGURE, help="the PNG written (default: %(default)s)")
+    parser.add_argument("--check", action="store_true",
+                        help="write nothing; exit 1 when docs/identification.md does not hold the tables")
+    return parser
+
+
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--logs", type=Path, default=LOGS)
-    parser.add_argument("--figure", type=Path, default=FIGURE)
-    args = parser.parse_args(argv)
+    args = get_argument_parser().parse_args(argv)
     train_path = args.logs / "wpi_psm_excitation1_2018.csv"
     drift_path = args.logs / "wpi_psm_excitation1_2019.csv"
     if not train_path.is_file() or not drift_path.is_file():
@@ -75,30 +86,39 @@ def main(argv=None) -> int:
     split = identify([head], model="simplified", smoothing=shipped.actuation.smoothing)
     split_wls = identify([head], model="simplified", smoothing=shipped.actuation.smoothing, consistent=False)
 
-    print("Relative error in Wang et al.'s window (the first 1,111 samples after the cut):\n")
-    print(_table("2018 log (train)", [
+    tables = []
+    tables.append(_table("2018 log (train)", [
         ("rbe501 (full model)", checks[("rbe501", train.name)].table.window_relative),
         ("wpi2018", checks[("wpi2018", train.name)].table.window_relative),
         ("Wang et al., their held-out log", wang)]))
-    print("\nRelative error over the last 40 % of the 2018 log, fitted on the first 60 %:\n")
-    print(_table("time split", [
+    tables.append(_table("time split", [
         ("consistent (as wpi2018)", split.evaluate(tail).relative),
         ("unconstrained least squares (not physical)", split_wls.evaluate(tail).relative),
         ("Wang et al., their held-out log", wang)]))
-    print("\nRelative error in the window on the 2019 re-recording (drift):\n")
-    print(_table("2019 log (drift)", [
+    tables.append(_table("2019 log (drift)", [
         ("rbe501 (full model)", checks[("rbe501", drift.name)].table.window_relative),
         ("wpi2018", checks[("wpi2018", drift.name)].table.window_relative),
         ("Wang et al., their held-out log", wang)]))
-    print("\nrms error [N m; N] over the whole processed log:\n")
-    print(_table("rms error", [
+    tables.append(_table("rms error", [
         ("wpi2018, 2018", checks[("wpi2018", train.name)].table.rms),
         ("wpi2018, 2019", checks[("wpi2018", drift.name)].table.rms)], digits=".2g"))
+    if args.check:
+        page = DOCUMENT.read_text(encoding="utf-8")
+        stale = [table.splitlines()[0] for table in tables if table not in page]
+        if stale:
+            print(f"{PROGRAM}: {DOCUMENT} does not hold the table {stale[0]!r} as computed; "
+                  f"paste `python scripts/identification_figures.py` output into it", file=sys.stderr)
+            return 1
+        print(f"{PROGRAM}: {DOCUMENT} holds the {len(tables)} tables as computed")
+        return 0
+    titles = ("Relative error in Wang et al.'s window (the first 1,111 samples after the cut):",
+              "Relative error over the last 40 % of the 2018 log, fitted on the first 60 %:",
+              "Relative error in the window on the 2019 re-recording (drift):",
+              "rms error [N m; N] over the whole processed log:")
+    print("\n\n".join(f"{title}\n\n{table}" for title, table in zip(titles, tables)))
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-
-    from psm_model._files import figure_png, write_bytes_atomically
 
     measured = to_metric_space(drift.effort)
     figure = Figure(figsize=(9, 11))

@@ -3,9 +3,11 @@
 The machinery the commands share is public here, for the repository's scripts too:
 :class:`ArgumentParser` (usage errors as one line, exit code 2), :func:`report_errors` (library
 errors as one line and an exit code, no traceback), :class:`Progress` (a status line on a
-terminal, nothing when piped) and the argparse number types.
+terminal, nothing when piped), the argparse number types and :func:`figure_png` (a matplotlib
+figure as PNG bytes, for :func:`psm_model.io.write_bytes_atomically`).
 """
 
+from psm_model._files import figure_png
 from psm_model.cli._common import (
     EXIT_BAD_INPUT,
     ArgumentParser,
@@ -20,6 +22,7 @@ __all__ = [
     "EXIT_BAD_INPUT",
     "ArgumentParser",
     "Progress",
+    "figure_png",
     "finite_float",
     "non_negative_float",
     "positive_float",

@@ -81,3 +81,16 @@ def test_render_readme_picture_check_renders_and_writes_nothing(tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert "rendered a 320 x 200 PNG" in done.stdout and not output.exists()
+
+
+def test_identification_figures_check_accepts_the_page(tmp_path):
+    from conftest import SHARED_REFERENCE
+
+    logs = SHARED_REFERENCE / "dvrk_logs"
+    if not (logs / "wpi_psm_excitation1_2018.csv").is_file():
+        pytest.skip(f"the dVRK logs are not in {logs}")
+    figure = tmp_path / "figure.png"
+    done = subprocess.run([sys.executable, str(REPO_ROOT / "scripts" / "identification_figures.py"), "--check",
+                           "--logs", str(logs), "--figure", str(figure)], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "holds the 4 tables" in done.stdout and not figure.exists()
