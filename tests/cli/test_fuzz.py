@@ -1,5 +1,5 @@
 """A seeded, time-bounded fuzz test: malformed CSV and YAML inputs to every command
-(psm-id, psm-ik, psm-urdf, psm-mjcf, psm-view --html).
+(psm-id, psm-ik, psm-urdf, psm-mjcf, psm-view --html, psm-identify check).
 
 Each case starts from a valid input (a joints CSV, a targets CSV or the rbe501 parameter set),
 breaks it with one or two mutations that always make it invalid (a cell that is not a finite
@@ -23,6 +23,7 @@ import pytest
 import yaml
 
 from psm_model.cli.id import main as psm_id
+from psm_model.cli.identify import main as psm_identify
 from psm_model.cli.ik import main as psm_ik
 from psm_model.cli.mjcf import main as psm_mjcf
 from psm_model.cli.urdf import main as psm_urdf
@@ -48,6 +49,20 @@ def _joints_csv(rng) -> str:
     q[:, 2] = 0.12
     q[:, 0] = 0.3 * np.sin(t)
     return format_rows(("t",) + PSM_JOINTS, np.column_stack([t, q]))
+
+
+def _log_csv(rng) -> str:
+    """A joint log as psm-identify reads it: uniform t at 200 Hz, joints, rates and efforts."""
+    n = int(rng.integers(650, 700))
+    t = np.arange(n) * 0.005
+    q = np.zeros((n, 7))
+    q[:, 2] = 0.12
+    q[:, 0] = 0.3 * np.sin(t)
+    v = np.zeros_like(q)
+    v[:, 0] = 0.3 * np.cos(t)
+    effort = rng.normal(scale=0.1, size=q.shape)
+    header = ("t",) + PSM_JOINTS + tuple(f"{j}_vel" for j in PSM_JOINTS) + tuple(f"{j}_effort" for j in PSM_JOINTS)
+    return format_rows(header, np.column_stack([t, q, v, effort]))
 
 
 def _targets_csv(rng) -> str:
@@ -205,7 +220,7 @@ YAML_MUTATIONS = [yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, 
 
 # --------------------------------------------------------------------------- the commands
 def _case_csv(kind, rng):
-    text = _joints_csv(rng) if kind == "joints" else _targets_csv(rng)
+    text = {"joints": _joints_csv, "targets": _targets_csv, "log": _log_csv}[kind](rng)
     chosen = [CSV_MUTATIONS[i] for i in rng.choice(len(CSV_MUTATIONS), size=int(rng.integers(1, 3)), replace=False)]
     if csv_short_row in chosen and csv_long_row in chosen:  # on one row they would cancel out
         chosen.remove(csv_long_row)
@@ -242,6 +257,12 @@ def _commands(folder, rng):
     cases.append(("psm-mjcf", psm_mjcf, ["--params", "p.yaml", "-o", "psm.xml"], "p.yaml", data, names))
     data, names = _case_csv("joints", rng)
     cases.append(("psm-view --html", psm_view, ["in.csv", "--html", "a.html"], "in.csv", data, names))
+    data, names = _case_csv("log", rng)
+    cases.append(("psm-identify check", psm_identify, ["check", "rbe501", "in.csv", "--plot", "p.png"], "in.csv",
+                  data, names))
+    data, names = _case_yaml(rng)
+    cases.append(("psm-identify check --params", psm_identify, ["check", "p.yaml", "good.csv"], "p.yaml", data,
+                  names + [("good.csv", _log_csv(rng))]))
     data, names = _case_csv("targets", rng)
     cases.append(("psm-view --targets", psm_view, ["good.csv", "--targets", "in.csv", "--html", "a.html"], "in.csv",
                   data, names + [("good.csv", _joints_csv(rng))]))
