@@ -1,7 +1,8 @@
 """``psm-mjcf``: write the PSM as an MJCF (MuJoCo's XML), the parallelogram as joint equalities.
 
 The file is written directly from the rendered URDF (every number round-trip), needs no mujoco
-to write, and loads with ``mujoco.MjModel.from_xml_path``; see docs/mujoco.md.
+to write, and loads with ``mujoco.MjModel.from_xml_path``; with ``--meshes DIR`` its visuals are
+the dVRK's own meshes, embedded inline. See docs/mujoco.md.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from psm_model.cli._common import (
     report_errors,
 )
 from psm_model.constants import DEFAULT_GRAVITY
+from psm_model.description.meshes import PACKAGE_OPTION, locate_meshes
 from psm_model.mujoco.mjcf import DEFAULT_TIMESTEP, mjcf_text
 
 PROGRAM = "psm-mjcf"
@@ -47,6 +49,10 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, metavar="S",
                         help="simulation step written into <option> [s]; the parallelogram constraints' time "
                              f"constant is twice it (default: {DEFAULT_TIMESTEP:g})")
+    parser.add_argument("--meshes", nargs="?", const="", default=None, metavar="DIR",
+                        help="visuals from the dVRK's own meshes (dvrk_model's meshes folder), converted and embedded "
+                             "in the MJCF (one self-contained file); alone, the folder is $DVRK_MODEL_MESHES or a "
+                             "dvrk_model package on ROS_PACKAGE_PATH / AMENT_PREFIX_PATH (default: primitive shapes)")
     parser.add_argument("-o", "--output", type=Path, metavar="FILE",
                         help="write the MJCF here (atomically) instead of stdout")
     add_verbosity(parser)
@@ -56,22 +62,28 @@ def get_argument_parser() -> argparse.ArgumentParser:
 @report_errors(PROGRAM)
 def main(argv=None) -> int:
     """Run ``psm-mjcf``; returns the exit code."""
-    args = get_argument_parser().parse_args(argv)
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
     configure_logging(args.verbose)
+    if args.meshes == PACKAGE_OPTION:
+        parser.error("--meshes package: package:// URIs mean nothing to MuJoCo, which resolves no ROS packages "
+                     "(psm-mjcf embeds the meshes): give the meshes folder, --meshes DIR")
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
     if args.output is None:
         check_stdout("the MJCF")
+    meshes = None if args.meshes is None else locate_meshes(args.meshes or None, need_folder=True)
     with readable_params(args.params) as params:  # a pipe is read once
-        text = mjcf_text(model=args.model, tool=args.tool, params=params, prefix=args.prefix,
+        text = mjcf_text(meshes=meshes, model=args.model, tool=args.tool, params=params, prefix=args.prefix,
                          gravity=args.gravity, timestep=args.timestep, arm=args.arm)
     if args.output is None:
         sys.stdout.write(text)
     else:
         write_text_atomically(args.output, text, "-o")
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
+        where = f", meshes={display_path(meshes.folder)}" if meshes is not None and meshes.folder is not None else ""
         print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "
-              f"params={display_path(args.params)}{arm})", file=sys.stderr)
+              f"params={display_path(args.params)}{arm}{where})", file=sys.stderr)
     return 0
 
 

@@ -34,11 +34,12 @@ See docs/mujoco.md for the parallelogram's constraint settings and the closure e
 
 from __future__ import annotations
 
+import copy
 import logging
 import math
 import os
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import unquote, urlparse
@@ -46,6 +47,7 @@ from urllib.parse import unquote, urlparse
 import numpy as np
 
 from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
+from psm_model.description.meshes import MeshSource
 from psm_model.errors import DescriptionError, InvalidValueError
 
 logger = logging.getLogger(__name__)
@@ -289,12 +291,20 @@ def _mesh_file(filename: str, base_directory: Path | None, package_directories: 
     return path
 
 
+def _float32_numbers(values: np.ndarray) -> str:
+    """float32 values as their shortest round-trip text (MuJoCo stores mesh vertices as float32)."""
+    return " ".join(str(v) for v in np.asarray(values, dtype=np.float32).ravel())
+
+
 class _Writer:
-    def __init__(self, source: str, base_directory: Path | None, package_directories: Mapping[str, Path]):
+    def __init__(self, source: str, base_directory: Path | None, package_directories: Mapping[str, Path],
+                 inline_meshes: bool = False):
         self.source = source
         self.base_directory = base_directory
         self.package_directories = package_directories
+        self.inline_meshes = inline_meshes
         self.meshes: dict[tuple[str, tuple[float, ...]], str] = {}
+        self.inline: dict[tuple[str, tuple[float, ...]], list[tuple[str, str]]] = {}
         self.asset = ET.Element("asset")
 
     def mesh_asset(self, path: Path, scale: tuple[float, ...]) -> str:
@@ -309,6 +319,27 @@ class _Writer:
             self.meshes[key] = name
         return self.meshes[key]
 
+    def inline_mesh_assets(self, path: Path, scale: tuple[float, ...]) -> list[tuple[str, str]]:
+        """Inline ``<mesh vertex=.. face=..>`` assets of a mesh file, one per colour; returns
+        ``(asset name, rgba text)`` per part. The file is read by the viewer's loader (trimesh,
+        every node placed, scale applied, so the vertices are in metres in the visual frame)."""
+        from psm_model.viewer.mesh_files import load_mesh_file
+
+        key = (str(path), scale)
+        if key not in self.inline:
+            mesh_file = load_mesh_file(path, scale)
+            parts = []
+            for k, part in enumerate(mesh_file.parts):
+                name = f"mesh_{len(self.meshes) + len(self.inline)}_{path.stem}"
+                name += f"_part{k}" if len(mesh_file.parts) > 1 else ""
+                mesh = ET.SubElement(self.asset, "mesh")
+                mesh.set("name", name)
+                mesh.set("vertex", _float32_numbers(part.vertices))
+                mesh.set("face", " ".join(str(i) for i in np.asarray(part.faces, dtype=np.int64).ravel()))
+                parts.append((name, _numbers(part.rgba)))
+            self.inline[key] = parts
+        return self.inline[key]
+
     def geoms(self, link_element: ET.Element, link: str, materials: Mapping[str, str]) -> list[ET.Element]:
         out = []
         for k, visual in enumerate(link_element.findall("visual")):
@@ -319,6 +350,7 @@ class _Writer:
             geom = ET.Element("geom")
             geom.set("name", f"{link}_visual_{k}")
             what = f"link {link!r} visual {k}"
+            parts: list[tuple[str, str]] = []  # inline meshes: (asset, rgba) per colour
             if shape.tag == "box":
                 size = _triple(shape.get("size"), (0, 0, 0), f"{what} box size", self.source)
                 geom.set("type", "box")
@@ -334,7 +366,7 @@ class _Writer:
                                                        self.source, 0.0)))
             elif shape.tag == "mesh":
                 filename = shape.get("filename", "")
-                if Path(urlparse(filename).path).suffix.lower() not in _MESH_FORMATS:
+                if not self.inline_meshes and Path(urlparse(filename).path).suffix.lower() not in _MESH_FORMATS:
                     logger.info("%s: %s: mesh %r skipped: MuJoCo reads OBJ and STL only", self.source, what, filename)
                     continue
                 path = _mesh_file(filename, self.base_directory, self.package_directories)
@@ -344,7 +376,10 @@ class _Writer:
                     continue
                 scale = _triple(shape.get("scale"), (1.0, 1.0, 1.0), f"{what} mesh scale", self.source)
                 geom.set("type", "mesh")
-                geom.set("mesh", self.mesh_asset(path, scale))
+                if self.inline_meshes:
+                    parts = self.inline_mesh_assets(path, scale)
+                else:
+                    geom.set("mesh", self.mesh_asset(path, scale))
             else:
                 logger.info("%s: %s: <%s> skipped: not a box, cylinder, sphere or mesh", self.source, what, shape.tag)
                 continue
@@ -356,7 +391,15 @@ class _Writer:
             rgba = _rgba(visual, materials)
             if rgba is not None:
                 geom.set("rgba", rgba)
-            out.append(geom)
+            if not parts:
+                out.append(geom)
+            for j, (asset, part_rgba) in enumerate(parts):
+                part = copy.deepcopy(geom)
+                if len(parts) > 1:
+                    part.set("name", f"{link}_visual_{k}_part{j}")
+                part.set("mesh", asset)
+                part.set("rgba", part_rgba)  # the file's colours, as psm-view shows them
+                out.append(part)
         return out
 
 
@@ -370,6 +413,8 @@ def urdf_to_mjcf(
     base_directory: str | os.PathLike | None = None,
     package_directories: Mapping[str, str | os.PathLike] | None = None,
     tip_frame: str = TIP_FRAME,
+    inline_meshes: bool = False,
+    visual_only_links: Collection[str] = (),
 ) -> str:
     """Translate a URDF document into MJCF text.
 
@@ -384,13 +429,23 @@ def urdf_to_mjcf(
             paths stay relative to the MJCF's folder).
         package_directories: ``package://NAME/...`` mesh references -> the folder of NAME.
         tip_frame: the link (name without prefix, or with it) that gets the ``tool_tip`` site.
+        inline_meshes: read every mesh visual (any format trimesh reads, COLLADA included) with
+            :func:`psm_model.viewer.mesh_files.load_mesh_file` and embed it as inline ``<mesh
+            vertex=.. face=..>`` assets, one per colour with the file's colour as the geom's
+            ``rgba``, so the MJCF is one self-contained file (else OBJ and STL meshes are
+            referenced by file and other formats skipped).
+        visual_only_links: massless leaf links (e.g. the dVRK jaw halves, which mimic the jaw)
+            drawn as geoms of their parent body at their joint's zero, inside a ``<frame>`` at
+            the joint's origin: no body, joint or equality, so the dynamics are unchanged.
 
     Returns:
         The MJCF document (UTF-8 text, no mujoco needed).
 
     Raises:
         DescriptionError: not a URDF, a malformed or unsupported element, a mimic of a missing or
-            fixed joint, or an inertia MuJoCo would refuse (the message names the link).
+            fixed joint, or an inertia MuJoCo would refuse (the message names the link); a
+            visual-only link that has children or mass, or is mimicked; a mesh file that cannot
+            be read (with ``inline_meshes``).
         InvalidValueError: a non-finite gravity or a non-positive timestep, or an actuation value
             that is negative or not finite.
     """
@@ -454,10 +509,12 @@ def urdf_to_mjcf(
             materials[material_name] = rgba
 
     writer = _Writer(source, None if base_directory is None else Path(base_directory),
-                     {k: Path(v) for k, v in (package_directories or {}).items()})
+                     {k: Path(v) for k, v in (package_directories or {}).items()}, inline_meshes=inline_meshes)
+    visual_only = _visual_only_joints(visual_only_links, links, joints, child_of, source)
     children: dict[str, list[_Joint]] = {name: [] for name in links}
     for joint in joints:
-        children[joint.parent].append(joint)
+        if joint.child not in visual_only:
+            children[joint.parent].append(joint)
     for kids in children.values():
         kids.sort(key=lambda j: j.name)  # Pinocchio's order, so actuated joints come out alike
 
@@ -489,6 +546,11 @@ def urdf_to_mjcf(
                     element.set(key, format_number(value))
         for geom in writer.geoms(links[link], link, materials):
             body.append(geom)
+        for part in sorted((j for j in visual_only.values() if j.parent == link), key=lambda j: j.name):
+            frame = ET.SubElement(body, "frame")  # the visual-only link at its joint's zero
+            _place(frame, part.xyz, part.rpy)
+            for geom in writer.geoms(links[part.child], part.child, materials):
+                frame.append(geom)
         if link == tip_link:
             site = ET.SubElement(body, "site")
             site.set("name", "tool_tip" if tip_link == tip_frame else tip_link[: -len(tip_frame)] + "tool_tip")
@@ -547,6 +609,27 @@ def urdf_to_mjcf(
     return ET.tostring(mujoco, encoding="unicode") + "\n"
 
 
+def _visual_only_joints(names: Collection[str], links: Mapping[str, ET.Element], joints: list[_Joint],
+                        child_of: Mapping[str, _Joint], source: str) -> dict[str, _Joint]:
+    """Visual-only link -> its joint, after checking that folding it into its parent body
+    changes no dynamics (a massless leaf that no joint mimics)."""
+    out = {}
+    for name in names:
+        joint = child_of.get(name)
+        if name not in links or joint is None:
+            raise DescriptionError(f"{source}: visual-only link {name!r} is not a child link of the URDF")
+        if any(j.parent == name for j in joints):
+            raise DescriptionError(f"{source}: visual-only link {name!r} has child links")
+        if any(j.mimic is not None and j.mimic[0] == joint.name for j in joints):
+            raise DescriptionError(f"{source}: visual-only link {name!r}: its joint {joint.name!r} is mimicked")
+        mass = links[name].find("inertial/mass")
+        if mass is not None and _number(mass.get("value"), f"link {name!r} mass", source, 0.0) != 0.0:
+            raise DescriptionError(f"{source}: visual-only link {name!r} has a mass; folding it would change "
+                                   "the dynamics")
+        out[name] = joint
+    return out
+
+
 def _depth_first(root: str, children: Mapping[str, list[_Joint]]) -> list[_Joint]:
     """Joints in MuJoCo's order: the XML's, which the writer makes depth first, children by name."""
     order = []
@@ -568,6 +651,7 @@ def mjcf_text(
     gravity=DEFAULT_GRAVITY,
     timestep: float = DEFAULT_TIMESTEP,
     arm: str = "classic",
+    meshes: MeshSource | str | os.PathLike | None = None,
 ) -> str:
     """The MJCF of a packaged PSM variant (rendered through the URDF cache).
 
@@ -580,17 +664,65 @@ def mjcf_text(
         gravity: gravity in rcm_link, [m/s^2].
         timestep: the simulation step written into ``<option>``, [s].
         arm: ``"classic"`` (default) or ``"si"``.
+        meshes: the dVRK's own meshes as visuals (see :func:`mesh_visuals`): a
+            :class:`~psm_model.description.meshes.MeshSource` or a meshes folder; None
+            (default) keeps the URDF's primitives.
 
     Raises:
         InvalidChoiceError, ParameterSetError, DescriptionError: as for
-            :func:`psm_model.description.urdf_path`, or an inertia MuJoCo would refuse.
+            :func:`psm_model.description.urdf_path`, or an inertia MuJoCo would refuse, or a
+            meshes folder that is not one (or a mesh file that cannot be read).
+        InvalidValueError: ``meshes`` asks for ``package://`` URIs.
     """
     from psm_model.description import load_parameter_set, urdf_path
 
     path = urdf_path(model, tool, prefix, params, arm)
     actuation = _actuation(load_parameter_set(params), prefix)
-    return urdf_to_mjcf(path.read_text(), source=f"psm {model} {tool}", gravity=gravity, timestep=timestep,
-                        actuation=actuation)
+    source = f"psm {model} {tool}"
+    if meshes is None:
+        return urdf_to_mjcf(path.read_text(), source=source, gravity=gravity, timestep=timestep,
+                            actuation=actuation)
+    urdf, visual_only = mesh_visuals(path.read_text(), meshes, prefix=prefix, tool=tool, arm=arm, document=source)
+    return urdf_to_mjcf(urdf, source=source, gravity=gravity, timestep=timestep, actuation=actuation,
+                        inline_meshes=True, visual_only_links=visual_only)
+
+
+def mesh_visuals(urdf_text: str, meshes: MeshSource | str | os.PathLike, *, prefix: str = "",
+                 tool: str | int | None = None, arm: str | None = None,
+                 document: str = "<urdf>") -> tuple[str, tuple[str, ...]]:
+    """A psm-model URDF with the dVRK's meshes as visuals, ready for :func:`urdf_to_mjcf` with
+    ``inline_meshes=True``.
+
+    The meshes are hung on the links by :func:`psm_model.description.meshes.apply_meshes`
+    (missing ones keep their primitives, named in one warning). Its two jaw halves, massless
+    links on joints mimicking the jaw by +-1/2, are returned as visual-only links: MuJoCo
+    draws them as geoms of their parent (the wrist-yaw link) at jaw = 0, closed on the
+    wrist-yaw frame, so they do not open in MuJoCo and the dynamics keep one jaw body.
+
+    Args:
+        urdf_text: a rendered psm-model URDF.
+        meshes: a :class:`~psm_model.description.meshes.MeshSource` with a folder (not
+            ``package://`` URIs: MuJoCo resolves no packages) or a meshes folder.
+        prefix, tool, arm: as for ``apply_meshes``.
+        document: a name for the URDF in messages.
+
+    Returns:
+        ``(urdf_text, visual_only_links)``.
+
+    Raises:
+        DescriptionError: not a meshes folder.
+        InvalidValueError: ``meshes`` asks for ``package://`` URIs.
+    """
+    from psm_model.description.meshes import JAW_HALVES, apply_meshes, locate_meshes
+
+    source = meshes if isinstance(meshes, MeshSource) else locate_meshes(os.fspath(meshes))
+    if source.package_uris or source.folder is None:
+        raise InvalidValueError("package:// mesh URIs are meaningless in an MJCF (MuJoCo resolves no ROS packages, "
+                                "and the meshes are embedded): give the dvrk_model meshes folder")
+    meshed = apply_meshes(urdf_text, source, prefix=prefix, document=document,
+                          tool=None if tool is None else str(tool), arm=arm)
+    added = all(half.visual.mesh in meshed.used for half in JAW_HALVES)  # only where the jaw fits them
+    return meshed.text, tuple(prefix + half.link for half in JAW_HALVES) if added else ()
 
 
 def _actuation(parameter_set, prefix: str) -> dict[str, dict[str, float]]:
