@@ -22,7 +22,11 @@ How the URDF maps to MJCF (frames are the URDF's, units SI, angles in radians):
   ``ctrl`` is the joint effort in N m or N);
 - visuals become geoms that collide with nothing (``contype="0" conaffinity="0"``, group 1);
   box, cylinder and sphere primitives directly, OBJ and STL meshes as ``<mesh>`` assets with
-  their scale; other mesh formats are skipped with one log line each;
+  their scale; other mesh formats are skipped with one log line each; with ``inline_meshes``
+  (``mjcf_text(meshes=...)``, ``psm-mjcf --meshes``) every mesh, COLLADA included, is read with
+  the viewer's loader and embedded as inline ``<mesh vertex face>`` assets, one per colour, and
+  ``visual_only_links`` (the dVRK jaw halves) are drawn as geoms of their parent body at their
+  joint's zero (no body, joint or equality: the dynamics are unchanged);
 - a ``tool_tip`` site at the tool-tip link's origin (when the URDF has ``tool_tip_link``), a
   ``home`` keyframe at the zero configuration, ``<option timestep="0.001"
   integrator="implicitfast">`` and the gravity asked for;
