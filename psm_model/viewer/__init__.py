@@ -32,6 +32,7 @@ from psm_model.viewer.geometry import ArmGeometry, Shape
 from psm_model.viewer.live import play
 from psm_model.viewer.scene import (
     ARM_PATH,
+    FRAMES_PATH,
     TARGET_PATH,
     TIP_PATH,
     Replay,
@@ -48,6 +49,7 @@ from psm_model.viewer.timeline import animation_times, interpolate_joints, traje
 
 __all__ = [
     "ARM_PATH",
+    "FRAMES_PATH",
     "TARGET_PATH",
     "TIP_PATH",
     "ArmGeometry",

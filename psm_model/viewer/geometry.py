@@ -5,8 +5,10 @@ the mimic model, so placing them with ``pinocchio.updateGeometryPlacements`` mov
 parallelogram bars (mimic joints of pitch) and the jaw with the actuated joints. Primitives
 (boxes, cylinders, spheres with per-link colours) are drawn as such; mesh visuals (the dVRK's
 own meshes, see :mod:`psm_model.description.meshes`) are read with trimesh
-(:mod:`psm_model.viewer.mesh_files`) and drawn as one shape per colour. Poses are in the
-model's world frame, rcm_link for the PSM, which is also the meshcat world frame.
+(:mod:`psm_model.viewer.mesh_files`) and drawn as one shape per colour. The two tip frames,
+the report's ``tool_tip_link`` and the dVRK controller's ``tool_cp_link``, are marked frames
+(:attr:`ArmGeometry.frames`) placed by the model's FK. Poses are in the model's world frame,
+rcm_link for the PSM, which is also the meshcat world frame.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ import numpy as np
 import pinocchio as pin
 
 from psm_model._arrays import as_batch
-from psm_model.errors import DescriptionError
+from psm_model.constants import CP_FRAME, TIP_FRAME
+from psm_model.errors import DescriptionError, UnknownFrameError
 from psm_model.model import PsmModel
 from psm_model.viewer.mesh_files import MeshPart, load_mesh_file
 
@@ -30,6 +33,12 @@ logger = logging.getLogger(__name__)
 #: meshcat (three.js) cylinders run along their local y axis, URDF cylinders along z: the
 #: meshcat object's pose is the URDF pose times this rotation about x by +90 degrees.
 CYLINDER_Y_TO_Z = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+#: The frames drawn as triads, with their axis length [m]: the report's and dvrk_model's tool
+#: tip, and the dVRK controller's control point (``measured_cp``), 0.0102 m behind it along z.
+#: A model without one of them (e.g. the official dVRK URDF has no ``tool_cp_link``) shows
+#: the other.
+MARKED_FRAMES: dict[str, float] = {TIP_FRAME: 0.010, CP_FRAME: 0.006}
 
 
 @dataclass(frozen=True, eq=False)
@@ -129,6 +138,14 @@ def _hull(vertices: np.ndarray) -> np.ndarray:
         return points
 
 
+def _has_frame(psm: PsmModel, name: str) -> bool:
+    try:
+        psm.frame_id(name)
+    except UnknownFrameError:
+        return False
+    return True
+
+
 def _shape_of(geometry_object, link: str) -> Shape | None:
     primitive = geometry_object.geometry
     kind = type(primitive).__name__
@@ -154,6 +171,8 @@ class ArmGeometry:
     Attributes:
         psm: the model.
         shapes: the shown shapes, in Pinocchio's geometry order.
+        frames: the marked frames the model has (names of :data:`MARKED_FRAMES`, without
+            prefix), in that order.
     """
 
     def __init__(self, psm: PsmModel):
@@ -184,6 +203,7 @@ class ArmGeometry:
         if not shapes:
             raise DescriptionError(f"{source}: no box, cylinder, sphere or mesh visuals to show")
         self.shapes: tuple[Shape, ...] = tuple(shapes)
+        self.frames: tuple[str, ...] = tuple(name for name in MARKED_FRAMES if _has_frame(psm, name))
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -208,6 +228,21 @@ class ArmGeometry:
             for s, index in enumerate(self._indices):
                 out[k, s] = self._geometry_data.oMg[index].homogeneous
         return out[0] if single else out
+
+    def frame_poses(self, q) -> np.ndarray:
+        """Poses of the marked frames (:attr:`frames`) in the world frame, the model's FK.
+
+        Args:
+            q: joint positions (nq,) or (N, nq) [rad] / [m].
+
+        Returns:
+            (F, 4, 4), or (N, F, 4, 4) for a batch, F = ``len(frames)``.
+        """
+        poses = [np.asarray(self.psm.forward_kinematics(q, frame)) for frame in self.frames]
+        if not poses:
+            batch, single = as_batch(q, self.psm.nq, "q")
+            return np.empty((0, 4, 4)) if single else np.empty((len(batch), 0, 4, 4))
+        return np.stack(poses, axis=-3)
 
     def meshcat_transforms(self, q) -> np.ndarray:
         """The poses to give the meshcat objects: :meth:`placements` with cylinders turned so

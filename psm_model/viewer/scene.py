@@ -11,6 +11,8 @@ pose below is relative to that node, i.e. in rcm_link.
 Scene paths:
 
 - ``/meshcat/psm/<shape>``: the arm's visual primitives (names ``<link>_<k>``);
+- ``/meshcat/frames/<frame>``: the tip frames ``tool_tip_link`` and ``tool_cp_link`` as RGB
+  triads (x red, y green, z blue), moving with the arm;
 - ``/meshcat/paths/tool_tip``: the line the tool tip traces over the trajectory;
 - ``/meshcat/paths/targets``: the target path of a ``psm-ik`` input, if given.
 """
@@ -28,12 +30,13 @@ import numpy as np
 
 from psm_model.io import JointTrajectory
 from psm_model.viewer.camera import CameraView, frame_points
-from psm_model.viewer.geometry import ArmGeometry
+from psm_model.viewer.geometry import MARKED_FRAMES, ArmGeometry
 from psm_model.viewer.timeline import animation_times, interpolate_joints
 
 logger = logging.getLogger(__name__)
 
 ARM_PATH = "/meshcat/psm"
+FRAMES_PATH = "/meshcat/frames"
 TIP_PATH = "/meshcat/paths/tool_tip"
 TARGET_PATH = "/meshcat/paths/targets"
 
@@ -153,18 +156,25 @@ def set_stage(vis: meshcat.Visualizer, view: CameraView, floor=None) -> None:
 
 
 def add_arm(vis: meshcat.Visualizer, geometry: ArmGeometry, q) -> None:
-    """Create the arm's shapes and place them at configuration ``q`` (nq,)."""
+    """Create the arm's shapes and its marked frames' triads and place them at configuration
+    ``q`` (nq,)."""
     poses = geometry.meshcat_transforms(q)
     for shape, pose in zip(geometry.shapes, poses):
         node = vis[f"{ARM_PATH}/{shape.name}"]
         node.set_object(shape.meshcat_object())
         node.set_transform(pose)
+    for frame, pose in zip(geometry.frames, geometry.frame_poses(q)):
+        node = vis[f"{FRAMES_PATH}/{frame}"]
+        node.set_object(mg.triad(MARKED_FRAMES[frame]))
+        node.set_transform(pose)
 
 
 def set_arm_pose(vis: meshcat.Visualizer, geometry: ArmGeometry, q) -> None:
-    """Move the arm's shapes to configuration ``q`` (nq,)."""
+    """Move the arm's shapes and marked frames to configuration ``q`` (nq,)."""
     for shape, pose in zip(geometry.shapes, geometry.meshcat_transforms(q)):
         vis[f"{ARM_PATH}/{shape.name}"].set_transform(pose)
+    for frame, pose in zip(geometry.frames, geometry.frame_poses(q)):
+        vis[f"{FRAMES_PATH}/{frame}"].set_transform(pose)
 
 
 def add_path(vis: meshcat.Visualizer, path: str, points, colour: int) -> None:
@@ -177,19 +187,23 @@ def add_path(vis: meshcat.Visualizer, path: str, points, colour: int) -> None:
 
 
 def arm_animation(replay: Replay) -> meshcat.animation.Animation:
-    """The meshcat animation of the arm's shapes over the replay's frames.
+    """The meshcat animation of the arm's shapes and marked frames over the replay's frames.
 
     Keyframe k sits at frame k of a clip at ``replay.fps`` (playback time ``k / fps``); the last
     keyframe sits at the replay's duration times fps (it may be fractional).
     """
     animation = meshcat.animation.Animation(default_framerate=replay.fps)
-    poses = replay.geometry.meshcat_transforms(replay.q)
-    for playback_time, frame_poses in zip(replay.playback_times, poses):
+    geometry = replay.geometry
+    poses = geometry.meshcat_transforms(replay.q)
+    marked = geometry.frame_poses(replay.q)
+    for playback_time, frame_poses, marked_poses in zip(replay.playback_times, poses, marked):
         frame = float(playback_time * replay.fps)
         frame = round(frame) if abs(frame - round(frame)) < 1e-9 else frame
         at = meshcat.animation.AnimationFrameVisualizer(animation, meshcat.path.Path(), frame)
-        for shape, pose in zip(replay.geometry.shapes, frame_poses):
+        for shape, pose in zip(geometry.shapes, frame_poses):
             at[f"{ARM_PATH}/{shape.name}"].set_transform(pose)
+        for name, pose in zip(geometry.frames, marked_poses):
+            at[f"{FRAMES_PATH}/{name}"].set_transform(pose)
     return animation
 
 

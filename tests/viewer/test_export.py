@@ -15,7 +15,7 @@ from helpers import assert_close
 from psm_model.io import JointTrajectory, read_joint_trajectory
 from psm_model.viewer import ArmGeometry, RecordingWindow, build_scene, html_document, prepare_replay, write_replay_html
 from psm_model.viewer.geometry import CYLINDER_Y_TO_Z
-from psm_model.viewer.scene import ARM_PATH, TARGET_PATH, TIP_PATH
+from psm_model.viewer.scene import ARM_PATH, FRAMES_PATH, TARGET_PATH, TIP_PATH
 
 from .support import decode_html_commands, sinusoidal_joints, write_joints
 
@@ -79,7 +79,8 @@ def test_animation_keyframes_are_the_forward_kinematics(exported, arm, full_psm)
     urdf = yourdfpy.URDF.load(str(full_psm.urdf_path), build_scene_graph=True, load_meshes=False)
     visuals = {f"{link.name}_{k}": (link.name, v) for link in urdf.robot.links for k, v in enumerate(link.visuals)}
     clips = {a["path"]: a["clip"] for a in animation["animations"]}
-    assert sorted(clips) == sorted(f"{ARM_PATH}/{s.name}" for s in arm.shapes)
+    assert sorted(clips) == sorted([f"{ARM_PATH}/{s.name}" for s in arm.shapes]
+                                   + [f"{FRAMES_PATH}/{f}" for f in arm.frames])  # test_tip_frames.py
     duration = (trajectory.t[-1] - trajectory.t[0]) / 0.8
     checked = 0
     for shape in arm.shapes:
@@ -129,7 +130,8 @@ def test_loop_and_single_frame(arm, tmp_path):
     page = write_replay_html(tmp_path / "still.html", replay)
     commands = decode_html_commands(page.read_text())
     assert not _by_type(commands, "set_animation")
-    assert len(_by_type(commands, "set_object")) == len(arm.shapes) + 1  # the shapes and the tip path
+    # the shapes, the tip frames' triads and the tip path
+    assert len(_by_type(commands, "set_object")) == len(arm.shapes) + len(arm.frames) + 1
 
 
 def test_document_replays_messages_in_order():
