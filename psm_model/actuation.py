@@ -438,3 +438,119 @@ class ActuationModel:
                     coefficients[Term(side, name, term).label] = float(value)
         return cls(joint_names=joint_names, coefficients=coefficients, smoothing=smoothing, dahl_shape=dahl_shape,
                    coupling=coupling, tool=tool)
+
+
+@dataclass
+class ChannelForm:
+    """An :class:`ActuationModel` as one set of friction channels, for fast single-sample use.
+
+    The channels are the joints (rows of the identity) followed, when the model has the wrist
+    motors, by the three motors (rows of A^-1 over the wrist columns): channel positions
+    ``p = S q``, rates ``w = S v`` and accelerations ``S a`` (S the (n_channels, nq) matrix
+    :attr:`selection`). Each channel's effort is
+    ``coulomb tanh(w / smoothing) + viscous w + offset + armature (S a) + spring p + dahl z``
+    and the joint efforts are ``S^T`` of them (power balance), plus the insertion
+    counterbalance ``counterbalance (g . z_insertion)`` on :attr:`counterbalance_index`.
+    This is :meth:`ActuationModel.effort` term by term (tested), rearranged so that
+
+    - the rotor inertia is a constant joint-space matrix :attr:`inertia` = ``S^T diag(armature) S``
+      [kg m^2; kg]: ``effort(q, v, a) = inertia @ a + effort(q, v, 0)``;
+    - the Dahl states z (one per channel) obey ``dz/dt = dahl_shape (w - |w| z)``.
+
+    Attributes:
+        selection: S, (n_channels, nq), dimensionless.
+        coulomb, viscous, offset, armature, spring, dahl: per channel, (n_channels,), units as in
+            the module docstring.
+        smoothing: per channel [rad/s; m/s].
+        dahl_shape: per channel [1/rad; 1/m].
+        inertia: ``S^T diag(armature) S``, (nq, nq).
+        counterbalance: the insertion counterbalance mass [kg].
+        counterbalance_index: the insertion joint's column, or None.
+    """
+
+    selection: np.ndarray
+    coulomb: np.ndarray
+    viscous: np.ndarray
+    offset: np.ndarray
+    armature: np.ndarray
+    spring: np.ndarray
+    dahl: np.ndarray
+    smoothing: np.ndarray
+    dahl_shape: np.ndarray
+    inertia: np.ndarray
+    counterbalance: float
+    counterbalance_index: int | None
+
+    @property
+    def has_dahl(self) -> bool:
+        """Whether any channel has a non-zero Dahl coefficient."""
+        return self._has_dahl
+
+    def initial_dahl(self, v) -> np.ndarray:
+        """The Dahl state at the start of a trajectory: ``sign`` of the channel rates (as
+        :func:`dahl_state` starts), (n_channels,)."""
+        return np.sign(self.selection @ np.asarray(v, dtype=float))
+
+    def dahl_rate(self, v, z) -> np.ndarray:
+        """dz/dt [1/s] for joint rates ``v`` (nq,) and Dahl states ``z`` (n_channels,)."""
+        w = self.selection @ v
+        return self.dahl_shape * (w - np.abs(w) * z)
+
+    def effort(self, q, v, z=None, gravity_along_axis=0.0) -> np.ndarray:
+        """Joint efforts at zero acceleration [N m; N]: (nq,) for one sample, (N, nq) for a batch.
+
+        Args:
+            q, v: joint positions and rates, (nq,) or (N, nq).
+            z: the Dahl states (n_channels,) or (N, n_channels), or None (Dahl terms left out).
+            gravity_along_axis: ``g . z_insertion`` [m/s^2] for the counterbalance, a float or (N,).
+        """
+        out = (np.tanh(v @ self._rate_scaled) @ self._coulomb_rows + v @ self._viscous_matrix
+               + q @ self._spring_matrix + self._offset_effort)
+        if z is not None:
+            out = out + z @ self._dahl_rows
+        if self._counterbalance_on:
+            out[..., self.counterbalance_index] += self.counterbalance * gravity_along_axis
+        return out
+
+    def __post_init__(self):
+        # the channel terms folded into joint-space matrices, once: the effort is
+        # tanh(v @ rate_scaled) @ coulomb_rows + v @ viscous + q @ spring + offset + z @ dahl_rows
+        S = self.selection
+        self._rate_scaled = np.ascontiguousarray((S / self.smoothing[:, None]).T)
+        self._coulomb_rows = self.coulomb[:, None] * S
+        self._viscous_matrix = S.T @ (self.viscous[:, None] * S)
+        self._spring_matrix = S.T @ (self.spring[:, None] * S)
+        self._offset_effort = self.offset @ S
+        self._dahl_rows = self.dahl[:, None] * S
+        self._has_dahl = bool(np.any(self.dahl != 0.0))
+        self._counterbalance_on = self.counterbalance_index is not None and self.counterbalance != 0.0
+
+
+def channel_form(actuation: ActuationModel) -> ChannelForm:
+    """The :class:`ChannelForm` of an actuation model (the same efforts, evaluated per sample)."""
+    names = actuation.joint_names
+    nq = len(names)
+    rows = [np.eye(nq)]
+    channel_names = list(names)
+    wrist = actuation._wrist_index
+    if wrist is not None:
+        motor_rows = np.zeros((3, nq))
+        motor_rows[:, wrist] = np.linalg.inv(actuation.coupling)
+        rows.append(motor_rows)
+        channel_names += list(WRIST_JOINTS)
+    selection = np.vstack(rows)
+    sides = ["joint"] * nq + ["motor"] * (len(channel_names) - nq)
+
+    def values(term: str) -> np.ndarray:
+        return np.array([float(actuation.coefficients.get(Term(side, name, term).label, 0.0))
+                         for side, name in zip(sides, channel_names)])
+
+    armature = values("armature")
+    index = names.index(COUNTERBALANCE_JOINT) if COUNTERBALANCE_JOINT in names else None
+    return ChannelForm(
+        selection=selection, coulomb=values("coulomb"), viscous=values("viscous"), offset=values("offset"),
+        armature=armature, spring=values("spring"), dahl=values("dahl"),
+        smoothing=np.array([actuation.smoothing[name] for name in channel_names]),
+        dahl_shape=np.array([actuation.dahl_shape[name] for name in channel_names]),
+        inertia=selection.T @ (armature[:, None] * selection),
+        counterbalance=actuation.counterbalance, counterbalance_index=index)

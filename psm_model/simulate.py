@@ -3,7 +3,21 @@
 The plant is the model's own forward dynamics, q'' = M(q)^-1 (tau - h(q, q')), of any
 :class:`psm_model.robot_model.RobotModel` (for :class:`psm_model.model.PsmModel`: the CRBA
 mass matrix with ``pin.Convention.WORLD``, exact on mimic models, and a Cholesky solve, since
-``aba`` refuses mimic models). No joint limits, friction or actuator dynamics are modelled.
+``aba`` refuses mimic models). No joint limits are modelled.
+
+With an actuation model (:class:`psm_model.actuation.ActuationModel`; by default the one of the
+plant's parameter set, when it has an ``actuation:`` section) the plant solves
+
+    (M(q) + J_rotor) q'' = tau - h(q, q') - tau_act(q, q', z)
+
+with J_rotor the rotor inertia in joint space (the joints' armature on the diagonal plus, on
+the wrist block, ``A^-T diag(J_motor) A^-1`` through the instrument coupling A), tau_act the
+actuation efforts at zero acceleration (Coulomb tanh, viscous, offset, spring, Dahl,
+counterbalance; :class:`psm_model.actuation.ChannelForm`), so that ``rnea(q, v, a) +
+actuation.effort(q, v, a)`` and this forward dynamics are exact inverses. The Dahl states z (one
+per joint and wrist motor) are integrated as extra state by the same Runge-Kutta 4 steps,
+``z' = dahl_shape (w - |w| z)`` with w the joint or motor rate, from ``sign(w(t_0))``. A set
+without an ``actuation:`` section runs the rigid plant exactly as before.
 
 Integration: classical fixed-step Runge-Kutta 4. Each sample interval [t_k, t_k+1] is split
 into ``ceil((t_k+1 - t_k) / max_step)`` equal steps (default ``max_step`` 1 ms), so every sample
@@ -11,7 +25,12 @@ is a step point. The reference q_r(t), v_r(t), a_r(t) is the piecewise quintic o
 :class:`psm_model.derivatives.JointReference`, evaluated at every Runge-Kutta stage time (step
 points and step midpoints), and the feedforward effort there is
 ``tau_ff(t) = rnea(q_r(t), v_r(t), a_r(t))`` of the same model, evaluated in one batch
-before integrating. At the samples this is exactly the effort ``psm-id`` writes.
+before integrating, plus the controller's actuation efforts there (by default the plant's
+actuation model). At the samples this is the effort ``psm-id`` writes, but for the Dahl terms:
+the feedforward's Dahl states are integrated along the reference rates by the plant's own
+Runge-Kutta 4 steps (at a step midpoint, the mean of the second and third stage states),
+while ``psm-id`` integrates them exactly for a rate held over each sample interval
+(:func:`psm_model.actuation.dahl_state`); the two agree to first order in the interval.
 
 Two controllers, from the reference's initial state q_r(t_0), v_r(t_0):
 
@@ -38,7 +57,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from scipy.linalg.lapack import dposv
+
 from psm_model._arrays import root_mean_square
+from psm_model.actuation import COUNTERBALANCE_JOINT, ActuationModel, ChannelForm, channel_form
 from psm_model.constants import TIP_FRAME
 from psm_model.derivatives import JointReference
 from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
@@ -68,6 +90,16 @@ MAX_STEPS = 1_000_000
 
 #: A run whose joint positions [rad, m] or velocities exceed this has diverged.
 DIVERGENCE_BOUND = 1e6
+
+#: The default of :func:`simulate_tracking`'s ``actuation``: the plant's parameter-set actuation.
+FROM_SET = "set"
+
+#: With an actuation model, steps are at most this over the plant's fastest friction rate
+#: (:meth:`ActuatedPlant.fastest_rate`): Runge-Kutta 4 is stable to 2.79 on the negative real
+#: axis and 2.83 on the imaginary one. A light joint with friction is stiff: wpi2018's roll
+#: (4e-6 kg m^2, no identified rotor inertia) has a friction time constant of 0.36 ms, so 1 ms
+#: steps leave it at the edge of stability (0.02 rad of error on the crown).
+STIFF_STEP_FACTOR = 1.5
 
 
 class _Diverged(Exception):
@@ -251,9 +283,145 @@ class SimulationResult:
         return text
 
 
+def model_actuation(model) -> ActuationModel | None:
+    """The actuation model of a RobotModel's parameter set, or None.
+
+    A model of the packaged PSM (one with a ``variant``, e.g. :class:`psm_model.model.PsmModel`
+    from :func:`psm_model.load_model`) has its set's ``actuation:`` section; any other model
+    (a foreign URDF, :class:`psm_model.poe.PoeModel`) has none.
+    """
+    variant = getattr(model, "variant", None)
+    parameter_set = getattr(variant, "parameter_set", None)
+    return getattr(parameter_set, "actuation", None)
+
+
+class ActuatedPlant:
+    """Forward dynamics of a RobotModel with an actuation model (see the module docstring).
+
+    ``(M(q) + J_rotor) a = tau - h(q, v) - tau_act(q, v, z)``, the exact inverse of
+    :meth:`inverse_dynamics` ``rnea(q, v, a) + J_rotor a + tau_act(q, v, z)``.
+
+    Args:
+        model: the rigid-body model (its ``mass_matrix``, ``nonlinear_effects`` and gravity).
+        actuation: the actuation model over the model's joints (in the model's joint order).
+    Raises:
+        DimensionError: an actuation model over another number of joints.
+    """
+
+    def __init__(self, model: RobotModel, actuation: ActuationModel):
+        if len(actuation.joint_names) != model.nq:
+            raise DimensionError(f"the actuation model has {len(actuation.joint_names)} joints, the model {model.nq}")
+        self.model = model
+        self.actuation = actuation
+        self.form: ChannelForm = channel_form(actuation)
+        self._frame = f"{COUNTERBALANCE_JOINT}_link" if self.form.counterbalance != 0.0 else None
+        self._gravity = np.asarray(model.gravity, dtype=float).copy()
+
+    @property
+    def has_dahl(self) -> bool:
+        """Whether the plant carries Dahl states."""
+        return self.form.has_dahl
+
+    def gravity_along_axis(self, q) -> float:
+        """``g . z_insertion`` [m/s^2] at q (0 without a counterbalance)."""
+        if self._frame is None:
+            return 0.0
+        pose = self.model.forward_kinematics(q, frame=self._frame)
+        return float(pose[:3, 2] @ self._gravity)
+
+    def acceleration(self, q, v, tau, z=None) -> np.ndarray:
+        """Joint accelerations (nv,) for one sample; ``z`` the Dahl states or None.
+
+        Raises:
+            InvalidValueError: M(q) + J_rotor is not positive definite.
+        """
+        form = self.form
+        M = self.model.mass_matrix(q) + form.inertia
+        along = 0.0 if self._frame is None else self.gravity_along_axis(q)
+        rhs = tau - self.model.nonlinear_effects(q, v) - form.effort(q, v, z, along)
+        _, a, info = dposv(M, rhs, lower=0)
+        if info != 0:
+            raise InvalidValueError(f"the mass matrix with the rotor inertia is not positive definite at q = {q.tolist()}")
+        return a
+
+    def fastest_rate(self, q) -> float:
+        """The spectral radius [1/s] of the plant's friction and Dahl dynamics at rest at q.
+
+        The Jacobian of (v', z') with respect to (v, z) at v = 0, z = 0:
+        ``[[-M_r^-1 D, -M_r^-1 S^T diag(dahl)], [diag(dahl_shape) S, 0]]``, with
+        ``M_r = M(q) + J_rotor`` and ``D = S^T diag(coulomb / smoothing + viscous) S`` the
+        friction's steepest slope (the tanh's at zero rate).
+        """
+        form = self.form
+        S = form.selection
+        inverse = np.linalg.inv(self.model.mass_matrix(q) + form.inertia)
+        damping = S.T @ ((form.coulomb / form.smoothing + form.viscous)[:, None] * S)
+        n, c = S.shape[1], S.shape[0]
+        jacobian = np.zeros((n + c, n + c))
+        jacobian[:n, :n] = -inverse @ damping
+        jacobian[:n, n:] = -inverse @ (S.T * form.dahl[None, :])
+        jacobian[n:, :n] = form.dahl_shape[:, None] * S * (form.dahl[:, None] != 0.0)
+        return float(np.abs(np.linalg.eigvals(jacobian)).max())
+
+    def inverse_dynamics(self, q, v, a, z=None) -> np.ndarray:
+        """``rnea(q, v, a) + J_rotor a + tau_act(q, v, z)`` for one sample, (nv,) [N m; N]."""
+        form = self.form
+        return (np.asarray(self.model.rnea(q, v, a), dtype=float) + form.inertia @ a
+                + form.effort(q, v, z, self.gravity_along_axis(q)))
+
+
+def reference_dahl(form: ChannelForm, times: np.ndarray, stage_v: np.ndarray) -> np.ndarray:
+    """Dahl states along a reference at the Runge-Kutta 4 stage times, (2 M - 1, n_channels).
+
+    The plant's own steps on ``z' = dahl_shape (w - |w| z)`` with the reference rates w at the
+    stage times, from ``sign(w(t_0))``; at a step midpoint, the mean of the second and third
+    stage states (their errors then cancel in the step's weighted sum to first order).
+
+    Args:
+        form: the actuation model's :class:`~psm_model.actuation.ChannelForm`.
+        times: step points [s], (M,).
+        stage_v: reference joint rates at :func:`stage_times`, (2 M - 1, nv).
+    """
+    w = np.asarray(stage_v, dtype=float) @ form.selection.T
+    shape = form.dahl_shape
+    out = np.empty_like(w)
+    z = np.sign(w[0])
+    out[0] = z
+    for i in range(len(times) - 1):
+        h = times[i + 1] - times[i]
+        w0, wm, w1 = w[2 * i], w[2 * i + 1], w[2 * i + 2]
+        l1 = shape * (w0 - np.abs(w0) * z)
+        z2 = z + 0.5 * h * l1
+        l2 = shape * (wm - np.abs(wm) * z2)
+        z3 = z + 0.5 * h * l2
+        l3 = shape * (wm - np.abs(wm) * z3)
+        l4 = shape * (w1 - np.abs(w1) * (z + h * l3))
+        out[2 * i + 1] = 0.5 * (z2 + z3)
+        z = z + h / 6.0 * (l1 + 2.0 * (l2 + l3) + l4)
+        out[2 * i + 2] = z
+    return out
+
+
+def actuation_feedforward(model: RobotModel, actuation: ActuationModel, times: np.ndarray, q_s, v_s, a_s) -> np.ndarray:
+    """The actuation efforts of the feedforward at the stage times, (2 M - 1, nv) [N m; N].
+
+    ``J_rotor a_r + tau_act(q_r, v_r, z_r)`` with z_r from :func:`reference_dahl` and the
+    counterbalance's gravity from ``model``'s kinematics.
+    """
+    form = channel_form(actuation)
+    z = reference_dahl(form, times, v_s) if form.has_dahl else None
+    along = 0.0
+    if form.counterbalance != 0.0:
+        from psm_model.actuation import axis_gravity
+
+        along = axis_gravity(model, q_s)
+    return np.asarray(a_s, dtype=float) @ form.inertia + form.effort(np.asarray(q_s, dtype=float),
+                                                                     np.asarray(v_s, dtype=float), z, along)
+
+
 def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0,
               stage_q=None, stage_v=None, kp=None, kd=None,
-              progress=None) -> tuple[np.ndarray, np.ndarray, float | None]:
+              progress=None, actuation: ActuationModel | None = None) -> tuple[np.ndarray, np.ndarray, float | None]:
     """Runge-Kutta 4 of the model's forward dynamics on fixed step points.
 
     Args:
@@ -265,12 +433,14 @@ def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0
             torque), or None (feedforward only).
         kp, kd: gains (nv,), or None.
         progress: called now and then with the fraction of steps done (0 to 1), or None.
+        actuation: the plant's actuation model (:class:`ActuatedPlant`; its Dahl states
+            integrated with q and v from ``sign`` of the initial joint and motor rates), or None
+            (the rigid plant, ``model.forward_dynamics``).
     Returns:
         (q, v, diverged_at): states at the step points (M', nq) with M' = M unless the run
         diverged at ``diverged_at`` [s]: a state entry not finite or beyond
         :data:`DIVERGENCE_BOUND`, or the mass matrix not positive definite there.
     """
-    forward_dynamics = model.forward_dynamics
     count = len(times)
     q_out = np.empty((count, model.nq))
     v_out = np.empty((count, model.nv))
@@ -284,9 +454,15 @@ def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0
         # The PD acceleration Kp (q_r - q) + Kd (v_r - v) = pd_reference[j] - (Kp q + Kd v).
         pd_reference = kp * np.asarray(stage_q) + kd * np.asarray(stage_v)
 
-    def acceleration(qk, vk, j):
+    plant = None if actuation is None else ActuatedPlant(model, actuation)
+    forward_dynamics = model.forward_dynamics if plant is None else plant.acceleration
+    # The Dahl states: None for the rigid plant (its arithmetic is untouched).
+    z = plant.form.initial_dahl(v) if plant is not None and plant.has_dahl else None
+    dahl_rate = None if z is None else plant.form.dahl_rate  # type: ignore[union-attr]
+
+    def acceleration(qk, vk, j, zk=None):
         try:
-            a = forward_dynamics(qk, vk, stage_effort[j])
+            a = forward_dynamics(qk, vk, stage_effort[j]) if zk is None else forward_dynamics(qk, vk, stage_effort[j], zk)
         except InvalidValueError as why:  # M(q) not positive definite, or an overflow
             raise _Diverged(str(why)) from None
         if closed:
@@ -301,13 +477,23 @@ def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0
         half = 0.5 * h
         j = 2 * i
         try:
-            k1 = acceleration(q, v, j)
-            q2, v2 = q + half * v, v + half * k1
-            k2 = acceleration(q2, v2, j + 1)
-            q3, v3 = q + half * v2, v + half * k2
-            k3 = acceleration(q3, v3, j + 1)
-            q4, v4 = q + h * v3, v + h * k3
-            k4 = acceleration(q4, v4, j + 2)
+            if z is None:
+                k1 = acceleration(q, v, j)
+                q2, v2 = q + half * v, v + half * k1
+                k2 = acceleration(q2, v2, j + 1)
+                q3, v3 = q + half * v2, v + half * k2
+                k3 = acceleration(q3, v3, j + 1)
+                q4, v4 = q + h * v3, v + h * k3
+                k4 = acceleration(q4, v4, j + 2)
+            else:
+                k1, l1 = acceleration(q, v, j, z), dahl_rate(v, z)
+                q2, v2, z2 = q + half * v, v + half * k1, z + half * l1
+                k2, l2 = acceleration(q2, v2, j + 1, z2), dahl_rate(v2, z2)
+                q3, v3, z3 = q + half * v2, v + half * k2, z + half * l2
+                k3, l3 = acceleration(q3, v3, j + 1, z3), dahl_rate(v3, z3)
+                q4, v4, z4 = q + h * v3, v + h * k3, z + h * l3
+                k4, l4 = acceleration(q4, v4, j + 2, z4), dahl_rate(v4, z4)
+                z = z + (h / 6.0) * (l1 + 2.0 * (l2 + l3) + l4)
         except _Diverged as why:
             logger.warning("simulation diverged at t = %.6g s: %s", times[i + 1], why)
             return q_out[: i + 1], v_out[: i + 1], float(times[i + 1])
@@ -336,16 +522,31 @@ def _first_outside_limits(model: RobotModel, times: np.ndarray, q: np.ndarray) -
             for j in range(outside.shape[1]) if outside[:, j].any()}
 
 
+def _stable_step(plant: ActuatedPlant, reference: JointReference, max_step: float) -> float:
+    """``max_step``, or less where the plant's friction is too fast for it (:data:`STIFF_STEP_FACTOR`),
+    judged at up to 11 samples of the reference."""
+    q = reference.q[np.unique(np.linspace(0, len(reference.q) - 1, 11).astype(int))]
+    rate = max(plant.fastest_rate(qk) for qk in q)
+    if rate * max_step <= STIFF_STEP_FACTOR:
+        return max_step
+    step = STIFF_STEP_FACTOR / rate
+    logger.info("the actuated plant's fastest friction rate is %.4g 1/s: Runge-Kutta steps of at most %.4g s "
+                "instead of %g s", rate, step, max_step)
+    return step
+
+
 def simulate_tracking(model: RobotModel, reference: JointReference, max_step: float = DEFAULT_MAX_STEP,
                       kp=DEFAULT_KP, kd=DEFAULT_KD, controllers=CONTROLLERS,
                       progress=None, controller_model: RobotModel | None = None,
-                      engine: str = "model") -> dict[str, SimulationResult]:
+                      engine: str = "model", actuation: ActuationModel | None | str = FROM_SET,
+                      controller_actuation: ActuationModel | None | str = FROM_SET) -> dict[str, SimulationResult]:
     """Simulate the reference under feedforward and computed-torque control.
 
     Args:
         model: the plant (its forward dynamics and gravity are used).
         reference: the joint reference.
-        max_step: the largest Runge-Kutta step [s].
+        max_step: the largest Runge-Kutta step [s]; with an actuation model whose friction is
+            faster, less (:data:`STIFF_STEP_FACTOR`; the results' ``max_step`` says what was used).
         kp: position gain(s) [1/s^2], one or nv values.
         kd: velocity gain(s) [1/s], one or nv values.
         controllers: which of :data:`CONTROLLERS` to run.
@@ -357,6 +558,12 @@ def simulate_tracking(model: RobotModel, reference: JointReference, max_step: fl
         engine: ``"model"`` (Runge-Kutta 4 of ``model``'s forward dynamics) or ``"mujoco"``
             (:func:`psm_model.mujoco.plant.simulate_tracking`: MuJoCo steps the MJCF of
             ``model``, joint limits active, efforts held over each step; needs ``mujoco``).
+        actuation: the plant's actuation model (:class:`psm_model.actuation.ActuationModel`),
+            None for the rigid plant, or :data:`FROM_SET` (default): the actuation of
+            ``model``'s parameter set (:func:`model_actuation`; None when it has none). The
+            mujoco engine ignores it: its plant has what the MJCF says (docs/mujoco.md).
+        controller_actuation: the actuation efforts the feedforward adds, None for none, or
+            :data:`FROM_SET` (default): the plant's ``actuation``.
     Returns:
         controller name -> :class:`SimulationResult`.
     """
@@ -369,8 +576,11 @@ def simulate_tracking(model: RobotModel, reference: JointReference, max_step: fl
             raise InvalidValueError("the mujoco engine needs the mujoco package: pip install 'psm-model[mujoco]'")
         from psm_model.mujoco.plant import simulate_tracking as simulate_on_mujoco
 
+        plant_actuation = model_actuation(model) if isinstance(actuation, str) else actuation
         return simulate_on_mujoco(model, reference, max_step=max_step, kp=kp, kd=kd, controllers=controllers,
-                                  progress=progress, controller_model=controller_model)
+                                  progress=progress, controller_model=controller_model,
+                                  controller_actuation=plant_actuation if isinstance(controller_actuation, str)
+                                  else controller_actuation)
     unknown = [c for c in controllers if c not in CONTROLLERS]
     if unknown:
         raise InvalidChoiceError("controller", unknown[0], CONTROLLERS)
@@ -379,10 +589,22 @@ def simulate_tracking(model: RobotModel, reference: JointReference, max_step: fl
     if reference.q.shape[1] != model.nq:
         raise DimensionError(f"the reference must have {model.nq} joints, got {reference.q.shape[1]}")
     controller_model = model if controller_model is None else controller_model
+    if isinstance(actuation, str):
+        if actuation != FROM_SET:
+            raise InvalidChoiceError("actuation", actuation, [FROM_SET, "an ActuationModel", "None"])
+        actuation = model_actuation(model)
+    if isinstance(controller_actuation, str):
+        if controller_actuation != FROM_SET:
+            raise InvalidChoiceError("controller actuation", controller_actuation, [FROM_SET, "an ActuationModel", "None"])
+        controller_actuation = actuation
+    if actuation is not None:
+        max_step = _stable_step(ActuatedPlant(model, actuation), reference, max_step)
     times, _ = step_grid(reference.t, max_step)
     stages = stage_times(times) if len(times) > 1 else times
     q_s, v_s, a_s = reference(stages)
     effort = np.asarray(controller_model.rnea(q_s, v_s, a_s), dtype=float)
+    if controller_actuation is not None:
+        effort = effort + actuation_feedforward(controller_model, controller_actuation, times, q_s, v_s, a_s)
     q_ref, v_ref = q_s[0::2], v_s[0::2]
     oMtip_reference = model.forward_kinematics(q_ref, TIP_FRAME)
     logger.info("simulating %d steps of at most %g s (%d stage efforts)", len(times) - 1, max_step, len(stages))
@@ -392,7 +614,8 @@ def simulate_tracking(model: RobotModel, reference: JointReference, max_step: fl
         q, v, diverged = integrate(model, times, effort, q_ref[0], v_ref[0],
                                    q_s if closed else None, v_s if closed else None,
                                    kp if closed else None, kd if closed else None,
-                                   None if progress is None else (lambda f, c=controller: progress(c, f)))
+                                   None if progress is None else (lambda f, c=controller: progress(c, f)),
+                                   actuation=actuation)
         position, angle = _tip_errors(model, q, oMtip_reference)
         results[controller] = SimulationResult(
             controller=controller, t=times[: len(q)], q=q, v=v, q_reference=q_ref[: len(q)],

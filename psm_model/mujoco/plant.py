@@ -224,7 +224,8 @@ def orientation_error(rotation: np.ndarray, reference: np.ndarray) -> np.ndarray
 
 
 def simulate_tracking(model, reference, max_step: float | None = None, kp=None, kd=None, controllers=None,
-                      progress=None, controller_model=None, plant: MujocoModel | None = None) -> dict:
+                      progress=None, controller_model=None, plant: MujocoModel | None = None,
+                      controller_actuation=None) -> dict:
     """Simulate a joint reference on the MuJoCo plant, feedforward and computed torque.
 
     Args:
@@ -239,6 +240,11 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
         controller_model: the RobotModel whose ``rnea(q_r, v_r, a_r)`` gives the feedforward
             efforts (default ``model``).
         plant: the MuJoCo plant (default :func:`plant_for` ``(model)``).
+        controller_actuation: a :class:`psm_model.actuation.ActuationModel` whose efforts
+            (:meth:`~psm_model.actuation.ActuationModel.model_effort` at the step points, the Dahl
+            states integrated along the reference as ``psm-id`` does) the feedforward adds, or
+            None. The plant itself has only what the MJCF says of the set's actuation (joint-side
+            armature, damping, a hard friction loss, springs: docs/mujoco.md).
     Returns:
         controller name -> :class:`psm_model.simulate.SimulationResult` with ``engine="mujoco"``,
         the closure error per step point and each joint's largest excursion past its limits.
@@ -258,6 +264,8 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
     q_ref, v_ref, a_ref = reference(times)
     controller_model = model if controller_model is None else controller_model
     effort = np.asarray(controller_model.rnea(q_ref, v_ref, a_ref), dtype=float).reshape(len(times), model.nq)
+    if controller_actuation is not None:
+        effort = effort + controller_actuation.model_effort(controller_model, q_ref, v_ref, a_ref, times)
     oMtip_reference = model.forward_kinematics(q_ref, TIP_FRAME).reshape(len(times), 4, 4)
     lower, upper = np.asarray(model.lower_limits), np.asarray(model.upper_limits)
     names = tuple(model.joint_names)
