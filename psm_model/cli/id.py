@@ -102,7 +102,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
 
 
 def _report(args, trajectory, profile, results, joints) -> dict:
-    times, _ = step_grid(trajectory.t, args.step)
+    first = next(iter(results.values()))
+    times, _ = step_grid(trajectory.t, first.max_step)  # the step used (an actuated plant may need less)
     return {
         "input": str(trajectory.path),
         "samples": int(len(trajectory.t)),
@@ -117,7 +118,7 @@ def _report(args, trajectory, profile, results, joints) -> dict:
         "rates": profile.rates,
         "engine": args.engine,
         "integrator": {"method": ("mujoco mj_step (implicitfast), efforts held over each step" if args.engine == "mujoco"
-                                  else "runge-kutta 4, fixed steps"), "max_step_s": args.step,
+                                  else "runge-kutta 4, fixed steps"), "max_step_s": first.max_step,
                        "steps": int(len(times) - 1),
                        "errors_measured_at": "every step point, against the piecewise-quintic reference"},
         "joints": list(joints),
@@ -258,7 +259,8 @@ def main(argv=None) -> int:
             results = simulate_tracking(psm, reference, max_step=args.step, controller_model=model,
                                         kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
                                         kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
-                                        progress=show, engine=args.engine)
+                                        progress=show, engine=args.engine,
+                                        actuation=actuation, controller_actuation=actuation)
         finally:
             progress.keep()
 
