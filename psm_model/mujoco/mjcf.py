@@ -66,8 +66,12 @@ EQUALITY_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
 LIMIT_SOLREF_STEPS = 2.0
 LIMIT_SOLIMP = EQUALITY_SOLIMP
 
-#: Joint actuation parameters a parameter set may give per joint (MuJoCo joint attributes).
-ACTUATION_FIELDS = ("armature", "damping", "frictionloss")
+#: Joint actuation parameters a parameter set may give per joint (MuJoCo joint attributes):
+#: armature [kg m^2; kg], damping [N m s/rad; N s/m], frictionloss [N m; N] (non-negative) and
+#: stiffness [N m/rad; N/m] (any sign, the spring's rest position springref 0).
+ACTUATION_FIELDS = ("armature", "damping", "frictionloss", "stiffness")
+#: The fields that may be negative.
+_SIGNED_FIELDS = ("stiffness",)
 
 _MOVABLE = ("revolute", "continuous", "prismatic")
 _MESH_FORMATS = (".obj", ".stl")
@@ -367,6 +371,7 @@ def urdf_to_mjcf(
     gravity=DEFAULT_GRAVITY,
     timestep: float = DEFAULT_TIMESTEP,
     actuation: Mapping[str, Mapping[str, float]] | None = None,
+    actuation_notes=(),
     base_directory: str | os.PathLike | None = None,
     package_directories: Mapping[str, str | os.PathLike] | None = None,
     tip_frame: str = TIP_FRAME,
@@ -379,7 +384,10 @@ def urdf_to_mjcf(
         gravity: gravity in the root link's frame, [m/s^2], (3,).
         timestep: the simulation step written into ``<option>``, [s], > 0.
         actuation: joint name -> {``armature`` [kg m^2 or kg], ``damping`` [N m s/rad or N s/m],
-            ``frictionloss`` [N m or N]} for the joints that have them (0 otherwise).
+            ``frictionloss`` [N m or N], ``stiffness`` [N m/rad or N/m]} for the joints that have
+            them (0 otherwise).
+        actuation_notes: lines of a comment written before ``<actuator>`` (what the actuation
+            model has that the joint attributes cannot say; see :func:`joint_actuation`).
         base_directory: the folder relative mesh paths are read from (default: none, so relative
             paths stay relative to the MJCF's folder).
         package_directories: ``package://NAME/...`` mesh references -> the folder of NAME.
@@ -443,7 +451,7 @@ def urdf_to_mjcf(
             if key not in ACTUATION_FIELDS:
                 raise InvalidValueError(f"joint {name!r}: unknown actuation field {key!r}; valid: "
                                         f"{', '.join(ACTUATION_FIELDS)}")
-            if not (math.isfinite(float(value)) and float(value) >= 0.0):
+            if not (math.isfinite(float(value)) and (float(value) >= 0.0 or key in _SIGNED_FIELDS)):
                 raise InvalidValueError(f"joint {name!r}: {key} must be finite and non-negative, got {value!r}")
 
     materials: dict[str, str] = {}
@@ -532,6 +540,8 @@ def urdf_to_mjcf(
             element.set("solref", solref)
             element.set("solimp", solimp)
     actuated = [j for j in movable if j.mimic is None]
+    if actuation_notes:
+        mujoco.append(ET.Comment(" " + "\n     ".join(actuation_notes) + " "))
     actuator = ET.SubElement(mujoco, "actuator")
     for motor_joint in actuated:
         motor = ET.SubElement(actuator, "motor")
@@ -588,19 +598,108 @@ def mjcf_text(
     from psm_model.description import load_parameter_set, urdf_path
 
     path = urdf_path(model, tool, prefix, params, arm)
-    actuation = _actuation(load_parameter_set(params), prefix)
+    parameter_set = load_parameter_set(params)
+    actuation, notes = ({}, []) if parameter_set.actuation is None else joint_actuation(parameter_set.actuation, prefix)
     return urdf_to_mjcf(path.read_text(), source=f"psm {model} {tool}", gravity=gravity, timestep=timestep,
-                        actuation=actuation)
+                        actuation=actuation, actuation_notes=notes)
 
 
-def _actuation(parameter_set, prefix: str) -> dict[str, dict[str, float]]:
-    """Joint name (prefixed) -> MuJoCo joint actuation attributes, from a parameter set's
-    optional ``actuation`` section (absent: no entries, so 0 everywhere)."""
-    section = getattr(parameter_set, "actuation", None)
-    if not section:
-        return {}
-    out = {}
-    for joint, values in dict(section).items():
-        fields = values if isinstance(values, Mapping) else vars(values)
-        out[prefix + joint] = {k: float(v) for k, v in fields.items() if k in ACTUATION_FIELDS and v is not None}
-    return out
+#: Off-diagonal entries of a motor-side term's joint-space matrix below this fraction of its
+#: largest entry count as zero (the term then maps onto per-joint attributes).
+_DIAGONAL_TOLERANCE = 1e-12
+
+
+def joint_actuation(actuation, prefix: str = "") -> tuple[dict[str, dict[str, float]], list[str]]:
+    """What MJCF's joint attributes can say of an actuation model, and what they cannot.
+
+    Exactly expressed, per joint: the joint-side ``armature`` (rotor inertia), ``damping``
+    (viscous) and ``stiffness`` (spring about 0; MuJoCo's passive force ``-stiffness q`` is the
+    model's spring effort ``spring q`` with the sign of a force on the joint). Approximated:
+    ``frictionloss`` is the Coulomb magnitude, but MuJoCo's friction loss is a dry-friction
+    constraint (the force stays within +-frictionloss and stops the joint, up to the constraint's
+    softness), not the model's smooth ``coulomb tanh(v / smoothing)``. A motor-side (wrist)
+    armature, viscous or spring term maps onto joint attributes only when its joint-space matrix
+    ``A^-T diag(c) A^-1`` is diagonal (it is not for the 400006 coupling); otherwise it is left
+    out. Left out always: offsets, Dahl terms, the insertion counterbalance, the motor-side
+    Coulomb friction (a tanh of the motor rates, not of one joint's).
+
+    Args:
+        actuation: a :class:`psm_model.actuation.ActuationModel`.
+        prefix: the joint name prefix of the MJCF.
+    Returns:
+        (joint name -> {field: value} for :func:`urdf_to_mjcf`'s ``actuation``, the lines of
+        the comment naming what was left out or approximated).
+    """
+    from psm_model.actuation import channel_form
+
+    form = channel_form(actuation)
+    names = tuple(actuation.joint_names)
+    n = len(names)
+    fields: dict[str, dict[str, float]] = {}
+    for j, name in enumerate(names):
+        values = {"armature": form.armature[j], "damping": form.viscous[j], "frictionloss": form.coulomb[j],
+                  "stiffness": form.spring[j]}
+        fields[prefix + name] = {k: float(v) for k, v in values.items()}
+    notes = ["Actuation (psm_model.actuation): joint-side armature, damping (viscous) and stiffness (spring,",
+             "springref 0) are exact; frictionloss is the Coulomb magnitude as MuJoCo's dry-friction constraint,",
+             "not the model's smooth coulomb tanh(v / smoothing). Not expressed in this file:"]
+    left_out = []
+    motors = list(range(n, len(form.selection)))
+    if motors:
+        rows = form.selection[motors]
+        for term, field_name, unit in (("armature", "armature", "kg m^2"), ("viscous", "damping", "N m s/rad"),
+                                       ("spring", "stiffness", "N m/rad")):
+            c = getattr(form, term)[motors]
+            if not np.any(c != 0.0):
+                continue
+            matrix = rows.T @ (c[:, None] * rows)
+            off = matrix - np.diag(np.diag(matrix))
+            if np.abs(off).max() <= _DIAGONAL_TOLERANCE * np.abs(matrix).max():
+                for j in np.flatnonzero(np.diag(matrix)):
+                    fields[prefix + names[j]][field_name] += float(matrix[j, j])
+            else:
+                left_out.append(f"motor-side {term} {_listing(actuation, 'motor', term)} {unit}: through the "
+                                "instrument coupling a full joint-space matrix A^-T diag(c) A^-1, which per-joint "
+                                f"{field_name} cannot hold")
+    for side in ("joint", "motor"):
+        for term, unit, why in (("offset", "N m (insertion N)", "a constant effort"), ("dahl", "N m (insertion N)", "hysteresis with state"),
+                                ("coulomb", "N m", "a tanh of the motor rates")):
+            if side == "joint" and term == "coulomb":
+                continue
+            listing = _listing(actuation, side, term)
+            if listing:
+                left_out.append(f"{side}-side {term} {listing} {unit} ({why})")
+    if actuation.counterbalance != 0.0:
+        left_out.append(f"insertion counterbalance {format_number(actuation.counterbalance)} kg (opposes gravity "
+                        "along the insertion axis)")
+    notes += [f"- {line}" for line in left_out] if left_out else ["- nothing"]
+    for line in notes:
+        if "--" in line:  # pragma: no cover - an XML comment cannot hold "--"
+            raise DescriptionError(f"actuation note {line!r} cannot go into an XML comment")
+    return fields, notes
+
+
+def expressed_actuation(actuation):
+    """The part of an actuation model that :func:`joint_actuation` writes into the MJCF, as an
+    :class:`psm_model.actuation.ActuationModel` (joint-side armature, viscous, Coulomb and spring,
+    plus motor-side terms that map onto diagonal joint attributes; Coulomb kept as the tanh)."""
+    from psm_model.actuation import Term
+
+    fields, _ = joint_actuation(actuation)
+    names = {"armature": "armature", "damping": "viscous", "frictionloss": "coulomb", "stiffness": "spring"}
+    coefficients = {}
+    for joint, values in fields.items():
+        for key, value in values.items():
+            label = Term("joint", joint, names[key]).label
+            if value != 0.0 and label in actuation.labels:
+                coefficients[label] = value
+    return type(actuation)(joint_names=actuation.joint_names, coefficients=coefficients,
+                           smoothing=dict(actuation.smoothing), dahl_shape=dict(actuation.dahl_shape),
+                           coupling=actuation.coupling.copy(), tool=actuation.tool)
+
+
+def _listing(actuation, side: str, term: str) -> str:
+    """``name value, ...`` of the non-zero coefficients of one term on one side, or ''."""
+    items = [(t.name, float(actuation.coefficients.get(t.label, 0.0))) for t in actuation.terms
+             if t.side == side and t.term == term]
+    return ", ".join(f"{name} {format_number(value)}" for name, value in items if value != 0.0)

@@ -105,7 +105,8 @@ def _tip(plant: MujocoModel, tip_frame: str) -> tuple[str, int]:
 
 
 def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
-        effort: np.ndarray, kp=None, kd=None, tip_frame: str = TIP_FRAME, progress=None) -> dict:
+        effort: np.ndarray, kp=None, kd=None, tip_frame: str = TIP_FRAME, progress=None,
+        rotor_inertia=None) -> dict:
     """Step the MuJoCo plant along the step points under held efforts.
 
     Args:
@@ -118,6 +119,8 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
         kp, kd: gains (nq,) [1/s^2], [1/s] for computed torque, or None for feedforward.
         tip_frame: the tip body used when the MJCF has no ``tool_tip`` site.
         progress: called now and then with the fraction done (0 to 1), or None.
+        rotor_inertia: the controller's joint-space rotor inertia (nq, nq) [kg m^2; kg] added to
+            its ``mass_matrix`` in the computed-torque correction, or None.
     Returns:
         A dict: ``q``, ``v`` (M', nq) at the step points, ``tip`` (M', 4, 4) the plant's tip pose,
         ``closure`` (M',) the loop closure error [rad], ``diverged_at`` (s or None); M' < M only
@@ -172,7 +175,10 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
             q, v = qpos[actuated_qpos], qvel[dof_address]
             tau = effort[i]
             if closed:
-                tau = tau + controller_model.mass_matrix(q) @ (kp * (q_ref[i] - q) + kd * (v_ref[i] - v))
+                inertia = controller_model.mass_matrix(q)
+                if rotor_inertia is not None:
+                    inertia = inertia + rotor_inertia
+                tau = tau + inertia @ (kp * (q_ref[i] - q) + kd * (v_ref[i] - v))
             d.ctrl[motors] = tau
             m.opt.timestep = times[i + 1] - times[i]
             mujoco.mj_step(m, d)  # mj_forward at times[i] (the tip pose recorded), then the step
@@ -240,11 +246,13 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
         controller_model: the RobotModel whose ``rnea(q_r, v_r, a_r)`` gives the feedforward
             efforts (default ``model``).
         plant: the MuJoCo plant (default :func:`plant_for` ``(model)``).
-        controller_actuation: a :class:`psm_model.actuation.ActuationModel` whose efforts
-            (:meth:`~psm_model.actuation.ActuationModel.model_effort` at the step points, the Dahl
-            states integrated along the reference as ``psm-id`` does) the feedforward adds, or
-            None. The plant itself has only what the MJCF says of the set's actuation (joint-side
-            armature, damping, a hard friction loss, springs: docs/mujoco.md).
+        controller_actuation: a :class:`psm_model.actuation.ActuationModel`, or None. The
+            feedforward adds the part of it the MJCF expresses
+            (:func:`psm_model.mujoco.mjcf.expressed_actuation`: joint-side armature, viscous,
+            Coulomb as tanh, spring), and the computed-torque correction is scaled by
+            ``M(q) + diag(armature)``, so the controller believes the arm MuJoCo simulates (the
+            plant has no offsets, Dahl terms, counterbalance or motor-side wrist terms, and a hard
+            friction loss in place of the tanh: docs/mujoco.md).
     Returns:
         controller name -> :class:`psm_model.simulate.SimulationResult` with ``engine="mujoco"``,
         the closure error per step point and each joint's largest excursion past its limits.
@@ -264,8 +272,14 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
     q_ref, v_ref, a_ref = reference(times)
     controller_model = model if controller_model is None else controller_model
     effort = np.asarray(controller_model.rnea(q_ref, v_ref, a_ref), dtype=float).reshape(len(times), model.nq)
+    rotor_inertia = None
     if controller_actuation is not None:
-        effort = effort + controller_actuation.model_effort(controller_model, q_ref, v_ref, a_ref, times)
+        from psm_model.mujoco.mjcf import expressed_actuation
+
+        expressed = expressed_actuation(controller_actuation)
+        effort = effort + expressed.model_effort(controller_model, q_ref, v_ref, a_ref, times)
+        rotor_inertia = np.diag([expressed.coefficients.get(f"joint.{name}.armature", 0.0)
+                                 for name in expressed.joint_names])
     oMtip_reference = model.forward_kinematics(q_ref, TIP_FRAME).reshape(len(times), 4, 4)
     lower, upper = np.asarray(model.lower_limits), np.asarray(model.upper_limits)
     names = tuple(model.joint_names)
@@ -274,7 +288,8 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
     for controller in controllers:
         closed = controller == "computed_torque"
         out = run(plant, model, times, q_ref, v_ref, effort, kp if closed else None, kd if closed else None,
-                  progress=None if progress is None else (lambda f, c=controller: progress(c, f)))
+                  progress=None if progress is None else (lambda f, c=controller: progress(c, f)),
+                  rotor_inertia=rotor_inertia)
         q, count = out["q"], len(out["q"])
         position = np.linalg.norm(out["tip"][:, :3, 3] - oMtip_reference[:count, :3, 3], axis=1)
         angle = orientation_error(out["tip"][:, :3, :3], oMtip_reference[:count, :3, :3])
