@@ -112,6 +112,19 @@
     </visual>
   </xacro:macro>
 
+  <!-- joint friction: the joint-side viscous [N m s/rad; N s/m] and Coulomb [N m; N] terms of the
+       set's actuation section, when it has one, as URDF <dynamics damping friction> (the wrist's
+       motor-side terms act through the instrument coupling and have no per-joint form) -->
+  <xacro:property name="joint_friction"
+                  value="${params['actuation']['joints'] if 'actuation' in params and params['actuation'] and 'joints' in params['actuation'] else python.dict()}"/>
+  <xacro:macro name="joint_dynamics" params="name">
+    <xacro:if value="${name in joint_friction}">
+      <xacro:property name="friction_entry" value="${joint_friction[name]}"/>
+      <dynamics damping="${friction_entry['viscous'] if 'viscous' in friction_entry else 0.0}"
+                friction="${friction_entry['coulomb'] if 'coulomb' in friction_entry else 0.0}"/>
+    </xacro:if>
+  </xacro:macro>
+
   <xacro:macro name="revolute" params="name parent child xyz rpy lower upper">
     <joint name="${prefix}${name}" type="revolute">
       <parent link="${prefix}${parent}"/>
@@ -119,6 +132,7 @@
       <origin xyz="${xyz}" rpy="${rpy}"/>
       <axis xyz="0 0 1"/>
       <limit lower="${lower}" upper="${upper}" effort="${effort_limit}" velocity="${velocity_limit}"/>
+      <xacro:joint_dynamics name="${name}"/>
     </joint>
   </xacro:macro>
 
@@ -254,6 +268,7 @@
     <origin xyz="${insertion_xyz}" rpy="${pi/2} 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="${insertion_lower}" upper="${insertion_upper}" effort="${effort_limit}" velocity="${velocity_limit}"/>
+    <xacro:joint_dynamics name="insertion"/>
   </joint>
   <link name="${prefix}insertion_link">
     <xacro:inertial_from entry="${inertials['insertion_link']}"/>
@@ -303,6 +318,9 @@
         <xacro:if value="${'mimic' in row}">
           <mimic joint="${prefix}${row['mimic']}" multiplier="1" offset="0"/>
         </xacro:if>
+        <xacro:unless value="${'mimic' in row}">
+          <xacro:joint_dynamics name="${row['joint']}"/>
+        </xacro:unless>
       </joint>
       <link name="${prefix}${child}">
         <xacro:if value="${child in inertials}">

@@ -139,6 +139,7 @@ def _input_hash(variant: Variant) -> str:
     parameter_set = _parameter_set(variant)
     digest.update(parameter_set.digest.encode())  # the file's bytes, as read once
     digest.update(parameter_set.to_yaml().encode())
+    digest.update(_friction_yaml(parameter_set).encode())
     for key, value in sorted({"model": variant.model, "tool": variant.tool, "arm": variant.arm,
                               "prefix": variant.prefix}.items()):
         digest.update(f"{key}={value}\n".encode())
@@ -147,6 +148,23 @@ def _input_hash(variant: Variant) -> str:
     except metadata.PackageNotFoundError:  # pragma: no cover
         pass
     return digest.hexdigest()
+
+
+def _friction_yaml(parameter_set: ParameterSet) -> str:
+    """The joint-side viscous and Coulomb terms of the set's actuation (joints with either
+    non-zero) as an ``actuation: joints:`` YAML section for the xacro's ``<dynamics>``, or ''."""
+    actuation = parameter_set.actuation
+    if actuation is None:
+        return ""
+    from psm_model.description.params import _yaml_float
+
+    lines = []
+    for joint in actuation.joint_names:
+        viscous = float(actuation.coefficients.get(f"joint.{joint}.viscous", 0.0))
+        coulomb = float(actuation.coefficients.get(f"joint.{joint}.coulomb", 0.0))
+        if viscous != 0.0 or coulomb != 0.0:
+            lines.append(f"    {joint}: {{viscous: {_yaml_float(viscous)}, coulomb: {_yaml_float(coulomb)}}}")
+    return "actuation:\n  joints:\n" + "\n".join(lines) + "\n" if lines else ""
 
 
 def _render(variant: Variant) -> str:
@@ -163,7 +181,8 @@ def _render(variant: Variant) -> str:
                                "xacro would expand: set TMPDIR to a folder without it")
     with tempfile.TemporaryDirectory(prefix="psm-model-", dir=bases[0]) as folder:
         copy = Path(folder) / "params.yaml"
-        copy.write_text(_parameter_set(variant).to_yaml(), encoding="utf-8")
+        parameter_set = _parameter_set(variant)
+        copy.write_text(parameter_set.to_yaml() + _friction_yaml(parameter_set), encoding="utf-8")
         # The xacro's optional "instruments" argument: a catalogue holding only this variant's
         # entry (the same numbers; xacro's YAML loader takes ~0.5 s on the whole catalogue).
         extract = Path(folder) / CATALOGUE_FILE
