@@ -135,8 +135,9 @@ def test_forward_of_inverse_with_the_wpi2018_actuation(wpi_psm):
 
 
 def test_dahl_states_converge_with_the_step(rng):
-    # A Dahl-only model (no stiff friction, so the step is the one asked for): the open-loop
-    # error shrinks like a high-order method as the step halves, the Dahl states included.
+    # A Dahl-only model (no stiff friction, so the step is the one asked for), no gravity: the
+    # open-loop error shrinks faster than h^2 as the step halves (about 8x: the |w| kink of the
+    # Dahl rate at each reversal costs Runge-Kutta 4 its fourth order there).
     psm = load_model("full", gravity=(0.0, 0.0, 0.0))
     actuation = ActuationModel.zero()
     coefficients = {f"joint.{j}.dahl": 0.05 for j in ("yaw", "pitch", "insertion")}
