@@ -43,6 +43,8 @@ Two controllers, from the reference's initial state q_r(t_0), v_r(t_0):
   but is not cancelled near it: linearised, gravity adds M^-1 dg/dq, whose unstable modes reach
   about 44 rad/s on the PSM (the light wrist and jaw), so the gains must be well above that.
   Defaults Kp = 1e4, Kd = 200: critically damped at 100 rad/s (400 and 40 are unstable).
+  With an actuation model the correction is scaled by the plant's M(q) + J_rotor (the PD
+  acceleration is added to the plant's), so the same error equation holds.
 
 Errors are measured at every step point: joint error q - q_r, tool-tip position error
 |p_tip(q) - p_tip(q_r)| [m] and orientation error (rotation angle of R_r^T R) [rad], both in
@@ -410,7 +412,7 @@ def actuation_feedforward(model: RobotModel, actuation: ActuationModel, times: n
     """
     form = channel_form(actuation)
     z = reference_dahl(form, times, v_s) if form.has_dahl else None
-    along = 0.0
+    along: float | np.ndarray = 0.0
     if form.counterbalance != 0.0:
         from psm_model.actuation import axis_gravity
 
@@ -458,7 +460,7 @@ def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0
     forward_dynamics = model.forward_dynamics if plant is None else plant.acceleration
     # The Dahl states: None for the rigid plant (its arithmetic is untouched).
     z = plant.form.initial_dahl(v) if plant is not None and plant.has_dahl else None
-    dahl_rate = None if z is None else plant.form.dahl_rate  # type: ignore[union-attr]
+    dahl_rate = plant.form.dahl_rate if plant is not None else (lambda vk, zk: zk)
 
     def acceleration(qk, vk, j, zk=None):
         try:

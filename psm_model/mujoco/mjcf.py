@@ -655,14 +655,15 @@ def joint_actuation(actuation, prefix: str = "") -> tuple[dict[str, dict[str, fl
             matrix = rows.T @ (c[:, None] * rows)
             off = matrix - np.diag(np.diag(matrix))
             if np.abs(off).max() <= _DIAGONAL_TOLERANCE * np.abs(matrix).max():
-                for j in np.flatnonzero(np.diag(matrix)):
-                    fields[prefix + names[j]][field_name] += float(matrix[j, j])
+                for index in np.flatnonzero(np.diag(matrix)):
+                    fields[prefix + names[int(index)]][field_name] += float(matrix[index, index])
             else:
                 left_out.append(f"motor-side {term} {_listing(actuation, 'motor', term)} {unit}: through the "
                                 "instrument coupling a full joint-space matrix A^-T diag(c) A^-1, which per-joint "
                                 f"{field_name} cannot hold")
     for side in ("joint", "motor"):
-        for term, unit, why in (("offset", "N m (insertion N)", "a constant effort"), ("dahl", "N m (insertion N)", "hysteresis with state"),
+        for term, unit, why in (("offset", "N m (insertion N)", "a constant effort"),
+                                ("dahl", "N m (insertion N)", "hysteresis with state"),
                                 ("coulomb", "N m", "a tanh of the motor rates")):
             if side == "joint" and term == "coulomb":
                 continue
