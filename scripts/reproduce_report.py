@@ -359,6 +359,8 @@ def _equal_3d(axes, points: np.ndarray) -> None:
 
 def figure_crown(crown: dict, full, simplified) -> bytes:
     """Figs. 6, 7a, 7b and 8 for the default crown."""
+    from psm_model.constants import ARM_JOINTS
+
     path, iterative, cold = crown["path"], crown["iterative"], crown["cold"]
     figure = _figure(13.5, 8.4)
     grid = figure.add_gridspec(2, 3)
@@ -420,8 +422,7 @@ def figure_crown(crown: dict, full, simplified) -> bytes:
 
     axes = figure.add_subplot(grid[1, 2])
     closed = crown["closed"]
-    names = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw")
-    for j, name in enumerate(names):
+    for j, name in enumerate(ARM_JOINTS):
         axes.plot(path.t, iterative.q[:, j], lw=1.2, label=name + (" [m]" if j == 2 else ""))
         axes.plot(path.t, closed.q[:, j], lw=0.8, ls="--", color="k")
     axes.set_xlabel("t [s]")

@@ -10,7 +10,8 @@ from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbos
                                    check_stdout, configure_logging, display_path, report_errors)
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.meshes import apply_meshes, locate_meshes
-from psm_model.description.render import render_urdf, write_atomically
+from psm_model._files import write_text_atomically
+from psm_model.description.render import render_urdf
 
 PROGRAM = "psm-urdf"
 
@@ -72,7 +73,7 @@ def main(argv=None) -> int:
     if args.output is None:
         sys.stdout.write(text)
     else:
-        write_atomically(args.output, text, "-o")
+        write_text_atomically(args.output, text, "-o")
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
         print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "
               f"params={display_path(args.params)}{arm})", file=sys.stderr)

@@ -28,7 +28,7 @@ from xml.sax.saxutils import escape
 
 from psm_model._files import display_path
 from psm_model.description.instruments import CATALOGUE_FILE, available_instruments, catalogue_extract, get_instrument
-from psm_model._files import write_text_atomically as write_atomically
+from psm_model._files import write_text_atomically
 from psm_model.description.params import ParameterSet, load_parameter_set
 from psm_model.description.resources import MAIN_XACRO, urdf_directory
 from psm_model.errors import DescriptionError, InvalidChoiceError
@@ -239,7 +239,7 @@ def _cached_urdf(variant: Variant) -> tuple[Path, str]:
     logger.info("rendered %s (arm=%s, model=%s, tool=%s) to %s", MAIN_XACRO, variant.arm, variant.model,
                 variant.tool, path)
     folder.mkdir(parents=True, exist_ok=True)
-    write_atomically(path, text)
+    write_text_atomically(path, text)
     return path, text
 
 

@@ -22,7 +22,8 @@ This package only re-exports; each concept has its module: :mod:`~psm_model.ik.s
 """
 
 from psm_model.ik.closed_form import pose_residuals, solve_pose, solve_position
-from psm_model.ik.geometry import ARM_JOINTS, HOME_CONFIGURATION, PsmGeometry
+from psm_model.constants import ARM_JOINTS
+from psm_model.ik.geometry import HOME_CONFIGURATION, PsmGeometry
 from psm_model.ik.iterative import MAX_ITERATIONS, MAX_ITERATIONS_LIMIT, IterativeOptions, solve_iterative
 from psm_model.ik.rates import joint_path
 from psm_model.ik.result import IKResult, IKStatus

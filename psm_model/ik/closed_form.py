@@ -38,7 +38,8 @@ import math
 import numpy as np
 
 from psm_model.errors import DimensionError
-from psm_model.ik.geometry import ARM_JOINTS, MathOps, PsmGeometry, chain
+from psm_model.constants import ARM_JOINTS
+from psm_model.ik.geometry import MathOps, PsmGeometry, chain
 from psm_model.ik.result import IKResult, IKStatus
 
 logger = logging.getLogger(__name__)

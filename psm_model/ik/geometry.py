@@ -37,8 +37,6 @@ import numpy as np
 
 from psm_model.errors import DescriptionError
 
-#: The six arm joints the IK solves for, in order (the jaw does not move the tip).
-ARM_JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw")
 
 #: Fixed configurations (yaw, pitch, insertion, roll, wrist_pitch, wrist_yaw, jaw) at which
 #: :meth:`PsmGeometry.from_model` checks the measured chain against the model.

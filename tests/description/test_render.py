@@ -16,7 +16,7 @@ from dh_reference import dh_tip
 from helpers import assert_close
 from psm_model import InvalidChoiceError, ParameterSetError, render_urdf, urdf_path
 from psm_model.description import urdf_directory
-from psm_model.description.render import write_atomically
+from psm_model._files import write_text_atomically
 
 VARIANTS = [(model, tool) for model in ("full", "simplified") for tool in ("400006", "420006")]
 RBE501 = urdf_directory() / "params" / "rbe501.yaml"
@@ -92,31 +92,31 @@ def test_a_bad_params_file_leaves_nothing_in_the_cache(empty_cache, tmp_path):
     assert _files(empty_cache) == before
 
 
-def test_write_atomically_leaves_no_partial_file(tmp_path):
+def test_write_text_atomically_leaves_no_partial_file(tmp_path):
     target = tmp_path / "out" / "psm.urdf"
-    target.parent.mkdir()  # write_atomically creates no folders
-    write_atomically(target, "first")
+    target.parent.mkdir()  # write_text_atomically creates no folders
+    write_text_atomically(target, "first")
     assert target.read_text() == "first"
     with pytest.raises(TypeError):
-        write_atomically(target, 12345)  # the write itself fails
+        write_text_atomically(target, 12345)  # the write itself fails
     assert target.read_text() == "first", "the old file was damaged"
     assert _files(target.parent) == ["psm.urdf"], "a temporary file was left behind"
-    write_atomically(target, "second")
+    write_text_atomically(target, "second")
     assert target.read_text() == "second"
     assert _files(target.parent) == ["psm.urdf"]
 
 
-def test_write_atomically_keeps_ordinary_permissions(tmp_path):
+def test_write_text_atomically_keeps_ordinary_permissions(tmp_path):
     """A new file gets 0o666 less the umask (not mkstemp's 0o600); a replaced file keeps its mode."""
     umask = os.umask(0o022)
     try:
         fresh = tmp_path / "fresh.urdf"
-        write_atomically(fresh, "x")
+        write_text_atomically(fresh, "x")
         assert oct(fresh.stat().st_mode & 0o777) == oct(0o644)
         kept = tmp_path / "kept.urdf"
         kept.write_text("old")
         kept.chmod(0o640)
-        write_atomically(kept, "new")
+        write_text_atomically(kept, "new")
         assert oct(kept.stat().st_mode & 0o777) == oct(0o640) and kept.read_text() == "new"
     finally:
         os.umask(umask)
