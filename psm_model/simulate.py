@@ -165,7 +165,8 @@ def stage_times(times: np.ndarray) -> np.ndarray:
     return out
 
 
-def _gains(value, name: str, size: int) -> np.ndarray:
+def validate_gains(value, name: str, size: int) -> np.ndarray:
+    """One or ``size`` finite non-negative gains as a (size,) array (InvalidChoiceError otherwise)."""
     try:
         gains = np.array(value, dtype=float)
     except (TypeError, ValueError):
@@ -586,8 +587,8 @@ def simulate_tracking(model: RobotModel, reference: JointReference, max_step: fl
     unknown = [c for c in controllers if c not in CONTROLLERS]
     if unknown:
         raise InvalidChoiceError("controller", unknown[0], CONTROLLERS)
-    kp = _gains(kp, "kp", model.nv)
-    kd = _gains(kd, "kd", model.nv)
+    kp = validate_gains(kp, "kp", model.nv)
+    kd = validate_gains(kd, "kd", model.nv)
     if reference.q.shape[1] != model.nq:
         raise DimensionError(f"the reference must have {model.nq} joints, got {reference.q.shape[1]}")
     controller_model = model if controller_model is None else controller_model

@@ -13,7 +13,7 @@ Example (see docs/identification.md)::
 
     from psm_model.identification import identify, read_log, write_parameter_set, parameter_set_document
     fit = identify([read_log("my_log.csv")])
-    print(fit.train[0].format())
+    table = fit.train[0].format()  # the metric table, as text
     write_parameter_set("my_arm.yaml", parameter_set_document(fit, "my_arm"))
 """
 

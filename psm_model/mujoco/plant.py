@@ -210,19 +210,6 @@ def check_reference(model, reference) -> None:
         raise DimensionError(f"the reference has {reference.q.shape[1]} joints, the model {model.nq}")
 
 
-def validate_gains(value, name: str, size: int) -> np.ndarray:
-    """One or ``size`` finite non-negative gains as a (size,) array."""
-    try:
-        gains = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        gains = None
-    if gains is not None and gains.shape in ((), (1,)):
-        gains = np.full(size, float(gains.reshape(-1)[0]))
-    if gains is None or gains.shape != (size,) or not np.all(np.isfinite(gains)) or np.any(gains < 0):
-        raise InvalidChoiceError(name, value, [f"one or {size} finite non-negative numbers"])
-    return gains
-
-
 def orientation_error(rotation: np.ndarray, reference: np.ndarray) -> np.ndarray:
     """Angle [rad] of ``R_r^T R`` from the chord ``|R - R_r|_F = 2 sqrt(2) sin(angle / 2)``."""
     chord = np.linalg.norm(rotation - reference, axis=(-2, -1))
@@ -260,8 +247,8 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
     from psm_model import simulate as sim
 
     max_step = sim.DEFAULT_MAX_STEP if max_step is None else max_step
-    kp = validate_gains(sim.DEFAULT_KP if kp is None else kp, "kp", model.nq)
-    kd = validate_gains(sim.DEFAULT_KD if kd is None else kd, "kd", model.nq)
+    kp = sim.validate_gains(sim.DEFAULT_KP if kp is None else kp, "kp", model.nq)
+    kd = sim.validate_gains(sim.DEFAULT_KD if kd is None else kd, "kd", model.nq)
     controllers = sim.CONTROLLERS if controllers is None else tuple(controllers)
     unknown = [c for c in controllers if c not in sim.CONTROLLERS]
     if unknown:

@@ -21,7 +21,7 @@ Use::
 
     context = validation.Context(samples=20, seed=0)
     results = [check.run(context) for check in validation.checks()]
-    print(validation.markdown_report(results))
+    page = validation.markdown_report(results)  # docs/validation.md's text
 
 The sections, in report order, are the modules :mod:`~psm_model.validation.urdf_kinematics`,
 :mod:`~psm_model.validation.mimic_model`, :mod:`~psm_model.validation.poe_backend`,
