@@ -357,14 +357,9 @@ class MeshedUrdf:
 
 
 def _parse(urdf_text: str, document: str) -> ET.Element:
-    try:
-        root = ET.fromstring(urdf_text)
-    except ET.ParseError as exc:
-        line, column = exc.position
-        raise DescriptionError(f"{document}:{line}:{column + 1}: not valid XML: {exc.msg}") from None
-    if root.tag != "robot":
-        raise DescriptionError(f"{document}: the root element is <{root.tag}>, not <robot>")
-    return root
+    from psm_model.description.urdf_xml import parse_urdf
+
+    return parse_urdf(urdf_text, document)
 
 
 def _number(value: float) -> str:

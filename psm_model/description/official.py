@@ -15,6 +15,7 @@ import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from psm_model.description.urdf_xml import parse_urdf
 from psm_model.errors import DescriptionError
 
 logger = logging.getLogger(__name__)
@@ -33,13 +34,7 @@ def rewrite_continuous_mimics(urdf_text: str, source: str = "<string>") -> tuple
     Raises:
         DescriptionError: the text is not XML or not a URDF ``<robot>``.
     """
-    try:
-        root = ET.fromstring(urdf_text)
-    except ET.ParseError as exc:
-        line, column = exc.position
-        raise DescriptionError(f"{source}:{line}:{column + 1}: not valid XML: {exc.msg}") from None
-    if root.tag != "robot":
-        raise DescriptionError(f"{source}: the root element is <{root.tag}>, not <robot>")
+    root = parse_urdf(urdf_text, source)
     changed = []
     for joint in root.iter("joint"):
         if joint.get("type") == "continuous" and joint.find("mimic") is not None:

@@ -52,6 +52,7 @@ import numpy as np
 
 from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
 from psm_model.description.meshes import MeshSource
+from psm_model.description.urdf_xml import parse_urdf
 from psm_model.errors import DescriptionError, InvalidValueError
 
 logger = logging.getLogger(__name__)
@@ -466,13 +467,7 @@ def urdf_to_mjcf(
         raise InvalidValueError(f"gravity must be three finite numbers [m/s^2], got {gravity!r}")
     if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
         raise InvalidValueError(f"the MJCF timestep must be a positive number of seconds, got {timestep!r}")
-    try:
-        robot = ET.fromstring(urdf_text)
-    except ET.ParseError as exc:
-        line, column = exc.position
-        raise DescriptionError(f"{source}:{line}:{column + 1}: not valid XML: {exc.msg}") from None
-    if robot.tag != "robot":
-        raise DescriptionError(f"{source}: the root element is <{robot.tag}>, not <robot>")
+    robot = parse_urdf(urdf_text, source)
 
     links = {}
     for element in robot.findall("link"):
