@@ -28,7 +28,7 @@ import io
 import math
 import logging
 import os
-import signal
+import re
 import sys
 import time
 
@@ -38,6 +38,7 @@ from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, che
                               display_path, escape_text, output_target, shorten)
 from psm_model.description.params import MAX_PARAMS_BYTES, available_parameter_sets  # noqa: F401
 from psm_model.description.render import ARMS, MODELS, TOOLS
+from psm_model.cli._signals import stop_message, stop_on_signals
 from psm_model.errors import InputFileError, PsmModelError, UnreachableError
 from psm_model.io import MAX_COLUMNS, MAX_ROWS  # noqa: F401
 
@@ -50,8 +51,6 @@ LIMIT_TOLERANCE = 1e-9
 
 #: The most threads a command starts (also at most 4 per CPU).
 MAX_THREADS = 64
-#: The signals a command turns into a clean stop (temporary files removed), besides SIGINT.
-STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
 #: The name of the command running now (for log messages), set by :func:`report_errors`.
 _PROGRAM = ["psm-model"]
 
@@ -209,40 +208,6 @@ def warn(text: str) -> None:
     print(f"{_PROGRAM[0]}: warning: {escape_text(text)}", file=sys.stderr)
 
 
-class Terminated(KeyboardInterrupt):
-    """Raised by the handler of SIGTERM or SIGHUP, so that a command stops like on Ctrl-C.
-
-    Attributes:
-        signum: the signal's number.
-    """
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
-
-
-@contextlib.contextmanager
-def _stop_on_signals():
-    """Turn SIGTERM and SIGHUP into :class:`Terminated` while a command runs (main thread only)."""
-
-    def stop(signum, frame):
-        raise Terminated(signum)
-
-    previous = {}
-    try:
-        for signum in STOP_SIGNALS:
-            if signal.getsignal(signum) is signal.SIG_IGN:  # nohup: stay ignored
-                continue
-            previous[signum] = signal.signal(signum, stop)
-    except ValueError:  # not the main thread
-        pass
-    try:
-        yield
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-
-
 def check_stdout(what: str) -> None:
     """Refuse, before any work, to write ``what`` to a closed stdout (``cmd >&-``).
 
@@ -277,7 +242,7 @@ def report_errors(program: str):
             outer = _PROGRAM[0]
             _PROGRAM[0] = program
             try:
-                with _stop_on_signals(), np.errstate(all="ignore"):
+                with stop_on_signals(), np.errstate(all="ignore"):
                     return function(argv)
             except UnreachableError as exc:
                 say(f"error: {exc}")
@@ -303,13 +268,10 @@ def report_errors(program: str):
             except MemoryError:
                 say("error: out of memory (try a smaller input, fewer samples or frames)")
                 return EXIT_BAD_INPUT
-            except Terminated as exc:
-                name = signal.Signals(exc.signum).name
-                say(f"stopped by {name}")
-                return 128 + exc.signum
-            except KeyboardInterrupt:
-                say("interrupted")
-                return 130
+            except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP as Terminated
+                text, code = stop_message(exc)
+                say(text)
+                return code
             finally:
                 _PROGRAM[0] = outer
                 for temporary in list(_LIVE_TEMPORARIES):  # left by an interrupted write
@@ -431,53 +393,74 @@ def first_non_finite(values: np.ndarray, t: np.ndarray, lines, path, what: str, 
 
 
 class Progress:
-    """One ``\\r``-updated status line on stderr when it is a terminal; nothing when piped.
+    """Progress on stderr: one ``\\r``-updated status line on a terminal, stage lines when piped.
+
+    On a terminal every update replaces the status line. Piped (a log file, CI, ``2>&1 | tee``),
+    each new stage gets one line of its own, a stage being the text without its numbers
+    (``"simulating: 10%"`` and ``"simulating: 90%"`` are one stage), and a long stage one more
+    line every ``piped_interval`` seconds; nothing is ever erased there.
 
     Args:
         program: prefix of every message (``"psm-ik"`` gives ``"psm-ik: ..."``), or None.
-        enabled: False disables it even on a terminal (e.g. for short runs).
-        stream: where to write (default ``sys.stderr``); only a terminal gets output.
-        min_interval: update the line at most this often [s] (``force`` overrides).
+        enabled: False disables it (e.g. for short runs).
+        stream: where to write (default ``sys.stderr``).
+        min_interval: update the terminal line at most this often [s] (``force`` overrides).
+        piped_interval: when piped, repeat a stage's line at most this often [s].
     """
 
-    def __init__(self, program: str | None = None, enabled: bool = True, stream=None, min_interval: float = 0.0):
+    def __init__(self, program: str | None = None, enabled: bool = True, stream=None, min_interval: float = 0.0,
+                 piped_interval: float = 10.0):
         self.stream = sys.stderr if stream is None else stream
         isatty = getattr(self.stream, "isatty", None)
-        self.enabled = bool(enabled) and callable(isatty) and bool(isatty())
+        self.enabled = bool(enabled) and self.stream is not None
+        self.terminal = self.enabled and callable(isatty) and bool(isatty())
         self.prefix = f"{program}: " if program else ""
         self.min_interval = min_interval
+        self.piped_interval = piped_interval
         self._last_time = -float("inf")
-        self._last_text = None
+        self._last_text: str | None = None
+        self._last_stage: str | None = None
+
+    def _write(self, text: str) -> None:
+        try:
+            self.stream.write(text)
+            self.stream.flush()
+        except (OSError, ValueError):  # stderr closed or full: progress is not worth failing for
+            self.enabled = False
 
     def update(self, text: str, force: bool = False) -> None:
-        """Show ``text`` on the status line, replacing what was there."""
+        """Show ``text`` on the status line (terminal) or as a stage line (piped)."""
         if not self.enabled or text == self._last_text:
             return
         now = time.monotonic()
+        if not self.terminal:
+            stage = re.sub(r"[0-9.%]+", "#", text)
+            if stage == self._last_stage and now - self._last_time < self.piped_interval:
+                return
+            self._last_time, self._last_text, self._last_stage = now, text, stage
+            self._write(f"{self.prefix}{text}\n")
+            return
         if not force and now - self._last_time < self.min_interval:
             return
         self._last_time, self._last_text = now, text
-        self.stream.write(f"\r{self.prefix}{text}\033[K")
-        self.stream.flush()
+        self._write(f"\r{self.prefix}{text}\033[K")
 
     def line(self, text: str) -> None:
         """Write ``text`` as a line of its own (ending the status line first)."""
         if not self.enabled:
             return
         self.keep()
-        self.stream.write(f"{self.prefix}{text}\n")
-        self.stream.flush()
+        self._last_stage = None
+        self._write(f"{self.prefix}{text}\n")
 
     def keep(self) -> None:
         """End the status line, leaving its text on the terminal."""
-        if self.enabled and self._last_text is not None:
-            self.stream.write("\n")
-            self.stream.flush()
+        if self.terminal and self._last_text is not None:
+            self._write("\n")
             self._last_text = None
 
     def close(self) -> None:
-        """Erase the status line."""
-        if self.enabled and self._last_text is not None:
-            self.stream.write("\r\033[K")
-            self.stream.flush()
+        """Erase the status line (a terminal's; piped lines stay)."""
+        if self.terminal and self._last_text is not None:
+            self._write("\r\033[K")
             self._last_text = None

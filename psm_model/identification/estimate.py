@@ -228,7 +228,9 @@ def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bound
         # the congruence D J D (D = diag(1/L, 1/L, 1/L, 1) / sqrt(M)) keeps J's cone and makes it O(1)
         mass_scale, length = bounds.scales[link]
         D = np.diag([1.0 / length] * 3 + [1.0]) / np.sqrt(mass_scale)
-        J = sum(block[k] * (D @ basis[k] @ D) for k in range(10))
+        J = block[0] * (D @ basis[0] @ D)
+        for k in range(1, 10):
+            J = J + block[k] * (D @ basis[k] @ D)
         constraints.append((J + J.T) / 2 - bounds.eps * np.eye(4) >> 0)
         if bounds.ellipsoids and link in bounds.ellipsoids:
             centre, semi = (np.asarray(x, dtype=float) for x in bounds.ellipsoids[link])

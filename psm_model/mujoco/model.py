@@ -414,7 +414,10 @@ class MujocoModel:
             mujoco.mj_comPos(self._model, self.mj_data)
             mujoco.mj_crb(self._model, self.mj_data)
             mujoco.mj_fullM(self._model, self.mj_data, full)
-            out[k] = G.T @ full @ G
+            reduced = G.T @ full @ G
+            # symmetric by construction: G^T M G is symmetric in exact arithmetic, and rounding of
+            # the two triple products differs with the BLAS kernel (AVX-512 or not)
+            out[k] = 0.5 * (reduced + reduced.T)
         return out[0] if single else out
 
     def gravity_torque(self, q) -> np.ndarray:

@@ -381,6 +381,7 @@ class PoeModel:
         (qb,), single = self._inputs((q, "q"))
         G = self.mimic_map.matrix
         M = G.T @ dynamics.mass_matrix(self.tree, self.full_configuration(qb)) @ G
+        M = 0.5 * (M + np.swapaxes(M, -1, -2))  # symmetric by construction, whatever the BLAS rounds
         return M[0] if single else M
 
     def gravity_torque(self, q) -> np.ndarray:

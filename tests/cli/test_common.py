@@ -91,7 +91,7 @@ class _Terminal(io.StringIO):
         return True
 
 
-def test_progress_writes_only_to_a_terminal():
+def test_progress_updates_a_line_on_a_terminal_and_writes_stage_lines_when_piped():
     terminal, pipe = _Terminal(), io.StringIO()
     for stream in (terminal, pipe):
         progress = Progress("psm-x", stream=stream)
@@ -103,7 +103,8 @@ def test_progress_writes_only_to_a_terminal():
         progress.line("stage")
         progress.update("done")
         progress.close()
-    assert pipe.getvalue() == ""
+    # piped: one line per stage (numbers aside), never a carriage return or an escape
+    assert pipe.getvalue() == "psm-x: 1/3 samples\npsm-x: stage\npsm-x: done\n"
     assert terminal.getvalue() == ("\rpsm-x: 1/3 samples\033[K\rpsm-x: 2/3 samples\033[K\n"
                                    "\rpsm-x: 3/3 samples\033[K\npsm-x: stage\n\rpsm-x: done\033[K\r\033[K")
     disabled = _Terminal()
@@ -115,6 +116,11 @@ def test_progress_writes_only_to_a_terminal():
     progress.update("second")  # within the interval: skipped
     progress.update("last", force=True)
     assert throttled.getvalue() == "\rfirst\033[K\rlast\033[K"
+    long_stage = io.StringIO()
+    progress = Progress(None, stream=long_stage, piped_interval=0.0)
+    progress.update("fit: 10%")
+    progress.update("fit: 20%")  # the same stage, but the interval (0 s) has passed
+    assert long_stage.getvalue() == "fit: 10%\nfit: 20%\n"
 
 
 def test_bounded_number_types_say_the_range():

@@ -1,0 +1,61 @@
+"""The console scripts' entry points: stop signals handled first, then the command imported.
+
+``psm-id = "psm_model.cli._launch:psm_id"`` and so on. Importing a command pulls in numpy,
+scipy and Pinocchio (a second or more); the handlers of :mod:`psm_model.cli._signals` are
+installed before that, so SIGTERM, SIGHUP or Ctrl-C during the imports stops the command with
+its exit code and one line. Nothing here imports more than the standard library.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+from psm_model.cli._signals import stop_message, stop_on_signals
+
+
+def launch(program: str, module: str, argv: list[str] | None = None) -> int:
+    """Import ``module`` and run its ``main(argv)`` with the stop signals handled throughout.
+
+    Args:
+        program: the command's name, for the stop line (``"psm-id"``).
+        module: the module that holds ``main`` (``"psm_model.cli.id"``).
+        argv: the arguments (default ``sys.argv[1:]``).
+    Returns:
+        ``main``'s exit code; 130 on SIGINT and 128 + N on signal N before ``main`` took over.
+    """
+    try:
+        with stop_on_signals():
+            main = importlib.import_module(module).main
+            return int(main(argv))
+    except KeyboardInterrupt as exc:  # before main's own handling began, or after it ended
+        text, code = stop_message(exc)
+        try:
+            print(f"{program}: {text}", file=sys.stderr)
+        except (OSError, ValueError):
+            pass
+        return code
+
+
+def psm_urdf() -> int:
+    return launch("psm-urdf", "psm_model.cli.urdf")
+
+
+def psm_mjcf() -> int:
+    return launch("psm-mjcf", "psm_model.cli.mjcf")
+
+
+def psm_ik() -> int:
+    return launch("psm-ik", "psm_model.cli.ik")
+
+
+def psm_id() -> int:
+    return launch("psm-id", "psm_model.cli.id")
+
+
+def psm_view() -> int:
+    return launch("psm-view", "psm_model.cli.view")
+
+
+def psm_identify() -> int:
+    return launch("psm-identify", "psm_model.cli.identify")
