@@ -36,7 +36,7 @@ from psm_model.description.official import load_urdf_text_for_pinocchio
 from psm_model.description.render import Variant, variant_urdf
 from psm_model.errors import DescriptionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError
 from psm_model.mimic import MimicMap, mimic_map
-from psm_model.poe.lie import skew
+from psm_model.lie import skew
 
 logger = logging.getLogger(__name__)
 

@@ -66,7 +66,7 @@ from psm_model.actuation import COUNTERBALANCE_JOINT, ActuationModel, ChannelFor
 from psm_model.constants import TIP_FRAME
 from psm_model.derivatives import JointReference
 from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
-from psm_model.poe.lie import pose_residuals
+from psm_model.lie import pose_residuals
 from psm_model.robot_model import RobotModel
 
 logger = logging.getLogger(__name__)

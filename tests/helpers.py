@@ -60,3 +60,11 @@ def assert_close(actual, expected, atol=1e-12, rtol=0.0, what="value"):
 def _fmt(x: np.ndarray) -> str:
     with np.printoptions(precision=17, threshold=200, edgeitems=4, linewidth=120):
         return np.array2string(np.asarray(x))
+
+
+def assert_progress_only(stderr: str, prefix: str) -> None:
+    """A piped stderr holds progress stage lines only: each starts with ``prefix``, none warns or fails."""
+    for line in stderr.splitlines():
+        assert line.startswith(prefix), f"not a progress line of {prefix!r}: {line!r}\n{stderr}"
+        assert "warning" not in line and "error" not in line and "Traceback" not in line, stderr
+    assert "\r" not in stderr and "\033" not in stderr, "terminal control characters on a piped stderr"

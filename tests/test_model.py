@@ -15,7 +15,7 @@ import pytest
 
 from helpers import assert_close
 from psm_model import DimensionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError, load_model
-from psm_model.poe.lie import log_rotation, skew
+from psm_model.lie import log_rotation, skew
 from reduced_reference import ReducedReference
 
 MODELS = ["full", "simplified"]

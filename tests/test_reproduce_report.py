@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT
-from helpers import assert_close
+from helpers import assert_close, assert_progress_only
 from psm_model.constants import PSM_JOINTS
 from psm_model.validation.dh_table import TIP_HOME_POSITION, TIP_HOME_ROTATION, dh_tip
 
@@ -60,7 +60,7 @@ def summary(run):
 def test_runs_quietly_and_writes_every_file(run):
     completed, out = run
     assert completed.returncode == 0, completed.stderr
-    assert completed.stderr == ""  # piped: no progress, no warnings, no traceback
+    assert_progress_only(completed.stderr, "reproduce_report.py: ")  # piped: stage lines only
     assert completed.stdout.splitlines()[-1].startswith("reproduce_report.py: wrote 6 files to")
     assert sorted(p.name for p in out.iterdir()) == sorted(EXPECTED_FILES)  # no temporary files left
     for name in EXPECTED_FILES:
@@ -235,7 +235,8 @@ def test_check_accepts_a_fresh_run_and_names_a_changed_number(run, tmp_path):
     script = REPO_ROOT / "scripts" / "reproduce_report.py"
     done = subprocess.run([sys.executable, str(script), "--check", "--out", str(out)], capture_output=True, text=True,
                           timeout=600)
-    assert done.returncode == 0 and done.stderr == "" and "are current" in done.stdout, done
+    assert done.returncode == 0 and "are current" in done.stdout, done
+    assert_progress_only(done.stderr, "reproduce_report.py: ")
     stale = tmp_path / "stale"
     stale.mkdir()
     summary = json.loads((out / "summary.json").read_text())

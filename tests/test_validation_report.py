@@ -14,6 +14,7 @@ import sys
 import pytest
 
 from conftest import REPO_ROOT
+from helpers import assert_progress_only
 from psm_model import validation
 from psm_model.validation import report
 
@@ -29,7 +30,7 @@ def _run(*args, timeout=300):
 def test_a_subset_prints_its_rows_within_their_bounds():
     done = _run("--only", "report.*", "--samples", "3", "--seed", "1")
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
-    assert done.stderr == ""  # piped: no progress
+    assert_progress_only(done.stderr, "validation_report.py: ")  # piped: stage lines only
     assert done.stdout.startswith("Command: `python scripts/validation_report.py --samples 3 --seed 1 --only")
     assert done.stdout.rstrip().endswith("Every figure is within its bound.")
     tables = report.parse_tables(done.stdout)

@@ -396,7 +396,7 @@ class Progress:
     """Progress on stderr: one ``\\r``-updated status line on a terminal, stage lines when piped.
 
     On a terminal every update replaces the status line. Piped (a log file, CI, ``2>&1 | tee``),
-    each new stage gets one line of its own, a stage being the text without its numbers
+    each new stage gets one line of its own, a stage being the text before its first digit
     (``"simulating: 10%"`` and ``"simulating: 90%"`` are one stage), and a long stage one more
     line every ``piped_interval`` seconds; nothing is ever erased there.
 
@@ -434,7 +434,7 @@ class Progress:
             return
         now = time.monotonic()
         if not self.terminal:
-            stage = re.sub(r"[0-9.%]+", "#", text)
+            stage = re.split(r"[0-9]", text, maxsplit=1)[0]
             if stage == self._last_stage and now - self._last_time < self.piped_interval:
                 return
             self._last_time, self._last_text, self._last_stage = now, text, stage

@@ -21,7 +21,8 @@ This package only re-exports; each concept has its module: :mod:`~psm_model.ik.s
 :mod:`~psm_model.ik.geometry`, :mod:`~psm_model.ik.rates`, :mod:`~psm_model.ik.result`.
 """
 
-from psm_model.ik.closed_form import pose_residuals, solve_pose, solve_position
+from psm_model.ik.closed_form import solve_pose, solve_position
+from psm_model.lie import pose_residuals
 from psm_model.constants import ARM_JOINTS
 from psm_model.ik.geometry import HOME_CONFIGURATION, PsmGeometry
 from psm_model.ik.iterative import MAX_ITERATIONS, MAX_ITERATIONS_LIMIT, IterativeOptions, solve_iterative

@@ -40,6 +40,7 @@ import numpy as np
 from psm_model.errors import DimensionError
 from psm_model.constants import ARM_JOINTS
 from psm_model.ik.geometry import MathOps, PsmGeometry, chain
+from psm_model.lie import pose_residuals
 from psm_model.ik.result import IKResult, IKStatus
 
 logger = logging.getLogger(__name__)
@@ -415,17 +416,3 @@ def describe_failure(q, distance, outside, geometry: PsmGeometry) -> str:
         parts.append(f"needs {ARM_JOINTS[j]} {q[j]:.6g} {unit} outside "
                      f"{geometry.lower[j]:g}..{geometry.upper[j]:g}")
     return ", ".join(parts) if parts else "failed"
-
-
-def pose_residuals(achieved, target) -> tuple[np.ndarray, np.ndarray]:
-    """Position [m] and orientation [rad] differences between two batches of 4 x 4 poses."""
-    achieved = np.asarray(achieved, dtype=float).reshape(-1, 4, 4)
-    target = np.asarray(target, dtype=float).reshape(-1, 4, 4)
-    position = np.linalg.norm(achieved[:, :3, 3] - target[:, :3, 3], axis=1)
-    relative = np.einsum("nki,nkj->nij", target[:, :3, :3], achieved[:, :3, :3])
-    # angle from both the trace (large angles) and the skew part (small angles, accurate)
-    cosine = (np.trace(relative, axis1=1, axis2=2) - 1.0) / 2.0
-    skew = np.stack([relative[:, 2, 1] - relative[:, 1, 2], relative[:, 0, 2] - relative[:, 2, 0],
-                     relative[:, 1, 0] - relative[:, 0, 1]], axis=1)
-    sine = np.linalg.norm(skew, axis=1) / 2.0
-    return position, np.arctan2(sine, cosine)

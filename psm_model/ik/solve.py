@@ -22,7 +22,7 @@ from psm_model.ik.closed_form import solve_pose, solve_position
 from psm_model.ik.geometry import PsmGeometry
 from psm_model.ik.iterative import IterativeOptions, solve_iterative
 from psm_model.ik.result import IKResult
-from psm_model.poe.lie import make_transform
+from psm_model.lie import make_transform
 
 #: Method names.
 METHODS = ("closed-form", "iterative")

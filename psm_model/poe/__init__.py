@@ -2,7 +2,7 @@
 
 Modules, one concept each:
 
-- :mod:`~psm_model.poe.lie`: skew, SO(3)/SE(3) exp (one screw or a chain's at once) and log, adjoint,
+- :mod:`~psm_model.lie`: skew, SO(3)/SE(3) exp (one screw or a chain's at once) and log, adjoint,
   Lie bracket, spatial inertia;
 - :mod:`~psm_model.poe.tree`: the rigid-body tree (parent indices, screws, home poses, inertias);
 - :mod:`~psm_model.poe.kinematics`: space/body FK, space/body/analytic Jacobians;
@@ -21,7 +21,7 @@ from psm_model.poe.tree import RigidBodyTree
 
 def __getattr__(name):
     # PoeModel imports yourdfpy (slow to import): load it only when asked for, so that the
-    # numpy kernels (psm_model.poe.lie, used across the package) import on their own.
+    # numpy kernels (psm_model.lie, used across the package) import on their own.
     if name == "PoeModel":
         from psm_model.poe.model import PoeModel
 

@@ -37,7 +37,7 @@ from functools import lru_cache
 import numpy as np
 
 from psm_model._arrays import as_batch
-from psm_model.poe.lie import ad, skew
+from psm_model.lie import ad, skew
 from psm_model.poe.tree import RigidBodyTree
 
 
@@ -378,7 +378,7 @@ def coriolis_matrix(tree: RigidBodyTree, q_full, v_full) -> np.ndarray:
         (nb, nb) or (N, nb, nb), [kg m^2/s] (units of effort per unit of velocity).
     """
     from psm_model.poe.kinematics import body_poses
-    from psm_model.poe.lie import adjoint, inverse_transform
+    from psm_model.lie import adjoint, inverse_transform
 
     q, single = as_batch(q_full, tree.size, "q")
     v, _ = as_batch(v_full, tree.size, "v")

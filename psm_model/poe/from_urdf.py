@@ -29,7 +29,7 @@ import numpy as np
 
 from psm_model.errors import DescriptionError
 from psm_model.mimic import MimicMap
-from psm_model.poe.lie import spatial_inertia, transform_inertia
+from psm_model.lie import spatial_inertia, transform_inertia
 from psm_model.poe.tree import RigidBodyTree
 
 logger = logging.getLogger(__name__)

@@ -15,7 +15,7 @@ sample without a Python loop over samples:
   ``pdot = J_a qdot`` with ``J_a = J_v - [p] J_w`` (eq 9).
 - :func:`space_jacobian_and_pose`: ``J_s`` and ``T`` from one pass over the chain.
 
-The exponentials of a chain are evaluated together (:func:`psm_model.poe.lie.exp_screws`,
+The exponentials of a chain are evaluated together (:func:`psm_model.lie.exp_screws`,
 whose per-screw constants are cached), then multiplied out.
 
 Twists and Jacobian rows are **angular first**. Pinocchio's frame Jacobians are linear first:
@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from psm_model.poe.lie import adjoint, cross, exp_screws, inverse_transform, skew
+from psm_model.lie import adjoint, cross, exp_screws, inverse_transform, skew
 from psm_model.poe.tree import RigidBodyTree
 
 

@@ -39,7 +39,7 @@ from psm_model.mimic import MimicMap
 from psm_model.poe import dynamics, kinematics
 from psm_model.poe.coupling import IndexCoupling
 from psm_model.poe.from_urdf import UrdfTree, build_tree, load_urdf
-from psm_model.poe.lie import adjoint, inverse_transform, swap_jacobian_rows
+from psm_model.lie import adjoint, inverse_transform, swap_jacobian_rows
 from psm_model.poe.tree import RigidBodyTree
 
 from psm_model.robot_model import JACOBIAN_REFERENCES as REFERENCES

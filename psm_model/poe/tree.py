@@ -26,7 +26,7 @@ from functools import cached_property
 import numpy as np
 
 from psm_model.errors import DescriptionError
-from psm_model.poe.lie import adjoint
+from psm_model.lie import adjoint
 
 
 @dataclass(frozen=True, eq=False)

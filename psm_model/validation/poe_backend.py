@@ -66,7 +66,7 @@ def _robots(ctx: Context) -> dict:
     """PoeModel against Pinocchio on the example-robot-data robots."""
     import pinocchio as pin
 
-    from psm_model.poe import lie
+    from psm_model import lie
     from psm_model.validation.example_robots import ROBOTS, robot_pair
 
     rng = ctx.rng("poe.robots")
@@ -183,7 +183,7 @@ def _rk4_power_balance(poe, rng, step=2e-4, steps=250) -> float:
 
 
 def _identities(ctx: Context) -> dict:
-    from psm_model.poe import lie
+    from psm_model import lie
 
     rng = ctx.rng("identities")
     n = max(2, ctx.samples // 10)

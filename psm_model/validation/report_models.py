@@ -73,7 +73,7 @@ def ambf_fk_as_printed(ctx: Context) -> float:
        also=WHERE + "ambf_inertias_at_the_link_frames_equal_the_urdf_inertials")
 def ambf_inertias(ctx: Context) -> float:
     from psm_model.poe import report_models
-    from psm_model.poe.lie import inverse_transform, transform_inertia
+    from psm_model.lie import inverse_transform, transform_inertia
 
     ours, ambf = ctx.poe("simplified"), report_models.ambf_model()
     inertias = np.asarray(ambf.inertias)  # the AMBF model has them (the simplified one has none)

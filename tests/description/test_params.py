@@ -19,7 +19,7 @@ from dh_reference import dh_frames
 from helpers import assert_close
 from psm_model import InvalidChoiceError, ParameterSetError, available_parameter_sets, load_model, load_parameter_set
 from psm_model.description import PARAMETER_LINKS, urdf_directory
-from psm_model.poe.lie import make_transform
+from psm_model.lie import make_transform
 
 RBE501_YAML = urdf_directory() / "params" / "rbe501.yaml"
 

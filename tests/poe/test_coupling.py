@@ -20,7 +20,7 @@ import pytest
 
 from helpers import assert_close
 from poe.support import poe_psm
-from psm_model.poe import lie
+from psm_model import lie
 from psm_model.poe.coupling import IndexCoupling
 
 

@@ -15,7 +15,7 @@ import pytest
 from helpers import assert_close
 from poe.support import poe_psm, random_state
 from psm_model.poe import dynamics, report_models
-from psm_model.poe.lie import exp_screw, inverse_transform, transform_inertia
+from psm_model.lie import exp_screw, inverse_transform, transform_inertia
 
 LINKS = ("yaw_link", "pitch_link", "insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link", "jaw_link")
 ROTATE_PI_ABOUT_Z = np.diag([-1.0, -1.0, 1.0, 1.0])

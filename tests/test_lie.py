@@ -1,4 +1,4 @@
-"""psm_model.poe.lie against Pinocchio's Lie-group functions and against its own identities.
+"""psm_model.lie against Pinocchio's Lie-group functions and against its own identities.
 
 Pinocchio's motions are linear first; ``swap_twist_halves`` converts. Tolerances: 1e-12 for
 algebraic identities on unit-sized values; finite differences (central, step 1e-6) 1e-8.
@@ -11,7 +11,7 @@ import pinocchio as pin
 import pytest
 
 from helpers import assert_close
-from psm_model.poe import lie
+from psm_model import lie
 
 
 def random_rotation(rng) -> np.ndarray:
