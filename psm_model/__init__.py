@@ -45,11 +45,12 @@ _EXPORTS = {
     "UnreachableError": "psm_model.errors",
     "ViewerServerError": "psm_model.errors",
     "MimicMap": "psm_model.mimic",
-    "PsmModel": "psm_model.model",
-    "PoeModel": "psm_model.poe",
-    "BACKENDS": "psm_model.robot_model",
-    "RobotModel": "psm_model.robot_model",
-    "load_model": "psm_model.robot_model",
+    "PsmModel": "psm_model.backends.pinocchio",
+    "PoeModel": "psm_model.backends.poe",
+    "BACKENDS": "psm_model.backends",
+    "RobotModel": "psm_model.backends",
+    "load_model": "psm_model.backends",
+    "Variant": "psm_model.description.variant",
 }
 
 if TYPE_CHECKING:  # the same names, for type checkers and editors
@@ -59,10 +60,11 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
     from psm_model.errors import (DescriptionError, DimensionError, InputFileError, InvalidChoiceError,
                                   InvalidValueError, ParameterSetError, PsmModelError, UnknownFrameError,
                                   UnknownJointError, UnreachableError, ViewerServerError)
+    from psm_model.description.variant import Variant
     from psm_model.mimic import MimicMap
-    from psm_model.model import PsmModel
-    from psm_model.poe import PoeModel
-    from psm_model.robot_model import BACKENDS, RobotModel, load_model
+    from psm_model.backends.pinocchio import PsmModel
+    from psm_model.backends.poe import PoeModel
+    from psm_model.backends import BACKENDS, RobotModel, load_model
 
 
 def __getattr__(name: str):
@@ -98,6 +100,7 @@ __all__ = [
     "UnknownFrameError",
     "UnknownJointError",
     "UnreachableError",
+    "Variant",
     "ViewerServerError",
     "available_parameter_sets",
     "load_model",

@@ -13,9 +13,6 @@ PSM_JOINTS: tuple[str, ...] = ("yaw", "pitch", "insertion", "roll", "wrist_pitch
 #: The arm and wrist joints that place the tool tip (every joint but the jaw).
 ARM_JOINTS: tuple[str, ...] = PSM_JOINTS[:6]
 
-#: Number of PSM joints.
-PSM_NQ: int = len(PSM_JOINTS)
-
 #: The root frame: the dVRK base frame at the remote centre of motion.
 ROOT_FRAME = "rcm_link"
 
@@ -29,3 +26,15 @@ CP_FRAME = "tool_cp_link"
 
 #: Default gravity in the root (rcm_link) frame, [m/s^2].
 DEFAULT_GRAVITY: tuple[float, float, float] = (0.0, 0.0, -9.81)
+
+#: The default model variant: the parallelogram as mimic joints (``"simplified"``: a serial chain).
+DEFAULT_MODEL = "full"
+
+#: The default instrument: the Large Needle Driver (part 400006).
+DEFAULT_TOOL = "400006"
+
+#: The default arm: the Classic PSM (``"si"``: the PSM Si).
+DEFAULT_ARM = "classic"
+
+#: The largest gravity magnitude a model accepts, [m/s^2] (100 g: anything larger is a typo).
+MAX_GRAVITY = 981.0

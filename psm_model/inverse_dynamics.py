@@ -1,14 +1,14 @@
 """Inverse dynamics along a joint trajectory: the efforts that make the robot follow it.
 
 For each sample, tau = M(q) a + C(q, v) v + g(q) (RNEA), with gravity a vector in the model's
-world frame (rcm_link for the PSM). Any :class:`psm_model.robot_model.RobotModel` evaluates
-it, a whole batch at once: the Pinocchio-backed :class:`psm_model.model.PsmModel` runs
-``pin.rneaInParallel`` on its :attr:`~psm_model.model.PsmModel.threads` workers, the
-hand-written :class:`psm_model.poe.PoeModel` its batched Newton-Euler (they agree to 1e-8
+world frame (rcm_link for the PSM). Any :class:`psm_model.backends.RobotModel` evaluates
+it, a whole batch at once: the Pinocchio-backed :class:`psm_model.backends.pinocchio.PsmModel` runs
+``pin.rneaInParallel`` on its :attr:`~psm_model.backends.pinocchio.PsmModel.threads` workers, the
+hand-written :class:`psm_model.backends.poe.PoeModel` its batched Newton-Euler (they agree to 1e-8
 relative, tested). Load either with ``psm_model.load_model(..., backend=...)``.
 
 Efforts are in N m for revolute joints and N for prismatic ones (insertion), in the model's
-joint order (:attr:`~psm_model.robot_model.RobotModel.joint_names`). Velocities and
+joint order (:attr:`~psm_model.backends.RobotModel.joint_names`). Velocities and
 accelerations come from the trajectory's rate columns when present, else from
 :func:`psm_model.derivatives.complete_rates`.
 """
@@ -22,7 +22,7 @@ import numpy as np
 
 from psm_model._arrays import as_batch, as_batches, as_vector, root_mean_square
 from psm_model.derivatives import complete_rates
-from psm_model.robot_model import RobotModel
+from psm_model.backends import RobotModel
 
 logger = logging.getLogger(__name__)
 
@@ -99,7 +99,7 @@ def effort_profile(model: RobotModel, t, q, velocity=None, acceleration=None,
     """Efforts along a sampled trajectory.
 
     Args:
-        model: any :class:`~psm_model.robot_model.RobotModel` (its gravity is used).
+        model: any :class:`~psm_model.backends.RobotModel` (its gravity is used).
         t: sample times [s], strictly increasing, (N,).
         q: joint positions, (N, nq).
         velocity: (N, nv) used exactly, or None to derive it.

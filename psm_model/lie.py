@@ -1,6 +1,6 @@
 """Rigid-body motion algebra in Lynch & Park's form (Modern Robotics, ch. 3 and 8), numpy only.
 
-Conventions used throughout :mod:`psm_model.poe`:
+Conventions used throughout :mod:`psm_model.backends.poe`:
 
 - A **twist** or **screw axis** is a 6-vector ``(omega, v)``, **angular part first**: ``omega``
   in [rad/s] (or [rad] per unit of joint motion for a screw axis), ``v`` in [m/s]. A space twist
@@ -413,7 +413,7 @@ def swap_jacobian_rows(jacobian: np.ndarray) -> np.ndarray:
     """Swap the angular and linear row blocks of Jacobians, shape (..., 6, n).
 
     ``swap_jacobian_rows(J_space)`` is Pinocchio's WORLD frame Jacobian and
-    ``swap_jacobian_rows(J_body)`` its LOCAL one (see :mod:`psm_model.poe.kinematics`).
+    ``swap_jacobian_rows(J_body)`` its LOCAL one (see :mod:`psm_model.backends.poe.kinematics`).
     """
     jacobian = np.asarray(jacobian, dtype=float)
     return np.concatenate([jacobian[..., 3:, :], jacobian[..., :3, :]], axis=-2)

@@ -633,7 +633,7 @@ def run_scaling(sizes: Sizes, progress: Progress) -> dict:
                 row[key] = timed(run, program_repeats)
             rows.append(row)
         # interpreter start and imports: the programs' fixed cost
-        startup = [sys.executable, "-c", "import psm_model.cli.id, psm_model.cli.ik, psm_model.model"]
+        startup = [sys.executable, "-c", "import psm_model.cli.id, psm_model.cli.ik, psm_model.backends.pinocchio"]
         fixed = timed(lambda: subprocess.run(startup, check=True), sizes.scaling_repeats)
     progress.close()
     return {"rows": rows, "python_and_imports_s": fixed,

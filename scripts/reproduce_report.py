@@ -174,7 +174,7 @@ def dynamics(full, simplified) -> dict:
     from psm_model import ik, trajectory
     from psm_model.derivatives import JointReference
     from psm_model.inverse_dynamics import effort_profile, gravity_efforts
-    from psm_model.simulate import simulate_tracking
+    from psm_model.simulation import simulate_tracking
 
     poe = psm_model.PoeModel.from_urdf(full.urdf_path, gravity=full.gravity)
     paths = {}

@@ -78,7 +78,7 @@ def _load(model: str, tool: str):
 
     key = (model, str(tool))
     if key not in _MODELS:
-        _MODELS[key] = load_model(model=model, tool=str(tool))
+        _MODELS[key] = load_model(model, tool=str(tool))
     return _MODELS[key]
 
 

@@ -63,8 +63,13 @@ def _fmt(x: np.ndarray) -> str:
 
 
 def assert_progress_only(stderr: str, prefix: str) -> None:
-    """A piped stderr holds progress stage lines only: each starts with ``prefix``, none warns or fails."""
+    """A piped stderr holds progress lines only: each ``<prefix>progress: ...`` (or ``progress: ...``)."""
     for line in stderr.splitlines():
-        assert line.startswith(prefix), f"not a progress line of {prefix!r}: {line!r}\n{stderr}"
-        assert "warning" not in line and "error" not in line and "Traceback" not in line, stderr
+        assert line.startswith(prefix) and "progress: " in line, f"not a progress line of {prefix!r}: {line!r}\n{stderr}"
     assert "\r" not in stderr and "\033" not in stderr, "terminal control characters on a piped stderr"
+
+
+def messages(stderr: str) -> str:
+    """A command's stderr without its piped progress lines (``<program>: progress: ...``)."""
+    return "".join(line for line in stderr.splitlines(keepends=True) if ": progress: " not in line
+                   and not line.startswith("progress: "))

@@ -1,4 +1,4 @@
-"""One conformance suite for every RobotModel implementation (psm_model.robot_model).
+"""One conformance suite for every RobotModel implementation (psm_model.backends).
 
 Each backend is checked against the protocol's contract (names, shapes, the one batching rule,
 errors) and against identities that need no other backend (nonLinearEffects == rnea(q, v, 0),
@@ -15,7 +15,7 @@ import pytest
 from helpers import assert_close
 from psm_model import DimensionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, load_model
 from psm_model.constants import PSM_JOINTS, ROOT_FRAME, TIP_FRAME
-from psm_model.robot_model import BACKENDS, RobotModel
+from psm_model.backends import BACKENDS, RobotModel, mujoco_available
 
 VARIANTS = ("full", "simplified")
 SAMPLES = 6
@@ -25,11 +25,19 @@ def _load(backend: str, variant: str, prefix: str = ""):
     return load_model(variant, prefix=prefix, backend=backend)
 
 
+#: Every registered backend, through the registry; an optional one whose package is missing skips.
 BACKEND_LOADERS = {name: (lambda variant, prefix="", name=name: _load(name, variant, prefix)) for name in BACKENDS}
+_MISSING = {"mujoco": not mujoco_available()}
 
 
-@pytest.fixture(scope="module", params=[(b, v) for b in BACKEND_LOADERS for v in VARIANTS],
-                ids=lambda p: f"{p[0]}-{p[1]}")
+def _backend_param(*values):
+    backend = values[0]
+    return pytest.param(values if len(values) > 1 else backend, id="-".join(values),
+                        marks=pytest.mark.skipif(_MISSING.get(backend, False),
+                                                 reason=f"the {backend} backend needs pip install 'psm-model[{backend}]'"))
+
+
+@pytest.fixture(scope="module", params=[_backend_param(b, v) for b in BACKEND_LOADERS for v in VARIANTS])
 def model(request):
     backend, variant = request.param
     return BACKEND_LOADERS[backend](variant)
@@ -184,7 +192,7 @@ def test_overflowing_efforts_are_refused_not_returned(model):
         model.rnea(np.zeros(n), np.full(n, 1e308), np.zeros(n))
 
 
-@pytest.mark.parametrize("backend", [b for b in BACKEND_LOADERS if b != "pinocchio"])
+@pytest.mark.parametrize("backend", [_backend_param(b) for b in BACKEND_LOADERS if b != "pinocchio"])
 def test_backends_agree_with_pinocchio(backend, reference, rng):
     variant = "full" if reference.mimic_map.matrix.shape[0] > reference.nq else "simplified"
     other = BACKEND_LOADERS[backend](variant)
@@ -200,7 +208,7 @@ def test_backends_agree_with_pinocchio(backend, reference, rng):
                  what="kinetic energy")
 
 
-@pytest.mark.parametrize("backend", list(BACKEND_LOADERS))
+@pytest.mark.parametrize("backend", [_backend_param(b) for b in BACKEND_LOADERS])
 def test_prefixed_names(backend, rng):
     model = BACKEND_LOADERS[backend]("full", prefix="PSM1_")
     q = model.random_configuration(rng)

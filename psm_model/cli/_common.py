@@ -39,6 +39,9 @@ from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, che
 from psm_model.description.params import MAX_PARAMS_BYTES, available_parameter_sets  # noqa: F401
 from psm_model.description.render import ARMS, MODELS, TOOLS
 from psm_model.cli._signals import stop_message, stop_on_signals
+from psm_model.constants import DEFAULT_ARM, DEFAULT_GRAVITY, DEFAULT_MODEL, DEFAULT_TOOL
+from psm_model.description.params import load_parameter_set
+from psm_model.description.variant import Variant
 from psm_model.errors import InputFileError, PsmModelError, UnreachableError
 from psm_model.io import MAX_COLUMNS, MAX_ROWS  # noqa: F401
 
@@ -162,12 +165,12 @@ def tool_part(text: str) -> str:
 def add_model_options(parser: argparse.ArgumentParser, params: bool = True) -> None:
     """Add --model, --tool, --arm and (optionally) --params to a parser."""
     group = parser.add_argument_group("model")
-    group.add_argument("--model", choices=MODELS, default="full",
+    group.add_argument("--model", choices=MODELS, default=DEFAULT_MODEL,
                        help="full: parallelogram as mimic joints; simplified: the report's serial chain (default: full)")
-    group.add_argument("--tool", type=tool_part, default="400006", metavar="PART",
+    group.add_argument("--tool", type=tool_part, default=DEFAULT_TOOL, metavar="PART",
                        help="instrument part number, any of the dVRK catalogue (psm-urdf --list-tools; "
                             "default: 400006, Large Needle Driver)")
-    group.add_argument("--arm", choices=ARMS, default="classic",
+    group.add_argument("--arm", choices=ARMS, default=DEFAULT_ARM,
                        help="classic: the Classic PSM; si: the PSM Si (its insertion offset and limits) "
                             "(default: classic)")
     if params:
@@ -345,6 +348,18 @@ def readable_params(value):
         yield copy
 
 
+def variant_from_args(args: argparse.Namespace) -> Variant:
+    """The command's :class:`~psm_model.description.variant.Variant`, built once from its options.
+
+    Reads ``--model``, ``--tool``, ``--arm`` and, where the command has them, ``--params`` (read
+    and validated once, a pipe included), ``--prefix`` and ``--gravity``.
+    """
+    with readable_params(getattr(args, "params", None)) as params:
+        parameter_set = load_parameter_set(params)
+    return Variant.make(args.model, args.tool, prefix=getattr(args, "prefix", "") or "", params=parameter_set,
+                        arm=args.arm, gravity=getattr(args, "gravity", None) or DEFAULT_GRAVITY)
+
+
 def limits_warning(psm, q: np.ndarray, t: np.ndarray, lines, path, consequence: str) -> str | None:
     """A one-line warning when joint positions leave the joint limits, else None.
 
@@ -398,7 +413,11 @@ class Progress:
     On a terminal every update replaces the status line. Piped (a log file, CI, ``2>&1 | tee``),
     each new stage gets one line of its own, a stage being the text before its first digit
     (``"simulating: 10%"`` and ``"simulating: 90%"`` are one stage), and a long stage one more
-    line every ``piped_interval`` seconds; nothing is ever erased there.
+    line every ``piped_interval`` seconds, each marked ``<program>: progress: ...`` (as warnings
+    are marked ``warning:``), so a reader or a script can tell them from messages; nothing is
+    ever erased there. Piped, the updates of the
+    first ``piped_delay`` seconds are not written: a quick run, or one that stops early on an
+    error, leaves its one line alone.
 
     Args:
         program: prefix of every message (``"psm-ik"`` gives ``"psm-ik: ..."``), or None.
@@ -406,10 +425,11 @@ class Progress:
         stream: where to write (default ``sys.stderr``).
         min_interval: update the terminal line at most this often [s] (``force`` overrides).
         piped_interval: when piped, repeat a stage's line at most this often [s].
+        piped_delay: when piped, write nothing for this long after the start [s].
     """
 
     def __init__(self, program: str | None = None, enabled: bool = True, stream=None, min_interval: float = 0.0,
-                 piped_interval: float = 10.0):
+                 piped_interval: float = 10.0, piped_delay: float = 1.0):
         self.stream = sys.stderr if stream is None else stream
         isatty = getattr(self.stream, "isatty", None)
         self.enabled = bool(enabled) and self.stream is not None
@@ -420,6 +440,8 @@ class Progress:
         self._last_time = -float("inf")
         self._last_text: str | None = None
         self._last_stage: str | None = None
+        self.piped_delay = piped_delay
+        self._start = time.monotonic()
 
     def _write(self, text: str) -> None:
         try:
@@ -434,11 +456,13 @@ class Progress:
             return
         now = time.monotonic()
         if not self.terminal:
-            stage = re.split(r"[0-9]", text, maxsplit=1)[0]
+            if now - self._start < self.piped_delay:  # a quick run (or an early error) stays quiet
+                return
+            stage = re.split(r"[0-9]", text, maxsplit=1)[0].rstrip()
             if stage == self._last_stage and now - self._last_time < self.piped_interval:
                 return
             self._last_time, self._last_text, self._last_stage = now, text, stage
-            self._write(f"{self.prefix}{text}\n")
+            self._write(f"{self.prefix}progress: {text}\n")
             return
         if not force and now - self._last_time < self.min_interval:
             return
@@ -447,11 +471,11 @@ class Progress:
 
     def line(self, text: str) -> None:
         """Write ``text`` as a line of its own (ending the status line first)."""
-        if not self.enabled:
+        if not self.enabled or (not self.terminal and time.monotonic() - self._start < self.piped_delay):
             return
         self.keep()
         self._last_stage = None
-        self._write(f"{self.prefix}{text}\n")
+        self._write(f"{self.prefix}{text}\n" if self.terminal else f"{self.prefix}progress: {text}\n")
 
     def keep(self) -> None:
         """End the status line, leaving its text on the terminal."""

@@ -28,9 +28,10 @@ from psm_model.description.params import load_parameter_set
 from psm_model.errors import InputFileError, InvalidValueError
 from psm_model.inverse_dynamics import effort_profile
 from psm_model.io import format_rows, read_joint_trajectory
-from psm_model.mujoco import available as mujoco_available
-from psm_model.robot_model import BACKENDS, load_model
-from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
+from psm_model.backends.registry import mujoco_available
+from psm_model.backends import BACKENDS, load_model
+from psm_model.description.variant import Variant
+from psm_model.simulation import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
 
 PROGRAM = "psm-id"
@@ -217,11 +218,10 @@ def main(argv=None) -> int:
                  f"variant; with --model {args.model} its efforts are not the identified arm's")
         actuation = None if args.rigid_only else parameter_set.actuation
         args.actuation_included = actuation is not None
-        psm = load_model(model=args.model, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)
+        variant = Variant.make(args.model, args.tool, params=parameter_set, arm=args.arm, gravity=args.gravity)
+        psm = load_model(variant)  # the parameter file is not read again
         psm.threads = args.threads
-        model = psm if args.backend == "pinocchio" else load_model(
-            model=args.model, tool=args.tool, params=params, gravity=args.gravity, backend=args.backend,
-            arm=args.arm)
+        model = psm if args.backend == "pinocchio" else load_model(variant, backend=args.backend)
     _check_rates(trajectory)
     try:
         profile = effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,

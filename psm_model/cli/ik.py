@@ -136,7 +136,7 @@ def main(argv=None) -> int:
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
     from psm_model import ik
-    from psm_model.robot_model import load_model
+    from psm_model.backends import load_model
 
     target_file = None if args.target in PATH_NAMES else Path(args.target)
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the targets file", target_file)])
@@ -145,7 +145,7 @@ def main(argv=None) -> int:
     targets, label = _load_targets(args)
     t, position, rotation = ik.targets_of(targets)
     mode = "position" if (args.position_only or rotation is None) else "pose"
-    psm = load_model(model=args.model, tool=args.tool, arm=args.arm)
+    psm = load_model(args.model, tool=args.tool, arm=args.arm)
     frame = FRAMES[args.frame]
     if args.jaw is not None:
         jaw = psm.joint_index("jaw")

@@ -22,12 +22,12 @@ from psm_model.cli._common import (
     display_path,
     finite_float,
     positive_float,
-    readable_params,
+    variant_from_args,
     report_errors,
 )
 from psm_model.constants import DEFAULT_GRAVITY
 from psm_model.description.meshes import PACKAGE_OPTION, locate_meshes
-from psm_model.mujoco.mjcf import DEFAULT_TIMESTEP, mjcf_text
+from psm_model.mjcf import DEFAULT_TIMESTEP, mjcf_text
 
 PROGRAM = "psm-mjcf"
 
@@ -73,9 +73,7 @@ def main(argv=None) -> int:
     if args.output is None:
         check_stdout("the MJCF")
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None, need_folder=True)
-    with readable_params(args.params) as params:  # a pipe is read once
-        text = mjcf_text(meshes=meshes, model=args.model, tool=args.tool, params=params, prefix=args.prefix,
-                         gravity=args.gravity, timestep=args.timestep, arm=args.arm)
+    text = mjcf_text(variant_from_args(args), meshes=meshes, timestep=args.timestep)  # a --params pipe read once
     if args.output is None:
         sys.stdout.write(text)
     else:

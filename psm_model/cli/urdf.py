@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
-                                   check_stdout, configure_logging, display_path, report_errors)
+                                   check_stdout, configure_logging, display_path, report_errors, variant_from_args)
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.meshes import apply_meshes, locate_meshes
 from psm_model._files import write_text_atomically
@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     if args.output is None:
         check_stdout("the URDF")
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None)
-    text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params, arm=args.arm)
+    text = render_urdf(variant_from_args(args))
     if meshes is not None:
         meshed = apply_meshes(text, meshes, prefix=args.prefix, document="the rendered URDF", tool=args.tool,
                               arm=args.arm)

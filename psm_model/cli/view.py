@@ -19,7 +19,7 @@ from psm_model.cli._common import (ArgumentParser, positive_float, add_model_opt
 from psm_model.description.meshes import locate_meshes
 from psm_model.errors import DimensionError
 from psm_model.io import read_joint_trajectory, read_targets
-from psm_model.robot_model import load_model
+from psm_model.backends import load_model
 from psm_model.viewer.timeline import MAX_FRAMES, frame_count
 
 PROGRAM = "psm-view"
@@ -137,7 +137,7 @@ def main(argv=None) -> int:
         psm = load_other_urdf(args.urdf, meshes)
         trajectory = replace(trajectory, q=trajectory.q[:, csv_columns(psm)], velocity=None, acceleration=None)
     else:
-        psm = load_model(model=args.model, tool=args.tool, arm=args.arm)
+        psm = load_model(args.model, tool=args.tool, arm=args.arm)
         if meshes is not None:
             psm = with_dvrk_meshes(psm, meshes)
     tip = psm.forward_kinematics(trajectory.q, "tool_tip_link")[:, :3, 3]

@@ -18,14 +18,8 @@ from psm_model.description.params import (
     load_parameter_set,
     resolve_parameter_set,
 )
-from psm_model.description.render import (
-    ARMS,
-    MODELS,
-    TOOLS,
-    Variant,
-    render_urdf,
-    urdf_path,
-)
+from psm_model.description.render import render_urdf, urdf_path
+from psm_model.description.variant import ARMS, MODELS, TOOLS, Variant, as_variant
 from psm_model.description.resources import urdf_directory
 
 __all__ = [
@@ -35,6 +29,7 @@ __all__ = [
     "LINK_MESHES",
     "MeshSource",
     "apply_meshes",
+    "as_variant",
     "localize_package_uris",
     "locate_meshes",
     "MODELS",

@@ -21,103 +21,23 @@ import hashlib
 import logging
 import os
 import tempfile
-from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 from xml.sax.saxutils import escape
 
 from psm_model._files import display_path
-from psm_model.description.instruments import CATALOGUE_FILE, available_instruments, catalogue_extract, get_instrument
+from psm_model.description.instruments import CATALOGUE_FILE, catalogue_extract
 from psm_model._files import write_text_atomically
-from psm_model.description.params import ParameterSet, load_parameter_set
 from psm_model.description.resources import MAIN_XACRO, urdf_directory
-from psm_model.errors import DescriptionError, InvalidChoiceError
+from psm_model.description.variant import ARMS, MODELS, PREFIX_TOKEN, TOOLS, Variant, as_variant  # noqa: F401
+from psm_model.description.params import ParameterSet
+from psm_model.errors import DescriptionError
+
 
 logger = logging.getLogger(__name__)
 
-#: Model variants: the parallelogram as mimic joints, or the report's serial chain.
-MODELS = ("full", "simplified")
-#: Instruments: every part of the catalogue (``urdf/instruments.yaml``; default 400006, the
-#: Large Needle Driver).
-TOOLS = available_instruments()
-#: Arms: the Classic PSM and the PSM Si (its insertion offset and joint limits).
-ARMS = ("classic", "si")
-
-
-class _InvalidPrefixError(InvalidChoiceError):
-    """A link and joint name prefix with spaces or XML characters (an InvalidChoiceError whose
-    message says "invalid", as there is no list of valid prefixes)."""
-
-    def __init__(self, prefix: object):
-        super().__init__("prefix", prefix, ["a string without spaces or XML characters"])
-        self.args = (f"invalid prefix {display_path(repr(prefix))}: link and joint name prefixes cannot hold "
-                     "spaces, control characters or any of < > & \" '",)
-
-
-#: Rendered in place of a non-empty prefix, then replaced by it (xacro sees only this word).
-_PREFIX_TOKEN = "PsmModelPrefixPlaceholderQx"
 #: Changes when the cache layout or the rendering changes (part of every cache key).
 _CACHE_FORMAT = "2"
-
-
-@dataclass(frozen=True)
-class Variant:
-    """The xacro arguments that select one URDF.
-
-    Attributes:
-        model: ``"full"`` or ``"simplified"``.
-        tool: a catalogued instrument part (:data:`TOOLS`), e.g. ``"400006"``.
-        prefix: prepended to every link and joint name.
-        params: path of the (validated) inertial parameter set.
-        arm: ``"classic"`` or ``"si"``.
-    """
-
-    model: str = "full"
-    tool: str = "400006"
-    prefix: str = ""
-    params: Path | None = None
-    arm: str = "classic"
-    parameter_set: ParameterSet | None = field(default=None, compare=False, repr=False)
-
-    @classmethod
-    def make(
-        cls,
-        model: str = "full",
-        tool: str | int = "400006",
-        prefix: str = "",
-        params: str | os.PathLike | None = None,
-        arm: str = "classic",
-    ) -> "Variant":
-        """Validate the arguments and resolve and validate the parameter set.
-
-        Raises:
-            InvalidChoiceError: an unknown model, tool, arm or parameter-set name.
-            InvalidChoiceError: also a prefix with spaces or XML characters ("invalid prefix ...").
-            ParameterSetError: a parameter file that is not physical.
-        """
-        if model not in MODELS:
-            raise InvalidChoiceError("model", model, MODELS)
-        tool = get_instrument(tool).part  # InvalidChoiceError listing the catalogue
-        if arm not in ARMS:
-            raise InvalidChoiceError("arm", arm, ARMS)
-        if not isinstance(prefix, str) or not prefix.isprintable() or any(
-                c.isspace() or c in "<>&\"'" for c in prefix) or _PREFIX_TOKEN in prefix or len(prefix) > 200:
-            raise _InvalidPrefixError(prefix)
-        parameter_set = load_parameter_set(params)
-        return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path, arm=arm,
-                   parameter_set=parameter_set)
-
-    def mappings(self, params_copy: str | os.PathLike | None = None) -> dict[str, str]:
-        """The xacro ``name:=value`` arguments (the prefix as a placeholder word, see the module
-        docstring; ``params`` the private copy of the validated set, when given)."""
-        return {
-            "model": self.model,
-            "tool": self.tool,
-            "arm": self.arm,
-            "prefix": _PREFIX_TOKEN if self.prefix else "",
-            "params": os.fspath(params_copy) if params_copy is not None else "",
-        }
-
 
 def _cache_directory() -> Path:
     if os.environ.get("PSM_MODEL_CACHE"):
@@ -126,8 +46,6 @@ def _cache_directory() -> Path:
     return Path(base) / "psm-model"
 
 
-def _parameter_set(variant: Variant) -> ParameterSet:
-    return variant.parameter_set if variant.parameter_set is not None else load_parameter_set(variant.params)
 
 
 def _input_hash(variant: Variant) -> str:
@@ -136,7 +54,7 @@ def _input_hash(variant: Variant) -> str:
     for source in sorted([*folder.glob("*.xacro"), folder / CATALOGUE_FILE]):
         digest.update(source.name.encode())
         digest.update(source.read_bytes())
-    parameter_set = _parameter_set(variant)
+    parameter_set = variant.resolved_parameter_set()
     digest.update(parameter_set.digest.encode())  # the file's bytes, as read once
     digest.update(parameter_set.to_yaml().encode())
     digest.update(_friction_yaml(parameter_set).encode())
@@ -181,7 +99,7 @@ def _render(variant: Variant) -> str:
                                "xacro would expand: set TMPDIR to a folder without it")
     with tempfile.TemporaryDirectory(prefix="psm-model-", dir=bases[0]) as folder:
         copy = Path(folder) / "params.yaml"
-        parameter_set = _parameter_set(variant)
+        parameter_set = variant.resolved_parameter_set()
         copy.write_text(parameter_set.to_yaml() + _friction_yaml(parameter_set), encoding="utf-8")
         # The xacro's optional "instruments" argument: a catalogue holding only this variant's
         # entry (the same numbers; xacro's YAML loader takes ~0.5 s on the whole catalogue).
@@ -193,7 +111,7 @@ def _render(variant: Variant) -> str:
             raise DescriptionError(f"{source}: xacro failed: {str(exc).splitlines()[0]}") from None
     text = document.toprettyxml(indent="  ")
     if variant.prefix:
-        text = text.replace(_PREFIX_TOKEN, escape(variant.prefix, {'"': "&quot;"}))
+        text = text.replace(PREFIX_TOKEN, escape(variant.prefix, {'"': "&quot;"}))
     return text
 
 
@@ -249,34 +167,20 @@ def variant_urdf(variant: Variant) -> tuple[Path, str]:
     return _cached_urdf(variant)
 
 
-def urdf_path(
-    model: str = "full",
-    tool: str | int = "400006",
-    prefix: str = "",
-    params: str | os.PathLike | None = None,
-    arm: str = "classic",
-) -> Path:
+def urdf_path(variant: Variant | str | None = None, **options) -> Path:
     """Return the path of the rendered URDF for a variant, rendering it if not cached.
 
     Args:
-        model: ``"full"`` or ``"simplified"``.
-        tool: a catalogued instrument part (:data:`TOOLS`, default ``"400006"``).
-        prefix: prepended to every link and joint name.
-        params: parameter-set name or YAML path (default ``rbe501``).
-        arm: ``"classic"`` (default) or ``"si"``.
+        variant: a :class:`Variant`, or a model name (``"full"``, ``"simplified"``) with the
+            variant's other fields as keywords (``tool``, ``prefix``, ``params``, ``arm``), as
+            for :func:`~psm_model.description.variant.as_variant`.
 
     Returns:
         A path inside the cache folder; treat the file as read-only.
     """
-    return _cached_urdf(Variant.make(model, tool, prefix, params, arm))[0]
+    return _cached_urdf(as_variant(variant, **options))[0]
 
 
-def render_urdf(
-    model: str = "full",
-    tool: str | int = "400006",
-    prefix: str = "",
-    params: str | os.PathLike | None = None,
-    arm: str = "classic",
-) -> str:
+def render_urdf(variant: Variant | str | None = None, **options) -> str:
     """Return the URDF text of a variant (through the cache); arguments as for :func:`urdf_path`."""
-    return _cached_urdf(Variant.make(model, tool, prefix, params, arm))[1]
+    return _cached_urdf(as_variant(variant, **options))[1]

@@ -69,7 +69,7 @@ def check_parameter_set(params: str | os.PathLike | ParameterSet, log: JointLog 
         tool: the instrument.
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
     """
-    from psm_model import load_model
+    from psm_model.backends import load_model
 
     parameter_set = params if isinstance(params, ParameterSet) else load_parameter_set(params)
     variant = model or parameter_set.identified_for or "full"

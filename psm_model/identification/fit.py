@@ -209,7 +209,7 @@ def identify(logs, model: str = "simplified", tool: str = "400006", consistent: 
     Raises:
         IdentificationError: rank-deficient logs or a solver that did not reach its optimum.
     """
-    from psm_model import load_model
+    from psm_model.backends import load_model
 
     say = progress or (lambda text: None)
     kwargs = {} if gravity is None else {"gravity": gravity}

@@ -121,7 +121,7 @@ class Regressor:
     """``tau = Y(q, v, a) theta`` for a packaged PSM variant (Pinocchio model) and an actuation model.
 
     Args:
-        psm: a :class:`psm_model.model.PsmModel` of the packaged PSM (full or simplified).
+        psm: a :class:`psm_model.backends.pinocchio.PsmModel` of the packaged PSM (full or simplified).
         actuation: the actuation structure (its smoothing and coupling are used; its
             coefficients are not). Default: :meth:`ActuationModel.zero` for the model's joints.
 

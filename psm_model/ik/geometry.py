@@ -98,7 +98,7 @@ class PsmGeometry:
 
     @classmethod
     def from_model(cls, psm, tolerance: float = 1e-9, frame: str = "tool_tip_link") -> "PsmGeometry":
-        """Measure the geometry from a :class:`~psm_model.model.PsmModel` (or any RobotModel).
+        """Measure the geometry from a :class:`~psm_model.backends.pinocchio.PsmModel` (or any RobotModel).
 
         Args:
             psm: the loaded model (``full`` or ``simplified``, any standard-wrist tool, either

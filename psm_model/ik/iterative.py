@@ -6,11 +6,11 @@ seeds when an attempt fails, and a reason for every sample that does not converg
 
 Conventions (every function below):
 
-- The model is any :class:`~psm_model.robot_model.RobotModel`; the solver uses only
+- The model is any :class:`~psm_model.backends.RobotModel`; the solver uses only
   ``nq``, ``joint_names``, ``lower_limits`` / ``upper_limits``, ``forward_kinematics(q,
   frame)`` and ``frame_jacobian(q, frame)`` (``LOCAL_WORLD_ALIGNED``), and, for restarts on a
   robot that is not a PSM, ``random_configuration``. A Pinocchio-backed
-  :class:`~psm_model.model.PsmModel` is evaluated through one ``pin.computeFrameJacobian``
+  :class:`~psm_model.backends.pinocchio.PsmModel` is evaluated through one ``pin.computeFrameJacobian``
   per iteration (the same pose and Jacobian, one call instead of two).
 - Targets are poses of ``frame`` (default the tool tip, ``tool_tip_link``) in the model's
   world frame (the URDF root; ``rcm_link`` for the PSM): positions [m], rotations as 3 x 3
@@ -333,14 +333,14 @@ def frame_kinematics(model, frame: str = TIP_FRAME) -> Callable[[np.ndarray], tu
 
     ``J`` is the ``LOCAL_WORLD_ALIGNED`` frame Jacobian, rows linear first. The returned
     ``R`` and ``p`` may be views into the model's workspace, valid until the next call; ``J``
-    is a fresh array. A :class:`~psm_model.model.PsmModel` is evaluated with one
+    is a fresh array. A :class:`~psm_model.backends.pinocchio.PsmModel` is evaluated with one
     ``pin.computeFrameJacobian`` (which also updates the frame placement); any other model
     through its ``forward_kinematics`` and ``frame_jacobian``.
 
     Raises:
         UnknownFrameError: ``frame`` is not a frame of the model.
     """
-    from psm_model.model import PsmModel
+    from psm_model.backends.pinocchio import PsmModel
 
     if isinstance(model, PsmModel):
         return partial(_pinocchio_frame_state, model.model, model.data, model.frame_id(frame))
@@ -749,9 +749,9 @@ def solve_iterative(model, position, rotation=None, q_previous=None, options: It
     """Iterative IK for a batch (a path) of frame targets, on any RobotModel.
 
     Args:
-        model: a :class:`~psm_model.robot_model.RobotModel`: a
-            :class:`~psm_model.model.PsmModel` (``full``, ``simplified``, any URDF) or a
-            :class:`~psm_model.poe.PoeModel`.
+        model: a :class:`~psm_model.backends.RobotModel`: a
+            :class:`~psm_model.backends.pinocchio.PsmModel` (``full``, ``simplified``, any URDF) or a
+            :class:`~psm_model.backends.poe.PoeModel`.
         position: target positions of ``frame`` in the world frame (rcm_link for the PSM),
             (N, 3) or (3,) [m].
         rotation: target orientations (N, 3, 3) or (3, 3) for pose IK; None for position-only.

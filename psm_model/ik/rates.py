@@ -7,7 +7,7 @@ angular acceleration ``dw`` (all in rcm_link), the arm joints follow from
 
 with ``J`` the tip's ``LOCAL_WORLD_ALIGNED`` frame Jacobian from Pinocchio (arm columns; rows
 **linear first**, Pinocchio's order) and ``dJ`` its time derivative
-(:meth:`~psm_model.model.PsmModel.frame_jacobian_time_variation`). The paths of
+(:meth:`~psm_model.backends.pinocchio.PsmModel.frame_jacobian_time_variation`). The paths of
 :mod:`psm_model.trajectory` carry all four; for a path without ``angular_acceleration`` it is
 taken from the angular velocity by finite differences.
 """
@@ -25,7 +25,7 @@ def joint_path(psm, path, method: str | None = None, q_previous=None, jaw: float
     """IK along a Cartesian pose path, with exact joint rates from the Jacobian.
 
     Args:
-        psm: a :class:`~psm_model.model.PsmModel`.
+        psm: a :class:`~psm_model.backends.pinocchio.PsmModel`.
         path: a :class:`~psm_model.trajectory.CartesianPath` with rotations, velocities and
             accelerations (as :func:`~psm_model.trajectory.crown`, ``circle`` and ``line``
             give).

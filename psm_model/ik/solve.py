@@ -114,8 +114,8 @@ def solve_path(psm_or_geometry, targets, method: str | None = None, mode: str | 
     """Solve IK for every target, keeping the solution continuous along the path.
 
     Args:
-        psm_or_geometry: a :class:`~psm_model.model.PsmModel` (both methods), another
-            RobotModel of the PSM such as :class:`~psm_model.poe.PoeModel` (iterative
+        psm_or_geometry: a :class:`~psm_model.backends.pinocchio.PsmModel` (both methods), another
+            RobotModel of the PSM such as :class:`~psm_model.backends.poe.PoeModel` (iterative
             method), or a :class:`PsmGeometry` (closed form only).
         targets: a ``CartesianPath`` (from :mod:`psm_model.trajectory`), a ``TargetPath`` (from
             :func:`psm_model.io.read_targets`), (N, 4, 4) poses or (N, 3) positions of

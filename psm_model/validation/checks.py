@@ -218,9 +218,9 @@ class Context:
         """A cached model of a variant from any backend :func:`psm_model.load_model` knows (do not mutate)."""
         key = (backend, model, str(tool))
         if key not in self._models:
-            from psm_model import load_model
+            from psm_model.backends import load_model
 
-            self._models[key] = load_model(model, str(tool), backend=backend)
+            self._models[key] = load_model(model, tool=str(tool), backend=backend)
         return self._models[key]
 
     @property

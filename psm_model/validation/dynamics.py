@@ -79,13 +79,13 @@ def _spline(ctx: Context) -> dict:
 
 def _forward_of_inverse(ctx: Context) -> dict:
     """forward(inverse(tau)) without gravity, analytic rates: open loop and computed torque."""
-    import psm_model
+    from psm_model.backends import load_model
     from psm_model.derivatives import JointReference
-    from psm_model.simulate import simulate_tracking
+    from psm_model.simulation import simulate_tracking
 
     t = np.arange(0.0, 2.0 + 0.005, 0.01)
     reference = JointReference(t, *sinusoid(t, np.full(7, 0.3)))
-    runs = simulate_tracking(psm_model.load_model("full", gravity=(0.0, 0.0, 0.0)), reference)
+    runs = simulate_tracking(load_model("full", gravity=(0.0, 0.0, 0.0)), reference)
     ff, ct = runs["feedforward"], runs["computed_torque"]
     return {"ff_q": worst_difference(ff.q, ff.q_reference), "ff_tip": float(ff.tip_position_error.max()),
             "ct_q": worst_difference(ct.q, ct.q_reference)}
@@ -94,7 +94,7 @@ def _forward_of_inverse(ctx: Context) -> dict:
 def _under_gravity(ctx: Context) -> dict:
     """Computed torque under gravity along the sinusoid, rates from the spline."""
     from psm_model.derivatives import JointReference, spline_rates
-    from psm_model.simulate import simulate_tracking
+    from psm_model.simulation import simulate_tracking
 
     t = np.arange(0.0, 2.0 + 0.005, 0.01)
     q = sinusoid(t, np.full(7, 0.3))[0]
@@ -108,7 +108,7 @@ def _psm_ik_paths(ctx: Context) -> dict:
     from psm_model import ik, trajectory
     from psm_model.derivatives import JointReference
     from psm_model.inverse_dynamics import effort_profile
-    from psm_model.simulate import simulate_tracking
+    from psm_model.simulation import simulate_tracking
 
     full = ctx.psm("full")
     tip = orientation = 0.0
@@ -128,7 +128,7 @@ def energy_drift_without_effort(ctx: Context) -> float:
     """Total energy (on the mimic-free tree) along an RK4 run with zero effort, from its start."""
     import pinocchio as pin
 
-    from psm_model.simulate import integrate
+    from psm_model.simulation import integrate
 
     full = ctx.psm("full")
     rng = ctx.rng("dynamics.energy")

@@ -1,6 +1,6 @@
 """An independent reference beyond the PSM: example-robot-data robots in Pinocchio.
 
-The hand-written :mod:`psm_model.poe` backend is checked on other robots too: a serial arm
+The hand-written :mod:`psm_model.backends.poe` backend is checked on other robots too: a serial arm
 (ur5), one with a prismatic mimic finger (panda), a tree (allegro hand) and a tree with
 prismatic and mimic joints (baxter). :class:`PinocchioRobot` runs Pinocchio directly on the
 URDF (its own urdfdom parse, ``mimic=True``), with the workarounds ``PsmModel`` uses
@@ -98,7 +98,7 @@ def robot_pair(name: str):
     Args:
         name: a key of :data:`ROBOTS`.
     """
-    from psm_model.poe import PoeModel
+    from psm_model.backends.poe import PoeModel
 
     path = robots_directory() / ROBOTS[name]
     poe = PoeModel.from_urdf(path)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from psm_model.lie import log_rotation
-from psm_model.robot_model import JACOBIAN_REFERENCES
+from psm_model.backends import JACOBIAN_REFERENCES
 from psm_model.validation.checks import (
     Check,
     Context,

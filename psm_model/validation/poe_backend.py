@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from psm_model.robot_model import JACOBIAN_REFERENCES
+from psm_model.backends import JACOBIAN_REFERENCES
 from psm_model.validation.checks import (
     VARIANTS,
     Check,
@@ -134,7 +134,8 @@ _row(AGAINST_PINOCCHIO, _robots, "fd", "forward dynamics, 4 robots", "solve with
 
 def official_urdf_vs_pinocchio(ctx: Context) -> float:
     """PoeModel and PsmModel of the official dVRK URDF (continuous mimics): FK of every link, tip J."""
-    from psm_model import PoeModel, PsmModel
+    from psm_model.backends.pinocchio import PsmModel
+    from psm_model.backends.poe import PoeModel
 
     path = ctx.official_urdf
     poe, pin_model = PoeModel.from_urdf(path, prefix="PSM1_"), PsmModel.from_urdf(path, prefix="PSM1_")

@@ -1,7 +1,7 @@
 """The RBE501 report's S and M tables (sections 3.1.2 and 3.1.3), regenerated from a model.
 
 What is computed, all at zero joints in rcm_link (the space frame), from a model of the
-rendered URDF (any :class:`psm_model.robot_model.RobotModel`):
+rendered URDF (any :class:`psm_model.backends.RobotModel`):
 
 - the space screw axis of each joint, angular part first (Lynch & Park): ``S_i = (w_i, v_i)``
   with ``v_i = -w_i x p_i`` (``p_i`` a point on the axis) for a revolute joint and
@@ -63,9 +63,9 @@ def markdown_matrix(matrix: np.ndarray, row_names, column_names) -> str:
 
 def tables(model: str = "full", tool: str = "400006") -> str:
     """All tables as one markdown string, for a variant of the packaged PSM."""
-    from psm_model import load_model
+    from psm_model.backends import load_model
 
-    psm = load_model(model, tool)
+    psm = load_model(model, tool=tool)
     zero = np.zeros(psm.nq)
     screws = space_screws(psm)
     with_tip = np.column_stack([screws, tip_z_screw(psm)])

@@ -98,7 +98,7 @@ def yourdfpy_vs_pinocchio(ctx: Context) -> float:
 
 def _official(ctx: Context) -> dict:
     """The official dVRK URDF's rcm -> tip poses and the joints they were computed at."""
-    from psm_model import PsmModel
+    from psm_model.backends.pinocchio import PsmModel
 
     official = PsmModel.from_urdf(ctx.official_urdf, prefix="PSM1_")
     q = official.random_configuration(ctx.rng("urdf.official"), ctx.samples)

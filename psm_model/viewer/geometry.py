@@ -5,7 +5,7 @@ the mimic model, so placing them with ``pinocchio.updateGeometryPlacements`` mov
 parallelogram bars (mimic joints of pitch) and the jaw with the actuated joints. Primitives
 (boxes, cylinders, spheres with per-link colours) are drawn as such; mesh visuals (the dVRK's
 own meshes, see :mod:`psm_model.description.meshes`) are read with trimesh
-(:mod:`psm_model.viewer.mesh_files`) and drawn as one shape per colour. The two tip frames,
+(:mod:`psm_model.description.mesh_files`) and drawn as one shape per colour. The two tip frames,
 the report's ``tool_tip_link`` and the dVRK controller's ``tool_cp_link``, are marked frames
 (:attr:`ArmGeometry.frames`) placed by the model's FK. Poses are in the model's world frame,
 rcm_link for the PSM, which is also the meshcat world frame.
@@ -25,8 +25,8 @@ import pinocchio as pin
 from psm_model._arrays import as_batch
 from psm_model.constants import CP_FRAME, TIP_FRAME
 from psm_model.errors import DescriptionError, UnknownFrameError
-from psm_model.model import PsmModel
-from psm_model.viewer.mesh_files import MeshPart, load_mesh_file
+from psm_model.backends.pinocchio import PsmModel
+from psm_model.description.mesh_files import MeshPart, load_mesh_file
 
 logger = logging.getLogger(__name__)
 
@@ -163,7 +163,7 @@ def _shape_of(geometry_object, link: str) -> Shape | None:
 
 
 class ArmGeometry:
-    """The visual shapes of a :class:`~psm_model.model.PsmModel` and their poses.
+    """The visual shapes of a :class:`~psm_model.backends.pinocchio.PsmModel` and their poses.
 
     Box, cylinder and sphere visuals are shown as such, mesh visuals as their triangles (one
     shape per colour); other kinds are skipped with a logged warning.

@@ -28,7 +28,7 @@ from psm_model.description.meshes import (
 )
 from psm_model.description.official import load_urdf_text_for_pinocchio
 from psm_model.errors import DescriptionError
-from psm_model.model import PsmModel
+from psm_model.backends.pinocchio import PsmModel
 
 logger = logging.getLogger(__name__)
 

@@ -94,7 +94,7 @@ class _Terminal(io.StringIO):
 def test_progress_updates_a_line_on_a_terminal_and_writes_stage_lines_when_piped():
     terminal, pipe = _Terminal(), io.StringIO()
     for stream in (terminal, pipe):
-        progress = Progress("psm-x", stream=stream)
+        progress = Progress("psm-x", stream=stream, piped_delay=0.0)
         progress.update("1/3 samples")
         progress.update("1/3 samples")  # unchanged: not written again
         progress.update("2/3 samples")
@@ -104,7 +104,7 @@ def test_progress_updates_a_line_on_a_terminal_and_writes_stage_lines_when_piped
         progress.update("done")
         progress.close()
     # piped: one line per stage (numbers aside), never a carriage return or an escape
-    assert pipe.getvalue() == "psm-x: 1/3 samples\npsm-x: stage\npsm-x: done\n"
+    assert pipe.getvalue() == "psm-x: progress: 1/3 samples\npsm-x: progress: stage\npsm-x: progress: done\n"
     assert terminal.getvalue() == ("\rpsm-x: 1/3 samples\033[K\rpsm-x: 2/3 samples\033[K\n"
                                    "\rpsm-x: 3/3 samples\033[K\npsm-x: stage\n\rpsm-x: done\033[K\r\033[K")
     disabled = _Terminal()
@@ -117,10 +117,15 @@ def test_progress_updates_a_line_on_a_terminal_and_writes_stage_lines_when_piped
     progress.update("last", force=True)
     assert throttled.getvalue() == "\rfirst\033[K\rlast\033[K"
     long_stage = io.StringIO()
-    progress = Progress(None, stream=long_stage, piped_interval=0.0)
+    progress = Progress(None, stream=long_stage, piped_interval=0.0, piped_delay=0.0)
     progress.update("fit: 10%")
     progress.update("fit: 20%")  # the same stage, but the interval (0 s) has passed
-    assert long_stage.getvalue() == "fit: 10%\nfit: 20%\n"
+    assert long_stage.getvalue() == "progress: fit: 10%\nprogress: fit: 20%\n"
+    quick = io.StringIO()
+    progress = Progress("psm-x", stream=quick, piped_delay=3600.0)
+    progress.update("reading logs")  # within the first hour: a quick run stays quiet when piped
+    progress.line("done")
+    assert quick.getvalue() == ""
 
 
 def test_bounded_number_types_say_the_range():

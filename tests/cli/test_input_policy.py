@@ -280,7 +280,7 @@ def test_threads_are_bounded_before_any_thread_starts(tmp_path, capsys):
 
 
 def test_library_warnings_carry_the_command_name_on_one_line():
-    record = logging.LogRecord("psm_model.simulate", logging.WARNING, __file__, 1,
+    record = logging.LogRecord("psm_model.simulation", logging.WARNING, __file__, 1,
                                "simulation diverged at t = %g s:\n%s", (1.5, "state\x1b[0m too large"), None)
 
     @report_errors("psm-x")

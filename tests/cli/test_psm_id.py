@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import assert_close
+from helpers import assert_close, messages
 from reduced_reference import ReducedReference
 
 from psm_model.cli.id import main
@@ -62,7 +62,7 @@ def reference_efforts(psm, q, v, a, gravity=(0.0, 0.0, -9.81)):
 def run(capsys, *argv):
     code = main([str(a) for a in argv])
     out, err = capsys.readouterr()
-    return code, out, err
+    return code, out, messages(err)  # piped progress lines aside
 
 
 @pytest.mark.parametrize("model", ["full", "simplified"])
@@ -355,7 +355,7 @@ def test_joints_outside_the_limits_draw_one_warning(full_psm, tmp_path, capsys):
     ("".join(f"{k},0,0,0.1,0,0,0\n" for k in range(11)), "1e-6", "1e+07"),
 ])
 def test_runge_kutta_step_count_is_capped_before_any_work(samples, step, count, tmp_path, capsys):
-    from psm_model.simulate import MAX_STEPS, step_count, step_grid
+    from psm_model.simulation import MAX_STEPS, step_count, step_grid
 
     joints = tmp_path / "long.csv"
     joints.write_text("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw\n" + samples)

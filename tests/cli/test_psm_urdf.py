@@ -45,7 +45,7 @@ def test_every_variant_writes_a_loadable_dh_equal_urdf(model, tool, tmp_path, ca
     captured = capsys.readouterr()
     assert captured.out == ""
     assert str(out) in captured.err
-    assert out.read_text() == render_urdf(model, tool)
+    assert out.read_text() == render_urdf(model, tool=tool)
     _check_loads_with_dh_fk(out, tool, rng)
     assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]  # no temporary file left
 
@@ -62,7 +62,7 @@ def test_stdout_without_output_option(capsys, rng, tmp_path):
 
 def test_defaults_are_full_400006_rbe501(capsys):
     assert main([]) == 0
-    assert capsys.readouterr().out == render_urdf("full", "400006", params="rbe501")
+    assert capsys.readouterr().out == render_urdf("full", tool="400006", params="rbe501")
 
 
 def test_params_by_path(tmp_path, capsys):

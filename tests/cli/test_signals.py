@@ -82,9 +82,9 @@ def test_sigterm_stops_the_installed_script_cleanly(tmp_path):
     seen = []
     for line in process.stderr:
         seen.append(line)
-        if line.startswith("psm-id: simulating"):
+        if line.startswith("psm-id: progress: simulating"):
             break
-    assert seen and seen[-1].startswith("psm-id: simulating"), seen
+    assert seen and seen[-1].startswith("psm-id: progress: simulating"), seen
     process.send_signal(signal.SIGTERM)
     out, err = process.communicate(timeout=120)
     err = "".join(seen) + err

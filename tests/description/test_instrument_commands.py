@@ -86,12 +86,13 @@ def test_mujoco_takes_the_new_structures(part, arm, rng):
     """The MJCF of a snake wrist (its mimic rows as joint equalities) and of the stapler, on
     either arm: MuJoCo's FK of both tip frames and its inverse dynamics equal Pinocchio's
     (1e-12 m, 1e-10 N m)."""
-    from psm_model.mujoco import MujocoModel, available
+    from psm_model.backends.mujoco import MujocoModel
+    from psm_model.backends.registry import mujoco_available as available
 
     if not available():
         pytest.skip("the mujoco package is not installed")
     pin_model = load_model("full", tool=part, arm=arm)
-    mujoco_model = MujocoModel.from_variant("full", part, arm=arm)
+    mujoco_model = MujocoModel.from_variant("full", tool=part, arm=arm)
     q = pin_model.random_configuration(rng, 6)
     v, a = rng.normal(size=q.shape), rng.normal(size=q.shape)
     for frame in ("tool_tip_link", "tool_cp_link"):

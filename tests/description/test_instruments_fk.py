@@ -104,11 +104,11 @@ def test_jacobians_of_both_tip_frames(part, rng):
     """frame_jacobian of tool_cp_link and tool_tip_link (Pinocchio and the PoE backend, which
     reads the snake wrist's mimic joints from the URDF) against central differences of the
     reference chain (step 1e-6: tolerance 1e-8)."""
-    from psm_model.poe import PoeModel
+    from psm_model.backends.poe import PoeModel
 
     entry = tool_file(part)
     psm = _model("full", part, "classic")
-    poe = PoeModel.from_variant("full", part)
+    poe = PoeModel.from_variant("full", tool=part)
     for q in rng.uniform(psm.lower_limits, psm.upper_limits, size=(4, 7)):
         for frame in ("tool_cp_link", "tool_tip_link"):
             expected = _numeric_jacobian(entry, "classic", q, frame)

@@ -38,7 +38,7 @@ from psm_model.description.meshes import (
     locate_meshes,
 )
 from psm_model.errors import DescriptionError
-from psm_model.model import PsmModel
+from psm_model.backends.pinocchio import PsmModel
 
 MESHES = SHARED_REFERENCE / "dvrk_model_meshes"
 #: psm-model link -> the official URDF's link (its prefix PSM1_).
@@ -332,8 +332,8 @@ def test_other_instruments_keep_their_primitives(full_psm, mesh_folder):
 
 
 def test_the_hand_written_backend_reads_the_meshed_urdf_unchanged(full_psm, mesh_folder, tmp_path, rng):
-    from psm_model.poe.model import PoeModel
-    from psm_model.robot_model import load_model
+    from psm_model.backends.poe.model import PoeModel
+    from psm_model.backends import load_model
 
     path = _write(tmp_path / "meshed.urdf", apply_meshes(full_psm.urdf_text, MeshSource(mesh_folder)).text)
     meshed, plain = PoeModel.from_urdf(path), load_model(backend="poe")

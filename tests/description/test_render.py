@@ -49,22 +49,22 @@ def test_cache_location_follows_the_environment(cache_dir, tmp_path, monkeypatch
 
 
 def test_same_inputs_same_file_without_rerendering(empty_cache):
-    first = urdf_path("full", "400006")
+    first = urdf_path("full", tool="400006")
     old = 1_000_000_000  # 2001: any re-render would set a new mtime
     os.utime(first, ns=(old * 10**9, old * 10**9))
-    second = urdf_path("full", "400006")
+    second = urdf_path("full", tool="400006")
     assert second == first
     assert first.stat().st_mtime_ns == old * 10**9, "the cached URDF was written again"
-    assert render_urdf("full", "400006") == first.read_text()
+    assert render_urdf("full", tool="400006") == first.read_text()
     assert _files(empty_cache) == [first.name]
 
 
 def test_every_argument_is_part_of_the_key(empty_cache):
-    paths = {urdf_path(model, tool) for model, tool in VARIANTS}
-    paths.add(urdf_path("full", "400006", prefix="PSM1_"))
-    paths.add(urdf_path("full", 400006))  # the tool as an int is the same variant
-    paths.add(urdf_path("full", "400006", arm="si"))
-    paths.add(urdf_path("full", "420006-geared"))
+    paths = {urdf_path(model, tool=tool) for model, tool in VARIANTS}
+    paths.add(urdf_path("full", tool="400006", prefix="PSM1_"))
+    paths.add(urdf_path("full", tool=400006))  # the tool as an int is the same variant
+    paths.add(urdf_path("full", tool="400006", arm="si"))
+    paths.add(urdf_path("full", tool="420006-geared"))
     assert len(paths) == 7
     assert len(_files(empty_cache)) == 7
 
@@ -135,7 +135,7 @@ def test_invalid_variants_are_refused(empty_cache):
 # --------------------------------------------------------------------------- the documents
 @pytest.mark.parametrize("model, tool", VARIANTS)
 def test_rendered_document(model, tool):
-    text = render_urdf(model, tool)
+    text = render_urdf(model, tool=tool)
     root = ET.fromstring(text)
     assert root.tag == "robot"
     assert not re.search(r"1\.570[78]\b", text), "a rounded pi/2 in the URDF"
@@ -167,7 +167,7 @@ def test_prefix_reaches_every_name():
 
 @pytest.mark.parametrize("model, tool", VARIANTS)
 def test_yourdfpy_loads_every_variant_and_agrees_with_dh(model, tool, rng):
-    robot = yourdfpy.URDF.load(str(urdf_path(model, tool)), load_meshes=False, build_collision_scene_graph=False)
+    robot = yourdfpy.URDF.load(str(urdf_path(model, tool=tool)), load_meshes=False, build_collision_scene_graph=False)
     assert robot.actuated_joint_names == ["yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw", "jaw"]
     assert len(robot.link_map) == len(MOVING_LINKS[model] | MASSLESS_LINKS)
     assert len(robot.joint_map) == len(robot.link_map) - 1
@@ -185,11 +185,11 @@ def test_the_xacro_works_standalone():
     import xacro
 
     source = str(urdf_directory() / "psm.urdf.xacro")
-    assert xacro.process_file(source).toprettyxml(indent="  ") == render_urdf("full", "400006")
+    assert xacro.process_file(source).toprettyxml(indent="  ") == render_urdf("full", tool="400006")
     standalone = xacro.process_file(source, mappings={"model": "simplified", "tool": "420006", "prefix": "PSM2_"})
-    assert standalone.toprettyxml(indent="  ") == render_urdf("simplified", "420006", prefix="PSM2_")
+    assert standalone.toprettyxml(indent="  ") == render_urdf("simplified", tool="420006", prefix="PSM2_")
     si_snake = xacro.process_file(source, mappings={"tool": "400143", "arm": "si"})  # the whole catalogue
-    assert si_snake.toprettyxml(indent="  ") == render_urdf("full", "400143", arm="si")  # an extract
+    assert si_snake.toprettyxml(indent="  ") == render_urdf("full", tool="400143", arm="si")  # an extract
     for mappings, match in (({"model": "half"}, "valid_choices_are_full_simplified"),
                             ({"tool": "1"}, "unknown tool argument '1'; valid choices: 400001, .*, 420327"),
                             ({"arm": "xi"}, "unknown arm argument 'xi'; valid choices: classic, si")):
@@ -206,14 +206,14 @@ def test_editing_the_instrument_catalogue_changes_the_key(empty_cache, tmp_path,
     shutil.copytree(urdf_directory(), folder)
     monkeypatch.setattr(render, "urdf_directory", lambda: folder)
     monkeypatch.setattr(instruments, "urdf_directory", lambda: folder)
-    original = urdf_path("simplified", "400006")
+    original = urdf_path("simplified", tool="400006")
     catalogue = folder / "instruments.yaml"
     catalogue.write_text(catalogue.read_text() + "# a comment\n")
-    commented = urdf_path("simplified", "400006")
+    commented = urdf_path("simplified", tool="400006")
     assert commented != original and commented.read_text() == original.read_text()
     text = catalogue.read_text()
     start = text.index('  "400006":')
     catalogue.write_text(text[:start] + text[start:].replace("d: 0.4162", "d: 0.4163", 1))
-    edited = urdf_path("simplified", "400006")
+    edited = urdf_path("simplified", tool="400006")
     assert edited not in {original, commented}
     assert 'xyz="0.0 0.0 0.4163"' in edited.read_text() and 'xyz="0.0 0.0 0.4163"' not in original.read_text()

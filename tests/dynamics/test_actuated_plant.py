@@ -20,7 +20,7 @@ from psm_model.actuation import ActuationModel, channel_form, dahl_state
 from psm_model.cli import id as id_cli
 from psm_model.cli import ik as ik_cli
 from psm_model.derivatives import JointReference
-from psm_model.simulate import (STIFF_STEP_FACTOR, ActuatedPlant, model_actuation, simulate_tracking, stage_times,
+from psm_model.simulation import (STIFF_STEP_FACTOR, ActuatedPlant, model_actuation, simulate_tracking, stage_times,
                                 step_grid)
 
 AMPLITUDE = np.array([0.5, 0.4, 0.05, 1.0, 0.8, 0.8, 0.5])

@@ -18,7 +18,7 @@ from reduced_reference import ReducedReference
 from psm_model import load_model
 from psm_model.derivatives import JointReference, spline_rates
 from psm_model.errors import InvalidChoiceError
-from psm_model.simulate import integrate, simulate_tracking, stage_times, step_grid
+from psm_model.simulation import integrate, simulate_tracking, stage_times, step_grid
 
 AMPLITUDE = np.array([0.5, 0.4, 0.05, 1.0, 0.8, 0.8, 0.5])
 OMEGA = np.array([1.3, 2.1, 0.7, 3.0, 2.5, 1.9, 1.1])
@@ -206,7 +206,7 @@ def test_open_loop_run_reports_when_it_leaves_the_joint_limits(full_psm):
     """Feedforward alone drifts (the hanging arm is unstable); the report says when a joint
     first leaves its limits, checked here against the simulated states themselves."""
     from psm_model.derivatives import JointReference
-    from psm_model.simulate import simulate_tracking
+    from psm_model.simulation import simulate_tracking
 
     t = np.linspace(0.0, 3.0, 61)
     q = np.tile([0.1, 0.2, 0.12, 0.0, 0.0, 0.0, 0.0], (len(t), 1))  # hold still

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import assert_close
+from helpers import assert_close, messages
 
 from identification.synthetic_arm import make_arm, write_log
 from psm_model import load_model
@@ -100,13 +100,13 @@ def test_bad_logs_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, case,
     path = _bad(tmp_path, f"{case}.csv", mutate)
     out = tmp_path / "set.yaml"
     code = main(["fit", str(path), "-o", str(out), "--report", str(tmp_path / "r.json")])
-    err = capsys.readouterr().err
+    err = messages(capsys.readouterr().err)
     assert code == 2
     assert message in err and str(path) in err
     assert len(err.strip().splitlines()) == 1, err
     assert not out.exists() and not (tmp_path / "r.json").exists()
     code = main(["check", "rbe501", str(path), "--plot", str(tmp_path / "p.png")])
-    err = capsys.readouterr().err
+    err = messages(capsys.readouterr().err)
     assert code == 2 and message in err and not (tmp_path / "p.png").exists()
 
 

@@ -17,9 +17,9 @@ from poe.support import ROBOTS, robots_directory
 from psm_model import PsmModel
 from psm_model.ik import IKStatus, IterativeOptions, solve_iterative, solve_path
 from psm_model.ik.iterative import frame_kinematics, is_psm_arm, solved_joints
-from psm_model.poe import PoeModel
+from psm_model.backends.poe import PoeModel
 from psm_model.lie import pose_residuals
-from psm_model.robot_model import load_model
+from psm_model.backends import load_model
 
 #: FK(IK(x)) must equal x to this [m, rad] (the solver's tolerance is 1e-11).
 RESIDUAL = 1e-9

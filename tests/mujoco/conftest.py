@@ -36,7 +36,7 @@ def mujoco():
 @pytest.fixture(scope="session")
 def mujoco_models(mujoco):
     """``mujoco_models(model, tool, prefix)`` -> a session-cached MujocoModel (do not mutate)."""
-    from psm_model.mujoco.model import MujocoModel
+    from psm_model.backends.mujoco import MujocoModel
 
     cache = {}
 

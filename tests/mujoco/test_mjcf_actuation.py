@@ -13,7 +13,7 @@ from helpers import assert_close
 
 from psm_model import render_urdf
 from psm_model.description import load_parameter_set
-from psm_model.mujoco.mjcf import expressed_actuation, joint_actuation, mjcf_text, urdf_to_mjcf
+from psm_model.mjcf import expressed_actuation, joint_actuation, mjcf_text, urdf_to_mjcf
 
 JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw", "jaw")
 
@@ -47,7 +47,7 @@ def test_joint_attributes_are_the_joint_side_terms(mujoco, wpi, variant):
 
 
 def test_armature_shows_in_the_joint_space_inertia(mujoco, wpi, rng):
-    from psm_model.mujoco import MujocoModel
+    from psm_model.backends.mujoco import MujocoModel
 
     urdf = render_urdf("full", params="wpi2018")
     actuated = MujocoModel(mjcf_text("full", params="wpi2018"), source="wpi2018")
@@ -100,12 +100,12 @@ def test_a_set_without_actuation_exports_zeros(mujoco):
 
 
 def test_mujoco_plant_with_the_set_tracks_under_computed_torque(mujoco):
-    # The feedforward adds what the MJCF expresses (psm_model.mujoco.plant): the controller
+    # The feedforward adds what the MJCF expresses (psm_model.simulation.mujoco_plant): the controller
     # believes the arm MuJoCo simulates, so computed torque holds it within the friction
     # constraint's play (hard friction loss against the model's tanh).
     from psm_model import load_model
     from psm_model.derivatives import JointReference
-    from psm_model.simulate import simulate_tracking
+    from psm_model.simulation import simulate_tracking
 
     psm = load_model("simplified", params="wpi2018")
     t = np.linspace(0.0, 1.0, 101)

@@ -22,7 +22,7 @@ from scipy.spatial import cKDTree
 from psm_model.cli.mjcf import main as psm_mjcf
 from psm_model.description.meshes import JAW_HALVES, LFS_POINTER_HEADER, LINK_MESHES, MeshSource, all_meshes
 from psm_model.errors import DescriptionError
-from psm_model.mujoco.mjcf import mjcf_text, urdf_to_mjcf
+from psm_model.mjcf import mjcf_text, urdf_to_mjcf
 
 MESHES = SHARED_REFERENCE / "dvrk_model_meshes"
 #: MuJoCo keeps mesh vertices as float32 and re-centres them: 1e-6 m is float32 at 1 m.
@@ -69,7 +69,7 @@ def mesh_file(meshes, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def mesh_arm(mesh_file, mujoco):
-    from psm_model.mujoco.model import MujocoModel
+    from psm_model.backends.mujoco import MujocoModel
 
     return MujocoModel.from_xml(mesh_file)
 

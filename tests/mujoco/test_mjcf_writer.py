@@ -13,7 +13,7 @@ import pytest
 
 from psm_model import render_urdf
 from psm_model.errors import DescriptionError, InvalidValueError
-from psm_model.mujoco.mjcf import (
+from psm_model.mjcf import (
     EQUALITY_SOLIMP,
     mjcf_text,
     rpy_to_quaternion,
@@ -258,7 +258,7 @@ def test_stl_and_obj_meshes_become_assets_with_their_scale_and_other_formats_are
                '<visual><geometry><mesh filename="package://dvrk_model/meshes/part.obj"/></geometry></visual>'
                '<visual><geometry><mesh filename="meshes/part.dae"/></geometry></visual>')
     urdf = urdf.replace(anchor, anchor + visuals)
-    with caplog.at_level(logging.INFO, logger="psm_model.mujoco.mjcf"):
+    with caplog.at_level(logging.INFO, logger="psm_model.mjcf"):
         text = urdf_to_mjcf(urdf, base_directory=tmp_path, package_directories={"dvrk_model": tmp_path})
     skipped = [r.getMessage() for r in caplog.records if "skipped" in r.getMessage()]
     assert len(skipped) == 1 and "part.dae" in skipped[0]
@@ -275,7 +275,7 @@ def test_stl_and_obj_meshes_become_assets_with_their_scale_and_other_formats_are
     # the mass and inertia are the inertial's, not the meshes' (inertiafromgeom is off)
     assert m.body_mass[yaw] == 5.0
     # without base_directory a relative mesh path stays relative: the file loads from beside it
-    from psm_model.mujoco.model import MujocoModel
+    from psm_model.backends.mujoco import MujocoModel
 
     relative = urdf_to_mjcf(urdf.replace('<visual><geometry><mesh filename="package://dvrk_model/meshes/part.obj"/>'
                                          '</geometry></visual>', ""))
@@ -287,7 +287,7 @@ def test_stl_and_obj_meshes_become_assets_with_their_scale_and_other_formats_are
 
 def test_the_writer_needs_no_mujoco():
     code = ("import sys; sys.modules['mujoco'] = None\n"
-            "from psm_model.mujoco import mjcf_text\n"
+            "from psm_model.mjcf import mjcf_text\n"
             "text = mjcf_text('full')\n"
             "assert text.count('_mimics_pitch') == 4 and sys.modules['mujoco'] is None\n"
             "print(len(text))\n")

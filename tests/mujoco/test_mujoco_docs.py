@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from psm_model.mujoco.mjcf import EQUALITY_SOLIMP, mjcf_text
+from psm_model.mjcf import EQUALITY_SOLIMP, mjcf_text
 
 PAGE = Path(__file__).resolve().parents[2] / "docs" / "mujoco.md"
 

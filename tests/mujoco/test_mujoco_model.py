@@ -12,7 +12,7 @@ from helpers import assert_close
 
 from psm_model import load_model
 from psm_model.errors import DimensionError, UnknownFrameError, UnknownJointError
-from psm_model.robot_model import RobotModel
+from psm_model.backends import RobotModel
 
 VARIANTS = [("full", "400006", ""), ("full", "420006", ""), ("simplified", "400006", ""),
             ("simplified", "420006", ""), ("full", "400006", "PSM2_"), ("simplified", "420006", "PSM3_")]
@@ -120,7 +120,7 @@ def test_the_name_based_joint_map_equals_pinocchios(model, prefix, mujoco_models
 
 
 def test_joint_order_is_by_name_not_by_index(mujoco_models, rng):
-    from psm_model.mujoco.model import MujocoModel
+    from psm_model.backends.mujoco import MujocoModel
 
     base = mujoco_models("full")
     order = ("jaw", "yaw", "roll", "insertion", "pitch", "wrist_yaw", "wrist_pitch")
@@ -135,7 +135,7 @@ def test_joint_order_is_by_name_not_by_index(mujoco_models, rng):
 
 
 def test_gravity_is_settable_and_reaches_the_plant_model(mujoco, rng):
-    from psm_model.mujoco.model import MujocoModel
+    from psm_model.backends.mujoco import MujocoModel
 
     mj = MujocoModel.from_variant("simplified", gravity=(0.0, 0.0, -9.81))
     psm = load_model("simplified", gravity=(1.0, 2.0, 3.0))
@@ -158,14 +158,14 @@ def test_bad_arguments(mujoco_models):
 
 
 def test_mujoco_warnings_go_to_logging_not_to_a_file_in_the_working_folder(mujoco, tmp_path, monkeypatch, caplog):
-    import psm_model.mujoco.model  # noqa: F401 (installs the warning hook)
+    import psm_model.backends.mujoco  # noqa: F401 (installs the warning hook)
 
     monkeypatch.chdir(tmp_path)
     model = mujoco.MjModel.from_xml_string(
         '<mujoco><worldbody><body><freejoint/><geom size="0.1"/></body></worldbody></mujoco>')
     data = mujoco.MjData(model)
     data.qvel[:] = 1e300  # MuJoCo warns "Nan, Inf or huge value in QVEL" and resets
-    with caplog.at_level("WARNING", logger="psm_model.mujoco.model"):
+    with caplog.at_level("WARNING", logger="psm_model.backends.mujoco"):
         mujoco.mj_step(model, data)
     assert any("QVEL" in record.getMessage() for record in caplog.records), caplog.text
     assert list(tmp_path.iterdir()) == [], "MuJoCo wrote a log file into the working folder"

@@ -20,7 +20,7 @@ from psm_model import load_model
 from psm_model.derivatives import JointReference, spline_rates
 from psm_model.errors import InvalidChoiceError
 from psm_model.io import read_joint_trajectory
-from psm_model.simulate import simulate_tracking
+from psm_model.simulation import simulate_tracking
 
 
 @pytest.fixture(scope="module")
@@ -106,8 +106,8 @@ def test_under_gravity_the_plants_differ_by_the_soft_loops_sag(crown, mujoco):
     """The full model under gravity: the loop sags under the bars' weight by a closure error that
     falls 4x when the constraint's time constant (2 steps) halves, and the open-loop difference
     from the RK4 plant (the unstable arm magnifies the sag) falls with it, not with the step."""
-    from psm_model.mujoco.model import MujocoModel
-    from psm_model.mujoco.plant import simulate_tracking as simulate_on_mujoco
+    from psm_model.backends.mujoco import MujocoModel
+    from psm_model.simulation.mujoco_plant import simulate_tracking as simulate_on_mujoco
 
     psm = load_model("full")
     reference = _reference(psm, crown, samples=5)
@@ -124,7 +124,7 @@ def test_under_gravity_the_plants_differ_by_the_soft_loops_sag(crown, mujoco):
 
 
 def test_a_mujoco_model_controls_its_own_plant(crown, mujoco_models, mujoco):
-    from psm_model.mujoco.plant import plant_for
+    from psm_model.simulation.mujoco_plant import plant_for
 
     mj = mujoco_models("full")
     assert plant_for(mj) is mj
@@ -135,8 +135,8 @@ def test_a_mujoco_model_controls_its_own_plant(crown, mujoco_models, mujoco):
 
 
 def test_the_plant_of_the_hand_written_model_maps_joints_by_name(full_psm, mujoco):
-    from psm_model.mujoco.plant import plant_for
-    from psm_model.poe import PoeModel
+    from psm_model.simulation.mujoco_plant import plant_for
+    from psm_model.backends.poe import PoeModel
 
     poe = PoeModel.from_variant("full")
     plant = plant_for(poe)
@@ -226,7 +226,7 @@ def test_asking_for_mujoco_without_it_is_one_line(crown, tmp_path):
                "from psm_model import load_model\n"
                "from psm_model.derivatives import JointReference\n"
                "from psm_model.errors import InvalidValueError\n"
-               "from psm_model.simulate import simulate_tracking\n"
+               "from psm_model.simulation import simulate_tracking\n"
                "psm = load_model('simplified')\n"
                "reference = JointReference([0.0, 0.1], np.zeros((2, 7)), np.zeros((2, 7)), np.zeros((2, 7)))\n"
                "try:\n"

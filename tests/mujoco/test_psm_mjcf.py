@@ -9,7 +9,7 @@ import pytest
 
 from psm_model.cli.mjcf import main
 from psm_model.description import urdf_directory
-from psm_model.mujoco.mjcf import mjcf_text
+from psm_model.mjcf import mjcf_text
 
 
 def _one_error_line(err: str) -> str:

@@ -1,4 +1,4 @@
-"""Shared pieces of the psm_model.poe tests: Pinocchio references, robots, tolerances.
+"""Shared pieces of the psm_model.backends.poe tests: Pinocchio references, robots, tolerances.
 
 The example-robot-data robots in Pinocchio are a public independent reference
 (:mod:`psm_model.validation.example_robots`), re-exported here for the tests.
@@ -16,7 +16,7 @@ from functools import lru_cache
 import numpy as np
 
 from helpers import assert_close
-from psm_model.poe import PoeModel
+from psm_model.backends.poe import PoeModel
 from psm_model.validation.example_robots import ROBOTS, PinocchioRobot, robot_pair, robots_directory  # noqa: F401
 
 #: Relative tolerance of every comparison with Pinocchio (scaled by the reference's magnitude).
@@ -36,7 +36,7 @@ def assert_scaled(actual, expected, what: str, tolerance: float = PINOCCHIO_TOLE
 @lru_cache(maxsize=None)
 def poe_psm(model: str, tool: str) -> PoeModel:
     """A cached PoeModel of a PSM variant (do not mutate)."""
-    return PoeModel.from_variant(model=model, tool=tool)
+    return PoeModel.from_variant(model, tool=tool)
 
 
 def random_state(model, rng: np.random.Generator, count: int):

@@ -1,4 +1,4 @@
-"""The mimic coupling by indexing (psm_model.poe.coupling) and the batched screw exponentials.
+"""The mimic coupling by indexing (psm_model.backends.poe.coupling) and the batched screw exponentials.
 
 References: the coupling against ``G q + b``, ``G v`` and ``G^T tau`` as matrix products,
 with G taken from Pinocchio (``PsmModel.mimic_map``, built from Pinocchio's mimic joints) and
@@ -21,7 +21,7 @@ import pytest
 from helpers import assert_close
 from poe.support import poe_psm
 from psm_model import lie
-from psm_model.poe.coupling import IndexCoupling
+from psm_model.backends.poe.coupling import IndexCoupling
 
 
 def test_psm_coupling_equals_pinocchios_mimic_map(full_psm, rng):

@@ -15,7 +15,7 @@ import pytest
 from helpers import assert_close
 from poe.support import PSM_VARIANTS, ROBOTS, assert_scaled, poe_psm, random_state, robot_pair
 from psm_model import PsmModel
-from psm_model.poe import PoeModel
+from psm_model.backends.poe import PoeModel
 
 SAMPLES = 6
 

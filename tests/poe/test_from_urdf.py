@@ -13,8 +13,8 @@ from helpers import assert_close
 from poe.support import assert_scaled, poe_psm
 from psm_model import DescriptionError, PsmModel
 from psm_model.constants import PSM_JOINTS
-from psm_model.poe import PoeModel
-from psm_model.poe.from_urdf import build_tree, load_urdf
+from psm_model.backends.poe import PoeModel
+from psm_model.backends.poe.from_urdf import build_tree, load_urdf
 
 
 

@@ -15,7 +15,7 @@ import pytest
 from helpers import assert_close
 from poe.support import PSM_VARIANTS, ROBOTS, assert_scaled, poe_psm, robot_pair
 from psm_model import lie
-from psm_model.poe import kinematics
+from psm_model.backends.poe import kinematics
 
 FD_STEP = 1e-6
 FD_TOLERANCE = 1e-8

@@ -8,7 +8,7 @@ import pytest
 from helpers import assert_close
 from poe.support import poe_psm
 from psm_model import DimensionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError
-from psm_model.poe import PoeModel
+from psm_model.backends.poe import PoeModel
 
 
 def test_shapes_of_single_and_batched_calls(rng):

@@ -14,7 +14,7 @@ import pytest
 
 from helpers import assert_close
 from poe.support import poe_psm, random_state
-from psm_model.poe import dynamics, report_models
+from psm_model.backends.poe import dynamics, report_models
 from psm_model.lie import exp_screw, inverse_transform, transform_inertia
 
 LINKS = ("yaw_link", "pitch_link", "insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link", "jaw_link")

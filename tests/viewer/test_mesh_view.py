@@ -22,9 +22,9 @@ from helpers import assert_close
 from psm_model.cli.view import main as psm_view
 from psm_model.description.meshes import JAW_HALVES, LINK_MESHES, MeshSource
 from psm_model.io import read_joint_trajectory
-from psm_model.model import PsmModel
+from psm_model.backends.pinocchio import PsmModel
 from psm_model.viewer import ArmGeometry, prepare_replay, write_replay_html
-from psm_model.viewer.mesh_files import MAX_FACES, cluster_vertices, load_mesh_file
+from psm_model.description.mesh_files import MAX_FACES, cluster_vertices, load_mesh_file
 from psm_model.viewer.models import csv_columns, load_other_urdf, with_dvrk_meshes
 from psm_model.viewer.scene import ARM_PATH
 

@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 
 from psm_model.constants import CP_FRAME, TIP_FRAME
 from psm_model.io import read_joint_trajectory
-from psm_model.model import PsmModel
+from psm_model.backends.pinocchio import PsmModel
 from psm_model.viewer import (ArmGeometry, RecordingWindow, html_document, prepare_replay, set_arm_pose,
                               write_replay_html)
 from psm_model.viewer.geometry import MARKED_FRAMES

@@ -26,7 +26,7 @@ Twists and Jacobian rows are **angular first**. Pinocchio's frame Jacobians are 
 - Pinocchio ``LOCAL_WORLD_ALIGNED`` = ``[J_a; J_w]`` (origin velocity and angular velocity in
   world axes).
 
-:func:`body_poses` evaluates the poses of every body of a :class:`~psm_model.poe.tree.RigidBodyTree`
+:func:`body_poses` evaluates the poses of every body of a :class:`~psm_model.backends.poe.tree.RigidBodyTree`
 by the recursion ``T_i = T_parent(i) M_{p,i} exp([A_i] q_i)``, the form the dynamics uses.
 """
 
@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from psm_model.lie import adjoint, cross, exp_screws, inverse_transform, skew
-from psm_model.poe.tree import RigidBodyTree
+from psm_model.backends.poe.tree import RigidBodyTree
 
 
 def _batch(q, n: int) -> tuple[np.ndarray, bool]:

@@ -1,7 +1,7 @@
 """What a robot model is in psm-model: the one interface every backend implements.
 
 :class:`RobotModel` is a :class:`typing.Protocol`. The Pinocchio-backed
-:class:`psm_model.model.PsmModel` and the hand-written :class:`psm_model.poe.PoeModel`
+:class:`psm_model.backends.pinocchio.PsmModel` and the hand-written :class:`psm_model.backends.poe.PoeModel`
 implement it exactly, and so does any further backend; inverse dynamics, simulation, IK and
 the command-line tools take a ``RobotModel`` and nothing else (see docs/architecture.md).
 
@@ -29,8 +29,10 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
-from psm_model.errors import InvalidChoiceError
+from psm_model.constants import TIP_FRAME
+from psm_model._arrays import as_batch
+from psm_model.errors import UnknownJointError
+from psm_model.description.variant import Variant
 from psm_model.mimic import MimicMap
 
 #: The frame-Jacobian reference names (Pinocchio's ``ReferenceFrame``).
@@ -129,33 +131,87 @@ class RobotModel(Protocol):
         """``1/2 v^T M(q) v``, [J]: a float or (N,)."""
 
 
-#: The backends :func:`load_model` builds: Pinocchio (with its mimic workarounds) and the
-#: hand-written product-of-exponentials / Newton-Euler module.
-BACKENDS = ("pinocchio", "poe")
+class RobotModelBase:
+    """The bookkeeping every backend shares, written once (as pink's ``Task`` holds its own).
 
-
-def load_model(model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
-               gravity=DEFAULT_GRAVITY, backend: str = "pinocchio", arm: str = "classic") -> RobotModel:
-    """Load the packaged PSM as a :class:`RobotModel` of the chosen backend.
-
-    Args:
-        model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
-        tool: a catalogued instrument part (``psm_model.TOOLS``, e.g. ``"400006"``).
-        params: inertial parameter set, by name or YAML path (default ``rbe501``).
-        prefix: link and joint name prefix.
-        gravity: gravity vector in rcm_link, [m/s^2].
-        backend: one of :data:`BACKENDS`.
-        arm: ``"classic"`` (default) or ``"si"`` (the PSM Si).
-
-    Raises:
-        InvalidChoiceError: an unknown backend (or model, tool, arm, parameter set).
+    A backend subclasses this and fills in what is its own: :attr:`mimic_map`, the limits,
+    the settable :attr:`gravity` and the algorithms (``rnea`` and the rest of
+    :class:`RobotModel`). From those this class gives the sizes and names, the prefix-tolerant
+    joint lookup, the limit test, uniform random configurations and the gravity and
+    nonlinear-effect terms as RNEA calls (a backend may override them with faster kernels).
     """
-    if backend == "pinocchio":
-        from psm_model.model import PsmModel
 
-        return PsmModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity, arm=arm)
-    if backend == "poe":
-        from psm_model.poe.model import PoeModel
+    backend: str
+    prefix: str = ""
+    #: The packaged PSM's identity, or None for a model loaded from a foreign URDF or MJCF.
+    variant: Variant | None = None
 
-        return PoeModel.from_variant(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity, arm=arm)
-    raise InvalidChoiceError("backend", backend, BACKENDS)
+    @property
+    def mimic_map(self) -> MimicMap:  # pragma: no cover - every backend defines it
+        """G and b of ``q_full = G q + b``."""
+        raise NotImplementedError
+
+    @property
+    def lower_limits(self) -> np.ndarray:  # pragma: no cover - every backend defines it
+        """Lower joint limits (nq,), [rad] / [m]."""
+        raise NotImplementedError
+
+    @property
+    def upper_limits(self) -> np.ndarray:  # pragma: no cover - every backend defines it
+        """Upper joint limits (nq,), [rad] / [m]."""
+        raise NotImplementedError
+
+    @property
+    def nq(self) -> int:
+        """Number of actuated joint positions."""
+        return len(self.mimic_map.joint_names)
+
+    @property
+    def nv(self) -> int:
+        """Number of actuated joint velocities (= nq: every joint is one revolute or prismatic axis)."""
+        return self.nq
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Actuated joint names in configuration order."""
+        return self.mimic_map.joint_names
+
+    def resolve_name(self, name, names, error):
+        """``name`` or ``prefix + name`` if it is in ``names``; ``error(name, names)`` raised otherwise."""
+        if isinstance(name, str):
+            for candidate in (name, self.prefix + name):
+                if candidate in names:
+                    return candidate
+        raise error(name, names)
+
+    def joint_index(self, name: str) -> int:
+        """The index of an actuated joint in q (with or without the prefix).
+
+        Raises:
+            UnknownJointError: no such actuated joint; the message lists them.
+        """
+        return self.joint_names.index(self.resolve_name(name, self.joint_names, UnknownJointError))
+
+    def within_limits(self, q, tolerance: float = 0.0) -> bool | np.ndarray:
+        """Whether each configuration is inside the limits widened by ``tolerance``: a bool or (N,) bools."""
+        batch, single = as_batch(q, self.nq, "q")
+        lower, upper = self.lower_limits, self.upper_limits
+        inside = np.all((batch >= lower - tolerance) & (batch <= upper + tolerance), axis=1)
+        return bool(inside[0]) if single else inside
+
+    def random_configuration(self, rng: np.random.Generator, size: int | None = None) -> np.ndarray:
+        """Uniform samples within the joint limits: (nq,) or (size, nq)."""
+        shape = (self.nq,) if size is None else (size, self.nq)
+        return rng.uniform(self.lower_limits, self.upper_limits, size=shape)
+
+    def rnea(self, q, v, a) -> np.ndarray:  # pragma: no cover - every backend defines it
+        raise NotImplementedError
+
+    def gravity_torque(self, q) -> np.ndarray:
+        """Generalized gravity ``g(q) = rnea(q, 0, 0)``: (nv,) or (N, nv)."""
+        zeros = np.zeros_like(np.asarray(q, dtype=float))
+        return self.rnea(q, zeros, zeros)
+
+    def nonlinear_effects(self, q, v) -> np.ndarray:
+        """``h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0)``: (nv,) or (N, nv)."""
+        return self.rnea(q, v, np.zeros_like(np.asarray(v, dtype=float)))

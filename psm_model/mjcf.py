@@ -53,6 +53,7 @@ import numpy as np
 from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
 from psm_model.description.meshes import MeshSource
 from psm_model.description.urdf_xml import parse_urdf
+from psm_model.description.variant import Variant, as_variant
 from psm_model.errors import DescriptionError, InvalidValueError
 
 logger = logging.getLogger(__name__)
@@ -332,7 +333,7 @@ class _Writer:
         """Inline ``<mesh vertex=.. face=..>`` assets of a mesh file, one per colour; returns
         ``(asset name, rgba text)`` per part. The file is read by the viewer's loader (trimesh,
         every node placed, scale applied, so the vertices are in metres in the visual frame)."""
-        from psm_model.viewer.mesh_files import load_mesh_file
+        from psm_model.description.mesh_files import load_mesh_file
 
         key = (str(path), scale)
         if key not in self.inline:
@@ -443,7 +444,7 @@ def urdf_to_mjcf(
         package_directories: ``package://NAME/...`` mesh references -> the folder of NAME.
         tip_frame: the link (name without prefix, or with it) that gets the ``tool_tip`` site.
         inline_meshes: read every mesh visual (any format trimesh reads, COLLADA included) with
-            :func:`psm_model.viewer.mesh_files.load_mesh_file` and embed it as inline ``<mesh
+            :func:`psm_model.description.mesh_files.load_mesh_file` and embed it as inline ``<mesh
             vertex=.. face=..>`` assets, one per colour with the file's colour as the geom's
             ``rgba``, so the MJCF is one self-contained file (else OBJ and STL meshes are
             referenced by file and other formats skipped).
@@ -653,26 +654,21 @@ def _depth_first(root: str, children: Mapping[str, list[_Joint]]) -> list[_Joint
 
 
 def mjcf_text(
-    model: str = "full",
-    tool: str | int = "400006",
-    params: str | os.PathLike | None = None,
-    prefix: str = "",
-    gravity=DEFAULT_GRAVITY,
+    variant: Variant | str | None = None,
+    *,
     timestep: float = DEFAULT_TIMESTEP,
-    arm: str = "classic",
     meshes: MeshSource | str | os.PathLike | None = None,
+    **options,
 ) -> str:
     """The MJCF of a packaged PSM variant (rendered through the URDF cache).
 
     Args:
-        model: ``"full"`` (parallelogram as joint equalities) or ``"simplified"``.
-        tool: a catalogued instrument part (``psm_model.TOOLS``, e.g. ``"400006"``).
-        params: inertial parameter set, by name or YAML path (default ``rbe501``); its joint
-            actuation (armature, damping, friction loss), when it has one, goes on the joints.
-        prefix: link and joint name prefix.
-        gravity: gravity in rcm_link, [m/s^2].
+        variant: a :class:`~psm_model.description.variant.Variant`, or a model name with the
+            variant's other fields as keywords (``tool``, ``params``, ``prefix``, ``arm``,
+            ``gravity``; as for :func:`~psm_model.description.variant.as_variant`). The
+            parameter set's joint actuation (armature, damping, friction loss), when it has one,
+            goes on the joints; the gravity into ``<option>``.
         timestep: the simulation step written into ``<option>``, [s].
-        arm: ``"classic"`` (default) or ``"si"``.
         meshes: the dVRK's own meshes as visuals (see :func:`mesh_visuals`): a
             :class:`~psm_model.description.meshes.MeshSource` or a meshes folder; None
             (default) keeps the URDF's primitives.
@@ -683,16 +679,18 @@ def mjcf_text(
             meshes folder that is not one (or a mesh file that cannot be read).
         InvalidValueError: ``meshes`` asks for ``package://`` URIs.
     """
-    from psm_model.description import load_parameter_set, urdf_path
+    from psm_model.description.render import variant_urdf
 
-    path = urdf_path(model, tool, prefix, params, arm)
-    parameter_set = load_parameter_set(params)
+    chosen = as_variant(variant, **options)
+    _, text = variant_urdf(chosen)
+    parameter_set = chosen.resolved_parameter_set()
+    prefix, gravity = chosen.prefix, chosen.gravity
     actuation, notes = ({}, []) if parameter_set.actuation is None else joint_actuation(parameter_set.actuation, prefix)
-    source = f"psm {model} {tool}"
+    source = f"psm {chosen.model} {chosen.tool}"
     if meshes is None:
-        return urdf_to_mjcf(path.read_text(), source=source, gravity=gravity, timestep=timestep,
+        return urdf_to_mjcf(text, source=source, gravity=gravity, timestep=timestep,
                             actuation=actuation, actuation_notes=notes)
-    urdf, visual_only = mesh_visuals(path.read_text(), meshes, prefix=prefix, tool=tool, arm=arm, document=source)
+    urdf, visual_only = mesh_visuals(text, meshes, prefix=prefix, tool=chosen.tool, arm=chosen.arm, document=source)
     return urdf_to_mjcf(urdf, source=source, gravity=gravity, timestep=timestep, actuation=actuation,
                         actuation_notes=notes, inline_meshes=True, visual_only_links=visual_only)
 

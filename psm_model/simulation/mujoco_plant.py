@@ -6,7 +6,7 @@ has them), stepped by ``mj_step`` with the MJCF's integrator (``implicitfast``).
 uses the psm-model RobotModel it is given (Pinocchio, PoE or MuJoCo's reduced model): its
 ``rnea`` for the feedforward efforts and its ``mass_matrix`` for the computed-torque correction.
 
-Time grid and efforts: the step points are those of :func:`psm_model.simulate.step_grid` (each
+Time grid and efforts: the step points are those of :func:`psm_model.simulation.step_grid` (each
 sample interval split into equal steps no longer than ``max_step``; MuJoCo's timestep is set to
 each step's length). The effort is computed at the start t_k of each step and **held** over the
 step (zero-order hold, as MuJoCo applies ``ctrl``):
@@ -33,7 +33,8 @@ import numpy as np
 
 from psm_model.constants import TIP_FRAME
 from psm_model.errors import DescriptionError, DimensionError, InvalidChoiceError
-from psm_model.mujoco.model import MujocoModel
+from psm_model.backends.mujoco import MujocoModel
+from psm_model.simulation import common as sim
 
 logger = logging.getLogger(__name__)
 
@@ -58,8 +59,7 @@ def plant_for(model) -> MujocoModel:
     gravity = np.asarray(model.gravity, dtype=float)
     prefix = getattr(model, "prefix", "")
     if variant is not None:
-        plant = MujocoModel.from_variant(variant.model, tool=variant.tool, params=variant.params, prefix=prefix,
-                                         gravity=gravity)
+        plant = MujocoModel.from_variant(variant.with_gravity(gravity))
     else:
         text = getattr(model, "urdf_text", None)
         source = str(getattr(model, "source", "<model>"))
@@ -225,27 +225,25 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
         model: the RobotModel the plant is built from (:func:`plant_for`); its ``mass_matrix``
             scales the computed-torque correction and its FK gives the reference tip.
         reference: a :class:`psm_model.derivatives.JointReference` over the model's joints.
-        max_step: the largest step [s] (default :data:`psm_model.simulate.DEFAULT_MAX_STEP`).
+        max_step: the largest step [s] (default :data:`psm_model.simulation.DEFAULT_MAX_STEP`).
         kp, kd: computed-torque gains [1/s^2], [1/s], one or nq values (defaults as in
-            :mod:`psm_model.simulate`).
-        controllers: which of :data:`psm_model.simulate.CONTROLLERS` to run (default both).
+            :mod:`psm_model.simulation`).
+        controllers: which of :data:`psm_model.simulation.CONTROLLERS` to run (default both).
         progress: called now and then as ``progress(controller, fraction)``, or None.
         controller_model: the RobotModel whose ``rnea(q_r, v_r, a_r)`` gives the feedforward
             efforts (default ``model``).
         plant: the MuJoCo plant (default :func:`plant_for` ``(model)``).
         controller_actuation: a :class:`psm_model.actuation.ActuationModel`, or None. The
             feedforward adds the part of it the MJCF expresses
-            (:func:`psm_model.mujoco.mjcf.expressed_actuation`: joint-side armature, viscous,
+            (:func:`psm_model.mjcf.expressed_actuation`: joint-side armature, viscous,
             Coulomb as tanh, spring), and the computed-torque correction is scaled by
             ``M(q) + diag(armature)``, so the controller believes the arm MuJoCo simulates (the
             plant has no offsets, Dahl terms, counterbalance or motor-side wrist terms, and a hard
             friction loss in place of the tanh: docs/mujoco.md).
     Returns:
-        controller name -> :class:`psm_model.simulate.SimulationResult` with ``engine="mujoco"``,
+        controller name -> :class:`psm_model.simulation.SimulationResult` with ``engine="mujoco"``,
         the closure error per step point and each joint's largest excursion past its limits.
     """
-    from psm_model import simulate as sim
-
     max_step = sim.DEFAULT_MAX_STEP if max_step is None else max_step
     kp = sim.validate_gains(sim.DEFAULT_KP if kp is None else kp, "kp", model.nq)
     kd = sim.validate_gains(sim.DEFAULT_KD if kd is None else kd, "kd", model.nq)
@@ -261,7 +259,7 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
     effort = np.asarray(controller_model.rnea(q_ref, v_ref, a_ref), dtype=float).reshape(len(times), model.nq)
     rotor_inertia = None
     if controller_actuation is not None:
-        from psm_model.mujoco.mjcf import expressed_actuation
+        from psm_model.mjcf import expressed_actuation
 
         expressed = expressed_actuation(controller_actuation)
         effort = effort + expressed.model_effort(controller_model, q_ref, v_ref, a_ref, times)

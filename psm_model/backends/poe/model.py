@@ -1,8 +1,8 @@
 """The hand-written model (the ``poe`` backend): a URDF's tree, its mimic coupling, gravity.
 
 :class:`PoeModel` offers the same quantities as the Pinocchio-backed
-:class:`psm_model.model.PsmModel`, computed by :mod:`psm_model.poe.kinematics` and
-:mod:`psm_model.poe.dynamics` on the tree that :mod:`psm_model.poe.from_urdf` builds with
+:class:`psm_model.backends.pinocchio.PsmModel`, computed by :mod:`psm_model.backends.poe.kinematics` and
+:mod:`psm_model.backends.poe.dynamics` on the tree that :mod:`psm_model.backends.poe.from_urdf` builds with
 yourdfpy. Every method takes one sample ((nq,) arrays) or a batch ((N, nq) arrays, sample
 index first) and returns one result or N results; there is no Python loop over samples.
 
@@ -19,7 +19,7 @@ and :meth:`PoeModel.frame_jacobian` returns them in Pinocchio's layout directly.
 
 Mimic coupling (the PSM's parallelogram): ``q_full = G q + b``, ``v_full = G v``,
 ``a_full = G a``, ``tau = G^T tau_full``, ``M = G^T M_full G``, ``J = J_full G``. The
-configurations, rates and efforts go through :class:`psm_model.poe.coupling.IndexCoupling`
+configurations, rates and efforts go through :class:`psm_model.backends.poe.coupling.IndexCoupling`
 (indexing, no BLAS: a batch's (N, nq) x (nq, nb) products would start OpenBLAS threads).
 """
 
@@ -34,15 +34,17 @@ import numpy as np
 
 from psm_model._arrays import as_batches, as_vector, finite_result
 from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
-from psm_model.errors import InvalidChoiceError, UnknownFrameError, UnknownJointError
+from psm_model.errors import InvalidChoiceError, UnknownFrameError
 from psm_model.mimic import MimicMap
-from psm_model.poe import dynamics, kinematics
-from psm_model.poe.coupling import IndexCoupling
-from psm_model.poe.from_urdf import UrdfTree, build_tree, load_urdf
+from psm_model.backends.poe import dynamics, kinematics
+from psm_model.backends.poe.coupling import IndexCoupling
+from psm_model.backends.poe.from_urdf import UrdfTree, build_tree, load_urdf
 from psm_model.lie import adjoint, inverse_transform, swap_jacobian_rows
-from psm_model.poe.tree import RigidBodyTree
+from psm_model.backends.poe.tree import RigidBodyTree
 
-from psm_model.robot_model import JACOBIAN_REFERENCES as REFERENCES
+from psm_model.backends.base import JACOBIAN_REFERENCES as REFERENCES
+from psm_model.backends.base import RobotModelBase
+from psm_model.description.variant import Variant, as_variant
 
 
 def _finite_efforts(method):
@@ -58,7 +60,7 @@ def _finite_efforts(method):
     return wrapper
 
 
-class PoeModel:
+class PoeModel(RobotModelBase):
     """Product-of-exponentials kinematics and recursive Newton-Euler dynamics of a URDF.
 
     Build one with :meth:`from_variant` (the packaged PSM) or :meth:`from_urdf` (any URDF
@@ -96,21 +98,20 @@ class PoeModel:
         return cls(build_tree(load_urdf(path), source=str(path)), gravity=gravity, prefix=prefix)
 
     @classmethod
-    def from_variant(cls, model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
-                     gravity=DEFAULT_GRAVITY, arm: str = "classic") -> "PoeModel":
-        """Build the packaged PSM (rendered by :func:`psm_model.description.urdf_path`).
+    def from_variant(cls, variant: Variant | str | None = None, **options) -> "PoeModel":
+        """Build the packaged PSM (its URDF rendered by :func:`psm_model.description.urdf_path`).
 
         Args:
-            model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
-            tool: a catalogued instrument part (``psm_model.TOOLS``; default ``"400006"``).
-            params: inertial parameter set, by name or YAML path (default ``rbe501``).
-            prefix: link and joint name prefix.
-            gravity: gravity vector in rcm_link, [m/s^2].
-            arm: ``"classic"`` (default) or ``"si"``.
+            variant: a :class:`~psm_model.description.variant.Variant`, or a model name with
+                the variant's other fields as keywords, as for :func:`psm_model.load_model`.
         """
-        from psm_model.description import urdf_path
+        from psm_model.description.render import variant_urdf
 
-        return cls.from_urdf(urdf_path(model, tool, prefix, params, arm), gravity=gravity, prefix=prefix)
+        chosen = as_variant(variant, **options)
+        path, _ = variant_urdf(chosen)
+        model = cls.from_urdf(path, gravity=chosen.gravity, prefix=chosen.prefix)
+        model.variant = chosen
+        return model
 
     # ------------------------------------------------------------------ names and sizes
     @property
@@ -122,21 +123,6 @@ class PoeModel:
     def mimic_map(self) -> MimicMap:
         """G and b of ``q_full = G q + b``."""
         return self.urdf_tree.coupling
-
-    @property
-    def nq(self) -> int:
-        """Number of actuated joints."""
-        return len(self.mimic_map.joint_names)
-
-    @property
-    def nv(self) -> int:
-        """Number of actuated joint velocities (= nq)."""
-        return self.nq
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        """Actuated joint names in configuration order."""
-        return self.mimic_map.joint_names
 
     @cached_property
     def joint_units(self) -> tuple[str, ...]:
@@ -173,29 +159,11 @@ class PoeModel:
     def gravity(self, value) -> None:
         self._gravity = as_vector(value, 3, "gravity")
 
-    def within_limits(self, q, tolerance: float = 0.0):
-        """Whether each configuration is inside the limits widened by ``tolerance``: a bool or (N,) bools."""
-        (qb,), single = self._inputs((q, "q"))
-        inside = np.all((qb >= self.lower_limits - tolerance) & (qb <= self.upper_limits + tolerance), axis=1)
-        return bool(inside[0]) if single else inside
-
-    def random_configuration(self, rng: np.random.Generator, size: int | None = None) -> np.ndarray:
-        """Uniform samples within the joint limits: (nq,) or (size, nq)."""
-        shape = (self.nq,) if size is None else (size, self.nq)
-        return rng.uniform(self.lower_limits, self.upper_limits, size=shape)
-
     def _link(self, name: str) -> str:
         for candidate in (name, self.prefix + name):
             if candidate in self.urdf_tree.attachments:
                 return candidate
         raise UnknownFrameError(name, self.link_names)
-
-    def joint_index(self, name: str) -> int:
-        """The index of an actuated joint in q (with or without the prefix)."""
-        for candidate in (name, self.prefix + name):
-            if candidate in self.joint_names:
-                return self.joint_names.index(candidate)
-        raise UnknownJointError(name, self.joint_names)
 
     # ------------------------------------------------------------------ coupling
     @cached_property
@@ -384,20 +352,11 @@ class PoeModel:
         M = 0.5 * (M + np.swapaxes(M, -1, -2))  # symmetric by construction, whatever the BLAS rounds
         return M[0] if single else M
 
-    def gravity_torque(self, q) -> np.ndarray:
-        """Generalized gravity ``g(q) = rnea(q, 0, 0)``: (nq,) or (N, nq)."""
-        zeros = np.zeros_like(np.asarray(q, dtype=float))
-        return self.rnea(q, zeros, zeros)
-
-    def nonlinear_effects(self, q, v) -> np.ndarray:
-        """``h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0)``: (nq,) or (N, nq)."""
-        return self.rnea(q, v, np.zeros_like(np.asarray(v, dtype=float)))
-
     @_finite_efforts
     def coriolis_matrix(self, q, v) -> np.ndarray:
         """``C(q, v) = G^T C_full(G q + b, G v) G`` with ``C v = h - g`` and ``dM/dt - 2C`` skew.
 
-        See :func:`psm_model.poe.dynamics.coriolis_matrix`. Returns (nq, nq) or (N, nq, nq).
+        See :func:`psm_model.backends.poe.dynamics.coriolis_matrix`. Returns (nq, nq) or (N, nq, nq).
         """
         (qb, vb), single = self._inputs((q, "q"), (v, "v"))
         G = self.mimic_map.matrix

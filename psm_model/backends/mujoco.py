@@ -1,7 +1,7 @@
 """The MuJoCo-backed robot model (the third, independent implementation of the RobotModel protocol).
 
-:class:`MujocoModel` loads an MJCF (normally the one :mod:`psm_model.mujoco.mjcf` writes) into
-``mujoco.MjModel`` and answers the :class:`~psm_model.robot_model.RobotModel` questions with
+:class:`MujocoModel` loads an MJCF (normally the one :mod:`psm_model.mjcf` writes) into
+``mujoco.MjModel`` and answers the :class:`~psm_model.backends.RobotModel` questions with
 MuJoCo's own algorithms: ``mj_kinematics`` (poses), ``mj_jacBody`` (Jacobians), ``mj_crb`` and
 ``mj_fullM`` (mass matrix), ``mj_inverse`` (inverse dynamics).
 
@@ -20,7 +20,7 @@ Dynamics are those of the MuJoCo model with its constraints left out: joint arma
 damping (in the passive forces) are included when the MJCF has them (the packaged PSM has none
 unless its parameter set gives them); friction loss, joint limits and the equalities are
 constraints and take no part in these functions (``G^T`` removes the equality forces anyway). The
-simulation plant (:mod:`psm_model.mujoco.plant`) keeps them all.
+simulation plant (:mod:`psm_model.simulation.mujoco_plant`) keeps them all.
 
 Conventions as for every RobotModel: SI units, world frame = the root body's frame (``rcm_link``
 for the PSM), poses 4 x 4, Jacobian rows linear first, one sample (n,) or a batch (N, n).
@@ -45,8 +45,9 @@ from psm_model.errors import (
     UnknownJointError,
 )
 from psm_model.mimic import MimicMap
-from psm_model.robot_model import JACOBIAN_REFERENCES
-from psm_model.mujoco.mjcf import DEFAULT_TIMESTEP, mjcf_text
+from psm_model.backends.base import JACOBIAN_REFERENCES, RobotModelBase
+from psm_model.description.variant import Variant, as_variant
+from psm_model.mjcf import DEFAULT_TIMESTEP, mjcf_text
 
 logger = logging.getLogger(__name__)
 
@@ -136,7 +137,7 @@ def _joint_map(model, joint_names, source: str) -> MimicMap:
                     joint_names=joint_names)
 
 
-class MujocoModel:
+class MujocoModel(RobotModelBase):
     """A robot in MuJoCo, seen through its actuated joints (see the module docstring).
 
     Build one with :meth:`from_variant` (the packaged PSM), :meth:`from_urdf_text` or
@@ -174,19 +175,20 @@ class MujocoModel:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_variant(cls, model: str = "full", tool: str | int = "400006", params: str | os.PathLike | None = None,
-                     prefix: str = "", gravity=DEFAULT_GRAVITY, timestep: float = DEFAULT_TIMESTEP,
-                     arm: str = "classic") -> MujocoModel:
-        """The packaged PSM through the MJCF writer (arguments as for :func:`psm_model.mujoco.mjcf_text`)."""
-        xml = mjcf_text(model=model, tool=tool, params=params, prefix=prefix, gravity=gravity, timestep=timestep,
-                        arm=arm)
-        return cls(xml, source=f"psm {model} {tool} (MJCF)", prefix=prefix)
+    def from_variant(cls, variant: Variant | str | None = None, *, timestep: float = DEFAULT_TIMESTEP,
+                     **options) -> MujocoModel:
+        """The packaged PSM through the MJCF writer (arguments as for :func:`psm_model.mjcf.mjcf_text`)."""
+        chosen = as_variant(variant, **options)
+        xml = mjcf_text(chosen, timestep=timestep)
+        model = cls(xml, source=f"psm {chosen.model} {chosen.tool} (MJCF)", prefix=chosen.prefix)
+        model.variant = chosen
+        return model
 
     @classmethod
     def from_urdf_text(cls, urdf_text: str, *, source: str = "<urdf>", prefix: str = "", gravity=DEFAULT_GRAVITY,
                        timestep: float = DEFAULT_TIMESTEP, base_directory=None) -> MujocoModel:
-        """Any URDF, translated by :func:`psm_model.mujoco.urdf_to_mjcf`."""
-        from psm_model.mujoco.mjcf import urdf_to_mjcf
+        """Any URDF, translated by :func:`psm_model.mjcf.urdf_to_mjcf`."""
+        from psm_model.mjcf import urdf_to_mjcf
 
         xml = urdf_to_mjcf(urdf_text, source=source, gravity=gravity, timestep=timestep,
                            base_directory=base_directory)
@@ -203,21 +205,6 @@ class MujocoModel:
         return cls(xml, source=str(path), prefix=prefix, joint_names=joint_names, path=path)
 
     # ------------------------------------------------------------------ names and sizes
-    @property
-    def nq(self) -> int:
-        """Number of actuated joint positions."""
-        return len(self._map.joint_names)
-
-    @property
-    def nv(self) -> int:
-        """Number of actuated joint velocities."""
-        return self.nq
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        """Actuated joint names, in configuration order."""
-        return self._map.joint_names
-
     @cached_property
     def joint_units(self) -> tuple[str, ...]:
         """Each actuated joint's position unit: ``"rad"`` (hinge) or ``"m"`` (slide)."""
@@ -241,14 +228,6 @@ class MujocoModel:
                 return candidate
         raise UnknownJointError(name, [mujoco.mj_id2name(self._model, mujoco.mjtObj.mjOBJ_JOINT, j)
                                        for j in range(self._model.njnt)])
-
-    def joint_index(self, name: str) -> int:
-        """Index of an actuated joint in q (prefix optional); UnknownJointError otherwise."""
-        if isinstance(name, str):
-            for candidate in (name, self.prefix + name):
-                if candidate in self.joint_names:
-                    return self.joint_names.index(candidate)
-        raise UnknownJointError(name, self.joint_names)
 
     def _frame(self, frame: str) -> tuple[str, int]:
         """("body" | "site", id) of a body or site name (prefix optional)."""
@@ -290,17 +269,6 @@ class MujocoModel:
         vector = as_vector(value, 3, "gravity")
         self._model.opt.gravity[:] = vector
         self.mj_model.opt.gravity[:] = vector
-
-    def random_configuration(self, rng: np.random.Generator, size: int | None = None) -> np.ndarray:
-        """Uniform samples within the limits: (nq,) or (size, nq)."""
-        shape = (self.nq,) if size is None else (size, self.nq)
-        return rng.uniform(self.lower_limits, self.upper_limits, size=shape)
-
-    def within_limits(self, q, tolerance: float = 0.0):
-        """Whether q is inside the limits widened by ``tolerance``: a bool or (N,) bools."""
-        batch, single = as_batch(q, self.nq, "q")
-        inside = np.all((batch >= self.lower_limits - tolerance) & (batch <= self.upper_limits + tolerance), axis=1)
-        return bool(inside[0]) if single else inside
 
     # ------------------------------------------------------------------ state
     def qpos(self, q) -> np.ndarray:
@@ -419,15 +387,6 @@ class MujocoModel:
             # the two triple products differs with the BLAS kernel (AVX-512 or not)
             out[k] = 0.5 * (reduced + reduced.T)
         return out[0] if single else out
-
-    def gravity_torque(self, q) -> np.ndarray:
-        """``g(q) = rnea(q, 0, 0)``: (nv,) or (N, nv)."""
-        zeros = np.zeros_like(np.asarray(q, dtype=float))
-        return self.rnea(q, zeros, zeros)
-
-    def nonlinear_effects(self, q, v) -> np.ndarray:
-        """``h(q, v) = rnea(q, v, 0)``: (nv,) or (N, nv)."""
-        return self.rnea(q, v, np.zeros_like(np.asarray(v, dtype=float)))
 
     def coriolis_matrix(self, q, v) -> np.ndarray:
         """The Christoffel Coriolis matrix: ``C v = h - g`` and ``dM/dt - 2 C`` skew.

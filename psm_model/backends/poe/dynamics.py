@@ -1,10 +1,10 @@
 """Recursive Newton-Euler dynamics on a rigid-body tree (Lynch & Park ch. 8; the report's eq 14-18).
 
 All functions work on the **full** tree coordinates (one value per body of a
-:class:`~psm_model.poe.tree.RigidBodyTree`) and on batches: ``q``, ``v``, ``a`` of shape
+:class:`~psm_model.backends.poe.tree.RigidBodyTree`) and on batches: ``q``, ``v``, ``a`` of shape
 (N, nb) (or (nb,) for one sample) give (N, ...) results with no Python loop over samples;
 the loops run over bodies only. Mimic coupling is applied by the caller
-(:class:`psm_model.poe.model.PoeModel`: ``tau = G^T tau_full``, ``M = G^T M_full G``).
+(:class:`psm_model.backends.poe.model.PoeModel`: ``tau = G^T tau_full``, ``M = G^T M_full G``).
 
 Forward pass, parents before children, with ``T_{i,p}`` the pose of the parent frame in {i}:
 
@@ -38,7 +38,7 @@ import numpy as np
 
 from psm_model._arrays import as_batch
 from psm_model.lie import ad, skew
-from psm_model.poe.tree import RigidBodyTree
+from psm_model.backends.poe.tree import RigidBodyTree
 
 
 # Inside this module, batches are stored component-first for speed: a 3-vector per sample is a
@@ -377,7 +377,7 @@ def coriolis_matrix(tree: RigidBodyTree, q_full, v_full) -> np.ndarray:
     Returns:
         (nb, nb) or (N, nb, nb), [kg m^2/s] (units of effort per unit of velocity).
     """
-    from psm_model.poe.kinematics import body_poses
+    from psm_model.backends.poe.kinematics import body_poses
     from psm_model.lie import adjoint, inverse_transform
 
     q, single = as_batch(q_full, tree.size, "q")

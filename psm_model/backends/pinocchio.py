@@ -14,7 +14,7 @@ docs/model.md, "Pinocchio and mimic joints"):
 - frame names are checked before ``getFrameId`` (a missing name gives an id that can crash).
 
 Conventions: SI units; joint order of :attr:`PsmModel.joint_names`; spatial vectors in
-Pinocchio's order, **linear part first** (the ``psm_model.poe`` module uses angular first);
+Pinocchio's order, **linear part first** (the ``psm_model.backends.poe`` module uses angular first);
 poses as 4 x 4 homogeneous matrices, ``transform_frame_to_world`` = ``oMf``. The world frame is
 the URDF root, ``rcm_link`` for the PSM, and gravity is a vector in it.
 """
@@ -33,8 +33,10 @@ from scipy.linalg.lapack import dposv
 from psm_model._arrays import as_batch, as_batches, as_vector, finite_result, is_sample
 from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
 from psm_model.description.official import load_urdf_text_for_pinocchio
-from psm_model.description.render import Variant, variant_urdf
-from psm_model.errors import DescriptionError, InvalidChoiceError, InvalidValueError, UnknownFrameError, UnknownJointError
+from psm_model.description.render import variant_urdf
+from psm_model.backends.base import RobotModelBase
+from psm_model.description.variant import Variant, as_variant
+from psm_model.errors import DescriptionError, InvalidChoiceError, InvalidValueError, UnknownFrameError
 from psm_model.mimic import MimicMap, mimic_map
 from psm_model.lie import skew
 
@@ -57,7 +59,7 @@ def _build(urdf_text: str, source: str, mimic: bool):
         raise DescriptionError(f"{source}: Pinocchio refused the URDF: {str(exc).strip().splitlines()[0]}") from None
 
 
-class PsmModel:
+class PsmModel(RobotModelBase):
     """A robot loaded into Pinocchio with its mimic joints, plus the full-tree map.
 
     Build one with :meth:`from_variant` (the packaged PSM) or :meth:`from_urdf` (any URDF,
@@ -89,28 +91,18 @@ class PsmModel:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_variant(
-        cls,
-        model: str = "full",
-        tool: str | int = "400006",
-        params: str | os.PathLike | None = None,
-        prefix: str = "",
-        gravity=DEFAULT_GRAVITY,
-        arm: str = "classic",
-    ) -> "PsmModel":
+    def from_variant(cls, variant: Variant | str | None = None, **options) -> "PsmModel":
         """Load the packaged PSM.
 
         Args:
-            model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
-            tool: a catalogued instrument part (``psm_model.TOOLS``; default ``"400006"``).
-            params: inertial parameter set, by name or YAML path (default ``rbe501``).
-            prefix: link and joint name prefix.
-            gravity: gravity vector in rcm_link, [m/s^2].
-            arm: ``"classic"`` (default) or ``"si"``.
+            variant: a :class:`~psm_model.description.variant.Variant`, or a model name with
+                the variant's other fields as keywords (``tool``, ``params``, ``prefix``,
+                ``arm``, ``gravity``), as for :func:`psm_model.load_model`.
         """
-        variant = Variant.make(model, tool, prefix, params, arm)  # reads the parameter file once
-        path, text = variant_urdf(variant)
-        return cls(text, source=str(path), urdf_file=path, variant=variant, gravity=gravity, prefix=prefix)
+        chosen = as_variant(variant, **options)  # reads the parameter file once
+        path, text = variant_urdf(chosen)
+        return cls(text, source=str(path), urdf_file=path, variant=chosen, gravity=chosen.gravity,
+                   prefix=chosen.prefix)
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike, gravity=DEFAULT_GRAVITY, prefix: str = "") -> "PsmModel":
@@ -177,19 +169,6 @@ class PsmModel:
                 return fid
         raise UnknownFrameError(name, self.link_names)
 
-    def joint_index(self, name: str) -> int:
-        """The index of an actuated joint in q (with and without the prefix).
-
-        Raises:
-            UnknownJointError: no such actuated joint; the message lists them.
-        """
-        if not isinstance(name, str):
-            raise UnknownJointError(name, self.joint_names)
-        for candidate in (name, self.prefix + name):
-            if candidate in self.joint_names:
-                return self.joint_names.index(candidate)
-        raise UnknownJointError(name, self.joint_names)
-
     # ------------------------------------------------------------------ limits and gravity
     @property
     def lower_limits(self) -> np.ndarray:
@@ -220,18 +199,6 @@ class PsmModel:
         """
         return self.model.effortLimit.copy()
 
-    def within_limits(self, q, tolerance: float = 0.0) -> bool | np.ndarray:
-        """Whether each configuration is inside the limits (widened by ``tolerance``).
-
-        Args:
-            q: (nq,) or (N, nq).
-        Returns:
-            A bool, or a bool array of shape (N,).
-        """
-        batch, single = as_batch(q, self.nq, "q")
-        inside = np.all((batch >= self.lower_limits - tolerance) & (batch <= self.upper_limits + tolerance), axis=1)
-        return bool(inside[0]) if single else inside
-
     @property
     def gravity(self) -> np.ndarray:
         """Gravity in the world (rcm_link) frame, [m/s^2], shape (3,)."""
@@ -243,11 +210,6 @@ class PsmModel:
         self.model.gravity = pin.Motion(vector, np.zeros(3))
         if "full_model" in self.__dict__:
             self.full_model.gravity = pin.Motion(vector, np.zeros(3))
-
-    def random_configuration(self, rng: np.random.Generator, size: int | None = None) -> np.ndarray:
-        """Uniform samples within the joint limits: (nq,) or (size, nq)."""
-        shape = (self.nq,) if size is None else (size, self.nq)
-        return rng.uniform(self.lower_limits, self.upper_limits, size=shape)
 
     # ------------------------------------------------------------------ mimic map
     @cached_property

@@ -40,9 +40,9 @@ import numpy as np
 
 from psm_model.constants import PSM_JOINTS
 from psm_model.errors import InvalidChoiceError
-from psm_model.poe import kinematics
+from psm_model.backends.poe import kinematics
 from psm_model.lie import adjoint, inverse_transform, make_transform, spatial_inertia
-from psm_model.poe.tree import RigidBodyTree
+from psm_model.backends.poe.tree import RigidBodyTree
 
 #: The report's lengths (section 3.1.3), [m].
 L_RCC = 0.4318

@@ -1,10 +1,10 @@
-"""Build a :class:`~psm_model.poe.tree.RigidBodyTree` from a URDF parsed by yourdfpy.
+"""Build a :class:`~psm_model.backends.poe.tree.RigidBodyTree` from a URDF parsed by yourdfpy.
 
 This is the independent model source of the ``poe`` backend: nothing here uses Pinocchio.
 
 - Links are visited depth first from the root, the child joints of each link in order of
   joint name (the order of Pinocchio's URDF parser, so the actuated joints come out in the
-  same order as in :class:`psm_model.model.PsmModel`).
+  same order as in :class:`psm_model.backends.pinocchio.PsmModel`).
 - Every ``revolute``, ``continuous`` or ``prismatic`` joint starts a body; its frame is the
   joint's child link frame, its screw axis in that frame is ``(axis, 0)`` (revolute) or
   ``(0, axis)`` (prismatic), with the URDF axis normalised.
@@ -30,7 +30,7 @@ import numpy as np
 from psm_model.errors import DescriptionError
 from psm_model.mimic import MimicMap
 from psm_model.lie import spatial_inertia, transform_inertia
-from psm_model.poe.tree import RigidBodyTree
+from psm_model.backends.poe.tree import RigidBodyTree
 
 logger = logging.getLogger(__name__)
 

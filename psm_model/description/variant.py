@@ -1,0 +1,163 @@
+"""A model's identity: :class:`Variant`, the one value every loader takes.
+
+A variant names one PSM model: the kinematic model (``full`` or ``simplified``), the
+instrument, the arm (Classic or Si), the parameter set (read and validated once, here), the link
+and joint name prefix and the gravity vector in ``rcm_link``. Commands build it once from their
+options (:func:`as_variant`); the URDF renderer, the MJCF writer and every backend
+(:func:`psm_model.backends.load_model`) take it as it is, so no file is read twice and no
+option is checked in two places (robot_descriptions' one name through every loader).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from psm_model._files import display_path
+from psm_model.constants import DEFAULT_ARM, DEFAULT_GRAVITY, DEFAULT_MODEL, DEFAULT_TOOL, MAX_GRAVITY
+from psm_model.description.instruments import available_instruments, get_instrument
+from psm_model.description.params import ParameterSet, load_parameter_set
+from psm_model.errors import InvalidChoiceError, InvalidValueError
+
+#: Model variants: the parallelogram as mimic joints, or the report's serial chain.
+MODELS = ("full", "simplified")
+#: Instruments: every part of the catalogue (``urdf/instruments.yaml``; default
+#: :data:`~psm_model.constants.DEFAULT_TOOL`, the Large Needle Driver).
+TOOLS = available_instruments()
+#: Arms: the Classic PSM and the PSM Si (its insertion offset and joint limits).
+ARMS = ("classic", "si")
+
+#: Rendered in place of a non-empty prefix, then replaced by it (xacro sees only this word).
+PREFIX_TOKEN = "PsmModelPrefixPlaceholderQx"
+
+
+class _InvalidPrefixError(InvalidChoiceError):
+    """A link and joint name prefix with spaces or XML characters (an InvalidChoiceError whose
+    message says "invalid", as there is no list of valid prefixes)."""
+
+    def __init__(self, prefix: object):
+        super().__init__("prefix", prefix, ["a string without spaces or XML characters"])
+        self.args = (f"invalid prefix {display_path(repr(prefix))}: link and joint name prefixes cannot hold "
+                     "spaces, control characters or any of < > & \" '",)
+
+
+def check_prefix(prefix: object) -> str:
+    """``prefix`` if it is a usable link and joint name prefix; :class:`InvalidChoiceError` otherwise."""
+    if not isinstance(prefix, str) or not prefix.isprintable() or any(
+            c.isspace() or c in "<>&\"'" for c in prefix) or PREFIX_TOKEN in prefix or len(prefix) > 200:
+        raise _InvalidPrefixError(prefix)
+    return prefix
+
+
+def check_gravity(gravity) -> tuple[float, float, float]:
+    """Gravity as three finite floats of magnitude at most :data:`MAX_GRAVITY` [m/s^2].
+
+    Raises:
+        InvalidValueError: not three numbers, not finite, or larger than 100 g.
+    """
+    try:
+        vector = tuple(float(g) for g in gravity)
+    except (TypeError, ValueError):
+        raise InvalidValueError(f"gravity must be three numbers [m/s^2], got {gravity!r:.80}") from None
+    if len(vector) != 3 or not all(math.isfinite(g) for g in vector):
+        raise InvalidValueError(f"gravity must be three finite numbers [m/s^2], got {vector!r:.80}")
+    if math.hypot(*vector) > MAX_GRAVITY:
+        raise InvalidValueError(f"gravity {math.hypot(*vector):.3g} m/s^2 is above {MAX_GRAVITY:g} m/s^2 (100 g)")
+    return (vector[0], vector[1], vector[2])
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One PSM model: what to build, validated (use :meth:`make`).
+
+    Attributes:
+        model: ``"full"`` or ``"simplified"``.
+        tool: a catalogued instrument part (:data:`TOOLS`), e.g. ``"400006"``.
+        prefix: prepended to every link and joint name.
+        params: path of the (validated) parameter set.
+        arm: ``"classic"`` or ``"si"``.
+        gravity: gravity in ``rcm_link``, [m/s^2].
+        parameter_set: the parameter set itself, read once (not part of equality).
+    """
+
+    model: str = DEFAULT_MODEL
+    tool: str = DEFAULT_TOOL
+    prefix: str = ""
+    params: Path | None = None
+    arm: str = DEFAULT_ARM
+    gravity: tuple[float, float, float] = DEFAULT_GRAVITY
+    parameter_set: ParameterSet | None = field(default=None, compare=False, repr=False)
+
+    @classmethod
+    def make(
+        cls,
+        model: str = DEFAULT_MODEL,
+        tool: str | int = DEFAULT_TOOL,
+        prefix: str = "",
+        params: str | os.PathLike | ParameterSet | None = None,
+        arm: str = DEFAULT_ARM,
+        gravity=DEFAULT_GRAVITY,
+    ) -> Variant:
+        """Validate the arguments and read and validate the parameter set (once).
+
+        Raises:
+            InvalidChoiceError: an unknown model, tool, arm or parameter-set name, or a prefix
+                with spaces or XML characters ("invalid prefix ...").
+            InvalidValueError: a gravity vector that is not three finite numbers of at most 100 g.
+            ParameterSetError: a parameter file that is not physical.
+        """
+        if model not in MODELS:
+            raise InvalidChoiceError("model", model, MODELS)
+        part = get_instrument(tool).part  # InvalidChoiceError listing the catalogue
+        if arm not in ARMS:
+            raise InvalidChoiceError("arm", arm, ARMS)
+        check_prefix(prefix)
+        vector = check_gravity(gravity)
+        parameter_set = params if isinstance(params, ParameterSet) else load_parameter_set(params)
+        return cls(model=model, tool=part, prefix=prefix, params=parameter_set.path, arm=arm, gravity=vector,
+                   parameter_set=parameter_set)
+
+    def with_gravity(self, gravity) -> Variant:
+        """The same variant under another gravity vector [m/s^2] (checked)."""
+        return replace(self, gravity=check_gravity(gravity))
+
+    def resolved_parameter_set(self) -> ParameterSet:
+        """The parameter set (the one read by :meth:`make`, else read now)."""
+        return self.parameter_set if self.parameter_set is not None else load_parameter_set(self.params)
+
+    def mappings(self, params_copy: str | os.PathLike | None = None) -> dict[str, str]:
+        """The xacro ``name:=value`` arguments (the prefix as a placeholder word, see
+        :mod:`psm_model.description.render`; ``params`` the private copy of the validated set,
+        when given)."""
+        return {
+            "model": self.model,
+            "tool": self.tool,
+            "arm": self.arm,
+            "prefix": PREFIX_TOKEN if self.prefix else "",
+            "params": os.fspath(params_copy) if params_copy is not None else "",
+        }
+
+
+def as_variant(variant: Variant | str | None = None, **options) -> Variant:
+    """A :class:`Variant` from a variant (returned as it is), or from a model name and options.
+
+    Args:
+        variant: a Variant (then ``options`` may only be empty), a model name, or None (the
+            default model).
+        options: ``tool``, ``prefix``, ``params``, ``arm``, ``gravity`` as for :meth:`Variant.make`.
+
+    Raises:
+        InvalidChoiceError: an unknown option or value.
+    """
+    if isinstance(variant, Variant):
+        if options:
+            unknown = ", ".join(sorted(options))
+            raise InvalidChoiceError("option beside a Variant", unknown, ["none: give them to Variant.make"])
+        return variant
+    known = ("tool", "prefix", "params", "arm", "gravity")
+    for name in options:
+        if name not in known:
+            raise InvalidChoiceError("variant option", name, known)
+    return Variant.make(DEFAULT_MODEL if variant is None else variant, **options)

@@ -1,0 +1,131 @@
+"""The house stays as drawn: every import of the package runs down the layers of docs/architecture.md.
+
+Each module belongs to one layer (by its dotted name's longest prefix in LAYERS); a module may
+import its own layer and the layers below, never one above, and the import graph of the modules
+has no cycle. ``psm_model/__init__.py`` (a lazy facade over the whole API) imports nothing at run
+time and stands apart. The imports are read from the source (``ast``), top-level and inside
+functions alike, so a lazy import cannot hide an arrow back up.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+from conftest import REPO_ROOT
+
+PACKAGE = REPO_ROOT / "psm_model"
+
+#: Layers, lowest first; a module is in the layer of its longest listed prefix.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("psm_model.errors", "psm_model.constants", "psm_model._arrays", "psm_model._files", "psm_model.lie",
+     "psm_model.mimic", "psm_model.derivatives", "psm_model.trajectory"),
+    # the actuation model sits beside the descriptions: a parameter set's actuation section is one
+    ("psm_model.description", "psm_model.io", "psm_model.recordings", "psm_model.actuation"),
+    ("psm_model.mjcf",),
+    ("psm_model.backends",),
+    ("psm_model.ik", "psm_model.inverse_dynamics", "psm_model.simulation"),
+    ("psm_model.identification", "psm_model.wrench"),
+    ("psm_model.validation",),
+    ("psm_model.viewer",),
+    ("psm_model.cli",),
+)
+
+
+def _modules() -> dict[str, Path]:
+    modules = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(REPO_ROOT).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        modules[name] = path
+    return modules
+
+
+MODULES = _modules()
+
+
+def _layer(module: str) -> int:
+    best, depth = -1, -1
+    for index, prefixes in enumerate(LAYERS):
+        for prefix in prefixes:
+            if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > depth:
+                best, depth = index, len(prefix)
+    return best
+
+
+def _imports(module: str) -> set[str]:
+    """The package modules that ``module`` imports (``from a import b`` counts ``a.b`` if a module)."""
+    tree = ast.parse(MODULES[module].read_text())
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            # ``from a import b``: the module a.b when there is one, else (a name defined in a) a itself
+            names = [f"{node.module}.{alias.name}" if f"{node.module}.{alias.name}" in MODULES else node.module
+                     for alias in node.names]
+        else:
+            continue
+        for name in names:
+            while name and name not in MODULES:
+                name = name.rpartition(".")[0]
+            if name and name != module:
+                found.add(name)
+    return found
+
+
+GRAPH = {module: _imports(module) for module in MODULES if module != "psm_model"}
+
+
+def test_every_module_has_a_layer():
+    missing = [module for module in GRAPH if _layer(module) < 0]
+    assert not missing, f"modules in no layer of LAYERS (add them, and to docs/architecture.md): {missing}"
+
+
+def test_the_package_facade_imports_nothing_at_run_time():
+    tree = ast.parse(MODULES["psm_model"].read_text())
+    top = [node for node in tree.body if isinstance(node, (ast.Import, ast.ImportFrom))]
+    assert all(not (isinstance(n, ast.ImportFrom) and (n.module or "").startswith("psm_model")) for n in top)
+
+
+@pytest.mark.parametrize("module", sorted(GRAPH))
+def test_imports_run_down_the_layers(module):
+    upward = sorted(target for target in GRAPH[module]
+                    if target != "psm_model" and _layer(target) > _layer(module))
+    assert not upward, (f"{module} (layer {_layer(module)}) imports from above: "
+                        + ", ".join(f"{t} (layer {_layer(t)})" for t in upward))
+    assert "psm_model" not in GRAPH[module], f"{module} imports the package facade; import the defining module"
+
+
+def test_the_import_graph_has_no_cycle():
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(module: str) -> list[str] | None:
+        state[module] = 1
+        stack.append(module)
+        for target in sorted(GRAPH.get(module, ())):
+            if state.get(target) == 1:
+                return stack[stack.index(target):] + [target]
+            if target not in state:
+                cycle = visit(target)
+                if cycle:
+                    return cycle
+        stack.pop()
+        state[module] = 2
+        return None
+
+    for module in sorted(GRAPH):
+        if module not in state:
+            cycle = visit(module)
+            assert cycle is None, "import cycle: " + " -> ".join(cycle)
+
+
+def test_the_checker_sees_an_arrow_back_up(tmp_path):
+    # the check itself: a lazy import of the CLI from the ground floor is reported
+    source = "def f():\n    from psm_model.cli import _common\n"
+    tree = ast.parse(source)
+    node = next(n for n in ast.walk(tree) if isinstance(n, ast.ImportFrom))
+    assert _layer(node.module) > _layer("psm_model.errors")
