@@ -51,7 +51,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from psm_model._arrays import as_batch
-from psm_model.constants import PSM_JOINTS
+from psm_model.constants import DEFAULT_TOOL, PSM_JOINTS
 from psm_model.errors import InvalidChoiceError, InvalidValueError
 
 logger = logging.getLogger(__name__)
@@ -114,7 +114,7 @@ def dahl_state(t, v, shape) -> np.ndarray:
     return z
 
 
-def instrument_coupling(tool: str | int = "400006") -> np.ndarray:
+def instrument_coupling(tool: str | int = DEFAULT_TOOL) -> np.ndarray:
     """The instrument's actuator-to-joint position coupling over roll, wrist_pitch, wrist_yaw, jaw.
 
     ``q_joint = C q_actuator`` (4 x 4, dimensionless; rows and columns in the order roll,
@@ -145,7 +145,7 @@ def axis_gravity(model, q, joint: str = COUNTERBALANCE_JOINT) -> np.ndarray:
     return poses[..., :3, 2] @ np.asarray(model.gravity, dtype=float)
 
 
-def wrist_coupling(tool: str | int = "400006") -> np.ndarray:
+def wrist_coupling(tool: str | int = DEFAULT_TOOL) -> np.ndarray:
     """The wrist block A of :func:`instrument_coupling` (wrist_pitch, wrist_yaw, jaw), 3 x 3."""
     return instrument_coupling(tool)[1:, 1:].copy()
 
@@ -211,7 +211,7 @@ class ActuationModel:
     smoothing: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_SMOOTHING))
     dahl_shape: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_DAHL_SHAPE))
     coupling: np.ndarray = field(default_factory=wrist_coupling)
-    tool: str = "400006"
+    tool: str = DEFAULT_TOOL
 
     def __post_init__(self):
         self.joint_names = tuple(self.joint_names)
@@ -233,7 +233,7 @@ class ActuationModel:
             raise InvalidValueError(f"the wrist coupling must be an invertible 3 x 3 matrix, got {self.coupling.tolist()}")
 
     @classmethod
-    def zero(cls, joint_names=PSM_JOINTS, tool: str | int = "400006") -> ActuationModel:
+    def zero(cls, joint_names=PSM_JOINTS, tool: str | int = DEFAULT_TOOL) -> ActuationModel:
         """A model with every coefficient 0 (no actuation effort)."""
         return cls(joint_names=tuple(joint_names), coupling=wrist_coupling(tool), tool=str(tool))
 
@@ -400,7 +400,7 @@ class ActuationModel:
         unknown = sorted(set(section) - {"tool", "joints", "motors"})
         if unknown:
             raise InvalidValueError(f"{where}: unknown key {unknown[0]!r}; valid: tool, joints, motors")
-        tool = str(section.get("tool", "400006"))
+        tool = str(section.get("tool", DEFAULT_TOOL))
         try:
             coupling = wrist_coupling(tool)
         except InvalidChoiceError as exc:

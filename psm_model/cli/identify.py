@@ -30,7 +30,7 @@ from psm_model.cli._common import (
     readable_params,
     report_errors,
 )
-from psm_model.constants import DEFAULT_GRAVITY
+from psm_model.constants import DEFAULT_GRAVITY, DEFAULT_TOOL
 from psm_model.description.render import MODELS, TOOLS
 
 PROGRAM = "psm-identify"
@@ -65,7 +65,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     fit.add_argument("--model", choices=MODELS, default="simplified",
                      help="the variant whose dynamics are fitted; simplified (default): link 2 as one body turning "
                           "about the RCM; full: link 2 split over the parallelogram bars with fixed fractions")
-    fit.add_argument("--tool", choices=TOOLS, default="400006", help="the instrument (default: 400006)")
+    fit.add_argument("--tool", choices=TOOLS, default=DEFAULT_TOOL, help=f"the instrument (default: {DEFAULT_TOOL})")
     method = fit.add_mutually_exclusive_group()
     method.add_argument("--consistent", dest="consistent", action="store_true", default=True,
                         help="physically consistent fit: a semidefinite program (default)")
@@ -93,7 +93,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     check.add_argument("log", type=Path, metavar="LOG.csv", help="the log")
     check.add_argument("--model", choices=MODELS, default=None,
                        help="the variant (default: the one the set was identified for, else full)")
-    check.add_argument("--tool", choices=TOOLS, default="400006", help="the instrument (default: 400006)")
+    check.add_argument("--tool", choices=TOOLS, default=DEFAULT_TOOL, help=f"the instrument (default: {DEFAULT_TOOL})")
     check.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     check.add_argument("--plot", type=Path, metavar="P.png", help="predicted vs measured efforts per joint")

@@ -72,47 +72,40 @@ def _check_frame_count(trajectory, args) -> None:
 
 
 @contextlib.contextmanager
-def _stop_signals_interrupt():
-    """Let SIGINT (Ctrl-C, even where a parent shell ignores it) and SIGTERM stop live mode
-    with a KeyboardInterrupt, so that the server child is shut down."""
-
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
+def _interruptible():
+    """SIGINT raises KeyboardInterrupt inside the block (main thread only), then as before."""
     try:
-        previous = {signal.SIGINT: signal.signal(signal.SIGINT, signal.default_int_handler),
-                    signal.SIGTERM: signal.signal(signal.SIGTERM, interrupt)}
-    except ValueError:  # not the main thread: leave the handlers alone
+        previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    except ValueError:  # not the main thread
         yield
         return
     try:
         yield
     finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
+        signal.signal(signal.SIGINT, previous)
 
 
 def _serve(replay, trajectory, args) -> int:
     from psm_model.viewer import MeshcatServer, build_scene, play
 
-    with _stop_signals_interrupt():
-        try:
-            with MeshcatServer() as server:
-                vis = server.visualizer
-                build_scene(vis, replay, animate=False)
-                print(server.web_url, flush=True)
-                if not args.no_wait:
-                    print("psm-view: open the URL above in a browser; playback starts when it connects "
-                          "(Ctrl-C to stop)", file=sys.stderr, flush=True)
-                    server.window.wait_for_browser()
-                print(f"psm-view: playing {trajectory.t[-1] - trajectory.t[0]:g} s at speed {args.speed:g}"
-                      f"{' in a loop' if args.loop else ''} (Ctrl-C to stop)", file=sys.stderr, flush=True)
-                play(vis, replay, trajectory.t, trajectory.q, loop=args.loop, rate=args.fps)
-                print("psm-view: done; serving the last pose until Ctrl-C", file=sys.stderr, flush=True)
-                while True:
-                    time.sleep(3600)
-        except KeyboardInterrupt:
-            print("psm-view: stopped", file=sys.stderr, flush=True)
+    # SIGINT as KeyboardInterrupt even where a parent shell ignores it (a live view runs until
+    # stopped); SIGTERM and SIGHUP are report_errors' (128 + N), Ctrl-C 130. The server child is
+    # shut down as the exception leaves the context.
+    with _interruptible():
+        with MeshcatServer() as server:
+            vis = server.visualizer
+            build_scene(vis, replay, animate=False)
+            print(server.web_url, flush=True)
+            if not args.no_wait:
+                print("psm-view: open the URL above in a browser; playback starts when it connects "
+                      "(Ctrl-C to stop)", file=sys.stderr, flush=True)
+                server.window.wait_for_browser()
+            print(f"psm-view: playing {trajectory.t[-1] - trajectory.t[0]:g} s at speed {args.speed:g}"
+                  f"{' in a loop' if args.loop else ''} (Ctrl-C to stop)", file=sys.stderr, flush=True)
+            play(vis, replay, trajectory.t, trajectory.q, loop=args.loop, rate=args.fps)
+            print("psm-view: done; serving the last pose until Ctrl-C", file=sys.stderr, flush=True)
+            while True:
+                time.sleep(3600)
     return 0
 
 

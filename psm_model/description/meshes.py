@@ -53,8 +53,6 @@ PACKAGE_URI = f"package://{PACKAGE}/meshes/"
 LFS_POINTER_HEADER = b"version https://git-lfs.github.com/spec/"
 #: The value of ``--meshes`` that writes package URIs.
 PACKAGE_OPTION = "package"
-#: A file known to be in the meshes folder, to recognise one.
-_PROBE = "arms/Classic/PSM/PSM_base.dae"
 #: How deep below a ROS_PACKAGE_PATH entry a package.xml is looked for.
 _ROS_SEARCH_DEPTH = 3
 
@@ -374,12 +372,6 @@ def _mesh_visual(visual: MeshVisual, source: MeshSource) -> ET.Element:
     if visual.scale != 1.0:
         mesh.set("scale", " ".join([_number(visual.scale)] * 3))
     return element
-
-
-def _insert_after_inertial(link: ET.Element, element: ET.Element) -> None:
-    children = list(link)
-    position = next((k + 1 for k, child in enumerate(children) if child.tag == "inertial"), 0)
-    link.insert(position, element)
 
 
 def _to_text(root: ET.Element) -> str:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from psm_model.description.params import ParameterSet, load_parameter_set
+from psm_model.constants import DEFAULT_TOOL
 from psm_model.identification.logs import JointLog
 from psm_model.identification.metric import (
     MetricTable,
@@ -59,7 +60,7 @@ def predict_efforts(model, parameter_set: ParameterSet | None, q, v, a, t=None, 
 
 
 def check_parameter_set(params: str | os.PathLike | ParameterSet, log: JointLog | ProcessedLog,
-                        model: str | None = None, tool: str = "400006", gravity=None) -> Check:
+                        model: str | None = None, tool: str = DEFAULT_TOOL, gravity=None) -> Check:
     """The metric of a parameter set on a log.
 
     Args:

@@ -140,12 +140,6 @@ class Compressed:
         return (R * weights[:, None, None]).reshape(-1, R.shape[-1]), (self.z * weights[:, None]).reshape(-1)
 
 
-def residual_sigma(A: np.ndarray, b: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """rms residual per metric row, (7,), of A (N, 7, n), b (N, 7)."""
-    residual = b - A @ theta
-    return np.sqrt(np.mean(residual**2, axis=0))
-
-
 def _safe_weights(sigma: np.ndarray, b_rms: np.ndarray) -> np.ndarray:
     floor = 1e-9 * b_rms + 1e-300
     return 1.0 / np.maximum(sigma, floor)

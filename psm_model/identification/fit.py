@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from psm_model.actuation import ActuationModel, wrist_coupling
+from psm_model.constants import DEFAULT_TOOL
 from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
 from psm_model.errors import InvalidValueError
 from psm_model.identification.base import BaseParameters, base_parameters
@@ -159,7 +160,7 @@ SMOOTHING_FACTORS = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
 SPLIT_FRACTION = 0.6
 
 
-def select_smoothing(processed, model: str = "simplified", tool: str = "400006", factors=SMOOTHING_FACTORS,
+def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_TOOL, factors=SMOOTHING_FACTORS,
                      fraction: float = SPLIT_FRACTION, progress=None, **options) -> dict[str, float]:
     """Choose each joint's Coulomb smoothing by validation on a time split of the training logs.
 
@@ -189,7 +190,7 @@ def select_smoothing(processed, model: str = "simplified", tool: str = "400006",
     return chosen
 
 
-def identify(logs, model: str = "simplified", tool: str = "400006", consistent: bool = True,
+def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consistent: bool = True,
              ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = None,
              gravity=None, progress=None, dahl_shape: dict | None = None) -> Identification:
     """Fit the PSM's rigid-body and actuation parameters to joint logs.

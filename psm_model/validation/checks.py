@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from psm_model.constants import DEFAULT_TOOL
+
 LOGGER = logging.getLogger(__name__)
 
 #: The PSM variants every kinematics check covers: (model, tool).
@@ -206,15 +208,15 @@ class Context:
         """A generator per name, so that checks do not change each other's states."""
         return np.random.default_rng([self.seed, zlib.crc32(name.encode())])
 
-    def psm(self, model: str = "full", tool: str = "400006"):
+    def psm(self, model: str = "full", tool: str = DEFAULT_TOOL):
         """A cached Pinocchio-backed model of a variant (do not mutate)."""
         return self.model("pinocchio", model, tool)
 
-    def poe(self, model: str = "full", tool: str = "400006"):
+    def poe(self, model: str = "full", tool: str = DEFAULT_TOOL):
         """A cached hand-written (PoE / RNE) model of a variant (do not mutate)."""
         return self.model("poe", model, tool)
 
-    def model(self, backend: str, model: str = "full", tool: str = "400006"):
+    def model(self, backend: str, model: str = "full", tool: str = DEFAULT_TOOL):
         """A cached model of a variant from any backend :func:`psm_model.load_model` knows (do not mutate)."""
         key = (backend, model, str(tool))
         if key not in self._models:

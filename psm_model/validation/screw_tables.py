@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from psm_model.constants import PSM_JOINTS
+from psm_model.constants import DEFAULT_TOOL, PSM_JOINTS
 
 COLUMNS = PSM_JOINTS
 ROWS = ("w_x", "w_y", "w_z", "v_x", "v_y", "v_z")
@@ -61,7 +61,7 @@ def markdown_matrix(matrix: np.ndarray, row_names, column_names) -> str:
     return "\n".join(lines)
 
 
-def tables(model: str = "full", tool: str = "400006") -> str:
+def tables(model: str = "full", tool: str = DEFAULT_TOOL) -> str:
     """All tables as one markdown string, for a variant of the packaged PSM."""
     from psm_model.backends import load_model
 

@@ -153,8 +153,8 @@ def test_live_playback_and_clean_shutdown(joints, full_psm):
         view.process.kill()
         raise
     code, out, err = view.interrupt()
-    assert code == 0, err
-    assert "Traceback" not in err and "stopped" in err
+    assert code == 130, err  # stopped by Ctrl-C: the policy's exit code, as every command
+    assert "Traceback" not in err and err.splitlines()[-1] == "psm-view: interrupted", err
     assert out == ""  # nothing on stdout but the URL, read above
     assert _gone(server), f"the meshcat server (pid {server}) survived psm-view"
     assert not sockets & _listening_sockets(), "the server's ports are still open"
