@@ -14,16 +14,75 @@ import argparse
 import signal
 import sys
 import threading
+from urllib.parse import urlsplit
 
 import tornado.ioloop
+import tornado.web
+import tornado.websocket
+import zmq
+from meshcat.servers import zmqserver
 from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+#: The host names a request may name (its Host header) and a websocket page may come from (its
+#: Origin): this machine only. Anything else is a page of another site reaching the server through
+#: the browser (DNS rebinding), refused with 403.
+LOCAL_HOSTS = frozenset({"127.0.0.1", "localhost", "::1", "[::1]"})
+#: A websocket client that lets this much of the scene pile up unread [bytes] is dropped.
+MAX_UNREAD_BYTES = 64 * 1024 * 1024
+
+
+def is_local_host(host_header: str | None) -> bool:
+    """Whether a ``Host`` header (``name[:port]``) names this machine."""
+    if not host_header:
+        return False
+    parsed = urlsplit(f"//{host_header}")
+    try:
+        _ = parsed.port  # a malformed port is not local
+    except ValueError:
+        return False
+    return (parsed.hostname or "") in LOCAL_HOSTS
+
+
+def is_local_origin(origin: str | None) -> bool:
+    """Whether a websocket ``Origin`` (``http://name[:port]``) is a page served from this machine."""
+    if not origin:
+        return False
+    parsed = urlsplit(origin)
+    return parsed.scheme in ("http", "https") and (parsed.hostname or "") in LOCAL_HOSTS
+
+
+class _LocalOnly:
+    """Mixed into both handlers: a request whose Host is not this machine gets 403 and no data."""
+
+    def prepare(self):
+        if not is_local_host(self.request.host):
+            raise tornado.web.HTTPError(403)
+
+
+class LocalStaticHandler(_LocalOnly, zmqserver.StaticFileHandlerNoCache):
+    pass
+
+
+class LocalWebSocketHandler(_LocalOnly, zmqserver.WebSocketHandler):
+    def check_origin(self, origin: str) -> bool:
+        return is_local_origin(origin)
+
+    def on_message(self, message):  # a page's message other than a captured image: ignored
+        try:
+            super().on_message(message)
+        except Exception:  # a client's garbage must not stop the server
+            pass
 
 
 class LocalBridge(ZMQWebSocketBridge):
-    """meshcat's bridge with the web server listening on ``host`` only."""
+    """meshcat's bridge on ``host`` only, refusing other sites, garbage and clients that never read."""
 
     def make_app(self):
-        app = super().make_app()
+        app = tornado.web.Application([
+            (r"/static/(.*)", LocalStaticHandler, {"path": zmqserver.VIEWER_ROOT,
+                                                   "default_filename": zmqserver.VIEWER_HTML}),
+            (r"/", LocalWebSocketHandler, {"bridge": self}),
+        ])
         listen = app.listen
         host = self.host
 
@@ -33,6 +92,31 @@ class LocalBridge(ZMQWebSocketBridge):
 
         app.listen = listen_on_host
         return app
+
+    def handle_zmq(self, frames):
+        """meshcat's handling; a malformed request (any local process may send one) gets an error reply."""
+        try:
+            frames[0].decode("utf-8")
+            super().handle_zmq(frames)
+        except Exception:  # the REP socket must answer every request, or it stalls
+            try:
+                self.zmq_socket.send(b"error: malformed request", zmq.NOBLOCK)
+            except zmq.ZMQError:
+                pass
+
+    def forward_to_websockets(self, frames):
+        for websocket in list(self.websocket_pool):
+            connection = getattr(websocket, "ws_connection", None)
+            stream = getattr(connection, "stream", None)
+            unread = len(getattr(stream, "_write_buffer", b"") or b"")
+            if unread > MAX_UNREAD_BYTES:  # a client that does not read: dropped, not buffered for
+                websocket.close()
+                self.websocket_pool.discard(websocket)
+                continue
+            try:
+                websocket.write_message(frames[-1], binary=True)
+            except tornado.websocket.WebSocketClosedError:
+                self.websocket_pool.discard(websocket)
 
 
 def main() -> int:

@@ -1,7 +1,8 @@
 """A meshcat server on 127.0.0.1, owned by this process, and a window that talks to it.
 
-:class:`MeshcatServer` starts ``python -m psm_model.viewer._meshcat_server`` (meshcat's ZeroMQ-to-websocket bridge,
-with both its sockets bound to 127.0.0.1) as a child process and stops it on
+:class:`MeshcatServer` starts :mod:`psm_model.viewer._meshcat_server` (meshcat's ZeroMQ-to-websocket bridge,
+with both its sockets bound to 127.0.0.1, refusing requests that name another host and pages of
+another origin) in a child Python whose working folder is not on its module path, as a child process and stops it on
 :meth:`~MeshcatServer.close` or when leaving a ``with`` block, Ctrl-C included. The child also
 exits by itself when its standard input closes, so it cannot outlive this process even if this
 one is killed. Nothing is printed: the server's output goes to the ``psm_model.viewer.server``
@@ -17,6 +18,7 @@ from __future__ import annotations
 import logging
 import subprocess
 import sys
+from pathlib import Path
 import threading
 import time
 
@@ -28,8 +30,16 @@ from psm_model.errors import ViewerServerError
 
 logger = logging.getLogger(__name__)
 
-#: The server program (a module run with ``python -m``: it prints its URLs on stdout).
+#: The server program (a module of its own: it prints its URLs on stdout).
 SERVER_MODULE = "psm_model.viewer._meshcat_server"
+#: The folder that holds this psm_model package: the one place the child imports psm_model from.
+_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+#: How the child starts: the working folder taken off its module path (``python -m`` and ``-c``
+#: put it first, so a ``zmq.py`` or ``tornado.py`` there would run), this package's folder put on,
+#: then the server module's main.
+_BOOT = ("import sys; sys.path[:] = [p for p in sys.path if p not in ('', '.')]; "
+         "sys.path.insert(0, {root!r}); "
+         f"from {SERVER_MODULE} import main; raise SystemExit(main())")
 
 
 class ServerWindow:
@@ -100,7 +110,7 @@ class MeshcatServer:
     """
 
     def __init__(self, host: str = "127.0.0.1", start_timeout: float = 20.0):
-        command = [sys.executable, "-u", "-m", SERVER_MODULE, "--host", host]
+        command = [sys.executable, "-u", "-c", _BOOT.format(root=str(_PACKAGE_ROOT)), "--host", host]
         logger.debug("starting the meshcat server: %s", " ".join(command))
         # own session: a Ctrl-C in the terminal reaches this process only, which then stops the
         # server after its last command

@@ -195,7 +195,7 @@ def test_ctrl_c_while_waiting_for_a_browser(joints):
         view.process.kill()
         raise
     code, _, err = view.interrupt()
-    assert code == 0 and "Traceback" not in err, err
+    assert code == 130 and "Traceback" not in err, err
     assert _gone(server), f"the meshcat server (pid {server}) survived psm-view"
 
 
@@ -232,7 +232,7 @@ def test_live_view_sends_the_dvrk_meshes(joints, full_psm):
         view.process.kill()
         raise
     code, _, err = view.interrupt()
-    assert code == 0 and "Traceback" not in err, err
+    assert code == 130 and "Traceback" not in err, err
     arm = ArmGeometry(with_dvrk_meshes(full_psm, MeshSource(meshes)))
     objects = {c["path"]: c["object"] for c in commands if c["type"] == "set_object"}
     shown = 0
