@@ -103,7 +103,7 @@ class Variant:
         if not isinstance(prefix, str) or not prefix.isprintable() or any(
                 c.isspace() or c in "<>&\"'" for c in prefix) or _PREFIX_TOKEN in prefix or len(prefix) > 200:
             raise _InvalidPrefixError(prefix)
-        parameter_set = load_parameter_set(params)
+        parameter_set = load_parameter_set(params, model=model, tool=tool, arm=arm)
         return cls(model=model, tool=tool, prefix=prefix, params=parameter_set.path, arm=arm,
                    parameter_set=parameter_set)
 
@@ -127,7 +127,9 @@ def _cache_directory() -> Path:
 
 
 def _parameter_set(variant: Variant) -> ParameterSet:
-    return variant.parameter_set if variant.parameter_set is not None else load_parameter_set(variant.params)
+    if variant.parameter_set is not None:
+        return variant.parameter_set
+    return load_parameter_set(variant.params, model=variant.model, tool=variant.tool, arm=variant.arm)
 
 
 def _input_hash(variant: Variant) -> str:
