@@ -135,7 +135,8 @@ BACKENDS = ("pinocchio", "poe")
 
 
 def load_model(model: str = "full", tool: str | int = "400006", params=None, prefix: str = "",
-               gravity=DEFAULT_GRAVITY, backend: str = "pinocchio", arm: str = "classic") -> RobotModel:
+               gravity=DEFAULT_GRAVITY, backend: str = "pinocchio", arm: str = "classic",
+               mounting_pitch: float | None = None) -> RobotModel:
     """Load the packaged PSM as a :class:`RobotModel` of the chosen backend.
 
     Args:
@@ -146,10 +147,17 @@ def load_model(model: str = "full", tool: str | int = "400006", params=None, pre
         gravity: gravity vector in rcm_link, [m/s^2].
         backend: one of :data:`BACKENDS`.
         arm: ``"classic"`` (default) or ``"si"`` (the PSM Si).
+        mounting_pitch: the arm's mounting pitch p [rad], in place of ``gravity``: gravity is then
+            ``-9.81 (0, sin p, cos p)`` m/s^2 in rcm_link, as the dVRK controller sets it
+            (:func:`psm_model.description.mounting.mounting_gravity`).
 
     Raises:
         InvalidChoiceError: an unknown backend (or model, tool, arm, parameter set).
     """
+    if mounting_pitch is not None:
+        from psm_model.description.mounting import mounting_gravity
+
+        gravity = mounting_gravity(mounting_pitch)
     if backend == "pinocchio":
         from psm_model.model import PsmModel
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import display_path, figure_png
+from psm_model.cli._mounting import gravity_options
 from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
                                    bounded_int, check_outputs, check_stdout, configure_logging, finite_float,
                                    first_non_finite, limits_warning, max_threads, non_negative_float,
@@ -66,7 +67,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                              "Newton-Euler (default: pinocchio)")
     add_model_options(parser)
     _model_default_from_set(parser)
-    parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+    gravity_options(parser).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                         metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     parser.add_argument("--gravity-only", action="store_true",
                         help="write the gravity-compensation efforts g(q) = rnea(q, 0, 0) instead")
@@ -210,7 +211,7 @@ def main(argv=None) -> int:
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
-        parameter_set = load_parameter_set(params)
+        parameter_set = load_parameter_set(params, model=args.model or "full", tool=args.tool, arm=args.arm)
         args.model = args.model or parameter_set.identified_for or "full"
         if parameter_set.identified_for not in (None, args.model):
             warn(f"the parameter set {parameter_set.name!r} was identified for the {parameter_set.identified_for} "

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import OutputSet, display_path, figure_png
+from psm_model.cli._mounting import gravity_options
 from psm_model.cli._common import (
     ArgumentParser,
     Progress,
@@ -79,7 +80,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     fit.add_argument("--smoothing", choices=("auto", "default"), default="auto",
                      help="the Coulomb terms' tanh smoothing per joint: auto (default) chooses it by validation "
                           "on a time split of the training logs; default uses psm_model.actuation's values")
-    fit.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+    gravity_options(fit).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                      metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     fit.add_argument("--report", type=Path, metavar="R.json", help="write the fit's details here (JSON)")
     fit.add_argument("--plot", type=Path, metavar="P.png",
@@ -94,7 +95,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     check.add_argument("--model", choices=MODELS, default=None,
                        help="the variant (default: the one the set was identified for, else full)")
     check.add_argument("--tool", choices=TOOLS, default="400006", help="the instrument (default: 400006)")
-    check.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+    gravity_options(check).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     check.add_argument("--plot", type=Path, metavar="P.png", help="predicted vs measured efforts per joint")
     check.add_argument("--preprocessed", type=Path, metavar="JOINTS.csv",

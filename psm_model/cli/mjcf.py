@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from psm_model._files import write_text_atomically
+from psm_model.cli._mounting import gravity_options
 from psm_model.cli._common import (
     ArgumentParser,
     add_model_options,
@@ -44,7 +45,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     add_model_options(parser)
     parser.add_argument("--prefix", default="", metavar="P",
                         help="prefix for every body, joint and site name, e.g. PSM1_ (default: none)")
-    parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+    gravity_options(parser).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                         metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     parser.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, metavar="S",
                         help="simulation step written into <option> [s]; the parallelogram constraints' time "

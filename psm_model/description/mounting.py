@@ -38,4 +38,4 @@ def base_acceleration(mounting_pitch: float) -> np.ndarray:
 
 def mounting_gravity(mounting_pitch: float) -> np.ndarray:
     """Gravity [m/s^2] in rcm_link for an arm mounted at ``mounting_pitch`` [rad]: ``-g0 (0, sin p, cos p)``."""
-    return -base_acceleration(mounting_pitch)
+    return 0.0 - base_acceleration(mounting_pitch)  # 0.0 - x: no signed zeros

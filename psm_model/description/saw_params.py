@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import hashlib
 import logging
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -113,11 +114,17 @@ def reduce_first_moments(gc: GravityFile, psm, masses: dict[str, float]) -> tupl
 
 def gravity_parameter_set(payload: bytes, path: str | Path, label: str, *, model: str = "full",
                           tool: str = "400006", arm: str = "classic") -> ParameterSet:
-    """A controller gravity file's bytes as the parameter set of one variant (see the module docstring).
+    """A controller gravity file's bytes as the parameter set of one variant (see the module
+    docstring). Reductions are remembered for the process (a command loads a set more than once).
 
     Raises:
         ParameterSetError: an invalid file, or one no parameter set reproduces.
     """
+    return _reduced(payload, str(path), label, model, tool, arm)
+
+
+@lru_cache(maxsize=32)
+def _reduced(payload: bytes, path: str, label: str, model: str, tool: str, arm: str) -> ParameterSet:
     from psm_model.model import PsmModel
 
     gc = parse_gravity_file(payload, label, path)

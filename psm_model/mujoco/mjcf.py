@@ -686,7 +686,7 @@ def mjcf_text(
     from psm_model.description import load_parameter_set, urdf_path
 
     path = urdf_path(model, tool, prefix, params, arm)
-    parameter_set = load_parameter_set(params)
+    parameter_set = load_parameter_set(params, model=model, tool=str(tool), arm=arm)
     actuation, notes = ({}, []) if parameter_set.actuation is None else joint_actuation(parameter_set.actuation, prefix)
     source = f"psm {model} {tool}"
     if meshes is None:
