@@ -20,6 +20,7 @@ import numpy as np
 
 from psm_model._files import OutputSet, display_path, figure_png
 from psm_model.cli._mounting import gravity_options
+from psm_model.cli.identify_export import add_export_parser, run_export
 from psm_model.cli._common import (
     ArgumentParser,
     Progress,
@@ -53,7 +54,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
                "psm-identify check my_arm.yaml log2.csv --plot check.png",
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check}",
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,export}",
                                      parser_class=ArgumentParser)
     fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
                               description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
@@ -102,6 +103,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                        help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
                             "_vel, _acc), the input of psm-id")
     add_verbosity(check)
+    add_export_parser(commands)
     return parser
 
 
@@ -228,4 +230,6 @@ def main(argv=None) -> int:
     """Run ``psm-identify``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
+    if args.command == "export":
+        return run_export(args, PROGRAM)
     return _fit(args) if args.command == "fit" else _check(args)
