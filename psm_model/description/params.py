@@ -311,7 +311,7 @@ def resolve_parameter_set(name_or_path: str | os.PathLike | None) -> Path:
         if shipped.is_file():
             return shipped
         raise InvalidChoiceError(
-            "parameter set", text, available_parameter_sets() + ["<path to a .yaml file>"]
+            "parameter set", text, available_parameter_sets() + ["<path to a .yaml file or a controller .json gravity file>"]
         )
     path = Path(text).expanduser()
     if not os.path.lexists(path):
@@ -456,10 +456,10 @@ def parse_parameter_set(payload: bytes, path: str | os.PathLike, label: str | No
     identified_for = None
     provenance = data.get("identification")
     if provenance is not None:
-        model = provenance.get("model") if isinstance(provenance, dict) else None
-        if model not in ("full", "simplified"):
+        recorded = provenance.get("model") if isinstance(provenance, dict) else None
+        if recorded not in ("full", "simplified"):
             raise ParameterSetError(f"{_where(label, data, 'identification')}: identification.model must be 'full' "
-                                    f"or 'simplified', got {shorten(repr(model), 40)}")
-        identified_for = model
+                                    f"or 'simplified', got {shorten(repr(recorded), 40)}")
+        identified_for = recorded
     return ParameterSet(name=str(name), path=path, links=parsed, actuation=actuation, identified_for=identified_for,
                         digest=hashlib.sha256(payload).hexdigest())

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from psm_model.description.params import PARAMETER_LINKS, ParameterSet
+from psm_model.description.params import ParameterSet
 from psm_model.description.saw_gc import (EFFORT_MAP, ROW_DRIVE, GravityFile, GravityRow, parse_gravity_file,
                                           row_efforts, row_frames)
 from psm_model.errors import DescriptionError
