@@ -13,6 +13,7 @@ from pathlib import Path
 
 from psm_model._files import write_text_atomically
 from psm_model.cli._mounting import gravity_options
+from psm_model.cli._scene import add_scene_option, check_scene, write_scene
 from psm_model.cli._common import (
     ArgumentParser,
     add_model_options,
@@ -56,6 +57,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                              "dvrk_model package on ROS_PACKAGE_PATH / AMENT_PREFIX_PATH (default: primitive shapes)")
     parser.add_argument("-o", "--output", type=Path, metavar="FILE",
                         help="write the MJCF here (atomically) instead of stdout")
+    add_scene_option(parser)
     add_verbosity(parser)
     return parser
 
@@ -69,14 +71,17 @@ def main(argv=None) -> int:
     if args.meshes == PACKAGE_OPTION:
         parser.error("--meshes package: package:// URIs mean nothing to MuJoCo, which resolves no ROS packages "
                      "(psm-mjcf embeds the meshes): give the meshes folder, --meshes DIR")
+    check_scene(parser, args)
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
-    if args.output is None:
+    if args.output is None and args.scene is None:
         check_stdout("the MJCF")
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None, need_folder=True)
     with readable_params(args.params) as params:  # a pipe is read once
         text = mjcf_text(meshes=meshes, model=args.model, tool=args.tool, params=params, prefix=args.prefix,
                          gravity=args.gravity, timestep=args.timestep, arm=args.arm)
+    if args.scene is not None:
+        return write_scene(args, text, meshes, PROGRAM)
     if args.output is None:
         sys.stdout.write(text)
     else:

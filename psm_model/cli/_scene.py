@@ -1,0 +1,54 @@
+"""``psm-mjcf --scene DIR``: the MuJoCo Menagerie-style folder (:mod:`psm_model.mujoco.scene`)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from psm_model._files import OutputSet, display_path
+
+
+def add_scene_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--scene DIR`` to ``psm-mjcf``."""
+    parser.add_argument("--scene", type=Path, metavar="DIR",
+                        help="write a MuJoCo Menagerie-style folder instead: psm.xml, scene.xml (floor, lights, a "
+                             "camera framing the arm, offscreen size), README.md (and the meshes' licence with "
+                             "--meshes); DIR is created if missing (its parent must exist); needs mujoco")
+
+
+def check_scene(parser: argparse.ArgumentParser, args) -> None:
+    """Refuse ``--scene`` with ``-o``, a DIR that is not a folder, or one whose parent is missing."""
+    if args.scene is None:
+        return
+    if args.output is not None:
+        parser.error("--scene writes psm.xml into its folder: leave -o out")
+    if os.path.lexists(args.scene) and not args.scene.is_dir():
+        parser.error(f"--scene {display_path(args.scene)}: exists and is not a folder")
+    if not args.scene.exists() and not args.scene.absolute().parent.is_dir():
+        parser.error(f"--scene {display_path(args.scene)}: its parent folder does not exist (none is created)")
+
+
+def write_scene(args, psm_xml: str, meshes, program: str) -> int:
+    """Write the folder all together or not at all; returns the exit code."""
+    from psm_model.mujoco.scene import scene_files
+
+    folder = None if meshes is None else meshes.folder
+    description = (f"model={args.model}, tool={args.tool}, arm={args.arm}, params={args.params}, "
+                   f"gravity {' '.join(f'{g:g}' for g in args.gravity)} m/s^2")
+    files = scene_files(psm_xml, args.gravity, description, folder)
+    created = not args.scene.exists()
+    if created:
+        args.scene.mkdir()
+    try:
+        with OutputSet() as outputs:
+            for name, payload in files.items():
+                outputs.add(args.scene / name, payload, "--scene")
+            outputs.commit()
+    except BaseException:
+        if created and not any(args.scene.iterdir()):
+            args.scene.rmdir()
+        raise
+    print(f"{program}: wrote {display_path(args.scene)}: {', '.join(files)}", file=sys.stderr)
+    return 0
