@@ -22,9 +22,10 @@ def _export(tmp_path, capsys, *argv):
     return code, capsys.readouterr()
 
 
-@pytest.mark.parametrize("params, arm, model", [("wpi2018", "si", "full"), ("rbe501", "classic", "full"),
-                                                 ("wpi2018", "classic", "simplified")])
-def test_exported_file_gives_psm_models_gravity(params, arm, model, tmp_path, capsys):
+@pytest.mark.parametrize("params, arm, model, count", [("wpi2018", "si", "full", 10_000),
+                                                        ("rbe501", "classic", "full", 2_000),
+                                                        ("wpi2018", "classic", "simplified", 2_000)])
+def test_exported_file_gives_psm_models_gravity(params, arm, model, count, tmp_path, capsys):
     output = tmp_path / "PSM_gc.json"
     code, out = _export(tmp_path, capsys, params, "--saw-gc", "--arm", arm, "--model", model,
                         "--mounting-pitch", "-0.7854", "-o", output)
@@ -32,7 +33,7 @@ def test_exported_file_gives_psm_models_gravity(params, arm, model, tmp_path, ca
     assert '"kinematic_gc": "kinematic/PSM_gc.json",' in out.out and '"mounting_pitch": -0.7854' in out.out
     rows = reference.read_rows(output)
     assert len(rows) == 7 and [r["type"] for r in rows] == ["revolute"] * 5 + ["prismatic"] * 2
-    q = arm_samples(2_000, seed=11, lower=LIMITS[arm][0], upper=LIMITS[arm][1])
+    q = arm_samples(count, seed=11, lower=LIMITS[arm][0], upper=LIMITS[arm][1])
     gradient = reference.arm_gradient(rows, q)
     psm = psm_model.load_model(model, params=params, arm=arm)
     for pitch in PITCHES:

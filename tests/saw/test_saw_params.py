@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import psm_model
+from psm_model.description import saw_params
 from psm_model.description.mounting import mounting_gravity
 from psm_model.description.params import load_parameter_set
 from psm_model.errors import ParameterSetError
@@ -46,6 +47,7 @@ def test_shipped_file_agrees_to_its_rounding(caplog):
     path = saw_file("PSM_Si_physical.json")
     q = arm_samples(2_000, seed=8)
     gradient = reference.arm_gradient(reference.read_rows(path), q)
+    saw_params._reduced.cache_clear()  # reductions are remembered per process: log this one afresh
     with caplog.at_level(logging.WARNING):
         psm = psm_model.load_model("full", params=path, arm="si")
     for pitch in PITCHES:
