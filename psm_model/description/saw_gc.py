@@ -149,9 +149,14 @@ def _value(where: str, row: dict, key: str, bound: float, unit: str) -> float:
     value = row[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterSetError(f"{where}: {key} must be a number, got {shorten(str(value), 30)}")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
     if not math.isfinite(number) or abs(number) > bound:
-        raise ParameterSetError(f"{where}: {key} = {value!r} is not {unit} (|{key}| > {bound:g}); the controller "
+        text = repr(value)
+        shown = text if len(text) <= 30 else f"{text[:30]}... ({len(text):,} digits)"
+        raise ParameterSetError(f"{where}: {key} = {shown} is not {unit} (|{key}| > {bound:g}); the controller "
                                 "reads metres, radians and kilograms")
     return number
 
