@@ -4,9 +4,9 @@ The file is JSON with ``//`` and ``/* */`` comments: ``{"DH": {"convention": "mo
 "joints": [7 rows]}}``, each row with ``alpha`` [rad], ``A`` [m], ``theta`` [rad], ``D`` [m],
 ``type`` (``revolute`` / ``prismatic``), ``mode`` and, for a row that carries a body,
 ``mass`` [kg] and ``cx``, ``cy``, ``cz`` (the centre of mass [m] in the row's frame); cisst
-also reads principal moments ``Ixx``, ``Iyy``, ``Izz`` [kg m^2] about the centre of mass with
-principal axes ``x1, y1, z1`` ... ``x3, y3, z3`` (the columns of the axes matrix), which gravity
-does not use.
+also reads principal moments ``Ixx``, ``Iyy``, ``Izz`` [kg m^2] about the centre of mass and
+axes ``x1 .. z3`` (e1 = (x1, x2, x3), e2 = (y1, y2, y3), e3 = (z1, z2, z3) the columns of V,
+the tensor V^T D V in the row's frame); they are range-checked here, and gravity does not use them.
 
 Row ``k``'s frame is the previous one times the modified-DH transform
 ``Rx(alpha) Tx(A) Rz(theta + qr_k) Tz(D)`` (revolute) or ``... Rz(theta) Tz(D + qr_k)``

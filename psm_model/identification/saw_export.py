@@ -32,7 +32,7 @@ from __future__ import annotations
 import json
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -83,8 +83,7 @@ def export_geometry(insertion_offset: float) -> list[GravityRow]:
 
 
 def _with_bodies(rows: list[GravityRow], bodies: dict[int, tuple[float, np.ndarray]], label: str) -> GravityFile:
-    out = [GravityRow(**{**row.__dict__, "mass": bodies[k][0], "com": bodies[k][1]}) if k in bodies else row
-           for k, row in enumerate(rows)]
+    out = [replace(row, mass=bodies[k][0], com=bodies[k][1]) if k in bodies else row for k, row in enumerate(rows)]
     return GravityFile(rows=tuple(out), label=label)
 
 
@@ -92,7 +91,7 @@ def _controller_columns(rows: list[GravityRow], qr: np.ndarray, acceleration: np
     """(N, 3, 12): the controller's efforts per unit (m, m cx, m cy, m cz) of each body row."""
     columns = []
     for k in BODY_ROWS:
-        base = (_with_bodies(rows, {k: (1.0, np.zeros(3))}, "column"))
+        base = _with_bodies(rows, {k: (1.0, np.zeros(3))}, "column")
         zero = row_efforts(base, qr, acceleration) @ EFFORT_MAP.T
         columns.append(zero)
         for axis in np.eye(3):
