@@ -355,7 +355,7 @@ def variant_from_args(args: argparse.Namespace) -> Variant:
     and validated once, a pipe included), ``--prefix`` and ``--gravity``.
     """
     with readable_params(getattr(args, "params", None)) as params:
-        parameter_set = load_parameter_set(params)
+        parameter_set = load_parameter_set(params, model=args.model, tool=args.tool, arm=args.arm)
     return Variant.make(args.model, args.tool, prefix=getattr(args, "prefix", "") or "", params=parameter_set,
                         arm=args.arm, gravity=getattr(args, "gravity", None) or DEFAULT_GRAVITY)
 

@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import OutputSet, display_path, figure_png
+from psm_model.cli._mounting import gravity_options
+from psm_model.cli.identify_export import add_export_parser, run_export
 from psm_model.cli._common import (
     ArgumentParser,
     Progress,
@@ -52,7 +54,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
                "psm-identify check my_arm.yaml log2.csv --plot check.png",
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check}",
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,export}",
                                      parser_class=ArgumentParser)
     fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
                               description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
@@ -79,7 +81,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     fit.add_argument("--smoothing", choices=("auto", "default"), default="auto",
                      help="the Coulomb terms' tanh smoothing per joint: auto (default) chooses it by validation "
                           "on a time split of the training logs; default uses psm_model.actuation's values")
-    fit.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+    gravity_options(fit).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                      metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     fit.add_argument("--report", type=Path, metavar="R.json", help="write the fit's details here (JSON)")
     fit.add_argument("--plot", type=Path, metavar="P.png",
@@ -94,13 +96,14 @@ def get_argument_parser() -> argparse.ArgumentParser:
     check.add_argument("--model", choices=MODELS, default=None,
                        help="the variant (default: the one the set was identified for, else full)")
     check.add_argument("--tool", choices=TOOLS, default=DEFAULT_TOOL, help=f"the instrument (default: {DEFAULT_TOOL})")
-    check.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+    gravity_options(check).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     check.add_argument("--plot", type=Path, metavar="P.png", help="predicted vs measured efforts per joint")
     check.add_argument("--preprocessed", type=Path, metavar="JOINTS.csv",
                        help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
                             "_vel, _acc), the input of psm-id")
     add_verbosity(check)
+    add_export_parser(commands)
     return parser
 
 
@@ -227,4 +230,6 @@ def main(argv=None) -> int:
     """Run ``psm-identify``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
+    if args.command == "export":
+        return run_export(args, PROGRAM)
     return _fit(args) if args.command == "fit" else _check(args)

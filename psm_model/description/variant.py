@@ -18,6 +18,7 @@ from pathlib import Path
 from psm_model._files import display_path
 from psm_model.constants import DEFAULT_ARM, DEFAULT_GRAVITY, DEFAULT_MODEL, DEFAULT_TOOL, MAX_GRAVITY
 from psm_model.description.instruments import available_instruments, get_instrument
+from psm_model.description.mounting import mounting_gravity
 from psm_model.description.params import ParameterSet, load_parameter_set
 from psm_model.errors import InvalidChoiceError, InvalidValueError
 
@@ -99,8 +100,12 @@ class Variant:
         params: str | os.PathLike | ParameterSet | None = None,
         arm: str = DEFAULT_ARM,
         gravity=DEFAULT_GRAVITY,
+        mounting_pitch: float | None = None,
     ) -> Variant:
         """Validate the arguments and read and validate the parameter set (once).
+
+        ``mounting_pitch`` [rad], when given, sets the gravity as the dVRK controller does
+        (:func:`psm_model.description.mounting.mounting_gravity`), in place of ``gravity``.
 
         Raises:
             InvalidChoiceError: an unknown model, tool, arm or parameter-set name, or a prefix
@@ -114,8 +119,13 @@ class Variant:
         if arm not in ARMS:
             raise InvalidChoiceError("arm", arm, ARMS)
         check_prefix(prefix)
+        if mounting_pitch is not None:
+            if tuple(gravity) != DEFAULT_GRAVITY:
+                raise InvalidValueError("give the gravity or the mounting pitch, not both")
+            gravity = mounting_gravity(mounting_pitch)
         vector = check_gravity(gravity)
-        parameter_set = params if isinstance(params, ParameterSet) else load_parameter_set(params)
+        parameter_set = params if isinstance(params, ParameterSet) else load_parameter_set(
+            params, model=model, tool=part, arm=arm)  # a controller gravity file is reduced to this variant
         return cls(model=model, tool=part, prefix=prefix, params=parameter_set.path, arm=arm, gravity=vector,
                    parameter_set=parameter_set)
 
@@ -125,7 +135,9 @@ class Variant:
 
     def resolved_parameter_set(self) -> ParameterSet:
         """The parameter set (the one read by :meth:`make`, else read now)."""
-        return self.parameter_set if self.parameter_set is not None else load_parameter_set(self.params)
+        if self.parameter_set is not None:
+            return self.parameter_set
+        return load_parameter_set(self.params, model=self.model, tool=self.tool, arm=self.arm)
 
     def mappings(self, params_copy: str | os.PathLike | None = None) -> dict[str, str]:
         """The xacro ``name:=value`` arguments (the prefix as a placeholder word, see
@@ -144,9 +156,10 @@ def as_variant(variant: Variant | str | None = None, **options) -> Variant:
     """A :class:`Variant` from a variant (returned as it is), or from a model name and options.
 
     Args:
-        variant: a Variant (then ``options`` may only be empty), a model name, or None (the
-            default model).
-        options: ``tool``, ``prefix``, ``params``, ``arm``, ``gravity`` as for :meth:`Variant.make`.
+        variant: a Variant (then ``options`` may only be empty), a model name (or ``model=``
+            among the options), or None (the default model).
+        options: ``tool``, ``prefix``, ``params``, ``arm``, ``gravity``, ``mounting_pitch`` as for
+            :meth:`Variant.make`.
 
     Raises:
         InvalidChoiceError: an unknown option or value.
@@ -156,7 +169,11 @@ def as_variant(variant: Variant | str | None = None, **options) -> Variant:
             unknown = ", ".join(sorted(options))
             raise InvalidChoiceError("option beside a Variant", unknown, ["none: give them to Variant.make"])
         return variant
-    known = ("tool", "prefix", "params", "arm", "gravity")
+    if "model" in options:  # load_model(model="simplified") reads as well as load_model("simplified")
+        if variant is not None:
+            raise InvalidChoiceError("model given twice", options["model"], ["the first argument or model="])
+        variant = options.pop("model")
+    known = ("tool", "prefix", "params", "arm", "gravity", "mounting_pitch")
     for name in options:
         if name not in known:
             raise InvalidChoiceError("variant option", name, known)
