@@ -173,6 +173,8 @@ def as_variant(variant: Variant | str | None = None, **options) -> Variant:
         if variant is not None:
             raise InvalidChoiceError("model given twice", options["model"], ["the first argument or model="])
         variant = options.pop("model")
+    if isinstance(variant, Variant):
+        raise InvalidChoiceError("model", variant, MODELS)
     known = ("tool", "prefix", "params", "arm", "gravity", "mounting_pitch")
     for name in options:
         if name not in known:
