@@ -1,0 +1,103 @@
+"""The wrench estimator: a causal joint residual mapped to a wrench, streaming or in batch.
+
+:class:`WrenchEstimator` joins a joint-residual method (``"observer"``,
+:class:`~psm_model.wrench.observer.MomentumObserver`; ``"residual"``,
+:class:`~psm_model.wrench.residual.DirectResidual`), the map to a frame
+(:class:`~psm_model.wrench.mapping.WrenchMapper`) and, given bands, contact detection. Its
+wrench is the one the environment applies to the instrument at the frame (forces [N] and
+moments [N m] in rcm_link axes), as a wrist force sensor would read it.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+from psm_model.errors import InvalidChoiceError
+from psm_model.wrench.contact import ContactBands, ContactDetector, detect_contact
+from psm_model.wrench.mapping import DEFAULT_FRAME, WrenchMapper
+from psm_model.wrench.observer import DEFAULT_GAIN, MomentumObserver
+from psm_model.wrench.plant_model import EstimatorModel
+from psm_model.wrench.residual import DEFAULT_CUTOFF_HZ, DirectResidual
+
+logger = logging.getLogger(__name__)
+
+METHODS = ("observer", "residual")
+
+
+@dataclass
+class WrenchSample:
+    """One estimate: wrench (6,) [N; N m], grip [N m], sigma_min, observable, contact (None without bands)."""
+
+    wrench: np.ndarray
+    grip: float
+    sigma_min: float
+    observable: bool
+    contact: bool | None
+
+
+@dataclass
+class WrenchSeries:
+    """Estimates along a recording: wrench (N, 6), grip, sigma_min, observable, contact (N,), residual (N, nq)."""
+
+    t: np.ndarray
+    wrench: np.ndarray
+    grip: np.ndarray
+    sigma_min: np.ndarray
+    observable: np.ndarray
+    contact: np.ndarray | None
+    residual: np.ndarray
+
+
+class WrenchEstimator:
+    """A causal wrench estimator over any RobotModel and an actuation model.
+
+    Args:
+        model: a RobotModel; actuation: its set's ActuationModel, or None (rigid bodies only).
+        method: ``"observer"`` (default) or ``"residual"``.
+        frame: where the wrench acts (default ``tool_cp_link``).
+        gain: the observer's bandwidth [1/s]; cutoff: the residual's low-pass [Hz].
+        sample_rate: the residual's design rate [Hz] (needed for ``"residual"``).
+        bands: contact bands, or None.
+    """
+
+    def __init__(self, model, actuation=None, method: str = "observer", frame: str = DEFAULT_FRAME,
+                 gain=DEFAULT_GAIN, cutoff: float = DEFAULT_CUTOFF_HZ, sample_rate: float | None = None,
+                 bands: ContactBands | None = None, damping: float | None = None, threshold: float | None = None):
+        if method not in METHODS:
+            raise InvalidChoiceError("method", method, METHODS)
+        self.plant = EstimatorModel(model, actuation)
+        kwargs = {k: v for k, v in (("damping", damping), ("threshold", threshold)) if v is not None}
+        self.mapper = WrenchMapper(model, frame, **kwargs)
+        self.method = method
+        self.bands = bands
+        self._detector = ContactDetector(bands) if bands is not None else None
+        if method == "observer":
+            self.joint: MomentumObserver | DirectResidual = MomentumObserver(self.plant, gain)
+        else:
+            self.joint = DirectResidual(self.plant, 1000.0 if sample_rate is None else sample_rate, cutoff)
+
+    def reset(self) -> None:
+        """Start afresh (the next sample is the first)."""
+        self.joint.reset()
+        if self._detector is not None:
+            self._detector.active = False
+
+    def update(self, t: float, q, v, tau) -> WrenchSample:
+        """One sample (causal); see :meth:`MomentumObserver.update` for the units."""
+        residual = self.joint.update(t, q, v, tau)
+        mapped = self.mapper.map(np.asarray(q, dtype=float), residual)
+        contact = None if self._detector is None else self._detector.update(mapped.wrench, bool(mapped.observable))
+        return WrenchSample(mapped.wrench, float(mapped.grip), float(mapped.sigma_min), bool(mapped.observable),
+                            contact)
+
+    def run(self, t, q, v, tau) -> WrenchSeries:
+        """The estimates along a recording in one batch (from a fresh start)."""
+        self.reset()
+        residual = self.joint.run(t, q, v, tau)
+        mapped = self.mapper.map(np.asarray(q, dtype=float).reshape(len(residual), -1), residual)
+        contact = None if self.bands is None else detect_contact(mapped.wrench, self.bands, mapped.observable)
+        return WrenchSeries(np.asarray(t, dtype=float), mapped.wrench, mapped.grip, mapped.sigma_min,
+                            mapped.observable, contact, residual)
