@@ -59,3 +59,7 @@ def psm_view() -> int:
 
 def psm_identify() -> int:
     return launch("psm-identify", "psm_model.cli.identify")
+
+
+def psm_wrench() -> int:
+    return launch("psm-wrench", "psm_model.cli.wrench")

@@ -5,7 +5,9 @@
 :class:`~psm_model.wrench.residual.DirectResidual`), the map to a frame
 (:class:`~psm_model.wrench.mapping.WrenchMapper`) and, given bands, contact detection. Its
 wrench is the one the environment applies to the instrument at the frame (forces [N] and
-moments [N m] in rcm_link axes), as a wrist force sensor would read it.
+moments [N m] in rcm_link axes), as a wrist force sensor would read it. Given contact bands,
+the wrench is tared: the free-space centre and the contact detector's baseline (frozen in
+contact) are taken off, what a model error leaves in free space, as a force sensor's bias is.
 """
 
 from __future__ import annotations
@@ -83,14 +85,17 @@ class WrenchEstimator:
         """Start afresh (the next sample is the first)."""
         self.joint.reset()
         if self._detector is not None:
-            self._detector.active = False
+            self._detector.reset()
 
     def update(self, t: float, q, v, tau) -> WrenchSample:
         """One sample (causal); see :meth:`MomentumObserver.update` for the units."""
         residual = self.joint.update(t, q, v, tau)
         mapped = self.mapper.map(np.asarray(q, dtype=float), residual)
-        contact = None if self._detector is None else self._detector.update(mapped.wrench, bool(mapped.observable))
-        return WrenchSample(mapped.wrench, float(mapped.grip), float(mapped.sigma_min), bool(mapped.observable),
+        contact, wrench = None, mapped.wrench
+        if self._detector is not None:
+            contact = self._detector.update(t, mapped.wrench, bool(mapped.observable))
+            wrench = self._detector.tare(mapped.wrench)
+        return WrenchSample(wrench, float(mapped.grip), float(mapped.sigma_min), bool(mapped.observable),
                             contact)
 
     def run(self, t, q, v, tau) -> WrenchSeries:
@@ -98,6 +103,8 @@ class WrenchEstimator:
         self.reset()
         residual = self.joint.run(t, q, v, tau)
         mapped = self.mapper.map(np.asarray(q, dtype=float).reshape(len(residual), -1), residual)
-        contact = None if self.bands is None else detect_contact(mapped.wrench, self.bands, mapped.observable)
-        return WrenchSeries(np.asarray(t, dtype=float), mapped.wrench, mapped.grip, mapped.sigma_min,
+        contact, wrench = None, mapped.wrench
+        if self.bands is not None:
+            contact, wrench = detect_contact(t, mapped.wrench, self.bands, mapped.observable)
+        return WrenchSeries(np.asarray(t, dtype=float), wrench, mapped.grip, mapped.sigma_min,
                             mapped.observable, contact, residual)

@@ -32,8 +32,9 @@ from psm_model.wrench.plant_model import EstimatorModel
 
 logger = logging.getLogger(__name__)
 
-#: Default observer bandwidth [1/s] (a time constant of 20 ms).
-DEFAULT_GAIN = 50.0
+#: Default observer bandwidth [1/s] (a time constant of 50 ms; the real free-space logs at
+#: 200 Hz see 0.82 N rms with it, 1.3 N at 50 1/s).
+DEFAULT_GAIN = 20.0
 
 
 def gain_vector(gain, nq: int) -> np.ndarray:

@@ -1,0 +1,228 @@
+"""``psm-wrench``: sensorless tip wrench, contact and payload from a recording's joint efforts.
+
+- ``psm-wrench estimate REC [-o wrench.csv] [--bands bands.yaml] [--plot PNG]``: the causal
+  wrench at a frame, one row per input sample: ``t, fx, fy, fz, tx, ty, tz`` (N, N m; rcm_link
+  axes), ``grip`` (N m), ``sigma_min``, ``observable`` and ``contact`` (1/0; 0 without
+  ``--bands``); a summary line (rms per axis, peak);
+- ``psm-wrench calibrate REC -o bands.yaml``: contact bands from a free-space recording;
+- ``psm-wrench payload REC --link LINK --at X Y Z [--json FILE]``: a point mass's mass.
+
+REC: a joints CSV with ``t``, the seven joints and ``<joint>_effort`` columns (docs/wrench.md).
+Input errors give one line on stderr, exit 2, and write nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from psm_model._files import OutputSet, display_path, figure_png
+from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs, configure_logging,
+                                   finite_float, positive_float, readable_params, report_errors)
+from psm_model.constants import DEFAULT_GRAVITY
+
+PROGRAM = "psm-wrench"
+COLUMNS = ("t", "fx", "fy", "fz", "tx", "ty", "tz", "grip", "sigma_min", "observable", "contact")
+
+
+def _common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("recording", type=Path, metavar="REC", help="recording: t, the joints, <joint>_effort columns")
+    add_model_options(parser)
+    for action in parser._actions:  # the identified set and its variant by default
+        if "--params" in action.option_strings:
+            action.default = "wpi2018"
+            action.help = action.help.replace("(default: rbe501)", "(default: wpi2018)")
+        if "--model" in action.option_strings:
+            action.default = None
+            action.help = action.help.replace("(default: full)", "(default: the set's identified variant, else full)")
+    parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
+                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    add_verbosity(parser)
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``psm-wrench`` (sub-commands estimate, calibrate, payload)."""
+    from psm_model.wrench.mapping import DEFAULT_FRAME
+    from psm_model.wrench.observer import DEFAULT_GAIN
+    from psm_model.wrench.residual import DEFAULT_CUTOFF_HZ
+
+    parser = ArgumentParser(prog=PROGRAM, description="Sensorless wrench at the instrument, contact detection and "
+                            "payload mass from joint efforts and a parameter set (rigid bodies plus actuation).",
+                            epilog="example: psm-wrench calibrate free.csv -o bands.yaml && "
+                                   "psm-wrench estimate run.csv --bands bands.yaml -o wrench.csv")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{estimate,calibrate,payload}",
+                                     parser_class=ArgumentParser)
+    for name, text in (("estimate", "the causal wrench along a recording"),
+                       ("calibrate", "contact bands from a free-space recording")):
+        sub = commands.add_parser(name, help=text, description=text)
+        _common(sub)
+        sub.add_argument("--frame", default=DEFAULT_FRAME, help=f"where the wrench acts (default: {DEFAULT_FRAME})")
+        sub.add_argument("--method", choices=("observer", "residual"), default="observer",
+                         help="observer: generalized momentum (default); residual: direct, causal low-pass")
+        sub.add_argument("--gain", type=positive_float, default=DEFAULT_GAIN, metavar="K",
+                         help=f"observer bandwidth [1/s] (default: {DEFAULT_GAIN:g})")
+        sub.add_argument("--cutoff", type=positive_float, default=DEFAULT_CUTOFF_HZ, metavar="HZ",
+                         help=f"residual low-pass cut-off [Hz] (default: {DEFAULT_CUTOFF_HZ:g})")
+        if name == "estimate":
+            sub.add_argument("-o", "--output", type=Path, metavar="FILE", help="the wrench CSV (default: stdout)")
+            sub.add_argument("--bands", type=Path, metavar="BANDS.yaml", help="contact bands (psm-wrench calibrate)")
+            sub.add_argument("--plot", type=Path, metavar="PNG", help="plot the forces and contact over time")
+        else:
+            sub.add_argument("-o", "--output", type=Path, required=True, metavar="BANDS.yaml", help="the bands (YAML)")
+    pay = commands.add_parser("payload", help="the mass of a point load on a link",
+                              description="The mass of a point load on LINK at X Y Z (rcm_link, arm at q = 0, [m]).")
+    _common(pay)
+    pay.add_argument("--link", required=True, help="the link carrying the load (e.g. pitch_link)")
+    pay.add_argument("--at", nargs=3, type=finite_float, required=True, metavar=("X", "Y", "Z"),
+                     help="the load's point in rcm_link with the arm at q = 0 [m]")
+    pay.add_argument("--json", type=Path, metavar="FILE", help="write mass_kg, uncertainty_kg and the fit (JSON)")
+    return parser
+
+
+def _load(args):
+    from psm_model.description.params import load_parameter_set
+    from psm_model.robot_model import load_model
+
+    with readable_params(args.params) as params:
+        parameter_set = load_parameter_set(params)
+        variant = args.model or parameter_set.identified_for or "full"
+        model = load_model(variant, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)
+    return model, parameter_set.actuation
+
+
+def _estimator(args, model, actuation, rate, bands=None):
+    from psm_model.wrench.estimator import WrenchEstimator
+
+    return WrenchEstimator(model, actuation, method=args.method, frame=args.frame, gain=args.gain, cutoff=args.cutoff,
+                           sample_rate=rate, bands=bands)
+
+
+def _read_bands(path: Path):
+    import yaml
+
+    from psm_model._files import read_input_bytes
+    from psm_model.errors import InputFileError, InvalidValueError
+    from psm_model.wrench.contact import ContactBands
+
+    payload, label = read_input_bytes(path, "a bands file", 64 * 1024)
+    try:
+        data = yaml.safe_load(payload.decode("utf-8"))
+        return ContactBands.from_dict(data, "bands")
+    except (yaml.YAMLError, UnicodeDecodeError, InvalidValueError) as exc:
+        raise InputFileError(label, None, str(exc).splitlines()[0]) from None
+
+
+def _plot(series, title: str) -> bytes:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(9, 5))
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot(2, 1, 1)
+    for k, name in enumerate(("fx", "fy", "fz")):
+        axes.plot(series.t, series.wrench[:, k], lw=1.0, label=name)
+    axes.set_ylabel("force [N]")
+    axes.legend(fontsize="small")
+    axes.set_title(title, fontsize="medium")
+    lower = figure.add_subplot(2, 1, 2, sharex=axes)
+    lower.plot(series.t, series.sigma_min, lw=1.0, color="k", label="sigma_min")
+    if series.contact is not None:
+        lower.fill_between(series.t, 0, series.contact * float(np.max(series.sigma_min)), alpha=0.3, label="contact")
+    lower.legend(fontsize="small")
+    lower.set_xlabel("t [s]")
+    return figure_png(figure, dpi=90)
+
+
+def _estimate(args) -> int:
+    from psm_model.io import format_rows
+    from psm_model.wrench.recording import read_recording
+
+    check_outputs([("-o", args.output), ("--plot", args.plot)], [("the recording", args.recording),
+                                                               ("the bands", args.bands)])
+    recording = read_recording(args.recording)
+    bands = _read_bands(args.bands) if args.bands is not None else None
+    model, actuation = _load(args)
+    series = _estimator(args, model, actuation, recording.sample_rate, bands).run(
+        recording.t, recording.q, recording.v, recording.effort)
+    contact = np.zeros(len(series.t)) if series.contact is None else series.contact.astype(float)
+    table = np.column_stack([series.t, series.wrench, series.grip, series.sigma_min, series.observable, contact])
+    text = format_rows(COLUMNS, table)
+    force = series.wrench[series.observable, :3]
+    rms = np.sqrt(np.mean(force ** 2, axis=0)) if len(force) else np.zeros(3)
+    peak = float(np.max(np.linalg.norm(force, axis=1))) if len(force) else 0.0
+    summary = (f"{PROGRAM}: {len(series.t)} samples, force rms fx {rms[0]:.3f} fy {rms[1]:.3f} fz {rms[2]:.3f} N, "
+               f"peak {peak:.3f} N, {int(np.sum(~series.observable))} not observable, "
+               f"{int(np.sum(contact))} in contact ({args.method}, {args.frame})")
+    with OutputSet() as outputs:
+        if args.output is not None:
+            outputs.add(args.output, text.encode("utf-8"), "-o")
+        else:
+            outputs.add_stdout(text)
+        if args.plot is not None:
+            outputs.add(args.plot, _plot(series, f"{recording.path.name if recording.path else ''}"), "--plot")
+        outputs.commit()
+    print(summary, file=sys.stdout if args.output is not None else sys.stderr)
+    return 0
+
+
+def _calibrate(args) -> int:
+    import yaml
+
+    from psm_model._files import write_text_atomically
+    from psm_model.wrench.contact import learn_bands
+    from psm_model.wrench.recording import read_recording
+
+    check_outputs([("-o", args.output)], [("the recording", args.recording)])
+    recording = read_recording(args.recording)
+    model, actuation = _load(args)
+    series = _estimator(args, model, actuation, recording.sample_rate).run(
+        recording.t, recording.q, recording.v, recording.effort)
+    bands = learn_bands(series.t, series.wrench, series.observable)
+    document = {"frame": args.frame, "method": args.method, "params": str(args.params), **bands.to_dict()}
+    write_text_atomically(args.output, yaml.safe_dump(document, sort_keys=False), "-o")
+    print(f"{PROGRAM}: bands {np.round(bands.band, 4).tolist()} (N; N m) from {len(series.t)} samples; "
+          f"wrote {display_path(args.output)}")
+    return 0
+
+
+def _payload(args) -> int:
+    from psm_model.identification.metric import preprocess
+    from psm_model.wrench.payload import estimate_payload, fit_free_location
+    from psm_model.wrench.recording import read_recording
+
+    check_outputs([("--json", args.json)], [("the recording", args.recording)])
+    recording = read_recording(args.recording, minimum=600)
+    model, actuation = _load(args)
+    model.forward_kinematics(np.zeros(model.nq), frame=args.link)  # an unknown link: one line
+    data = preprocess(recording.as_log())
+    predicted = np.asarray(model.rnea(data.q, data.velocity, data.acceleration), dtype=float)
+    if actuation is not None:
+        predicted = predicted + actuation.model_effort(model, data.q, data.velocity, data.acceleration, data.t)
+    residual = data.effort - predicted
+    estimate = estimate_payload(model, data.q, residual, args.link, args.at)
+    free = fit_free_location(model, data.q, residual, args.link)
+    print(f"{PROGRAM}: {estimate.mass_kg * 1000:.1f} g +- {estimate.uncertainty_kg * 1000:.1f} g on {args.link} at "
+          f"{list(args.at)} m (quarters {[round(m * 1000, 1) for m in estimate.quarters_kg]} g)")
+    print(f"{PROGRAM}: free-location fit: {free.message}")
+    if args.json is not None:
+        report = {"mass_kg": estimate.mass_kg, "uncertainty_kg": estimate.uncertainty_kg,
+                  "quarters_kg": estimate.quarters_kg, "link": args.link, "at_m": list(args.at),
+                  "point_in_link_m": estimate.point_link, "residual_rms_before_after": list(estimate.residual_rms),
+                  "free_location": {"first_moment_kg_m": free.first_moment, "mass_kg": free.mass_kg,
+                                    "separable": free.separable, "message": free.message}}
+        with OutputSet() as outputs:
+            outputs.add(args.json, (json.dumps(report, indent=2, allow_nan=False) + "\n").encode("utf-8"), "--json")
+            outputs.commit()
+    return 0
+
+
+@report_errors(PROGRAM)
+def main(argv=None) -> int:
+    """Run ``psm-wrench``; returns the exit code."""
+    args = get_argument_parser().parse_args(argv)
+    configure_logging(args.verbose)
+    return {"estimate": _estimate, "calibrate": _calibrate, "payload": _payload}[args.command](args)
