@@ -1,0 +1,71 @@
+"""psm-wrench: a synthetic recording through each command, and bad inputs one line each."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import psm_model
+from psm_model.cli.wrench import main
+from psm_model.constants import PSM_JOINTS
+
+
+def _write(path, t, q, tau, efforts=True):
+    header = ["t", *PSM_JOINTS] + ([f"{j}_effort" for j in PSM_JOINTS] if efforts else [])
+    data = np.column_stack([t, q, tau] if efforts else [t, q])
+    path.write_text(",".join(header) + "\n" + "\n".join(",".join(f"{x:.17g}" for x in row) for row in data) + "\n")
+    return path
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    """1400 samples at 200 Hz of the model's own efforts (free space)."""
+    arm = psm_model.load_model("simplified", params="wpi2018")
+    t = np.arange(1400) / 200.0
+    w = 2 * np.pi * np.array([0.3, 0.4, 0.35, 0.5, 0.45, 0.55, 0.25])
+    amp = np.array([0.3, 0.2, 0.03, 0.4, 0.3, 0.3, 0.2])
+    q = np.array([0.1, 0.1, 0.13, 0.2, 0.1, -0.1, 0.4]) + amp * np.sin(w * t[:, None])
+    v, a = amp * w * np.cos(w * t[:, None]), -amp * w ** 2 * np.sin(w * t[:, None])
+    tau = np.asarray(arm.rnea(q, v, a)) + arm.variant.parameter_set.actuation.model_effort(arm, q, v, a, t)
+    folder = tmp_path_factory.mktemp("rec")
+    return _write(folder / "free.csv", t, q, tau), folder
+
+
+def test_estimate_calibrate_payload_run(recording, capsys):
+    path, folder = recording
+    assert main(["calibrate", str(path), "-o", str(folder / "bands.yaml")]) == 0
+    assert main(["estimate", str(path), "--bands", str(folder / "bands.yaml"), "-o", str(folder / "w.csv")]) == 0
+    rows = np.genfromtxt(folder / "w.csv", delimiter=",", names=True)
+    assert rows.dtype.names == ("t", "fx", "fy", "fz", "tx", "ty", "tz", "grip", "sigma_min", "observable", "contact")
+    assert len(rows) == 1400
+    assert main(["payload", str(path), "--link", "pitch_link", "--at", "0", "0", "0.535",
+                 "--json", str(folder / "p.json")]) == 0
+    report = json.loads((folder / "p.json").read_text())
+    assert abs(report["mass_kg"]) < 0.01 and report["uncertainty_kg"] >= 0  # no load on the model's own efforts
+
+
+@pytest.mark.parametrize("case, expected", [
+    ("no-efforts", "effort"),
+    ("empty", "free.csv"),
+    ("frame", "unknown frame 'nowhere'"),
+    ("link", "unknown frame 'spar'"),
+])
+def test_bad_input_is_one_line(recording, tmp_path, capsys, case, expected):
+    path, _ = recording
+    out = tmp_path / "w.csv"
+    if case == "no-efforts":
+        _write(tmp_path / "free.csv", np.arange(5) / 200.0, np.zeros((5, 7)), None, efforts=False)
+        argv = ["estimate", str(tmp_path / "free.csv"), "-o", str(out)]
+    elif case == "empty":
+        (tmp_path / "free.csv").write_text(",".join(["t", *PSM_JOINTS] + [f"{j}_effort" for j in PSM_JOINTS]) + "\n")
+        argv = ["estimate", str(tmp_path / "free.csv"), "-o", str(out)]
+    elif case == "frame":
+        argv = ["estimate", str(path), "--frame", "nowhere", "-o", str(out)]
+    else:
+        argv = ["payload", str(path), "--link", "spar", "--at", "0", "0", "0.5", "--json", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0] and "Traceback" not in err[0], err
+    assert not out.exists()
