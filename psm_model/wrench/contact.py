@@ -76,7 +76,8 @@ class ContactBands:
         """Read :meth:`to_dict`'s form; errors name the field."""
         if not isinstance(data, dict) or not isinstance(data.get("axes"), dict):
             raise InvalidValueError(f"{where}: expected a mapping with 'axes' (fx .. tz: center, band) and 'release'")
-        center, band = [], []
+        center: list[float] = []
+        band: list[float] = []
         for axis in WRENCH_AXES:
             entry = data["axes"].get(axis)
             if not isinstance(entry, dict):

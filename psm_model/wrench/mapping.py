@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from psm_model.constants import ARM_JOINTS
-from psm_model.errors import InvalidValueError, UnknownFrameError
+from psm_model.errors import InvalidValueError
 
 logger = logging.getLogger(__name__)
 
@@ -77,12 +77,7 @@ class WrenchMapper:
         self.threshold = float(threshold)
         self.arm = [names.index(j) for j in ARM_JOINTS]
         self.jaw = names.index("jaw") if "jaw" in names else None
-        try:
-            model.frame_jacobian(np.zeros(model.nq), frame=frame)
-        except UnknownFrameError:
-            raise
-        except (KeyError, ValueError) as exc:
-            raise UnknownFrameError(f"unknown frame {frame!r}: {exc}") from None
+        model.frame_jacobian(np.zeros(model.nq), frame=frame)  # an unknown frame raises UnknownFrameError
 
     def jacobian(self, q) -> np.ndarray:
         """The arm columns of the frame's Jacobian, (N, 6, 6) or (6, 6)."""

@@ -90,18 +90,12 @@ def test_synthetic_contact_force_error_with_a_perturbed_plant(nominal, perturbed
     assert rms <= 0.5, f"force rms error {rms:.3f} N"
 
 
-@pytest.mark.xfail(strict=True, reason="a 10 % mass error leaves a pose-dependent free-space wrench of about 1 N: "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="a 10 % mass error leaves a pose-dependent free-space wrench of about 1 N: "
                    "fixed-centre bands are that wide and a 1.5 N step is seen late (measured: 766 ms)")
 def test_synthetic_contact_detected_within_20_ms_with_a_perturbed_plant(nominal, perturbed_runs):
     run, series = _contact_series(nominal, perturbed_runs)
     t, applied = run[0], run[4]
     keep = t >= 0.1
-    _, plant = load_pair(tmp_path)
-    free = simulate(plant, arm, actuation, lambda s: np.zeros(6), 2.6, noise=NOISE, rng=np.random.default_rng(1))
-    run = simulate(plant, arm, actuation, steps, 2.6, noise=NOISE, rng=np.random.default_rng(2))
-    estimator = WrenchEstimator(arm, actuation, gain=100.0)
-    free_series = estimator.run(*free[:4])
-    bands = learn_bands(free[0][100:], free_series.wrench[100:])
     truth = np.any(applied != 0, axis=1)
     starts = np.flatnonzero(np.diff(truth.astype(int)) == 1) + 1
     first = starts[0]
