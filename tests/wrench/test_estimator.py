@@ -90,8 +90,8 @@ def test_synthetic_contact_force_error_with_a_perturbed_plant(nominal, perturbed
     assert rms <= 0.5, f"force rms error {rms:.3f} N"
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="a 10 % mass error leaves a pose-dependent free-space wrench of about 1 N: "
-                   "fixed-centre bands are that wide and a 1.5 N step is seen late (measured: 766 ms)")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="a 10 % mass error leaves a pose-dependent free-space "
+                   "wrench of about 1 N: fixed-centre bands are that wide and a 1.5 N step is seen late (measured: 766 ms)")
 def test_synthetic_contact_detected_within_20_ms_with_a_perturbed_plant(nominal, perturbed_runs):
     run, series = _contact_series(nominal, perturbed_runs)
     t, applied = run[0], run[4]
