@@ -73,6 +73,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
             sub.add_argument("--plot", type=Path, metavar="PNG", help="plot the forces and contact over time")
         else:
             sub.add_argument("-o", "--output", type=Path, required=True, metavar="BANDS.yaml", help="the bands (YAML)")
+            sub.add_argument("--no-correction", action="store_true",
+                             help="fit no free-space correction of the residual (gravity and friction error)")
     pay = commands.add_parser("payload", help="the mass of a point load on a link",
                               description="The mass of a point load on LINK at X Y Z (rcm_link, arm at q = 0, [m]).")
     _common(pay)
@@ -94,11 +96,11 @@ def _load(args):
     return model, parameter_set.actuation
 
 
-def _estimator(args, model, actuation, rate, bands=None):
+def _estimator(args, model, actuation, rate, bands=None, correction=None):
     from psm_model.wrench.estimator import WrenchEstimator
 
     return WrenchEstimator(model, actuation, method=args.method, frame=args.frame, gain=args.gain, cutoff=args.cutoff,
-                           sample_rate=rate, bands=bands)
+                           sample_rate=rate, bands=bands, correction=correction)
 
 
 def _read_bands(path: Path):
@@ -107,11 +109,14 @@ def _read_bands(path: Path):
     from psm_model._files import read_input_bytes
     from psm_model.errors import InputFileError, InvalidValueError
     from psm_model.wrench.contact import ContactBands
+    from psm_model.wrench.correction import FreeSpaceCorrection
 
-    payload, label = read_input_bytes(path, "a bands file", 64 * 1024)
+    payload, label = read_input_bytes(path, "a bands file", 256 * 1024)
     try:
         data = yaml.safe_load(payload.decode("utf-8"))
-        return ContactBands.from_dict(data, "bands")
+        bands = ContactBands.from_dict(data, "bands")
+        correction = data.get("correction")
+        return bands, None if correction is None else FreeSpaceCorrection.from_dict(correction, "correction")
     except (yaml.YAMLError, UnicodeDecodeError, InvalidValueError) as exc:
         raise InputFileError(label, None, str(exc).splitlines()[0]) from None
 
@@ -138,15 +143,20 @@ def _plot(series, title: str) -> bytes:
 
 
 def _estimate(args) -> int:
+    from psm_model.errors import InputFileError
     from psm_model.io import format_rows
     from psm_model.wrench.recording import read_recording
 
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the recording", args.recording),
                                                                ("the bands", args.bands)])
     recording = read_recording(args.recording)
-    bands = _read_bands(args.bands) if args.bands is not None else None
+    bands, correction = _read_bands(args.bands) if args.bands is not None else (None, None)
     model, actuation = _load(args)
-    series = _estimator(args, model, actuation, recording.sample_rate, bands).run(
+    if correction is not None:
+        unknown = [link for link in correction.links if link not in model.link_names]
+        if unknown:
+            raise InputFileError(display_path(args.bands), None, f"correction: the model has no link {unknown[0]!r}")
+    series = _estimator(args, model, actuation, recording.sample_rate, bands, correction).run(
         recording.t, recording.q, recording.v, recording.effort)
     contact = np.zeros(len(series.t)) if series.contact is None else series.contact.astype(float)
     table = np.column_stack([series.t, series.wrench, series.grip, series.sigma_min, series.observable, contact])
@@ -173,19 +183,21 @@ def _calibrate(args) -> int:
     import yaml
 
     from psm_model._files import write_text_atomically
-    from psm_model.wrench.contact import learn_bands
+    from psm_model.wrench.estimator import calibrate
     from psm_model.wrench.recording import read_recording
 
     check_outputs([("-o", args.output)], [("the recording", args.recording)])
     recording = read_recording(args.recording)
     model, actuation = _load(args)
-    series = _estimator(args, model, actuation, recording.sample_rate).run(
-        recording.t, recording.q, recording.v, recording.effort)
-    bands = learn_bands(series.t, series.wrench, series.observable)
+    estimator = _estimator(args, model, actuation, recording.sample_rate)
+    bands, correction = calibrate(estimator, recording.t, recording.q, recording.v, recording.effort,
+                                  correct=not args.no_correction)
     document = {"frame": args.frame, "method": args.method, "params": str(args.params), **bands.to_dict()}
+    if correction is not None:
+        document["correction"] = correction.to_dict()
     write_text_atomically(args.output, yaml.safe_dump(document, sort_keys=False), "-o")
-    print(f"{PROGRAM}: bands {np.round(bands.band, 4).tolist()} (N; N m) from {len(series.t)} samples; "
-          f"wrote {display_path(args.output)}")
+    print(f"{PROGRAM}: bands {np.round(bands.band, 4).tolist()} (N; N m) from {len(recording.t)} samples"
+          f"{'' if correction is None else ', with the free-space correction'}; wrote {display_path(args.output)}")
     return 0
 
 

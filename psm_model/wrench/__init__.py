@@ -5,6 +5,7 @@
 - :mod:`~psm_model.wrench.residual`: the direct residual through causal filters;
 - :mod:`~psm_model.wrench.mapping`: joint efforts -> a wrench at a frame (damped pseudo-inverse);
 - :mod:`~psm_model.wrench.contact`: free-space bands and detection with hysteresis;
+- :mod:`~psm_model.wrench.correction`: the free-space correction of the residual (gravity, friction);
 - :mod:`~psm_model.wrench.payload`: a point mass on a link, and the free-location fit;
 - :mod:`~psm_model.wrench.estimator`: the pieces joined, streaming (``update``) and batch (``run``);
 - :mod:`~psm_model.wrench.recording`: the one reader of recordings.
@@ -20,7 +21,8 @@ Example::
 """
 
 from psm_model.wrench.contact import ContactBands, ContactDetector, detect_contact, learn_bands
-from psm_model.wrench.estimator import METHODS, WrenchEstimator, WrenchSample, WrenchSeries
+from psm_model.wrench.correction import FreeSpaceCorrection
+from psm_model.wrench.estimator import METHODS, WrenchEstimator, WrenchSample, WrenchSeries, calibrate
 from psm_model.wrench.mapping import DEFAULT_FRAME, WRENCH_AXES, WrenchMap, WrenchMapper
 from psm_model.wrench.observer import MomentumObserver
 from psm_model.wrench.payload import (FreeLocationFit, PayloadEstimate, estimate_payload, fit_free_location,
@@ -31,7 +33,7 @@ from psm_model.wrench.residual import DirectResidual
 
 __all__ = [
     "DEFAULT_FRAME", "METHODS", "WRENCH_AXES", "ContactBands", "ContactDetector", "DirectResidual", "EstimatorModel",
-    "FreeLocationFit", "MomentumObserver", "PayloadEstimate", "Recording", "WrenchEstimator", "WrenchMap",
-    "WrenchMapper", "WrenchSample", "WrenchSeries", "detect_contact", "estimate_payload", "fit_free_location",
+    "FreeLocationFit", "FreeSpaceCorrection", "MomentumObserver", "PayloadEstimate", "Recording", "WrenchEstimator", "WrenchMap",
+    "WrenchMapper", "WrenchSample", "WrenchSeries", "calibrate", "detect_contact", "estimate_payload", "fit_free_location",
     "learn_bands", "point_mass_regressor", "read_recording",
 ]

@@ -8,6 +8,8 @@ wrench is the one the environment applies to the instrument at the frame (forces
 moments [N m] in rcm_link axes), as a wrist force sensor would read it. Given contact bands,
 the wrench is tared: the free-space centre and the contact detector's baseline (frozen in
 contact) are taken off, what a model error leaves in free space, as a force sensor's bias is.
+Given a :class:`~psm_model.wrench.correction.FreeSpaceCorrection` (learned with the bands by
+:func:`calibrate`), its ``Y(q, v) theta`` is taken off the joint residual first.
 """
 
 from __future__ import annotations
@@ -17,8 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from psm_model.constants import ARM_JOINTS
 from psm_model.errors import InvalidChoiceError
-from psm_model.wrench.contact import ContactBands, ContactDetector, detect_contact
+from psm_model.wrench.contact import ContactBands, ContactDetector, detect_contact, learn_bands
+from psm_model.wrench.correction import FreeSpaceCorrection
 from psm_model.wrench.mapping import DEFAULT_FRAME, WrenchMapper
 from psm_model.wrench.observer import DEFAULT_GAIN, MomentumObserver
 from psm_model.wrench.plant_model import EstimatorModel
@@ -63,11 +67,13 @@ class WrenchEstimator:
         gain: the observer's bandwidth [1/s]; cutoff: the residual's low-pass [Hz].
         sample_rate: the residual's design rate [Hz] (needed for ``"residual"``).
         bands: contact bands, or None.
+        correction: a free-space correction of the joint residual, or None.
     """
 
     def __init__(self, model, actuation=None, method: str = "observer", frame: str = DEFAULT_FRAME,
                  gain=DEFAULT_GAIN, cutoff: float = DEFAULT_CUTOFF_HZ, sample_rate: float | None = None,
-                 bands: ContactBands | None = None, damping: float | None = None, threshold: float | None = None):
+                 bands: ContactBands | None = None, damping: float | None = None, threshold: float | None = None,
+                 correction: FreeSpaceCorrection | None = None):
         if method not in METHODS:
             raise InvalidChoiceError("method", method, METHODS)
         self.plant = EstimatorModel(model, actuation)
@@ -75,6 +81,7 @@ class WrenchEstimator:
         self.mapper = WrenchMapper(model, frame, **kwargs)
         self.method = method
         self.bands = bands
+        self.correction = correction
         self._detector = ContactDetector(bands) if bands is not None else None
         if method == "observer":
             self.joint: MomentumObserver | DirectResidual = MomentumObserver(self.plant, gain)
@@ -90,6 +97,9 @@ class WrenchEstimator:
     def update(self, t: float, q, v, tau) -> WrenchSample:
         """One sample (causal); see :meth:`MomentumObserver.update` for the units."""
         residual = self.joint.update(t, q, v, tau)
+        if self.correction is not None:
+            residual = residual - self.correction.correction(self.plant.model, np.asarray(q, dtype=float),
+                                                             np.asarray(v, dtype=float))
         mapped = self.mapper.map(np.asarray(q, dtype=float), residual)
         contact, wrench = None, mapped.wrench
         if self._detector is not None:
@@ -102,9 +112,43 @@ class WrenchEstimator:
         """The estimates along a recording in one batch (from a fresh start)."""
         self.reset()
         residual = self.joint.run(t, q, v, tau)
+        if self.correction is not None and len(residual):
+            residual = residual - self.correction.correction(self.plant.model, q, v)
         mapped = self.mapper.map(np.asarray(q, dtype=float).reshape(len(residual), -1), residual)
         contact, wrench = None, mapped.wrench
         if self.bands is not None:
             contact, wrench = detect_contact(t, mapped.wrench, self.bands, mapped.observable)
         return WrenchSeries(np.asarray(t, dtype=float), wrench, mapped.grip, mapped.sigma_min,
                             mapped.observable, contact, residual)
+
+
+def calibrate(estimator: WrenchEstimator, t, q, v, tau, settle: float | None = None,
+              correct: bool = True) -> tuple[ContactBands, FreeSpaceCorrection | None]:
+    """Bands (and the free-space correction) from a free-space recording.
+
+    The first ``settle`` seconds (default 5 / the observer's smallest gain, or 5 / (2 pi
+    cutoff)) are left out while the estimator settles. The estimator itself is not changed.
+
+    Raises:
+        InvalidValueError: too few samples after the settling time.
+    """
+    t = np.asarray(t, dtype=float)
+    q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+    if settle is None:
+        joint = estimator.joint
+        settle = 5.0 / float(np.min(joint.gain)) if isinstance(joint, MomentumObserver) else \
+            5.0 / (2 * np.pi * joint.cutoff)
+    residual = estimator.joint.run(t, q, v, tau)  # a fresh start, no correction, no bands
+    keep = t >= (t[0] + settle if len(t) else 0.0)
+    correction = None
+    if correct:
+        correction = FreeSpaceCorrection.learn(estimator.plant.model, q[keep], v[keep], residual[keep],
+                                               _arm_smoothing(estimator))
+        residual = residual - correction.correction(estimator.plant.model, q, v)
+    mapped = estimator.mapper.map(q, residual)
+    bands = learn_bands(t[keep], mapped.wrench[keep], mapped.observable[keep])
+    return bands, correction
+
+
+def _arm_smoothing(estimator: WrenchEstimator) -> np.ndarray:
+    return np.array([estimator.plant.actuation.smoothing[j] for j in ARM_JOINTS])

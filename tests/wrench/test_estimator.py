@@ -9,7 +9,7 @@ import pytest
 
 import psm_model
 from helpers import assert_close
-from psm_model.wrench import WrenchEstimator, learn_bands
+from psm_model.wrench import WrenchEstimator, calibrate
 
 from wrench.contact_sim import load_pair, simulate
 
@@ -68,19 +68,23 @@ def perturbed_runs(nominal, tmp_path_factory):
     return free, run
 
 
+GAIN = 100.0
+SETTLE = 5.0 / GAIN
+
+
 def _contact_series(nominal, perturbed_runs):
+    """Bands and the free-space correction from the free run, the estimate of the contact run."""
     arm, actuation = nominal
     free, run = perturbed_runs
-    free_series = WrenchEstimator(arm, actuation, gain=100.0).run(*free[:4])
-    bands = learn_bands(free[0][100:], free_series.wrench[100:])
-    return run, WrenchEstimator(arm, actuation, gain=100.0, bands=bands).run(*run[:4])
+    bands, correction = calibrate(WrenchEstimator(arm, actuation, gain=GAIN), *free[:4])
+    return run, WrenchEstimator(arm, actuation, gain=GAIN, bands=bands, correction=correction).run(*run[:4])
 
 
 def test_synthetic_contact_force_error_with_a_perturbed_plant(nominal, perturbed_runs):
     """10 % perturbed masses and friction, effort noise: the tared force's rms error.
 
-    The free-space bands come from a separate free-space run (another noise draw) over the
-    same workspace; the estimate is tared by their centre.
+    The bands and the correction come from a separate free-space run (another noise draw) over
+    the same workspace.
     """
     run, series = _contact_series(nominal, perturbed_runs)
     t, applied = run[0], run[4]
@@ -90,16 +94,35 @@ def test_synthetic_contact_force_error_with_a_perturbed_plant(nominal, perturbed
     assert rms <= 0.5, f"force rms error {rms:.3f} N"
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="a 10 % mass error leaves a pose-dependent free-space "
-                   "wrench of about 1 N: fixed-centre bands are that wide and a 1.5 N step is seen late (measured: 766 ms)")
-def test_synthetic_contact_detected_within_20_ms_with_a_perturbed_plant(nominal, perturbed_runs):
+def test_synthetic_contact_detected_in_time_and_never_falsely(nominal, perturbed_runs):
+    """Steps within 20 ms, the 3 N / 0.2 s ramp within 40 ms; no contact outside the applied
+    wrench and the observer's settling after it (5 / K)."""
     run, series = _contact_series(nominal, perturbed_runs)
     t, applied = run[0], run[4]
-    keep = t >= 0.1
     truth = np.any(applied != 0, axis=1)
     starts = np.flatnonzero(np.diff(truth.astype(int)) == 1) + 1
-    first = starts[0]
-    detected = first + int(np.argmax(series.contact[first:]))
-    assert series.contact[first:].any() and t[detected] - t[first] <= 0.020, \
-        f"the 1.5 N step detected after {1000 * (t[detected] - t[first]):.0f} ms"
-    assert not series.contact[keep & (t < t[first])].any(), "contact before any wrench was applied"
+    ends = np.flatnonzero(np.diff(truth.astype(int)) == -1) + 1
+    for start, limit in zip(starts, (0.020, 0.040, 0.020)):
+        assert series.contact[start:].any()
+        delay = t[start + int(np.argmax(series.contact[start:]))] - t[start]
+        assert delay <= limit, f"contact at t = {t[start]:.3f} s detected after {1000 * delay:.0f} ms"
+    allowed = truth.copy()
+    for end in ends:
+        allowed |= (t >= t[end]) & (t < t[end] + SETTLE)
+    false = series.contact & ~allowed & (t >= SETTLE)
+    assert not false.any(), f"false contact at t = {t[false][:5]} s"
+
+
+def test_streaming_with_bands_and_correction_equals_the_batch(nominal, perturbed_runs):
+    arm, actuation = nominal
+    free, run = perturbed_runs
+    bands, correction = calibrate(WrenchEstimator(arm, actuation, gain=GAIN), *free[:4])
+    estimator = WrenchEstimator(arm, actuation, gain=GAIN, bands=bands, correction=correction)
+    part = slice(0, 700)  # through the first step's onset
+    t, q, v, tau = (x[part] for x in run[:4])
+    batch = estimator.run(t, q, v, tau)
+    estimator.reset()
+    samples = [estimator.update(t[k], q[k], v[k], tau[k]) for k in range(len(t))]
+    assert_close(np.array([s.wrench for s in samples]), batch.wrench, atol=1e-9, what="streamed vs batch wrench")
+    assert [s.contact for s in samples] == batch.contact.tolist()
+    assert batch.contact.any() and not batch.contact.all()
