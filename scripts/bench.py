@@ -498,7 +498,26 @@ def build(sizes: Sizes, single_calls_only: bool = False):
             Benchmark("rnea_in_parallel_simplified_us_per_sample", "pin.rneaInParallel, simplified",
                       lambda: pin.rneaInParallel(THREADS, pool_s, Qsf, Vsf, Asf, tau_s), n, "sample", warmup=3),
         ]
+    benchmarks += wrench_benchmarks(rng)
     return benchmarks, checks
+
+
+def wrench_benchmarks(rng) -> list:
+    """psm_model.wrench's observer (wpi2018, simplified): one streaming update, and a batch per sample."""
+    from psm_model.wrench import WrenchEstimator
+
+    arm = load_model("simplified", params="wpi2018")
+    estimator = WrenchEstimator(arm, arm.variant.parameter_set.actuation)
+    count = 2000
+    t = np.arange(count) * 1e-3
+    q = arm.random_configuration(rng, count)
+    v, tau = rng.normal(size=(count, arm.nv)), rng.normal(size=(count, arm.nv))
+    clock = iter(range(1, 10 ** 9))
+    estimator.update(0.0, q[0], v[0], tau[0])
+    return [Benchmark("wrench_observer_update_us", "wrench observer, one streaming update (1 kHz loop)",
+                      lambda: estimator.update(next(clock) * 1e-3, q[1], v[1], tau[1])),
+            Benchmark("wrench_observer_batch_us_per_sample", f"wrench observer, batch of {count}",
+                      lambda: estimator.run(t, q, v, tau), count, "sample")]
 
 
 def ratios_and_targets(figures: dict) -> tuple[dict, dict]:

@@ -89,6 +89,8 @@ class WrenchMapper:
         q = np.asarray(q, dtype=float)
         tau = np.asarray(tau, dtype=float)
         single = q.ndim == 1
+        if single:
+            return self._map_one(q, tau)
         qb, tb = np.atleast_2d(q), np.atleast_2d(tau)
         if len(qb) == 0:
             empty = np.zeros(0)
@@ -100,7 +102,14 @@ class WrenchMapper:
         coordinates = np.einsum("nji,nj->ni", u, tb[:, self.arm]) * gain
         wrench = np.einsum("nij,ni->nj", vt, coordinates)
         grip = tb[:, self.jaw] if self.jaw is not None else np.full(len(qb), np.nan)
-        out = WrenchMap(wrench, np.asarray(grip, dtype=float), s[:, -1], np.all(keep, axis=1))
-        if single:
-            return WrenchMap(out.wrench[0], out.grip[0], out.sigma_min[0], out.observable[0])
-        return out
+        return WrenchMap(wrench, np.asarray(grip, dtype=float), s[:, -1], np.all(keep, axis=1))
+
+    def _map_one(self, q: np.ndarray, tau: np.ndarray) -> WrenchMap:
+        """:meth:`map` for one sample, without the batch machinery (a 1 kHz loop)."""
+        transposed = self.jacobian(q).T
+        u, s, vt = np.linalg.svd(transposed)
+        keep = s >= self.threshold
+        gain = np.where(keep, s / (s * s + self.damping ** 2), 0.0)
+        wrench = vt.T @ (gain * (u.T @ tau[self.arm]))
+        grip = float(tau[self.jaw]) if self.jaw is not None else float("nan")
+        return WrenchMap(wrench, np.asarray(grip), np.asarray(s[-1]), np.asarray(bool(keep.all())))
