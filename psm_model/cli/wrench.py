@@ -46,7 +46,8 @@ def _common(parser: argparse.ArgumentParser) -> None:
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-wrench`` (sub-commands estimate, calibrate, payload)."""
-    from psm_model.wrench.mapping import DEFAULT_FRAME
+    from psm_model.wrench.contact import DEFAULT_DETECT
+    from psm_model.wrench.mapping import DEFAULT_FRAME, WRENCH_AXES
     from psm_model.wrench.observer import DEFAULT_GAIN
     from psm_model.wrench.residual import DEFAULT_CUTOFF_HZ
 
@@ -73,6 +74,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
             sub.add_argument("--plot", type=Path, metavar="PNG", help="plot the forces and contact over time")
         else:
             sub.add_argument("-o", "--output", type=Path, required=True, metavar="BANDS.yaml", help="the bands (YAML)")
+            sub.add_argument("--detect", nargs="+", choices=WRENCH_AXES, default=list(DEFAULT_DETECT), metavar="AXIS",
+                             help=f"the axes contact is judged on, of {', '.join(WRENCH_AXES)} "
+                                  f"(default: {' '.join(DEFAULT_DETECT)})")
             sub.add_argument("--no-correction", action="store_true",
                              help="fit no free-space correction of the residual (gravity and friction error)")
     pay = commands.add_parser("payload", help="the mass of a point load on a link",
@@ -191,7 +195,7 @@ def _calibrate(args) -> int:
     model, actuation = _load(args)
     estimator = _estimator(args, model, actuation, recording.sample_rate)
     bands, correction = calibrate(estimator, recording.t, recording.q, recording.v, recording.effort,
-                                  correct=not args.no_correction)
+                                  correct=not args.no_correction, detect=tuple(args.detect))
     document = {"frame": args.frame, "method": args.method, "params": str(args.params), **bands.to_dict()}
     if correction is not None:
         document["correction"] = correction.to_dict()

@@ -11,8 +11,8 @@ Calibration (:func:`learn_bands`) runs the baseline over the estimated wrenches 
 where nothing touches the instrument: per axis, the centre is the median wrench [N; N m] and the
 band ``max(factor * std, floor)`` of the wrench less its baseline (``floor`` keeps a quiet
 axis from a zero band). Detection (:func:`detect_contact`, :class:`ContactDetector` one sample
-at a time, causal): contact starts when any axis leaves its band about the baseline and ends
-only when every axis is back within ``release`` times its band (hysteresis: no chatter on the
+at a time, causal): contact starts when any judged axis (the forces by default) leaves its band
+about the baseline and ends only when every judged axis is back within ``release`` times its band (hysteresis: no chatter on the
 edge). Samples whose wrench is not observable keep the previous state.
 """
 
@@ -28,6 +28,10 @@ from psm_model.wrench.mapping import WRENCH_AXES
 
 logger = logging.getLogger(__name__)
 
+#: The axes judged by default: the forces (the moments at the instrument, from the wrist
+#: joints' small efforts, carry the wrist's model error: on the real 2019 log, bands learned
+#: on 2018 are left a third of the time on ty, never on a force axis).
+DEFAULT_DETECT = ("fx", "fy", "fz")
 #: Band half-width in standard deviations of free space, the smallest bands [N; N m] and the
 #: release fraction.
 DEFAULT_FACTOR = 5.0
@@ -47,12 +51,14 @@ class ContactBands:
         band: (6,) the half-width per axis, > 0.
         release: the fraction of the band contact must fall within to end, in (0, 1].
         baseline_time: the baseline's time constant [s] (0: the fixed centre).
+        detect: the axes whose bands contact is judged on (names of :data:`WRENCH_AXES`).
     """
 
     center: np.ndarray
     band: np.ndarray
     release: float = DEFAULT_RELEASE
     baseline_time: float = DEFAULT_BASELINE_TIME
+    detect: tuple[str, ...] = DEFAULT_DETECT
 
     def __post_init__(self):
         self.center = np.asarray(self.center, dtype=float)
@@ -65,10 +71,19 @@ class ContactBands:
             raise InvalidValueError(f"the release fraction must lie in (0, 1], got {self.release!r}")
         if not (np.isfinite(self.baseline_time) and self.baseline_time >= 0):
             raise InvalidValueError(f"the baseline time must be >= 0 s, got {self.baseline_time!r}")
+        self.detect = tuple(self.detect)
+        unknown = [a for a in self.detect if a not in WRENCH_AXES]
+        if unknown or not self.detect:
+            raise InvalidValueError(f"contact axes must be among {', '.join(WRENCH_AXES)}, got {list(self.detect)}")
+
+    @property
+    def mask(self) -> np.ndarray:
+        """(6,) True on the axes judged."""
+        return np.array([a in self.detect for a in WRENCH_AXES])
 
     def to_dict(self) -> dict:
         """The bands as plain data (YAML-ready)."""
-        return {"release": float(self.release), "baseline_time": float(self.baseline_time),
+        return {"release": float(self.release), "baseline_time": float(self.baseline_time), "detect": list(self.detect),
                 "axes": {a: {"center": float(c), "band": float(b)} for a, c, b in zip(WRENCH_AXES, self.center, self.band)}}
 
     @classmethod
@@ -93,11 +108,15 @@ class ContactBands:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise InvalidValueError(f"{where}.{key}: must be a number, got {value!r}")
             scalars.append(float(value))
-        return cls(np.array(center), np.array(band), scalars[0], scalars[1])
+        detect = data.get("detect", list(DEFAULT_DETECT))
+        if not isinstance(detect, list) or not all(isinstance(a, str) for a in detect):
+            raise InvalidValueError(f"{where}.detect: expected a list of axis names")
+        return cls(np.array(center), np.array(band), scalars[0], scalars[1], tuple(detect))
 
 
 def learn_bands(t, wrench, observable=None, factor: float = DEFAULT_FACTOR, floor=DEFAULT_FLOOR,
-                release: float = DEFAULT_RELEASE, baseline_time: float = DEFAULT_BASELINE_TIME) -> ContactBands:
+                release: float = DEFAULT_RELEASE, baseline_time: float = DEFAULT_BASELINE_TIME,
+                detect=DEFAULT_DETECT) -> ContactBands:
     """Bands from free-space wrenches (N, 6) at times t (N,) [s]; ``observable`` (N,) masks samples out.
 
     Raises:
@@ -113,7 +132,8 @@ def learn_bands(t, wrench, observable=None, factor: float = DEFAULT_FACTOR, floo
     deviation = np.array([baseline.deviation(tk, w, False) if m else np.zeros(6)
                           for tk, w, m in zip(np.asarray(t, dtype=float), wrench - center, mask)])
     spread = np.sqrt(np.mean(deviation[mask] ** 2, axis=0))
-    return ContactBands(center, np.maximum(factor * spread, np.asarray(floor, dtype=float)), release, baseline_time)
+    return ContactBands(center, np.maximum(factor * spread, np.asarray(floor, dtype=float)), release, baseline_time,
+                        tuple(detect))
 
 
 class Baseline:
@@ -143,6 +163,7 @@ class ContactDetector:
 
     def __init__(self, bands: ContactBands):
         self.bands = bands
+        self._mask = bands.mask
         self.reset()
 
     def reset(self) -> None:
@@ -156,15 +177,16 @@ class ContactDetector:
         if not observable:
             return self.active
         relative = np.asarray(wrench, dtype=float) - self.bands.center
-        excess = np.abs(self.baseline.deviation(t, relative, self.active))
+        excess = np.abs(self.baseline.deviation(t, relative, self.active))[self._mask]
         if self._start is None:
             self._start = float(t)
         if float(t) - self._start < self.bands.baseline_time:  # the baseline settles first
             return False
+        band = self.bands.band[self._mask]
         if self.active:
-            self.active = bool(np.any(excess > self.bands.release * self.bands.band))
+            self.active = bool(np.any(excess > self.bands.release * band))
         else:
-            self.active = bool(np.any(excess > self.bands.band))
+            self.active = bool(np.any(excess > band))
         return self.active
 
     def tare(self, wrench) -> np.ndarray:

@@ -21,7 +21,7 @@ import numpy as np
 
 from psm_model.constants import ARM_JOINTS
 from psm_model.errors import InvalidChoiceError
-from psm_model.wrench.contact import ContactBands, ContactDetector, detect_contact, learn_bands
+from psm_model.wrench.contact import DEFAULT_DETECT, ContactBands, ContactDetector, detect_contact, learn_bands
 from psm_model.wrench.correction import FreeSpaceCorrection
 from psm_model.wrench.mapping import DEFAULT_FRAME, WrenchMapper
 from psm_model.wrench.observer import DEFAULT_GAIN, MomentumObserver
@@ -123,7 +123,7 @@ class WrenchEstimator:
 
 
 def calibrate(estimator: WrenchEstimator, t, q, v, tau, settle: float | None = None,
-              correct: bool = True) -> tuple[ContactBands, FreeSpaceCorrection | None]:
+              correct: bool = True, detect=DEFAULT_DETECT) -> tuple[ContactBands, FreeSpaceCorrection | None]:
     """Bands (and the free-space correction) from a free-space recording.
 
     The first ``settle`` seconds (default 5 / the observer's smallest gain, or 5 / (2 pi
@@ -146,7 +146,7 @@ def calibrate(estimator: WrenchEstimator, t, q, v, tau, settle: float | None = N
                                                _arm_smoothing(estimator))
         residual = residual - correction.correction(estimator.plant.model, q, v)
     mapped = estimator.mapper.map(q, residual)
-    bands = learn_bands(t[keep], mapped.wrench[keep], mapped.observable[keep])
+    bands = learn_bands(t[keep], mapped.wrench[keep], mapped.observable[keep], detect=detect)
     return bands, correction
 
 

@@ -26,6 +26,8 @@ def steps(t: float) -> np.ndarray:
         w[2] = -3.0 * min(1.0, (t - 1.3) / 0.2)
     if 2.1 <= t < 2.4:
         w[1] = 0.5
+    if 0.3 <= t < 0.5:
+        w[5] = 0.05  # a moment about the shaft [N m]
     return w
 
 
@@ -89,9 +91,11 @@ def test_synthetic_contact_force_error_with_a_perturbed_plant(nominal, perturbed
     run, series = _contact_series(nominal, perturbed_runs)
     t, applied = run[0], run[4]
     keep = t >= 0.1
-    error = series.wrench[keep, :3] - applied[keep, :3]
-    rms = float(np.sqrt(np.mean(np.sum(error ** 2, axis=1))))
+    error = series.wrench[keep] - applied[keep]
+    rms = float(np.sqrt(np.mean(np.sum(error[:, :3] ** 2, axis=1))))
     assert rms <= 0.5, f"force rms error {rms:.3f} N"
+    moment = float(np.sqrt(np.mean(np.sum(error[:, 3:] ** 2, axis=1))))
+    assert moment <= 0.01, f"moment rms error {moment:.4f} N m"
 
 
 def test_synthetic_contact_detected_in_time_and_never_falsely(nominal, perturbed_runs):
@@ -99,7 +103,7 @@ def test_synthetic_contact_detected_in_time_and_never_falsely(nominal, perturbed
     wrench and the observer's settling after it (5 / K)."""
     run, series = _contact_series(nominal, perturbed_runs)
     t, applied = run[0], run[4]
-    truth = np.any(applied != 0, axis=1)
+    truth = np.any(applied[:, :3] != 0, axis=1)  # contact is judged on the forces
     starts = np.flatnonzero(np.diff(truth.astype(int)) == 1) + 1
     ends = np.flatnonzero(np.diff(truth.astype(int)) == -1) + 1
     for start, limit in zip(starts, (0.020, 0.040, 0.020)):

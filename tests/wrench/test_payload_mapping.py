@@ -104,3 +104,17 @@ def test_real_free_space_force_is_under_1_newton_rms_causal():
     cut = 3000
     early = estimator.run(rec.t[:cut], rec.q[:cut], rec.v[:cut], rec.effort[:cut])
     assert_close(early.wrench, series.wrench[:cut], atol=1e-9, what="wrench on a truncated log")
+
+
+@pytest.mark.skipif(not LOGS.is_dir(), reason=f"the dVRK logs are not available: {LOGS}")
+def test_bands_from_2018_see_no_contact_in_the_2019_free_space_log():
+    from psm_model.wrench import calibrate
+
+    arm = psm_model.load_model("simplified", params="wpi2018")
+    actuation = arm.variant.parameter_set.actuation
+    first = read_recording(LOGS / "wpi_psm_excitation1_2018.csv")
+    second = read_recording(LOGS / "wpi_psm_excitation1_2019.csv")
+    bands, correction = calibrate(WrenchEstimator(arm, actuation), first.t, first.q, first.v, first.effort)
+    series = WrenchEstimator(arm, actuation, bands=bands, correction=correction).run(
+        second.t, second.q, second.v, second.effort)
+    assert not series.contact.any(), f"{int(series.contact.sum())} samples in contact"
