@@ -149,6 +149,7 @@ def _plot(series, title: str) -> bytes:
 def _estimate(args) -> int:
     from psm_model.errors import InputFileError
     from psm_model.io import format_rows
+    from psm_model.wrench.mapping import DEFAULT_THRESHOLD
     from psm_model.wrench.recording import read_recording
 
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the recording", args.recording),
@@ -180,6 +181,12 @@ def _estimate(args) -> int:
             outputs.add(args.plot, _plot(series, f"{recording.path.name if recording.path else ''}"), "--plot")
         outputs.commit()
     print(summary, file=sys.stdout if args.output is not None else sys.stderr)
+    hidden = np.flatnonzero(~series.observable)
+    if hidden.size:
+        print(f"{PROGRAM}: warning: {hidden.size} of {len(series.t)} samples not observable (a singular pose: "
+              f"sigma_min {float(series.sigma_min[hidden[0]]):.3g} < {DEFAULT_THRESHOLD:g} from t = "
+              f"{float(series.t[hidden[0]]):g} s, e.g. the tool at the RCM); their unseen directions are 0, "
+              f"observable = 0", file=sys.stderr)
     return 0
 
 

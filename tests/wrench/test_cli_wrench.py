@@ -69,3 +69,17 @@ def test_bad_input_is_one_line(recording, tmp_path, capsys, case, expected):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and expected in err[0] and "Traceback" not in err[0], err
     assert not out.exists()
+
+
+def test_a_singular_pose_is_flagged_with_one_warning_line(tmp_path, capsys):
+    """The tool at the RCM (insertion 0): lateral forces unseen; the rows say observable = 0."""
+    arm = psm_model.load_model("simplified", params="wpi2018")
+    t = np.arange(50) / 200.0
+    q = np.tile([0.1, 0.2, 0.0, 0.3, 0.0, 0.0, 0.3], (50, 1))
+    tau = np.tile(np.asarray(arm.gravity_torque(q[0])), (50, 1))
+    path = _write(tmp_path / "rcm.csv", t, q, tau)
+    assert main(["estimate", str(path), "-o", str(tmp_path / "w.csv")]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "50 of 50 samples not observable" in err[0], err
+    rows = np.genfromtxt(tmp_path / "w.csv", delimiter=",", names=True)
+    assert not rows["observable"].any()
