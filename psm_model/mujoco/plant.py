@@ -106,7 +106,7 @@ def _tip(plant: MujocoModel, tip_frame: str) -> tuple[str, int]:
 
 def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
         effort: np.ndarray, kp=None, kd=None, tip_frame: str = TIP_FRAME, progress=None,
-        rotor_inertia=None) -> dict:
+        rotor_inertia=None, applied=None) -> dict:
     """Step the MuJoCo plant along the step points under held efforts.
 
     Args:
@@ -121,6 +121,9 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
         progress: called now and then with the fraction done (0 to 1), or None.
         rotor_inertia: the controller's joint-space rotor inertia (nq, nq) [kg m^2; kg] added to
             its ``mass_matrix`` in the computed-torque correction, or None.
+        applied: extra joint efforts of the plant, or None: an object whose ``force(q, v, dt)``
+            gives (nq,) [N m; N], put in ``qfrc_applied`` and held over each step
+            (:mod:`psm_model.mujoco.actuated`: the whole actuation model).
     Returns:
         A dict: ``q``, ``v`` (M', nq) at the step points, ``tip`` (M', 4, 4) the plant's tip pose,
         ``closure`` (M',) the loop closure error [rad], ``diverged_at`` (s or None); M' < M only
@@ -180,6 +183,8 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
                     inertia = inertia + rotor_inertia
                 tau = tau + inertia @ (kp * (q_ref[i] - q) + kd * (v_ref[i] - v))
             d.ctrl[motors] = tau
+            if applied is not None:
+                d.qfrc_applied[dof_address] = applied.force(q, v, times[i + 1] - times[i])
             m.opt.timestep = times[i + 1] - times[i]
             mujoco.mj_step(m, d)  # mj_forward at times[i] (the tip pose recorded), then the step
             record(i, qpos, qvel)
