@@ -110,7 +110,7 @@ def test_synthetic_contact_detected_in_time_and_never_falsely(nominal, perturbed
         assert series.contact[start:].any()
         delay = t[start + int(np.argmax(series.contact[start:]))] - t[start]
         assert delay <= limit, f"contact at t = {t[start]:.3f} s detected after {1000 * delay:.0f} ms"
-    allowed = truth.copy()
+    allowed = np.any(applied != 0, axis=1)  # a moment applied is a contact too (judged on forces, may show)
     for end in ends:
         allowed |= (t >= t[end]) & (t < t[end] + SETTLE)
     false = series.contact & ~allowed & (t >= SETTLE)
