@@ -83,3 +83,29 @@ def test_a_singular_pose_is_flagged_with_one_warning_line(tmp_path, capsys):
     assert len(err) == 1 and "50 of 50 samples not observable" in err[0], err
     rows = np.genfromtxt(tmp_path / "w.csv", delimiter=",", names=True)
     assert not rows["observable"].any()
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("axes: {fx: {center: 0, band: 1}}\n", "bands.axes.fy: missing"),
+    ("release: 0.5\naxes: [1, 2]\n", "expected a mapping with 'axes'"),
+    ("axes: {fx: {center: 0, band: .nan}}\n", "bands.axes.fx.band: must be a finite number"),
+    ("{{{\n", "bands.yaml"),
+])
+def test_a_bad_bands_file_is_one_line(recording, tmp_path, capsys, text, expected):
+    path, _ = recording
+    bands = tmp_path / "bands.yaml"
+    bands.write_text(text)
+    out = tmp_path / "w.csv"
+    assert main(["estimate", str(path), "--bands", str(bands), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0] and str(bands.name) in err[0], err
+    assert not out.exists()
+
+
+def test_estimate_to_stdout_has_one_row_per_sample(recording, capsys):
+    path, _ = recording
+    assert main(["estimate", str(path), "--method", "residual"]) == 0
+    captured = capsys.readouterr()
+    lines = captured.out.strip().splitlines()
+    assert lines[0].startswith("t,fx,fy,fz") and len(lines) == 1 + 1400
+    assert "force rms" in captured.err  # the summary goes to stderr when the CSV is on stdout
