@@ -226,7 +226,7 @@ def _payload(args) -> int:
     if actuation is not None:
         predicted = predicted + actuation.model_effort(model, data.q, data.velocity, data.acceleration, data.t)
     residual = data.effort - predicted
-    estimate = estimate_payload(model, data.q, residual, args.link, args.at)
+    estimate = estimate_payload(model, data.q, residual, args.link, args.at, data.velocity, data.t)
     free = fit_free_location(model, data.q, residual, args.link)
     print(f"{PROGRAM}: {estimate.mass_kg * 1000:.1f} g +- {estimate.uncertainty_kg * 1000:.1f} g on {args.link} at "
           f"{list(args.at)} m (quarters {[round(m * 1000, 1) for m in estimate.quarters_kg]} g)")

@@ -3,10 +3,14 @@
 A point mass m on link L at the point c (link L's frame; given as the point ``p`` in rcm_link
 with the arm at q = 0, so ``c = T_L(0)^-1 p``) needs the extra joint efforts ::
 
-    tau_payload = m y(q),   y(q) = -J_c(q)^T g
+    tau_payload = m y,   y = J_c(q)^T (a_c - g)
 
 (J_c the linear Jacobian of the point in rcm_link axes, ``J_c = J_lin + skew(R c)^T J_ang``, g
-gravity [m/s^2]): the gravity regressor of a point mass. The measured efforts less the
+gravity [m/s^2], a_c the point's acceleration): the gravity regressor of a point mass
+``-J_c^T g`` plus its inertia. On a moving arm the inertia matters: the load 0.535 m above the
+RCM swinging at 0.4 Hz needs ``r w^2 / g``, about 35 %, more than its weight alone, in phase
+with it, so a gravity-only fit would read the mass that much too high. a_c is the derivative
+(``numpy.gradient``) of the point's velocity ``J_c v`` along the recording. The measured efforts less the
 model's (rigid bodies plus actuation, zero-phase filtered: this is an offline fit, not causal)
 give ``e = tau - tau_model ~ m y(q)``; over the six arm joints, m is their least-squares
 ratio. Its uncertainty is the standard error of the four estimates on the recording's
@@ -41,17 +45,31 @@ def link_point(model, link: str, point) -> np.ndarray:
     return pose[:3, :3].T @ (np.asarray(point, dtype=float) - pose[:3, 3])
 
 
-def point_mass_regressor(model, q, link: str, local_point) -> np.ndarray:
-    """``y(q) = -J_c(q)^T g``: the joint efforts [N m/kg; N/kg] of 1 kg at the point, (N, nv)."""
+def point_mass_regressor(model, q, link: str, local_point, v=None, t=None) -> np.ndarray:
+    """The joint efforts [N m/kg; N/kg] of 1 kg at the point, (N, nv).
+
+    ``-J_c(q)^T g`` (gravity alone) when ``v`` is None; with the rates v (N, nv) and the sample
+    times t (N,) [s], ``J_c^T (a_c - g)`` with a_c the derivative of ``J_c v``.
+    """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     jac = np.asarray(model.frame_jacobian(q, frame=link, reference="LOCAL_WORLD_ALIGNED")).reshape(len(q), 6, -1)
     rotation = np.asarray(model.forward_kinematics(q, frame=link)).reshape(len(q), 4, 4)[:, :3, :3]
     offset = rotation @ np.asarray(local_point, dtype=float)  # R c, (N, 3)
     g = np.asarray(model.gravity, dtype=float)
-    # J_c^T g = J_lin^T g + J_ang^T (R c x g)
-    moment = np.cross(offset, g)
-    return -(np.einsum("nij,ni->nj", jac[:, :3], np.broadcast_to(g, offset.shape))
-             + np.einsum("nij,ni->nj", jac[:, 3:], moment))
+    # J_c = J_lin - skew(R c) J_ang, so J_c^T f = J_lin^T f + J_ang^T (R c x f)
+    point_jacobian = jac[:, :3] - np.einsum("nij,njk->nik", _skew_batch(offset), jac[:, 3:])
+    force = np.broadcast_to(-g, offset.shape)
+    if v is not None:
+        velocity = np.einsum("nij,nj->ni", point_jacobian, np.atleast_2d(np.asarray(v, dtype=float)))
+        force = force + np.gradient(velocity, np.asarray(t, dtype=float), axis=0)
+    return np.einsum("nij,ni->nj", point_jacobian, force)
+
+
+def _skew_batch(x: np.ndarray) -> np.ndarray:
+    out = np.zeros(x.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -x[..., 2], x[..., 1], -x[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = x[..., 2], -x[..., 1], x[..., 0]
+    return out
 
 
 def first_moment_regressor(model, q, link: str) -> np.ndarray:
@@ -110,12 +128,13 @@ def _ratio(y: np.ndarray, e: np.ndarray) -> float:
     return float(np.sum(y * e) / denominator)
 
 
-def estimate_payload(model, q, residual, link: str, point) -> PayloadEstimate:
+def estimate_payload(model, q, residual, link: str, point, v=None, t=None) -> PayloadEstimate:
     """The point mass at ``point`` (rcm_link at q = 0, [m]) on ``link``.
 
     Args:
         model: the RobotModel (its gravity).
         q: positions (N, nq); residual: measured less model efforts ``tau - tau_model`` (N, nq).
+        v, t: rates (N, nq) and times (N,) [s] for the load's inertia, or None (gravity only).
     Raises:
         InvalidValueError: fewer than 8 samples, or a point whose gravity effort is zero.
     """
@@ -125,7 +144,7 @@ def estimate_payload(model, q, residual, link: str, point) -> PayloadEstimate:
         raise InvalidValueError(f"a payload fit needs at least 8 samples, got {len(q)}")
     arm = [list(model.joint_names).index(j) for j in ARM_JOINTS]
     local = link_point(model, link, point)
-    y = point_mass_regressor(model, q, link, local)[:, arm]
+    y = point_mass_regressor(model, q, link, local, v, t)[:, arm]
     e = residual[:, arm]
     mass = _ratio(y, e)
     quarters = [_ratio(y[part], e[part]) for part in np.array_split(np.arange(len(q)), 4)]

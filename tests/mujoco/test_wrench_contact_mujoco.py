@@ -77,3 +77,34 @@ def test_contact_on_the_mujoco_plant_with_the_whole_actuation(mujoco, tmp_path):
         allowed |= (t >= t[end]) & (t < t[end] + 5.0 / GAIN)
     false = series.contact & ~allowed & (t >= 5.0 / GAIN)
     assert not false.any(), f"false contact at t = {t[false][:5]} s ({int(false.sum())} samples); rms {rms:.3f} N"
+
+
+def test_payload_on_the_mujoco_plant_through_psm_wrench(mujoco, tmp_path):
+    """205 g merged into pitch_link at 0.535 m up the tool axis (the issue's spar load), the arm
+    tracking under the PD loop with the whole actuation; psm-wrench payload on 200 Hz samples."""
+    import json
+
+    import psm_model
+    from psm_model.cli.wrench import main
+    from psm_model.constants import PSM_JOINTS
+    from psm_model.wrench.payload import link_point
+
+    from wrench.test_payload_mapping import _with_point_mass
+
+    nominal = psm_model.load_model("simplified", params="wpi2018")
+    mass = 0.205
+    local = link_point(nominal, "pitch_link", [0.0, 0.0, 0.535])
+    loaded = psm_model.load_model("simplified", params=str(_with_point_mass(tmp_path / "p.yaml", "pitch_link", mass,
+                                                                            local)))
+    t, q, _, tau, _ = _run(loaded, nominal, lambda s: np.zeros(6), seed=4, duration=6.0)
+    every = slice(None, None, 5)
+    header = ["t", *PSM_JOINTS] + [f"{j}_effort" for j in PSM_JOINTS]
+    rows = np.column_stack([t[every], q[every], tau[every]])
+    (tmp_path / "run.csv").write_text(",".join(header) + "\n" + "\n".join(",".join(f"{x:.17g}" for x in r)
+                                                                           for r in rows) + "\n")
+    assert main(["payload", str(tmp_path / "run.csv"), "--link", "pitch_link", "--at", "0", "0", "0.535",
+                 "--json", str(tmp_path / "p.json")]) == 0
+    report = json.loads((tmp_path / "p.json").read_text())
+    assert abs(report["mass_kg"] - mass) <= 0.05 * mass, report
+    assert 0 < report["uncertainty_kg"] < 0.05 * mass
+    assert report["free_location"]["separable"] is False

@@ -60,13 +60,31 @@ def test_payload_on_a_synthetic_run_within_5_percent(tmp_path, mass):
     rng = np.random.default_rng(11)
     measured = np.asarray(loaded.rnea(q, v, a)) + rng.normal(0.0, [0.0116, 0.0081, 0.0486, 5e-4, 8e-4, 7e-4, 6e-4], q.shape)
     residual = measured - np.asarray(nominal.rnea(q, v, a))
-    estimate = estimate_payload(nominal, q, residual, "pitch_link", point)
+    estimate = estimate_payload(nominal, q, residual, "pitch_link", point, v, t)
     assert abs(estimate.mass_kg - mass) <= 0.05 * mass, f"{estimate.mass_kg:.4f} kg for {mass} kg"
     assert 0 < estimate.uncertainty_kg < 0.05 * mass
     free = fit_free_location(nominal, q, residual, "pitch_link")
     assert not free.separable and "mass x lever" in free.message
     assert_close(np.linalg.norm(free.first_moment), mass * np.linalg.norm(local), rtol=0.05,
                  what="first moment [kg m]")
+
+
+def test_the_point_mass_regressor_is_the_loaded_models_extra_effort(tmp_path):
+    """rnea(loaded) - rnea(nominal) = m J_c^T (a_c - g) along a smooth run (a_c by numpy.gradient)."""
+    from psm_model.wrench.payload import link_point, point_mass_regressor
+
+    nominal = psm_model.load_model("simplified", params="wpi2018")
+    mass, local = 0.3, link_point(nominal, "pitch_link", [0.01, -0.02, 0.4])
+    loaded = psm_model.load_model("simplified", params=str(_with_point_mass(tmp_path / "p.yaml", "pitch_link", mass,
+                                                                            local)))
+    t, q, v, a = _excitation(count=400, rate=1000.0)
+    extra = np.asarray(loaded.rnea(q, v, a)) - np.asarray(nominal.rnea(q, v, a))
+    predicted = mass * point_mass_regressor(nominal, q, "pitch_link", local, v, t)
+    inner = slice(2, -2)  # numpy.gradient is first order at the ends
+    assert_close(predicted[inner], extra[inner], atol=2e-5, rtol=1e-4, what="point-mass effort [N m; N]")
+    static = mass * point_mass_regressor(nominal, q, "pitch_link", local)
+    assert_close(static, np.asarray(loaded.gravity_torque(q)) - np.asarray(nominal.gravity_torque(q)), atol=1e-10,
+                 what="point-mass gravity effort [N m; N]")
 
 
 def test_the_map_inverts_j_transpose_and_flags_a_singular_pose():
