@@ -107,7 +107,7 @@ def _estimator(args, model, actuation, rate, bands=None, correction=None):
                            sample_rate=rate, bands=bands, correction=correction)
 
 
-def _read_bands(path: Path):
+def _read_bands(path: Path, frame: str, method: str):
     import yaml
 
     from psm_model._files import read_input_bytes
@@ -119,6 +119,9 @@ def _read_bands(path: Path):
     try:
         data = yaml.safe_load(payload.decode("utf-8"))
         bands = ContactBands.from_dict(data, "bands")
+        for key, value in (("frame", frame), ("method", method)):
+            if data.get(key, value) != value:
+                raise InvalidValueError(f"the bands were learned with {key} {data[key]!r}, this estimate uses {value!r}")
         correction = data.get("correction")
         return bands, None if correction is None else FreeSpaceCorrection.from_dict(correction, "correction")
     except (yaml.YAMLError, UnicodeDecodeError, InvalidValueError) as exc:
@@ -155,7 +158,7 @@ def _estimate(args) -> int:
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the recording", args.recording),
                                                                ("the bands", args.bands)])
     recording = read_recording(args.recording)
-    bands, correction = _read_bands(args.bands) if args.bands is not None else (None, None)
+    bands, correction = _read_bands(args.bands, args.frame, args.method) if args.bands is not None else (None, None)
     model, actuation = _load(args)
     if correction is not None:
         unknown = [link for link in correction.links if link not in model.link_names]

@@ -90,6 +90,7 @@ def test_a_singular_pose_is_flagged_with_one_warning_line(tmp_path, capsys):
     ("release: 0.5\naxes: [1, 2]\n", "expected a mapping with 'axes'"),
     ("axes: {fx: {center: 0, band: .nan}}\n", "bands.axes.fx.band: must be a finite number"),
     ("{{{\n", "bands.yaml"),
+    ("frame: tool_tip_link\naxes: {}\n", "bands.axes.fx: missing"),
 ])
 def test_a_bad_bands_file_is_one_line(recording, tmp_path, capsys, text, expected):
     path, _ = recording
@@ -109,3 +110,13 @@ def test_estimate_to_stdout_has_one_row_per_sample(recording, capsys):
     lines = captured.out.strip().splitlines()
     assert lines[0].startswith("t,fx,fy,fz") and len(lines) == 1 + 1400
     assert "force rms" in captured.err  # the summary goes to stderr when the CSV is on stdout
+
+
+def test_bands_of_another_frame_are_refused(recording, tmp_path, capsys):
+    path, _ = recording
+    assert main(["calibrate", str(path), "--frame", "tool_tip_link", "-o", str(tmp_path / "b.yaml")]) == 0
+    capsys.readouterr()
+    assert main(["estimate", str(path), "--bands", str(tmp_path / "b.yaml"), "-o", str(tmp_path / "w.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "learned with frame 'tool_tip_link'" in err[0], err
+    assert not (tmp_path / "w.csv").exists()
