@@ -5,8 +5,9 @@ rcm_link axes) appears in the joint efforts as ``tau = J^T w``, J the frame's Ja
 ``LOCAL_WORLD_ALIGNED`` (linear rows first). The six arm joints (yaw to wrist_yaw) carry it;
 the jaw's effort is the grip [N m], reported apart. Per sample, with ``J_arm^T = U S V^T``::
 
-    w = V diag(s / (s^2 + damping^2)) U^T tau_arm
+    w = V diag(s / (s^2 + damping^2)) U^T tau_arm = V diag(1 / (s^2 + damping^2)) V^T J_arm tau_arm
 
+(computed in the second form, from the eigen-decomposition ``J_arm J_arm^T = V S^2 V^T``)
 and the smallest singular value ``sigma_min`` (mixed units: m/rad for the lever rows, 1 for the
 angular ones). A singular direction (``s < threshold``) is not observable from joint efforts:
 its component is left at zero and the sample flagged (``observable`` False), never guessed.
@@ -95,21 +96,23 @@ class WrenchMapper:
         if len(qb) == 0:
             empty = np.zeros(0)
             return WrenchMap(np.zeros((0, 6)), empty, empty, np.zeros(0, dtype=bool))
-        transposed = np.swapaxes(self.jacobian(qb).reshape(len(qb), 6, 6), 1, 2)  # J_arm^T: joints x wrench
-        u, s, vt = np.linalg.svd(transposed)
+        jac = self.jacobian(qb).reshape(len(qb), 6, 6)
+        squares, vectors = np.linalg.eigh(jac @ np.swapaxes(jac, 1, 2))  # J J^T = V S^2 V^T, ascending
+        s = np.sqrt(np.maximum(squares, 0.0))
         keep = s >= self.threshold
-        gain = np.where(keep, s / (s * s + self.damping ** 2), 0.0)
-        coordinates = np.einsum("nji,nj->ni", u, tb[:, self.arm]) * gain
-        wrench = np.einsum("nij,ni->nj", vt, coordinates)
+        gain = np.where(keep, 1.0 / (squares + self.damping ** 2), 0.0)
+        coordinates = np.einsum("nji,nj->ni", vectors, np.einsum("nij,nj->ni", jac, tb[:, self.arm])) * gain
+        wrench = np.einsum("nij,nj->ni", vectors, coordinates)
         grip = tb[:, self.jaw] if self.jaw is not None else np.full(len(qb), np.nan)
-        return WrenchMap(wrench, np.asarray(grip, dtype=float), s[:, -1], np.all(keep, axis=1))
+        return WrenchMap(wrench, np.asarray(grip, dtype=float), s[:, 0], np.all(keep, axis=1))
 
     def _map_one(self, q: np.ndarray, tau: np.ndarray) -> WrenchMap:
         """:meth:`map` for one sample, without the batch machinery (a 1 kHz loop)."""
-        transposed = self.jacobian(q).T
-        u, s, vt = np.linalg.svd(transposed)
+        jac = self.jacobian(q)
+        squares, vectors = np.linalg.eigh(jac @ jac.T)
+        s = np.sqrt(np.maximum(squares, 0.0))
         keep = s >= self.threshold
-        gain = np.where(keep, s / (s * s + self.damping ** 2), 0.0)
-        wrench = vt.T @ (gain * (u.T @ tau[self.arm]))
+        gain = np.where(keep, 1.0 / (squares + self.damping ** 2), 0.0)
+        wrench = vectors @ (gain * (vectors.T @ (jac @ tau[self.arm])))
         grip = float(tau[self.jaw]) if self.jaw is not None else float("nan")
-        return WrenchMap(wrench, np.asarray(grip), np.asarray(s[-1]), np.asarray(bool(keep.all())))
+        return WrenchMap(wrench, np.asarray(grip), np.asarray(s[0]), np.asarray(bool(keep.all())))
