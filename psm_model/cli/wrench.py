@@ -168,7 +168,7 @@ def _estimate(args) -> int:
         recording.t, recording.q, recording.v, recording.effort)
     contact = np.zeros(len(series.t)) if series.contact is None else series.contact.astype(float)
     table = np.column_stack([series.t, series.wrench, series.grip, series.sigma_min, series.observable, contact])
-    bad = np.flatnonzero(~np.all(np.isfinite(table[:, :9]), axis=1))
+    bad = np.flatnonzero(~np.all(np.isfinite(table[:, [0, 1, 2, 3, 4, 5, 6, 8]]), axis=1))  # grip NaN: no jaw
     if bad.size:
         raise InputFileError(display_path(args.recording), None, f"the estimate is not finite from t = "
                              f"{float(series.t[bad[0]])!r} s (an effort or rate beyond the model's range)")
