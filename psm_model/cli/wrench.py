@@ -97,6 +97,10 @@ def _load(args):
         parameter_set = load_parameter_set(params)
         variant = args.model or parameter_set.identified_for or "full"
         model = load_model(variant, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)
+    identified = parameter_set.identified_for
+    if identified not in (None, variant):
+        print(f"{PROGRAM}: warning: {parameter_set.name!r} was identified for the {identified} variant; with --model "
+              f"{variant} its efforts are not the identified arm's", file=sys.stderr)
     return model, parameter_set.actuation
 
 
