@@ -38,7 +38,7 @@ from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, che
                               display_path, escape_text, output_target, shorten)
 from psm_model.description.params import MAX_PARAMS_BYTES, available_parameter_sets  # noqa: F401
 from psm_model.description.render import ARMS, MODELS, TOOLS
-from psm_model.cli._signals import stop_message, stop_on_signals
+from psm_model.cli._signals import CLOSED_AT_START, stop_message, stop_on_signals
 from psm_model.constants import DEFAULT_ARM, DEFAULT_GRAVITY, DEFAULT_MODEL, DEFAULT_TOOL
 from psm_model.description.params import load_parameter_set
 from psm_model.description.variant import Variant
@@ -71,6 +71,20 @@ class ArgumentParser(argparse.ArgumentParser):
 
     def error(self, message: str):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {escape_text(message)} (see {self.prog} --help)\n")
+
+    def _print_message(self, message, file=None):
+        """argparse's, but a failed write of ``--help`` to stdout (a full disk) is an error, not lost."""
+        if not message:
+            return
+        file = file or sys.stderr
+        try:
+            file.write(message)
+            file.flush()
+        except (AttributeError, OSError) as exc:
+            if file is not sys.stdout:
+                return  # stderr itself cannot be written: nowhere to say so
+            raise OSError(getattr(exc, "errno", None), f"cannot write to stdout: {getattr(exc, 'strerror', exc)}") \
+                from None
 
 
 class _NegativeNumber:
@@ -219,13 +233,40 @@ def check_stdout(what: str) -> None:
     """
     stream = sys.stdout
     try:
-        usable = stream is not None and not stream.closed and os.fstat(stream.fileno()) is not None
+        usable = (1 not in CLOSED_AT_START and stream is not None and not stream.closed
+                  and os.fstat(stream.fileno()) is not None)
     except io.UnsupportedOperation:  # a stdout without a descriptor (captured in tests): usable
         usable = True
     except (OSError, ValueError, AttributeError):
         usable = False
     if not usable:
         raise InputFileError("<stdout>", None, f"stdout is closed: nowhere to write {what}; give -o FILE")
+
+
+def write_stdout(text: str) -> None:
+    """Write ``text`` (data) to stdout and flush it; a failed write raises ``OSError`` naming stdout."""
+    try:
+        sys.stdout.write(text)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
+    _flush_stdout()
+
+
+def _flush_stdout() -> None:
+    """Flush stdout now, so that a failed write is reported (``OSError``) instead of lost at exit."""
+    stream = sys.stdout
+    if stream is None or getattr(stream, "closed", False):
+        return
+    try:
+        stream.flush()
+    except OSError as exc:
+        with contextlib.suppress(OSError, ValueError):  # nothing more goes to it at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), stream.fileno())
+        if isinstance(exc, BrokenPipeError):
+            raise
+        raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
 
 
 def report_errors(program: str):
@@ -246,7 +287,13 @@ def report_errors(program: str):
             _PROGRAM[0] = program
             try:
                 with stop_on_signals(), np.errstate(all="ignore"):
-                    return function(argv)
+                    try:
+                        code = function(argv)
+                    except SystemExit as exit_:  # --help, --version, usage errors: their output too
+                        _flush_stdout()
+                        raise exit_ from None
+                    _flush_stdout()  # a write to stdout that fails (a full disk) is an error, not exit 0
+                    return code
             except UnreachableError as exc:
                 say(f"error: {exc}")
                 return EXIT_UNREACHABLE

@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-from psm_model.cli._signals import stop_message, stop_on_signals
+from psm_model.cli._signals import guard_standard_streams, stop_message, stop_on_signals
 
 
 def launch(program: str, module: str, argv: list[str] | None = None) -> int:
@@ -24,6 +24,7 @@ def launch(program: str, module: str, argv: list[str] | None = None) -> int:
     Returns:
         ``main``'s exit code; 130 on SIGINT and 128 + N on signal N before ``main`` took over.
     """
+    guard_standard_streams()
     try:
         with stop_on_signals():
             main = importlib.import_module(module).main

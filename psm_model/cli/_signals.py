@@ -8,7 +8,10 @@ then a clean stop with its exit code (128 + N) and one line, not a bare death by
 from __future__ import annotations
 
 import contextlib
+import io
+import os
 import signal
+import sys
 
 #: The signals a command turns into a clean stop (temporary files removed), besides SIGINT.
 STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
@@ -57,3 +60,33 @@ def stop_message(exc: KeyboardInterrupt) -> tuple[str, int]:
     if isinstance(exc, Terminated):
         return f"stopped by {signal.Signals(exc.signum).name}", 128 + exc.signum
     return "interrupted", 130
+
+
+#: The standard descriptors (0, 1, 2) that were closed when the command started (``cmd >&-``).
+CLOSED_AT_START: set[int] = set()
+
+
+def guard_standard_streams() -> None:
+    """Put /dev/null on each closed standard descriptor, and remember which were closed.
+
+    A command started with a descriptor closed (``psm-id j.csv 2>&- > tau.csv``) would otherwise
+    give that number to the next file it opens (its output), and Python points a missing
+    ``sys.stderr`` at nothing, so that ``print(..., file=sys.stderr)`` writes to stdout: messages
+    end up inside the data. With /dev/null in place, messages to a closed stderr are dropped, and a
+    closed stdout is refused before any work (:data:`CLOSED_AT_START`, read by the commands'
+    stdout check).
+    """
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            CLOSED_AT_START.add(fd)
+            null = os.open(os.devnull, os.O_RDWR)
+            if null != fd:
+                os.dup2(null, fd)
+                os.close(null)
+    if 2 in CLOSED_AT_START or sys.stderr is None:
+        sys.stderr = io.TextIOWrapper(open(2, "wb", buffering=0, closefd=False), write_through=True,
+                                      errors="backslashreplace")
+    if 1 in CLOSED_AT_START or sys.stdout is None:
+        sys.stdout = io.TextIOWrapper(open(1, "wb", closefd=False), errors="strict")

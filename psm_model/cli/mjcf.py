@@ -14,7 +14,7 @@ from pathlib import Path
 from psm_model._files import write_text_atomically
 from psm_model.cli._mounting import gravity_options
 from psm_model.cli._scene import add_scene_option, check_scene, write_scene
-from psm_model.cli._common import (
+from psm_model.cli._common import (write_stdout,
     ArgumentParser,
     add_model_options,
     add_verbosity,
@@ -81,7 +81,7 @@ def main(argv=None) -> int:
     if args.scene is not None:
         return write_scene(args, text, meshes, PROGRAM)
     if args.output is None:
-        sys.stdout.write(text)
+        write_stdout(text)
     else:
         write_text_atomically(args.output, text, "-o")
         arm = f", arm={args.arm}" if args.arm != "classic" else ""

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
+from psm_model.cli._common import (write_stdout, ArgumentParser, add_model_options, add_verbosity, check_outputs,
                                    check_stdout, configure_logging, display_path, report_errors, variant_from_args)
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.meshes import apply_meshes, locate_meshes
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
     if args.list_tools:
-        sys.stdout.write(_tool_list())
+        write_stdout(_tool_list())
         return 0
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the --params file", params_file)])
@@ -71,7 +71,7 @@ def main(argv=None) -> int:
                               arm=args.arm)
         text = meshed.text
     if args.output is None:
-        sys.stdout.write(text)
+        write_stdout(text)
     else:
         write_text_atomically(args.output, text, "-o")
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
