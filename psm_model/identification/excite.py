@@ -1,0 +1,501 @@
+"""Excitation design: periodic Fourier joint trajectories that condition the fit's regressor well.
+
+Each joint ``j`` follows a finite Fourier series of base angular frequency ``w = 2 pi f``
+(Swevers et al. 1997; Wang et al.'s dVRK tool)::
+
+    q_j(t) = q0_j + sum_l ( a_jl / (w l) sin(w l t) - b_jl / (w l) cos(w l t) ),   l = 1 .. L
+    v_j(t) = sum_l ( a_jl cos(w l t) + b_jl sin(w l t) )                 (mean velocity zero)
+    a_j(t) = sum_l ( -a_jl w l sin(w l t) + b_jl w l cos(w l t) )
+
+(q [rad; m for insertion], v [rad/s; m/s], a [rad/s^2; m/s^2], joints in ``PSM_JOINTS`` order).
+The series is periodic with period ``1 / f``; the two linear conditions ``sum_l a_jl = 0`` and
+``sum_l l b_jl = 0`` make v and a zero at t = 0, hence at every whole period: the trajectory
+starts and stops at rest, at the pose ``q(0)`` (the *rest pose*), with position, velocity and
+acceleration continuous there.
+
+The coefficients minimise ``log cond(W)``, W the stacked base regressor of ``psm-identify fit``
+(:func:`fit_regressor`: the rigid bodies and every actuation column, joint-space rows, base
+columns found as the fit finds them) over one period, each column scaled to unit norm (so the
+figure does not depend on the parameters' units), subject to (:func:`excitation_bounds`):
+
+- positions inside the model's joint limits shrunk by :data:`LIMIT_MARGIN` of each range at
+  both ends, insertion at least ``min_insertion`` (the cannula: the instrument's wrist must be
+  out of it), the jaw at least 0 (below it the jaws press on each other);
+- |v| and |a| within :data:`VELOCITY_BOUNDS` and :data:`ACCELERATION_BOUNDS`.
+
+The bounds are linear in the coefficients; the optimiser (SLSQP) sees them on a grid of
+:data:`CONSTRAINT_SAMPLES` per period, tightened by :data:`GRID_SAFETY`, and the result is
+checked on a grid 8 times denser and, if it overshoots anywhere, its oscillation scaled about
+``q0`` until it does not (:func:`enforce_bounds`). Deterministic for a seed (the start point).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.optimize
+
+from psm_model.constants import PSM_JOINTS
+from psm_model.errors import InvalidValueError
+
+logger = logging.getLogger(__name__)
+
+#: Velocity bounds [rad/s; m/s for insertion]: the dVRK's own joint-trajectory maxima for a PSM
+#: (sawIntuitiveResearchKit, ``mtsIntuitiveResearchKitPSM.cpp``: 180 deg/s for yaw and pitch,
+#: 0.2 m/s for insertion, 3 x 360 deg/s for roll, the wrist and the jaw). The URDF's
+#: ``velocity="0.4"`` is a placeholder and is not used.
+VELOCITY_BOUNDS: tuple[float, ...] = (math.pi, math.pi, 0.2) + (6.0 * math.pi,) * 4
+#: Acceleration bounds [rad/s^2; m/s^2]: the same source's joint-trajectory maxima
+#: (180 deg/s^2 for yaw and pitch, 0.2 m/s^2 for insertion, 2 x 360 deg/s^2 for the rest).
+ACCELERATION_BOUNDS: tuple[float, ...] = (math.pi, math.pi, 0.2) + (4.0 * math.pi,) * 4
+#: Position margin: this fraction of each joint's range is kept free at both ends.
+LIMIT_MARGIN = 0.1
+#: Default minimum insertion [m]: sawIntuitiveResearchKit's 45 mm past the RCM before Cartesian
+#: control, plus 5 mm.
+DEFAULT_MIN_INSERTION = 0.05
+#: Constraint grid of the optimiser, samples per period.
+CONSTRAINT_SAMPLES = 240
+#: The optimiser's bounds are tightened by this fraction of each window (the grid's overshoot).
+GRID_SAFETY = 0.01
+#: Samples per period on which the condition number is optimised.
+OBJECTIVE_SAMPLES = 60
+#: Default SLSQP iteration limit.
+DEFAULT_ITERATIONS = 40
+#: Relative singular-value threshold of the numerical rank.
+RANK_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class FourierTrajectory:
+    """A periodic Fourier-series joint trajectory (see the module docstring).
+
+    Attributes:
+        base_frequency: f [Hz].
+        offset: q0, (n,) [rad; m].
+        a, b: (n, L) coefficients [rad/s; m/s].
+    """
+
+    base_frequency: float
+    offset: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+
+    @property
+    def harmonics(self) -> int:
+        """L."""
+        return int(self.a.shape[1])
+
+    @property
+    def period(self) -> float:
+        """1 / f [s]."""
+        return 1.0 / self.base_frequency
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, v, a at times t (N,) [s], each (N, n)."""
+        phase, w = _phases(np.asarray(t, dtype=float), self.base_frequency, self.harmonics)
+        sin, cos = np.sin(phase), np.cos(phase)
+        q = self.offset + (sin / w) @ self.a.T - (cos / w) @ self.b.T
+        v = cos @ self.a.T + sin @ self.b.T
+        acc = -(sin * w) @ self.a.T + (cos * w) @ self.b.T
+        return q, v, acc
+
+    def vector(self) -> np.ndarray:
+        """The coefficients as one vector: per joint (q0, a_1..a_L, b_1..b_L)."""
+        return np.column_stack([self.offset, self.a, self.b]).reshape(-1)
+
+    @classmethod
+    def from_vector(cls, x, base_frequency: float, joints: int = len(PSM_JOINTS)) -> FourierTrajectory:
+        """The inverse of :meth:`vector`."""
+        rows = np.asarray(x, dtype=float).reshape(joints, -1)
+        harmonics = (rows.shape[1] - 1) // 2
+        return cls(float(base_frequency), rows[:, 0].copy(), rows[:, 1:1 + harmonics].copy(),
+                   rows[:, 1 + harmonics:].copy())
+
+
+def _phases(t: np.ndarray, base_frequency: float, harmonics: int) -> tuple[np.ndarray, np.ndarray]:
+    """(N, L) phases w l t and the (L,) angular frequencies w l [rad/s]."""
+    w = 2.0 * np.pi * base_frequency * np.arange(1, harmonics + 1)
+    return t[:, None] * w[None, :], w
+
+
+def basis(t, base_frequency: float, harmonics: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The linear maps from one joint's (q0, a, b) to q, v, a at times t: three (N, 2L + 1)."""
+    phase, w = _phases(np.asarray(t, dtype=float), base_frequency, harmonics)
+    sin, cos = np.sin(phase), np.cos(phase)
+    n = len(phase)
+    position = np.column_stack([np.ones(n), sin / w, -cos / w])
+    velocity = np.column_stack([np.zeros(n), cos, sin])
+    acceleration = np.column_stack([np.zeros(n), -sin * w, cos * w])
+    return position, velocity, acceleration
+
+
+@dataclass(frozen=True)
+class ExcitationBounds:
+    """What the excitation must respect (see the module docstring).
+
+    Attributes:
+        lower, upper: the position window [rad; m], (7,) (limits, margin, cannula, jaw).
+        velocity, acceleration: symmetric bounds, (7,).
+        limits: the model's joint limits (lower, upper), for the margins in the report.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    limits: tuple[np.ndarray, np.ndarray]
+
+    def describe(self) -> dict:
+        """The bounds and their sources, JSON-ready."""
+        return {"joints": list(PSM_JOINTS),
+                "position_window": [[float(lo), float(hi)] for lo, hi in zip(self.lower, self.upper)],
+                "joint_limits": [[float(lo), float(hi)] for lo, hi in zip(*self.limits)],
+                "velocity": [float(x) for x in self.velocity],
+                "acceleration": [float(x) for x in self.acceleration],
+                "sources": {"joint_limits": "the model's URDF (sawIntuitiveResearchKit's limits for the arm and tool)",
+                            "margin": f"{LIMIT_MARGIN:g} of each range at both ends",
+                            "velocity_acceleration": "sawIntuitiveResearchKit mtsIntuitiveResearchKitPSM.cpp "
+                                                     "joint-trajectory maxima"}}
+
+
+def excitation_bounds(psm, min_insertion: float = DEFAULT_MIN_INSERTION) -> ExcitationBounds:
+    """The bounds for a model's joint limits and a minimum insertion [m].
+
+    Raises:
+        InvalidValueError: a minimum insertion that leaves no room below the insertion window's top.
+    """
+    low = np.asarray(psm.lower_limits, dtype=float)
+    high = np.asarray(psm.upper_limits, dtype=float)
+    margin = LIMIT_MARGIN * (high - low)
+    lower, upper = low + margin, high - margin
+    jaw = PSM_JOINTS.index("jaw")
+    lower[jaw] = max(0.0, low[jaw]) + margin[jaw]
+    insertion = PSM_JOINTS.index("insertion")
+    if not math.isfinite(min_insertion) or min_insertion < 0:
+        raise InvalidValueError(f"the minimum insertion must be a non-negative length [m], got {min_insertion!r}")
+    lower[insertion] = max(lower[insertion], float(min_insertion))
+    if lower[insertion] >= upper[insertion] - 0.01:
+        raise InvalidValueError(f"a minimum insertion of {min_insertion:g} m leaves no room: the insertion must stay "
+                                f"below {upper[insertion]:g} m ({LIMIT_MARGIN:g} of its range from the limit "
+                                f"{high[insertion]:g} m), with at least 0.01 m of travel")
+    return ExcitationBounds(lower, upper, np.array(VELOCITY_BOUNDS), np.array(ACCELERATION_BOUNDS), (low, high))
+
+
+def fit_regressor(model: str = "simplified", tool: str = "400006", arm: str = "classic", gravity=None):
+    """The regressor and base-parameter map that ``psm-identify fit`` builds (default smoothing).
+
+    Returns:
+        (:class:`~psm_model.identification.regressor.Regressor`,
+        :class:`~psm_model.identification.base.BaseParameters`).
+    """
+    from psm_model import load_model
+    from psm_model.actuation import ActuationModel, wrist_coupling
+    from psm_model.identification.base import base_parameters
+    from psm_model.identification.fit import BASE_SAMPLES
+    from psm_model.identification.regressor import Regressor
+
+    kwargs = {} if gravity is None else {"gravity": gravity}
+    psm = load_model(model, tool=tool, arm=arm, **kwargs)
+    actuation = ActuationModel(joint_names=tuple(psm.joint_names), coupling=wrist_coupling(tool), tool=str(tool))
+    regressor = Regressor(psm, actuation)
+    rng = np.random.default_rng(0)  # the same generic states as the fit
+    W = regressor.matrix(psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
+                         rng.normal(size=(BASE_SAMPLES, psm.nv)), 0.005 * np.arange(BASE_SAMPLES))
+    return regressor, base_parameters(W.reshape(-1, regressor.n_parameters), labels=regressor.labels)
+
+
+@dataclass(frozen=True)
+class Conditioning:
+    """How well a trajectory determines the base parameters.
+
+    Attributes:
+        condition: largest over smallest singular value of the base regressor with unit-norm
+            columns (inf when rank-deficient).
+        raw_condition: the same without the column scaling (SI units).
+        rank: numerical rank (relative threshold :data:`RANK_TOLERANCE`) of the scaled regressor.
+        columns: the number of base parameters.
+        samples: the number of samples.
+    """
+
+    condition: float
+    raw_condition: float
+    rank: int
+    columns: int
+    samples: int
+
+    def describe(self) -> dict:
+        """JSON-ready (a rank-deficient condition as None)."""
+        finite = math.isfinite(self.condition)
+        return {"condition_number": float(self.condition) if finite else None,
+                "raw_condition_number": float(self.raw_condition) if math.isfinite(self.raw_condition) else None,
+                "rank": int(self.rank), "base_parameters": int(self.columns), "samples": int(self.samples)}
+
+
+def conditioning(regressor, base, q, v, a, t) -> Conditioning:
+    """The conditioning of ``base``'s columns of ``regressor`` along samples (N, 7) at times t (N,)."""
+    W = base.columns(regressor.matrix(q, v, a, t)).reshape(-1, base.rank)
+    raw = np.linalg.svd(W, compute_uv=False)
+    norms = np.linalg.norm(W, axis=0)
+    scaled = np.linalg.svd(W / np.where(norms > 0, norms, 1.0), compute_uv=False)
+    rank = int(np.sum(scaled > RANK_TOLERANCE * scaled[0]))
+    condition = float(scaled[0] / scaled[-1]) if rank == base.rank else math.inf
+    raw_condition = float(raw[0] / raw[-1]) if raw[-1] > 0 else math.inf
+    return Conditioning(condition, raw_condition, rank, base.rank, len(np.atleast_2d(q)))
+
+
+def margins(bounds: ExcitationBounds, q, v, a) -> dict:
+    """Per joint: the least distance to each joint limit [rad; m] and the peak |v|, |a| and their
+    fractions of the bounds, over samples (N, 7); JSON-ready."""
+    low, high = bounds.limits
+    q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
+    peak_v, peak_a = np.max(np.abs(v), axis=0), np.max(np.abs(a), axis=0)
+    out = {}
+    for j, name in enumerate(PSM_JOINTS):
+        out[name] = {"range": [float(q[:, j].min()), float(q[:, j].max())],
+                     "to_lower_limit": float(q[:, j].min() - low[j]), "to_upper_limit": float(high[j] - q[:, j].max()),
+                     "peak_velocity": float(peak_v[j]), "velocity_fraction": float(peak_v[j] / bounds.velocity[j]),
+                     "peak_acceleration": float(peak_a[j]),
+                     "acceleration_fraction": float(peak_a[j] / bounds.acceleration[j])}
+    return out
+
+
+def violation(bounds: ExcitationBounds, q, v, a) -> float:
+    """The worst excess over the bounds along samples, relative to each bound's scale (0 inside)."""
+    window = bounds.upper - bounds.lower
+    worst = np.max(np.concatenate([
+        ((q - bounds.upper) / window).ravel(), ((bounds.lower - q) / window).ravel(),
+        (np.abs(v) / bounds.velocity - 1.0).ravel(), (np.abs(a) / bounds.acceleration - 1.0).ravel()]))
+    return max(0.0, float(worst))
+
+
+def enforce_bounds(trajectory: FourierTrajectory, bounds: ExcitationBounds, samples: int) -> FourierTrajectory:
+    """The trajectory with its oscillation about q0 scaled down (per joint) until it respects the
+    bounds on ``samples`` points per period; q0 is clipped into the window first."""
+    t = np.arange(samples) * trajectory.period / samples
+    offset = np.clip(trajectory.offset, bounds.lower, bounds.upper)
+    shape = FourierTrajectory(trajectory.base_frequency, np.zeros_like(offset), trajectory.a, trajectory.b)
+    q, v, acc = shape.evaluate(t)
+    scale = np.ones(len(offset))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for limit in ((bounds.upper - offset) / np.max(q, axis=0), (offset - bounds.lower) / np.max(-q, axis=0),
+                      bounds.velocity / np.max(np.abs(v), axis=0), bounds.acceleration / np.max(np.abs(acc), axis=0)):
+            scale = np.minimum(scale, np.where(np.isfinite(limit) & (limit >= 0), limit, 1.0))
+    scale = np.minimum(scale, 1.0) * np.where(scale < 1.0, 1.0 - 1e-9, 1.0)
+    return FourierTrajectory(trajectory.base_frequency, offset, trajectory.a * scale[:, None],
+                             trajectory.b * scale[:, None])
+
+
+@dataclass
+class Excitation:
+    """A designed excitation.
+
+    Attributes:
+        trajectory: the Fourier series.
+        bounds: what it respects.
+        conditioning: its base regressor's conditioning over one period at the objective samples.
+        start: the same for the start point of the optimiser.
+        settings: the design's inputs; history: log cond per iteration.
+    """
+
+    trajectory: FourierTrajectory
+    bounds: ExcitationBounds
+    conditioning: Conditioning
+    start: Conditioning
+    settings: dict = field(default_factory=dict)
+    history: list[float] = field(default_factory=list)
+
+
+def _scales(bounds: ExcitationBounds, base_frequency: float, harmonics: int) -> np.ndarray:
+    """Per coefficient, the size of a move across the window (the optimiser's variables are x / scale)."""
+    window = bounds.upper - bounds.lower
+    per_joint = np.concatenate([[1.0], np.full(2 * harmonics, 2.0 * np.pi * base_frequency)])
+    return (window[:, None] * per_joint[None, :]).reshape(-1)
+
+
+def linear_constraints(bounds: ExcitationBounds, base_frequency: float, harmonics: int,
+                       samples: int = CONSTRAINT_SAMPLES, safety: float = GRID_SAFETY):
+    """The bounds on a grid of ``samples`` per period and the rest conditions, linear in the coefficients.
+
+    Returns:
+        (G, h, E): ``G x <= h`` (the bounds, tightened by ``safety``) and ``E x = 0`` (v and a
+        zero at t = 0), x as :meth:`FourierTrajectory.vector`.
+    """
+    n, width = len(PSM_JOINTS), 2 * harmonics + 1
+    t = np.arange(samples) / (samples * base_frequency)
+    maps = basis(t, base_frequency, harmonics)
+    window = bounds.upper - bounds.lower
+    G = np.zeros((n * 6 * samples, n * width))
+    h = np.zeros(n * 6 * samples)
+    E = np.zeros((2 * n, n * width))
+    order = np.arange(1, harmonics + 1)
+    for j in range(n):
+        rows, columns = slice(j * 6 * samples, (j + 1) * 6 * samples), slice(j * width, (j + 1) * width)
+        G[rows, columns] = np.vstack([maps[0], -maps[0], maps[1], -maps[1], maps[2], -maps[2]])
+        shrink = 1.0 - safety
+        h[rows] = np.concatenate([np.full(samples, bounds.upper[j] - safety * window[j]),
+                                  np.full(samples, -bounds.lower[j] - safety * window[j]),
+                                  np.full(2 * samples, shrink * bounds.velocity[j]),
+                                  np.full(2 * samples, shrink * bounds.acceleration[j])])
+        E[2 * j, j * width + 1:j * width + 1 + harmonics] = 1.0  # v(0) = sum a_l
+        E[2 * j + 1, j * width + 1 + harmonics:(j + 1) * width] = order  # a(0) / w = sum l b_l
+    return G, h, E
+
+
+def at_rest(trajectory: FourierTrajectory) -> FourierTrajectory:
+    """The nearest coefficients (least squares, per joint) with v(0) = a(0) = 0 exactly."""
+    order = np.arange(1, trajectory.harmonics + 1, dtype=float)
+    a = trajectory.a - trajectory.a.mean(axis=1, keepdims=True)
+    b = trajectory.b - np.outer(trajectory.b @ order / (order @ order), order)
+    return FourierTrajectory(trajectory.base_frequency, trajectory.offset.copy(), a, b)
+
+
+def start_point(bounds: ExcitationBounds, base_frequency: float, harmonics: int, rng) -> FourierTrajectory:
+    """A random trajectory at rest at t = 0, centred in the window and scaled inside the bounds."""
+    order = np.arange(1, harmonics + 1, dtype=float)
+    n = len(PSM_JOINTS)
+    window = bounds.upper - bounds.lower
+    w = 2.0 * np.pi * base_frequency
+    a = rng.normal(size=(n, harmonics)) * window[:, None] * w
+    b = rng.normal(size=(n, harmonics)) * window[:, None] * w
+    shape = at_rest(FourierTrajectory(base_frequency, (bounds.lower + bounds.upper) / 2, a / order, b / order))
+    inner = ExcitationBounds(bounds.lower + 2 * GRID_SAFETY * window, bounds.upper - 2 * GRID_SAFETY * window,
+                             (1 - 2 * GRID_SAFETY) * bounds.velocity, (1 - 2 * GRID_SAFETY) * bounds.acceleration,
+                             bounds.limits)
+    return enforce_bounds(shape, inner, 8 * CONSTRAINT_SAMPLES)
+
+
+class Objective:
+    """log cond of the unit-column base regressor along one period, and its gradient, as functions
+    of the scaled coefficients z = x / scale.
+
+    The Dahl columns depend on the whole history of the rates; they are left out of the
+    optimised figure (the reported :func:`conditioning` has them), so that every sample's rows
+    depend on that sample only and the forward-difference gradient is one batched regressor call.
+    """
+
+    def __init__(self, regressor, base, t: np.ndarray, base_frequency: float, scale: np.ndarray, step: float = 1e-6):
+        self.regressor, self.t, self.base_frequency, self.scale, self.step = regressor, t, base_frequency, scale, step
+        keep = [k for k in base.independent if not regressor.labels[k].endswith(".dahl")]
+        self.columns = np.asarray(keep, dtype=int)
+
+    def _log_conditions(self, Z: np.ndarray) -> np.ndarray:
+        """log cond for each row of Z (K, n)."""
+        samples = []
+        for z in Z:
+            samples.append(FourierTrajectory.from_vector(z * self.scale, self.base_frequency).evaluate(self.t))
+        q, v, a = (np.concatenate([s[k] for s in samples]) for k in range(3))
+        Y = self.regressor.matrix(q, v, a)[..., self.columns]  # t None: no history-dependent columns
+        W = Y.reshape(len(Z), len(self.t) * Y.shape[1], len(self.columns))
+        norms = np.linalg.norm(W, axis=1, keepdims=True)
+        s = np.linalg.svd(W / np.where(norms > 0, norms, 1.0), compute_uv=False)
+        return np.log(s[:, 0] / np.maximum(s[:, -1], 1e-300))
+
+    def value(self, z) -> float:
+        """log cond at z."""
+        return float(self._log_conditions(np.asarray(z, dtype=float)[None, :])[0])
+
+    def gradient(self, z) -> np.ndarray:
+        """Forward differences of :meth:`value`, all in one batch."""
+        z = np.asarray(z, dtype=float)
+        Z = np.vstack([z, z + self.step * np.eye(len(z))])
+        values = self._log_conditions(Z)
+        return (values[1:] - values[0]) / self.step
+
+
+def check_design_options(duration: float, harmonics: int, base_frequency: float, rate: float) -> int:
+    """The number of periods in ``duration``; one-line errors for options that cannot work.
+
+    Raises:
+        InvalidValueError: a duration that is not a whole number (>= 1) of periods, a highest
+            harmonic at or above half the rate, fewer than one harmonic.
+    """
+    for name, value in (("duration", duration), ("base frequency", base_frequency), ("rate", rate)):
+        if not math.isfinite(value) or value <= 0:
+            raise InvalidValueError(f"the {name} must be positive, got {value!r}")
+    if harmonics < 1:
+        raise InvalidValueError(f"at least one harmonic is needed, got {harmonics!r}")
+    periods = duration * base_frequency
+    if round(periods) < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
+        raise InvalidValueError(f"the duration {duration:g} s must be a whole number of periods of the base frequency "
+                                f"{base_frequency:g} Hz ({1 / base_frequency:g} s)")
+    if harmonics * base_frequency >= rate / 2:
+        raise InvalidValueError(f"the highest harmonic {harmonics * base_frequency:g} Hz must lie below half the rate "
+                                f"{rate:g} Hz")
+    return int(round(periods))
+
+
+def design_excitation(model: str = "simplified", tool: str = "400006", arm: str = "classic", harmonics: int = 5,
+                      base_frequency: float = 0.1, min_insertion: float = DEFAULT_MIN_INSERTION, seed: int = 0,
+                      iterations: int = DEFAULT_ITERATIONS, gravity=None, progress=None) -> Excitation:
+    """Design an excitation (see the module docstring).
+
+    Args:
+        model, tool, arm: the variant whose fit regressor is conditioned (as ``psm-identify fit``).
+        harmonics: L; base_frequency: f [Hz] (the period is 1 / f).
+        min_insertion: the least insertion [m] (the cannula).
+        seed: the optimiser's random start.
+        iterations: SLSQP's iteration limit.
+        progress: a callable taking a one-line status, or None.
+    """
+    with single_blas_thread():
+        return _design(model, tool, arm, harmonics, base_frequency, min_insertion, seed, iterations, gravity,
+                       progress or (lambda text: None))
+
+
+def single_blas_thread():
+    """A context that keeps BLAS and LAPACK to one thread (threadpoolctl): the design's many small
+    SVDs run tens of times slower with several threads on a busy machine."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a dependency; without it the design is only slower
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1)
+
+
+def _design(model, tool, arm, harmonics, base_frequency, min_insertion, seed, iterations, gravity, say) -> Excitation:
+    regressor, base = fit_regressor(model, tool, arm, gravity)
+    bounds = excitation_bounds(regressor.psm, min_insertion)
+    scale = _scales(bounds, base_frequency, harmonics)
+    G, h, E = linear_constraints(bounds, base_frequency, harmonics)
+    t = (np.arange(OBJECTIVE_SAMPLES) + 0.5) / (OBJECTIVE_SAMPLES * base_frequency)
+    objective = Objective(regressor, base, t, base_frequency, scale)
+    value = objective.value
+    start = start_point(bounds, base_frequency, harmonics, np.random.default_rng(seed))
+    z0 = start.vector() / scale
+    history = [value(z0)]
+    Gz, Ez = G * scale[None, :], E * scale[None, :]
+
+    def step(z):
+        history.append(value(z))
+        say(f"optimising the condition number: iteration {len(history) - 1}/{iterations}, "
+            f"cond {math.exp(history[-1]):.4g}")
+
+    say(f"optimising the condition number: start, cond {math.exp(history[0]):.4g}")
+    result = scipy.optimize.minimize(
+        value, z0, jac=objective.gradient, method="SLSQP", callback=step, options={"maxiter": int(iterations), "ftol": 1e-6},
+        constraints=[{"type": "ineq", "fun": lambda z: h - Gz @ z, "jac": lambda z: -Gz},
+                     {"type": "eq", "fun": lambda z: Ez @ z, "jac": lambda z: Ez}])
+    logger.info("SLSQP: %s after %d iterations, log cond %.4g -> %.4g", result.message, result.nit, history[0], result.fun)
+    designed = FourierTrajectory.from_vector(result.x * scale, base_frequency)
+    designed = enforce_bounds(at_rest(designed), bounds, 8 * CONSTRAINT_SAMPLES)
+    if value(designed.vector() / scale) > history[0]:  # never worse than where it started
+        designed = start
+    q, v, a = designed.evaluate(t)
+    q0, v0, a0 = start.evaluate(t)
+    settings = {"model": model, "tool": str(tool), "arm": arm, "harmonics": int(harmonics),
+                "base_frequency": float(base_frequency), "min_insertion": float(min_insertion), "seed": int(seed),
+                "iterations": int(iterations), "objective_samples_per_period": OBJECTIVE_SAMPLES,
+                "constraint_samples_per_period": CONSTRAINT_SAMPLES, "optimizer": str(result.message)}
+    return Excitation(designed, bounds, conditioning(regressor, base, q, v, a, t),
+                      conditioning(regressor, base, q0, v0, a0, t), settings, [float(x) for x in history])
+
+
+def sample(trajectory: FourierTrajectory, duration: float, rate: float):
+    """t (N,) [s] from 0 to ``duration`` inclusive at ``rate`` [Hz], and q, v, a (N, 7) there."""
+    count = int(round(duration * rate))
+    t = np.arange(count + 1) / rate
+    return (t, *trajectory.evaluate(t))
