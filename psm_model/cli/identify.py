@@ -4,6 +4,8 @@
   parameters (physically consistent by default) and write them as a parameter set; the metric
   table of every training (and ``--validate``) log goes to stdout.
 - ``psm-identify check SET LOG.csv``: the metric of a parameter set on a log.
+- ``psm-identify excite -o EXCITATION.csv``: design an excitation trajectory to record
+  (:mod:`psm_model.cli.identify_excite`).
 
 Logs: ``t``, the seven joints and ``<joint>_effort`` columns (docs/identification.md). Input
 errors give one line on stderr, exit 2, and write nothing.
@@ -19,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import OutputSet, display_path, figure_png
+from psm_model.cli.identify_excite import add_excite_parser, run_excite
 from psm_model.cli._common import (
     ArgumentParser,
     Progress,
@@ -52,7 +55,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
                "psm-identify check my_arm.yaml log2.csv --plot check.png",
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check}",
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,excite}",
                                      parser_class=ArgumentParser)
     fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
                               description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
@@ -101,6 +104,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                        help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
                             "_vel, _acc), the input of psm-id")
     add_verbosity(check)
+    add_excite_parser(commands)
     return parser
 
 
@@ -227,4 +231,6 @@ def main(argv=None) -> int:
     """Run ``psm-identify``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
+    if args.command == "excite":
+        return run_excite(args)
     return _fit(args) if args.command == "fit" else _check(args)

@@ -35,6 +35,7 @@ import contextlib
 import logging
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.optimize
@@ -64,7 +65,7 @@ GRID_SAFETY = 0.01
 #: Samples per period on which the condition number is optimised.
 OBJECTIVE_SAMPLES = 60
 #: Default SLSQP iteration limit.
-DEFAULT_ITERATIONS = 40
+DEFAULT_ITERATIONS = 30
 #: Relative singular-value threshold of the numerical rank.
 RANK_TOLERANCE = 1e-9
 
@@ -298,7 +299,8 @@ class Excitation:
         bounds: what it respects.
         conditioning: its base regressor's conditioning over one period at the objective samples.
         start: the same for the start point of the optimiser.
-        settings: the design's inputs; history: log cond per iteration.
+        settings: the design's inputs; history: the optimised log cond per iteration.
+        regressor, base: the fit regressor and base map it was designed for.
     """
 
     trajectory: FourierTrajectory
@@ -307,6 +309,8 @@ class Excitation:
     start: Conditioning
     settings: dict = field(default_factory=dict)
     history: list[float] = field(default_factory=list)
+    regressor: Any = None
+    base: Any = None
 
 
 def _scales(bounds: ExcitationBounds, base_frequency: float, harmonics: int) -> np.ndarray:
@@ -491,7 +495,8 @@ def _design(model, tool, arm, harmonics, base_frequency, min_insertion, seed, it
                 "iterations": int(iterations), "objective_samples_per_period": OBJECTIVE_SAMPLES,
                 "constraint_samples_per_period": CONSTRAINT_SAMPLES, "optimizer": str(result.message)}
     return Excitation(designed, bounds, conditioning(regressor, base, q, v, a, t),
-                      conditioning(regressor, base, q0, v0, a0, t), settings, [float(x) for x in history])
+                      conditioning(regressor, base, q0, v0, a0, t), settings, [float(x) for x in history],
+                      regressor, base)
 
 
 def sample(trajectory: FourierTrajectory, duration: float, rate: float):
