@@ -120,19 +120,20 @@ def _compared(regressor, base, bounds, path: Path, log) -> dict:
 
 def run_excite(args) -> int:
     """Run ``psm-identify excite`` (arguments from :func:`add_excite_parser`); returns the exit code."""
+    from psm_model import load_model
     from psm_model.errors import PsmModelError
     from psm_model.identification import read_log
-    from psm_model.identification.excite import (check_design_options, conditioning, design_excitation, margins,
-                                                 sample, single_blas_thread, violation)
+    from psm_model.identification.excite import (check_design_options, conditioning, design_excitation,
+                                                 excitation_bounds, margins, sample, single_blas_thread, violation)
     from psm_model.io import format_rows
 
     check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
                   [(f"the log {p}", p) for p in args.compare])
     periods = check_design_options(args.duration, args.harmonics, args.base_frequency, args.rate)
+    excitation_bounds(load_model(args.model, tool=args.tool, arm=args.arm), args.min_insertion)  # fail early
+    logs = [read_log(p) for p in args.compare]
     progress = Progress(PROGRAM)
     try:
-        progress.update("reading logs", force=True)
-        logs = [read_log(p) for p in args.compare]
         excitation = design_excitation(model=args.model, tool=args.tool, arm=args.arm, harmonics=args.harmonics,
                                        base_frequency=args.base_frequency, min_insertion=args.min_insertion,
                                        seed=args.seed, iterations=args.iterations,

@@ -13,10 +13,12 @@ The series is periodic with period ``1 / f``; the two linear conditions ``sum_l 
 starts and stops at rest, at the pose ``q(0)`` (the *rest pose*), with position, velocity and
 acceleration continuous there.
 
-The coefficients minimise ``log cond(W)``, W the stacked base regressor of ``psm-identify fit``
-(:func:`fit_regressor`: the rigid bodies and every actuation column, joint-space rows, base
-columns found as the fit finds them) over one period, each column scaled to unit norm (so the
-figure does not depend on the parameters' units), subject to (:func:`excitation_bounds`):
+The coefficients minimise ``log cond(W) + log cond(W_c)`` (:class:`Objective`), W the stacked
+base regressor of ``psm-identify fit`` (:func:`fit_regressor`: the rigid bodies and every
+actuation column, joint-space rows, base columns found as the fit finds them) over one period,
+each column scaled to unit norm (so the figure does not depend on the parameters' units), and
+W_c its block of rigid-body and joint Coulomb and viscous columns (the classical figure),
+subject to (:func:`excitation_bounds`):
 
 - positions inside the model's joint limits shrunk by :data:`LIMIT_MARGIN` of each range at
   both ends, insertion at least ``min_insertion`` (the cannula: the instrument's wrist must be
@@ -26,7 +28,9 @@ figure does not depend on the parameters' units), subject to (:func:`excitation_
 The bounds are linear in the coefficients; the optimiser (SLSQP) sees them on a grid of
 :data:`CONSTRAINT_SAMPLES` per period, tightened by :data:`GRID_SAFETY`, and the result is
 checked on a grid 8 times denser and, if it overshoots anywhere, its oscillation scaled about
-``q0`` until it does not (:func:`enforce_bounds`). Deterministic for a seed (the start point).
+``q0`` until it does not (:func:`enforce_bounds`). The optimiser starts from the best of
+:data:`START_CANDIDATES` random trajectories and returns its best iterate. Deterministic for a
+seed (the random starts).
 """
 
 from __future__ import annotations
@@ -64,8 +68,14 @@ CONSTRAINT_SAMPLES = 240
 GRID_SAFETY = 0.01
 #: Samples per period on which the condition number is optimised.
 OBJECTIVE_SAMPLES = 60
+#: Random start points drawn; the optimiser starts from the best.
+START_CANDIDATES = 32
 #: Default SLSQP iteration limit.
 DEFAULT_ITERATIONS = 30
+#: The optimiser's batches: a separator sample this long [s] before each trajectory ...
+SEPARATOR_GAP = 10.0
+#: ... with its first rates times this (see :class:`Objective`).
+SEPARATOR_SCALE = 1e12
 #: Relative singular-value threshold of the numerical rank.
 RANK_TOLERANCE = 1e-9
 
@@ -220,6 +230,8 @@ class Conditioning:
         rank: numerical rank (relative threshold :data:`RANK_TOLERANCE`) of the scaled regressor.
         columns: the number of base parameters.
         samples: the number of samples.
+        classical: the scaled condition number of the block of the rigid-body and joint-side
+            Coulomb and viscous base columns (:func:`classical_block`).
     """
 
     condition: float
@@ -227,13 +239,32 @@ class Conditioning:
     rank: int
     columns: int
     samples: int
+    classical: float = math.nan
 
     def describe(self) -> dict:
         """JSON-ready (a rank-deficient condition as None)."""
         finite = math.isfinite(self.condition)
         return {"condition_number": float(self.condition) if finite else None,
                 "raw_condition_number": float(self.raw_condition) if math.isfinite(self.raw_condition) else None,
-                "rank": int(self.rank), "base_parameters": int(self.columns), "samples": int(self.samples)}
+                "rank": int(self.rank), "base_parameters": int(self.columns), "samples": int(self.samples),
+                "rigid_coulomb_viscous_condition_number": float(self.classical) if math.isfinite(self.classical)
+                else None}
+
+
+def classical_block(regressor, base) -> np.ndarray:
+    """Positions among ``base.independent`` of the rigid-body and the joint-side Coulomb and
+    viscous columns (the regressor of the usual friction model, Wang et al.'s)."""
+    labels = [regressor.labels[k] for k in base.independent]
+    keep = [i for i, label in enumerate(labels) if not label.startswith(("joint.", "motor."))
+            or (label.startswith("joint.") and label.endswith((".coulomb", ".viscous")))]
+    return np.asarray(keep, dtype=int)
+
+
+def _scaled_condition(W: np.ndarray) -> np.ndarray:
+    """Largest over smallest singular value of W (..., rows, columns) with unit-norm columns."""
+    norms = np.linalg.norm(W, axis=-2, keepdims=True)
+    s = np.linalg.svd(W / np.where(norms > 0, norms, 1.0), compute_uv=False)
+    return s[..., 0] / np.maximum(s[..., -1], 1e-300)
 
 
 def conditioning(regressor, base, q, v, a, t) -> Conditioning:
@@ -245,7 +276,8 @@ def conditioning(regressor, base, q, v, a, t) -> Conditioning:
     rank = int(np.sum(scaled > RANK_TOLERANCE * scaled[0]))
     condition = float(scaled[0] / scaled[-1]) if rank == base.rank else math.inf
     raw_condition = float(raw[0] / raw[-1]) if raw[-1] > 0 else math.inf
-    return Conditioning(condition, raw_condition, rank, base.rank, len(np.atleast_2d(q)))
+    classical = float(_scaled_condition(W[:, classical_block(regressor, base)]))
+    return Conditioning(condition, raw_condition, rank, base.rank, len(np.atleast_2d(q)), classical)
 
 
 def margins(bounds: ExcitationBounds, q, v, a) -> dict:
@@ -373,40 +405,51 @@ def start_point(bounds: ExcitationBounds, base_frequency: float, harmonics: int,
 
 
 class Objective:
-    """log cond of the unit-column base regressor along one period, and its gradient, as functions
-    of the scaled coefficients z = x / scale.
+    """The design's objective along one period, and its gradient, as functions of the scaled
+    coefficients z = x / scale: ``log cond(W) + log cond(W_c)``, W the unit-column base
+    regressor and W_c its block of rigid-body and joint Coulomb and viscous columns
+    (:func:`classical_block`). The whole regressor's figure is limited by actuation columns
+    that are nearly collinear along any trajectory (wrist_pitch's joint-side and motor-side
+    Coulomb and Dahl columns: the first wrist motor turns with wrist_pitch alone), so optimising
+    it alone leaves the rigid-body and friction block where it happens to be.
 
-    The Dahl columns depend on the whole history of the rates; they are left out of the
-    optimised figure (the reported :func:`conditioning` has them), so that every sample's rows
-    depend on that sample only and the forward-difference gradient is one batched regressor call.
+    The gradient is forward differences, every perturbed trajectory in one batched regressor
+    call. The Dahl columns depend on the history of the rates; so that each trajectory of the
+    batch starts from the Dahl state it would have alone (``sign`` of its first rates), it is
+    preceded by a *separator* sample :data:`SEPARATOR_GAP` seconds earlier whose rates are its
+    first rates times :data:`SEPARATOR_SCALE` (the state relaxes there to exactly that sign);
+    the separators' rows are dropped.
     """
 
     def __init__(self, regressor, base, t: np.ndarray, base_frequency: float, scale: np.ndarray, step: float = 1e-6):
         self.regressor, self.t, self.base_frequency, self.scale, self.step = regressor, t, base_frequency, scale, step
-        keep = [k for k in base.independent if not regressor.labels[k].endswith(".dahl")]
-        self.columns = np.asarray(keep, dtype=int)
+        self.columns = np.asarray(base.independent, dtype=int)
+        self.block = classical_block(regressor, base)
 
-    def _log_conditions(self, Z: np.ndarray) -> np.ndarray:
+    def log_conditions(self, Z: np.ndarray) -> np.ndarray:
         """log cond for each row of Z (K, n)."""
-        samples = []
-        for z in Z:
-            samples.append(FourierTrajectory.from_vector(z * self.scale, self.base_frequency).evaluate(self.t))
-        q, v, a = (np.concatenate([s[k] for s in samples]) for k in range(3))
-        Y = self.regressor.matrix(q, v, a)[..., self.columns]  # t None: no history-dependent columns
-        W = Y.reshape(len(Z), len(self.t) * Y.shape[1], len(self.columns))
-        norms = np.linalg.norm(W, axis=1, keepdims=True)
-        s = np.linalg.svd(W / np.where(norms > 0, norms, 1.0), compute_uv=False)
-        return np.log(s[:, 0] / np.maximum(s[:, -1], 1e-300))
+        count, block = len(Z), len(self.t) + 1
+        q = np.empty((count, block, len(PSM_JOINTS)))
+        v, a = np.empty_like(q), np.empty_like(q)
+        for k, z in enumerate(Z):
+            q[k, 1:], v[k, 1:], a[k, 1:] = FourierTrajectory.from_vector(z * self.scale,
+                                                                         self.base_frequency).evaluate(self.t)
+            q[k, 0], v[k, 0], a[k, 0] = q[k, 1], SEPARATOR_SCALE * v[k, 1], a[k, 1]
+        span = float(self.t[-1]) + 2 * SEPARATOR_GAP
+        times = np.concatenate([[-SEPARATOR_GAP], self.t])[None, :] + span * np.arange(count)[:, None]
+        Y = self.regressor.matrix(q.reshape(-1, q.shape[-1]), v.reshape(-1, q.shape[-1]), a.reshape(-1, q.shape[-1]),
+                                  times.reshape(-1))[..., self.columns]
+        W = Y.reshape(count, block, Y.shape[1], len(self.columns))[:, 1:].reshape(count, -1, len(self.columns))
+        return np.log(_scaled_condition(W)) + np.log(_scaled_condition(W[..., self.block]))
 
     def value(self, z) -> float:
         """log cond at z."""
-        return float(self._log_conditions(np.asarray(z, dtype=float)[None, :])[0])
+        return float(self.log_conditions(np.asarray(z, dtype=float)[None, :])[0])
 
     def gradient(self, z) -> np.ndarray:
         """Forward differences of :meth:`value`, all in one batch."""
         z = np.asarray(z, dtype=float)
-        Z = np.vstack([z, z + self.step * np.eye(len(z))])
-        values = self._log_conditions(Z)
+        values = self.log_conditions(np.vstack([z, z + self.step * np.eye(len(z))]))
         return (values[1:] - values[0]) / self.step
 
 
@@ -468,24 +511,31 @@ def _design(model, tool, arm, harmonics, base_frequency, min_insertion, seed, it
     t = (np.arange(OBJECTIVE_SAMPLES) + 0.5) / (OBJECTIVE_SAMPLES * base_frequency)
     objective = Objective(regressor, base, t, base_frequency, scale)
     value = objective.value
-    start = start_point(bounds, base_frequency, harmonics, np.random.default_rng(seed))
+    rng = np.random.default_rng(seed)
+    starts = [start_point(bounds, base_frequency, harmonics, rng) for _ in range(START_CANDIDATES)]
+    values = objective.log_conditions(np.array([s.vector() / scale for s in starts]))
+    start = starts[int(np.argmin(values))]  # the best of the random starts, all in one batch
     z0 = start.vector() / scale
     history = [value(z0)]
+    best = [history[0], z0]
     Gz, Ez = G * scale[None, :], E * scale[None, :]
 
     def step(z):
         history.append(value(z))
-        say(f"optimising the condition number: iteration {len(history) - 1}/{iterations}, "
-            f"cond {math.exp(history[-1]):.4g}")
+        if history[-1] < best[0]:  # SLSQP's iterates need not improve monotonically: keep the best
+            best[:] = [history[-1], np.array(z, dtype=float)]
+        say(f"optimising the conditioning: iteration {len(history) - 1}/{iterations}, objective {history[-1]:.4f}")
 
-    say(f"optimising the condition number: start, cond {math.exp(history[0]):.4g}")
+    say(f"optimising the conditioning: start, objective {history[0]:.4f}")
     result = scipy.optimize.minimize(
-        value, z0, jac=objective.gradient, method="SLSQP", callback=step, options={"maxiter": int(iterations), "ftol": 1e-6},
+        value, z0, jac=objective.gradient, method="SLSQP", callback=step, options={"maxiter": int(iterations),
+                                                                                  "ftol": 1e-6},
         constraints=[{"type": "ineq", "fun": lambda z: h - Gz @ z, "jac": lambda z: -Gz},
                      {"type": "eq", "fun": lambda z: Ez @ z, "jac": lambda z: Ez}])
-    logger.info("SLSQP: %s after %d iterations, log cond %.4g -> %.4g", result.message, result.nit, history[0], result.fun)
-    designed = FourierTrajectory.from_vector(result.x * scale, base_frequency)
-    designed = enforce_bounds(at_rest(designed), bounds, 8 * CONSTRAINT_SAMPLES)
+    logger.info("SLSQP: %s after %d iterations, log cond %.4g -> best %.4g", result.message, result.nit, history[0],
+                best[0])
+    designed = enforce_bounds(at_rest(FourierTrajectory.from_vector(best[1] * scale, base_frequency)), bounds,
+                              8 * CONSTRAINT_SAMPLES)
     if value(designed.vector() / scale) > history[0]:  # never worse than where it started
         designed = start
     q, v, a = designed.evaluate(t)
