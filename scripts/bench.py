@@ -3,7 +3,7 @@
 
 Usage::
 
-    python scripts/bench.py [--json FILE] [--quick | --check] [--single-calls] [--scaling] [--rounds N]
+    python scripts/bench.py [--json FILE] [--quick | --check] [--single-calls] [--scaling] [--excite] [--rounds N]
 
 What is timed (all on the ``full`` model, tool 400006, the rbe501 inertial set):
 
@@ -38,7 +38,9 @@ The table goes to stdout; progress goes to stderr on a terminal only.
 ``_us_per_sample`` / ``_us_per_pose`` per sample), the ratios, the targets, the checks and the
 machine, atomically. ``--quick`` uses small sizes and few rounds (a few seconds).
 ``--scaling`` adds psm-ik and psm-id cost against trajectory length (1e2 .. 1e5 samples),
-through the library and through the command-line programs. ``--single-calls`` times only the
+through the library and through the command-line programs. ``--excite`` adds one excitation
+design with ``psm-identify excite``'s defaults (wall and CPU time; the target is under 60 s).
+``--single-calls`` times only the
 single-call overheads (for iterating on them). ``--check`` runs everything once
 at tiny sizes (about a second of timing) and exits 1 when a check of what is timed fails
 (psm-id against ``pin.rneaInParallel``, PoeModel against PsmModel, IK answers through FK, each
@@ -568,6 +570,21 @@ def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
     return ratios, targets
 
 
+# ---------------------------------------------------------------------------------- excite
+def run_excite(progress: Progress) -> dict:
+    """One excitation design with psm-identify excite's defaults: wall and CPU time [s], its figures."""
+    from psm_model.identification.excite import design_excitation
+
+    progress.update("bench: designing an excitation (psm-identify excite's defaults)")
+    wall, cpu = time.perf_counter(), time.process_time()
+    excitation = design_excitation()
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    progress.close()
+    return {"wall_s": round(wall, 2), "cpu_s": round(cpu, 2), "target_wall_s": 60.0, "met": wall < 60.0,
+            "iterations": len(excitation.history) - 1, "condition_number": excitation.conditioning.condition,
+            "start_condition_number": excitation.start.condition}
+
+
 # ---------------------------------------------------------------------------------- scaling
 def run_scaling(sizes: Sizes, progress: Progress) -> dict:
     """psm-ik and psm-id cost against trajectory length, through the library and the programs."""
@@ -721,6 +738,8 @@ def get_argument_parser() -> ArgumentParser:
                         help="tiny sizes; exit 1 if a check of what is timed fails (never judges speed)")
     parser.add_argument("--scaling", action="store_true",
                         help="also measure psm-ik and psm-id against trajectory length (1e2 .. 1e5 samples)")
+    parser.add_argument("--excite", action="store_true",
+                        help="also time one excitation design with psm-identify excite's defaults (under a minute)")
     parser.add_argument("--rounds", type=int, metavar="N", help="interleaved rounds (default 15; quick 3)")
     parser.add_argument("--single-calls", action="store_true",
                         help="time only the single-call overheads (PsmModel, PoeModel, bare pin; seconds)")
@@ -760,6 +779,12 @@ def main(argv=None) -> int:
         scaling = run_scaling(sizes, progress)
         print()
         print(format_scaling(scaling))
+    excite = run_excite(progress) if args.excite else None
+    if excite is not None:
+        print(f"\nexcitation design (psm-identify excite defaults): {excite['wall_s']:.1f} s wall, "
+              f"{excite['cpu_s']:.1f} s CPU, {excite['iterations']} iterations, condition number "
+              f"{excite['start_condition_number']:.4g} -> {excite['condition_number']:.4g}; "
+              f"target < 60 s {'met' if excite['met'] else 'missed'}")
     if hasattr(os, "getloadavg"):
         machine["load_average_1min_at_end"] = round(os.getloadavg()[0], 2)
     failed = failed_checks(checks)
@@ -783,6 +808,8 @@ def main(argv=None) -> int:
         })
         if scaling is not None:
             document["scaling"] = scaling
+        if excite is not None:
+            document["excite"] = excite
         write_text_atomically(args.json, json.dumps(document, indent=2, allow_nan=False) + "\n")
         print(f"wrote {args.json}")
     if failed:

@@ -109,12 +109,11 @@ def plot_excitation(t, q, v, bounds, title: str) -> bytes:
 
 def _compared(regressor, base, bounds, path: Path, log) -> dict:
     """The conditioning and margins of a recorded log after the metric's preprocessing."""
-    from psm_model.identification.excite import conditioning, margins, single_blas_thread
+    from psm_model.identification.excite import conditioning, margins
     from psm_model.identification.metric import preprocess
 
     p = preprocess(log)
-    with single_blas_thread():
-        figures = conditioning(regressor, base, p.q, p.velocity, p.acceleration, p.t).describe()
+    figures = conditioning(regressor, base, p.q, p.velocity, p.acceleration, p.t).describe()
     return {"log": display_path(path), **figures, "margins": margins(bounds, p.q, p.velocity, p.acceleration)}
 
 
@@ -124,7 +123,7 @@ def run_excite(args) -> int:
     from psm_model.errors import PsmModelError
     from psm_model.identification import read_log
     from psm_model.identification.excite import (check_design_options, conditioning, design_excitation,
-                                                 excitation_bounds, margins, sample, single_blas_thread, violation)
+                                                 excitation_bounds, margins, sample, violation)
     from psm_model.io import format_rows
 
     check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
@@ -144,8 +143,7 @@ def run_excite(args) -> int:
             raise PsmModelError(f"the designed trajectory leaves its bounds by {worst:.3g} (relative): not written")
         progress.update("conditioning of the trajectory and the compared logs", force=True)
         regressor, base = excitation.regressor, excitation.base
-        with single_blas_thread():
-            designed = conditioning(regressor, base, q, v, a, t)
+        designed = conditioning(regressor, base, q, v, a, t)
         compared = [_compared(regressor, base, excitation.bounds, p, log) for p, log in zip(args.compare, logs)]
     finally:
         progress.close()

@@ -270,13 +270,14 @@ def _scaled_condition(W: np.ndarray) -> np.ndarray:
 def conditioning(regressor, base, q, v, a, t) -> Conditioning:
     """The conditioning of ``base``'s columns of ``regressor`` along samples (N, 7) at times t (N,)."""
     W = base.columns(regressor.matrix(q, v, a, t)).reshape(-1, base.rank)
-    raw = np.linalg.svd(W, compute_uv=False)
     norms = np.linalg.norm(W, axis=0)
-    scaled = np.linalg.svd(W / np.where(norms > 0, norms, 1.0), compute_uv=False)
+    with single_blas_thread():
+        raw = np.linalg.svd(W, compute_uv=False)
+        scaled = np.linalg.svd(W / np.where(norms > 0, norms, 1.0), compute_uv=False)
+        classical = float(_scaled_condition(W[:, classical_block(regressor, base)]))
     rank = int(np.sum(scaled > RANK_TOLERANCE * scaled[0]))
     condition = float(scaled[0] / scaled[-1]) if rank == base.rank else math.inf
     raw_condition = float(raw[0] / raw[-1]) if raw[-1] > 0 else math.inf
-    classical = float(_scaled_condition(W[:, classical_block(regressor, base)]))
     return Conditioning(condition, raw_condition, rank, base.rank, len(np.atleast_2d(q)), classical)
 
 
@@ -345,7 +346,7 @@ class Excitation:
     base: Any = None
 
 
-def _scales(bounds: ExcitationBounds, base_frequency: float, harmonics: int) -> np.ndarray:
+def coefficient_scales(bounds: ExcitationBounds, base_frequency: float, harmonics: int) -> np.ndarray:
     """Per coefficient, the size of a move across the window (the optimiser's variables are x / scale)."""
     window = bounds.upper - bounds.lower
     per_joint = np.concatenate([[1.0], np.full(2 * harmonics, 2.0 * np.pi * base_frequency)])
@@ -440,7 +441,8 @@ class Objective:
         Y = self.regressor.matrix(q.reshape(-1, q.shape[-1]), v.reshape(-1, q.shape[-1]), a.reshape(-1, q.shape[-1]),
                                   times.reshape(-1))[..., self.columns]
         W = Y.reshape(count, block, Y.shape[1], len(self.columns))[:, 1:].reshape(count, -1, len(self.columns))
-        return np.log(_scaled_condition(W)) + np.log(_scaled_condition(W[..., self.block]))
+        with single_blas_thread():
+            return np.log(_scaled_condition(W)) + np.log(_scaled_condition(W[..., self.block]))
 
     def value(self, z) -> float:
         """log cond at z."""
@@ -506,7 +508,7 @@ def single_blas_thread():
 def _design(model, tool, arm, harmonics, base_frequency, min_insertion, seed, iterations, gravity, say) -> Excitation:
     regressor, base = fit_regressor(model, tool, arm, gravity)
     bounds = excitation_bounds(regressor.psm, min_insertion)
-    scale = _scales(bounds, base_frequency, harmonics)
+    scale = coefficient_scales(bounds, base_frequency, harmonics)
     G, h, E = linear_constraints(bounds, base_frequency, harmonics)
     t = (np.arange(OBJECTIVE_SAMPLES) + 0.5) / (OBJECTIVE_SAMPLES * base_frequency)
     objective = Objective(regressor, base, t, base_frequency, scale)

@@ -26,7 +26,15 @@ from psm_model import load_model
 from psm_model.cli.identify import main
 from psm_model.constants import PSM_JOINTS
 from psm_model.identification import ProcessedLog, identify, read_log
-from psm_model.identification.excite import design_excitation, sample
+from psm_model.identification.excite import (
+    OBJECTIVE_SAMPLES,
+    Objective,
+    coefficient_scales,
+    conditioning,
+    design_excitation,
+    sample,
+    start_point,
+)
 from psm_model.identification.fit import parameter_scales, prior_parameters
 from psm_model.io import read_table
 
@@ -115,6 +123,30 @@ def test_the_design_is_deterministic_for_a_seed(designed):
                  what="best iterate")
     assert_close(math.log(start.condition) + math.log(start.classical), designed.history[0], atol=1e-6, what="start")
     assert min(designed.history) < designed.history[0]
+
+
+def test_the_batched_objective_is_each_trajectory_alone(designed):
+    """The optimiser evaluates many trajectories in one regressor call (separator samples between
+    them for the Dahl state): each value equals that trajectory's conditioning computed alone, and
+    the gradient is the derivative (central differences, 1e-5)."""
+    regressor, base = designed.regressor, designed.base
+    bounds = designed.bounds
+    scale = coefficient_scales(bounds, 0.1, 5)
+    t = (np.arange(OBJECTIVE_SAMPLES) + 0.5) / (OBJECTIVE_SAMPLES * 0.1)
+    objective = Objective(regressor, base, t, 0.1, scale)
+    rng = np.random.default_rng(8)
+    trajectories = [start_point(bounds, 0.1, 5, rng) for _ in range(3)]
+    batched = objective.log_conditions(np.array([x.vector() / scale for x in trajectories]))
+    for value, trajectory in zip(batched, trajectories):
+        alone = conditioning(regressor, base, *trajectory.evaluate(t), t)
+        assert_close(value, math.log(alone.condition) + math.log(alone.classical), atol=1e-9, what="batched")
+    z = trajectories[0].vector() / scale
+    gradient = objective.gradient(z)
+    for i in (0, 3, 40, 75):
+        e = np.zeros_like(z)
+        e[i] = 1e-5
+        central = (objective.value(z + e) - objective.value(z - e)) / 2e-5
+        assert_close(gradient[i], central, atol=1e-3 * max(1.0, abs(central)), what=f"d objective / d z[{i}]")
 
 
 def _pinocchio_regressor(psm, q, v, a):
