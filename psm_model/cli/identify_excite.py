@@ -117,13 +117,29 @@ def _compared(regressor, base, bounds, path: Path, log) -> dict:
     return {"log": display_path(path), **figures, "margins": margins(bounds, p.q, p.velocity, p.acceleration)}
 
 
+def _report(args, excitation, periods: int, designed, compared: list, t, q, v, a) -> dict:
+    """The --report document."""
+    from psm_model.identification.excite import margins
+
+    trajectory = excitation.trajectory
+    return {"trajectory": {"csv": display_path(args.output), "duration": float(args.duration),
+                           "rate": float(args.rate), "samples": len(t), "periods": periods,
+                           "rest_pose": [float(x) for x in q[0]], "offset": trajectory.offset.tolist(),
+                           "a": trajectory.a.tolist(), "b": trajectory.b.tolist()},
+            "condition_number_definition": CONDITION_DEFINITION,
+            "designed": {**designed.describe(), "margins": margins(excitation.bounds, q, v, a)},
+            "compared": compared, "bounds": excitation.bounds.describe(), "settings": excitation.settings,
+            "optimiser": {"start": excitation.start.describe(), "end": excitation.conditioning.describe(),
+                          "objective_history": excitation.history}}
+
+
 def run_excite(args) -> int:
     """Run ``psm-identify excite`` (arguments from :func:`add_excite_parser`); returns the exit code."""
     from psm_model import load_model
     from psm_model.errors import PsmModelError
     from psm_model.identification import read_log
     from psm_model.identification.excite import (check_design_options, conditioning, design_excitation,
-                                                 excitation_bounds, margins, sample, violation)
+                                                 excitation_bounds, sample, violation)
     from psm_model.io import format_rows
 
     check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
@@ -151,17 +167,7 @@ def run_excite(args) -> int:
     with OutputSet() as outputs:
         outputs.add(args.output, format_rows(header, np.column_stack([t, q, v, a])).encode("utf-8"), "-o")
         if args.report is not None:
-            trajectory = excitation.trajectory
-            report = {"trajectory": {"csv": display_path(args.output), "duration": float(args.duration),
-                                     "rate": float(args.rate), "samples": len(t), "periods": periods,
-                                     "rest_pose": [float(x) for x in q[0]],
-                                     "offset": trajectory.offset.tolist(), "a": trajectory.a.tolist(),
-                                     "b": trajectory.b.tolist()},
-                      "condition_number_definition": CONDITION_DEFINITION,
-                      "designed": {**designed.describe(), "margins": margins(excitation.bounds, q, v, a)},
-                      "compared": compared, "bounds": excitation.bounds.describe(), "settings": excitation.settings,
-                      "optimiser": {"start": excitation.start.describe(), "end": excitation.conditioning.describe(),
-                                    "log_condition_history": excitation.history}}
+            report = _report(args, excitation, periods, designed, compared, t, q, v, a)
             outputs.add(args.report, (json.dumps(report, indent=2, allow_nan=False) + "\n").encode("utf-8"),
                         "--report")
         if args.plot is not None:
