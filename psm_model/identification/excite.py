@@ -26,9 +26,12 @@ subject to (:func:`excitation_bounds`):
 - |v| and |a| within :data:`VELOCITY_BOUNDS` and :data:`ACCELERATION_BOUNDS`.
 
 The bounds are linear in the coefficients; the optimiser (SLSQP) sees them on a grid of
-:data:`CONSTRAINT_SAMPLES` per period, tightened by :data:`GRID_SAFETY`, and the result is
-checked on a grid 8 times denser and, if it overshoots anywhere, its oscillation scaled about
-``q0`` until it does not (:func:`enforce_bounds`). The optimiser starts from the best of
+:func:`constraint_samples` per period (48 per harmonic), tightened by :data:`GRID_SAFETY`.
+Between grid points a trigonometric polynomial p of degree L exceeds its grid maximum by at
+most ``(h/2)^2 / 2 max|p''| <= (pi L / S)^2 / 2 max|p|`` (Bernstein's inequality, h the grid
+step, S the samples per period), 0.2 % of max|p| here, less than the tightening; the result
+is checked again on a grid 8 times denser and, if it overshoots there, its oscillation scaled
+about ``q0`` until it does not (:func:`enforce_bounds`). The optimiser starts from the best of
 :data:`START_CANDIDATES` random trajectories and returns its best iterate. Deterministic for a
 seed (the random starts).
 """
@@ -62,8 +65,8 @@ LIMIT_MARGIN = 0.1
 #: Default minimum insertion [m]: sawIntuitiveResearchKit's 45 mm past the RCM before Cartesian
 #: control, plus 5 mm.
 DEFAULT_MIN_INSERTION = 0.05
-#: Constraint grid of the optimiser, samples per period.
-CONSTRAINT_SAMPLES = 240
+#: Constraint grid of the optimiser: samples per period per harmonic (and at least 240).
+CONSTRAINT_SAMPLES = 48
 #: The optimiser's bounds are tightened by this fraction of each window (the grid's overshoot).
 GRID_SAFETY = 0.01
 #: Samples per period on which the condition number is optimised.
@@ -353,15 +356,22 @@ def coefficient_scales(bounds: ExcitationBounds, base_frequency: float, harmonic
     return (window[:, None] * per_joint[None, :]).reshape(-1)
 
 
+def constraint_samples(harmonics: int) -> int:
+    """Samples per period of the optimiser's constraint grid."""
+    return max(240, CONSTRAINT_SAMPLES * int(harmonics))
+
+
 def linear_constraints(bounds: ExcitationBounds, base_frequency: float, harmonics: int,
-                       samples: int = CONSTRAINT_SAMPLES, safety: float = GRID_SAFETY):
-    """The bounds on a grid of ``samples`` per period and the rest conditions, linear in the coefficients.
+                       samples: int | None = None, safety: float = GRID_SAFETY):
+    """The bounds on a grid of ``samples`` per period (default :func:`constraint_samples`) and the
+    rest conditions, linear in the coefficients.
 
     Returns:
         (G, h, E): ``G x <= h`` (the bounds, tightened by ``safety``) and ``E x = 0`` (v and a
         zero at t = 0), x as :meth:`FourierTrajectory.vector`.
     """
     n, width = len(PSM_JOINTS), 2 * harmonics + 1
+    samples = constraint_samples(harmonics) if samples is None else int(samples)
     t = np.arange(samples) / (samples * base_frequency)
     maps = basis(t, base_frequency, harmonics)
     window = bounds.upper - bounds.lower
@@ -402,7 +412,7 @@ def start_point(bounds: ExcitationBounds, base_frequency: float, harmonics: int,
     inner = ExcitationBounds(bounds.lower + 2 * GRID_SAFETY * window, bounds.upper - 2 * GRID_SAFETY * window,
                              (1 - 2 * GRID_SAFETY) * bounds.velocity, (1 - 2 * GRID_SAFETY) * bounds.acceleration,
                              bounds.limits)
-    return enforce_bounds(shape, inner, 8 * CONSTRAINT_SAMPLES)
+    return enforce_bounds(shape, inner, 8 * constraint_samples(harmonics))
 
 
 class Objective:
@@ -537,7 +547,7 @@ def _design(model, tool, arm, harmonics, base_frequency, min_insertion, seed, it
     logger.info("SLSQP: %s after %d iterations, log cond %.4g -> best %.4g", result.message, result.nit, history[0],
                 best[0])
     designed = enforce_bounds(at_rest(FourierTrajectory.from_vector(best[1] * scale, base_frequency)), bounds,
-                              8 * CONSTRAINT_SAMPLES)
+                              8 * constraint_samples(harmonics))
     if value(designed.vector() / scale) > history[0]:  # never worse than where it started
         designed = start
     q, v, a = designed.evaluate(t)
@@ -545,7 +555,7 @@ def _design(model, tool, arm, harmonics, base_frequency, min_insertion, seed, it
     settings = {"model": model, "tool": str(tool), "arm": arm, "harmonics": int(harmonics),
                 "base_frequency": float(base_frequency), "min_insertion": float(min_insertion), "seed": int(seed),
                 "iterations": int(iterations), "objective_samples_per_period": OBJECTIVE_SAMPLES,
-                "constraint_samples_per_period": CONSTRAINT_SAMPLES, "optimizer": str(result.message)}
+                "constraint_samples_per_period": constraint_samples(harmonics), "optimizer": str(result.message)}
     return Excitation(designed, bounds, conditioning(regressor, base, q, v, a, t),
                       conditioning(regressor, base, q0, v0, a0, t), settings, [float(x) for x in history],
                       regressor, base)
