@@ -8,6 +8,7 @@
 - :mod:`~psm_model.identification.fit`: the pipeline (:func:`identify`);
 - :mod:`~psm_model.identification.export`: the result as a parameter set;
 - :mod:`~psm_model.identification.check`: a set's metric on a log.
+- :mod:`~psm_model.identification.excite`: designing the excitation trajectory to record.
 
 Example (see docs/identification.md)::
 
