@@ -335,7 +335,8 @@ class Excitation:
         bounds: what it respects.
         conditioning: its base regressor's conditioning over one period at the objective samples.
         start: the same for the start point of the optimiser.
-        settings: the design's inputs; history: the optimised log cond per iteration.
+        settings: the design's inputs; history: the objective (:class:`Objective`) at the start and
+            after each iteration.
         regressor, base: the fit regressor and base map it was designed for.
     """
 
