@@ -4,6 +4,8 @@
   parameters (physically consistent by default) and write them as a parameter set; the metric
   table of every training (and ``--validate``) log goes to stdout.
 - ``psm-identify check SET LOG.csv``: the metric of a parameter set on a log.
+- ``psm-identify excite -o EXCITATION.csv``: design an excitation trajectory to record
+  (:mod:`psm_model.cli.identify_excite`).
 
 Logs: ``t``, the seven joints and ``<joint>_effort`` columns (docs/identification.md). Input
 errors give one line on stderr, exit 2, and write nothing.
@@ -21,6 +23,7 @@ import numpy as np
 from psm_model._files import OutputSet, display_path, figure_png
 from psm_model.cli._mounting import gravity_options
 from psm_model.cli.identify_export import add_export_parser, run_export
+from psm_model.cli.identify_excite import add_excite_parser, run_excite
 from psm_model.cli._common import (
     ArgumentParser,
     Progress,
@@ -54,7 +57,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
                "psm-identify check my_arm.yaml log2.csv --plot check.png",
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,export}",
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,export,excite}",
                                      parser_class=ArgumentParser)
     fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
                               description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
@@ -104,6 +107,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                             "_vel, _acc), the input of psm-id")
     add_verbosity(check)
     add_export_parser(commands)
+    add_excite_parser(commands)
     return parser
 
 
@@ -232,4 +236,6 @@ def main(argv=None) -> int:
     configure_logging(args.verbose)
     if args.command == "export":
         return run_export(args, PROGRAM)
+    if args.command == "excite":
+        return run_excite(args)
     return _fit(args) if args.command == "fit" else _check(args)
