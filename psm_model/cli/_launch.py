@@ -59,3 +59,7 @@ def psm_view() -> int:
 
 def psm_identify() -> int:
     return launch("psm-identify", "psm_model.cli.identify")
+
+
+def psm_log() -> int:
+    return launch("psm-log", "psm_model.cli.log")
