@@ -27,7 +27,8 @@ from psm_model.derivatives import JointReference, complete_rates
 from psm_model.description.params import load_parameter_set
 from psm_model.errors import InputFileError, InvalidValueError
 from psm_model.inverse_dynamics import effort_profile
-from psm_model.io import format_rows, read_joint_trajectory
+from psm_model.io import format_rows
+from psm_model.recordings.options import add_recording_options, load_trajectory, recording_options
 from psm_model.mujoco import available as mujoco_available
 from psm_model.robot_model import BACKENDS, load_model
 from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
@@ -56,9 +57,10 @@ def get_argument_parser() -> argparse.ArgumentParser:
                     "through the positions. Writes the efforts CSV to stdout unless -o is given.",
         epilog="example: psm-ik crown -o j.csv && psm-id j.csv -o tau.csv --simulate r.json --plot tau.png",
     )
-    parser.add_argument("joints", type=Path, metavar="JOINTS.csv",
+    parser.add_argument("joints", type=Path, metavar="JOINTS.csv|REC",
                         help="joint trajectory: t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw[,jaw] "
-                             "[rad, m] and optional <joint>_vel, <joint>_acc columns")
+                             "[rad, m] and optional <joint>_vel, <joint>_acc columns; or a recording (ROS bag, "
+                             "dVRK CSV export, see psm-log)")
     parser.add_argument("-o", "--output", type=Path, metavar="FILE",
                         help="write the efforts CSV here (atomically) instead of stdout")
     parser.add_argument("--backend", choices=BACKENDS, default="pinocchio",
@@ -97,6 +99,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                      help="largest integration step [s] (MuJoCo's or Runge-Kutta 4's); each sample interval is "
                           "split into equal steps "
                           f"(default: {DEFAULT_MAX_STEP:g})")
+    add_recording_options(parser)
     add_verbosity(parser)
     return parser
 
@@ -206,7 +209,7 @@ def main(argv=None) -> int:
     if args.output is None:
         check_stdout("the efforts CSV")
 
-    trajectory = read_joint_trajectory(args.joints)
+    trajectory = load_trajectory(args.joints, recording_options(args))
     if args.simulate is not None:
         _check_step_count(trajectory.t, args.step)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy

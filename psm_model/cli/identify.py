@@ -32,6 +32,7 @@ from psm_model.cli._common import (
 )
 from psm_model.constants import DEFAULT_GRAVITY
 from psm_model.description.render import MODELS, TOOLS
+from psm_model.recordings.options import add_recording_options, load_logs, recording_options
 
 PROGRAM = "psm-identify"
 
@@ -57,7 +58,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
     fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
                               description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
                                           "joints, <joint>_effort) and write them as a parameter set (YAML).")
-    fit.add_argument("logs", type=Path, nargs="+", metavar="LOG.csv", help="training logs")
+    fit.add_argument("logs", type=Path, nargs="+", metavar="LOG.csv|REC",
+                     help="training logs (or recordings: ROS bags, dVRK CSV exports, see psm-log)")
     fit.add_argument("-o", "--output", type=Path, required=True, metavar="SET.yaml",
                      help="the parameter set to write (atomically)")
     fit.add_argument("--validate", type=Path, action="append", default=[], metavar="LOG.csv",
@@ -84,13 +86,14 @@ def get_argument_parser() -> argparse.ArgumentParser:
     fit.add_argument("--report", type=Path, metavar="R.json", help="write the fit's details here (JSON)")
     fit.add_argument("--plot", type=Path, metavar="P.png",
                      help="predicted vs measured efforts per joint on the first --validate log (else the first log)")
+    add_recording_options(fit)
     add_verbosity(fit)
 
     check = commands.add_parser("check", help="the metric of a parameter set on a log",
                                 description="Predict a log's efforts with a parameter set (rigid bodies plus its "
                                             "actuation section) and print the metric.")
     check.add_argument("params", metavar="SET", help="a shipped set's name or a YAML file")
-    check.add_argument("log", type=Path, metavar="LOG.csv", help="the log")
+    check.add_argument("log", type=Path, metavar="LOG.csv|REC", help="the log (or a recording, see psm-log)")
     check.add_argument("--model", choices=MODELS, default=None,
                        help="the variant (default: the one the set was identified for, else full)")
     check.add_argument("--tool", choices=TOOLS, default="400006", help="the instrument (default: 400006)")
@@ -100,6 +103,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     check.add_argument("--preprocessed", type=Path, metavar="JOINTS.csv",
                        help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
                             "_vel, _acc), the input of psm-id")
+    add_recording_options(check)
     add_verbosity(check)
     return parser
 
@@ -134,7 +138,7 @@ def plot_prediction(processed, predicted: np.ndarray, coupling, title: str) -> b
 
 
 def _fit(args) -> int:
-    from psm_model.identification import identify, parameter_set_document, read_log
+    from psm_model.identification import identify, parameter_set_document
     from psm_model.identification.estimate import DEFAULT_RIDGE, IdentificationError
     from psm_model.identification.export import parameter_set_text, physical_links
     from psm_model.identification.metric import preprocess
@@ -144,8 +148,9 @@ def _fit(args) -> int:
     progress = Progress(PROGRAM)
     try:
         progress.update("reading logs", force=True)
-        logs = [read_log(p) for p in args.logs]
-        validation = [read_log(p) for p in args.validate]
+        options = recording_options(args)
+        logs = [segment for p in args.logs for segment in load_logs(p, options)]
+        validation = [segment for p in args.validate for segment in load_logs(p, options)]
         ridge = DEFAULT_RIDGE if args.ridge is None else args.ridge
         fit = identify(logs, model=args.model, tool=args.tool, consistent=args.consistent, ridge=ridge,
                        gravity=args.gravity, smoothing="auto" if args.smoothing == "auto" else None,
@@ -192,12 +197,12 @@ def _fit(args) -> int:
 
 
 def _check(args) -> int:
-    from psm_model.identification import check_parameter_set, read_log
+    from psm_model.identification import check_parameter_set
 
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("--plot", args.plot), ("--preprocessed", args.preprocessed)],
                   [("the log", args.log), ("the parameter set", params_file)])
-    log = read_log(args.log)
+    (log,) = load_logs(args.log, recording_options(args), single=True)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         result = check_parameter_set(params, log, model=args.model, tool=args.tool, gravity=args.gravity)
     identified = result.parameter_set.identified_for

@@ -18,7 +18,8 @@ from psm_model.cli._common import (ArgumentParser, positive_float, add_model_opt
                                    limits_warning, report_errors, warn)
 from psm_model.description.meshes import locate_meshes
 from psm_model.errors import DimensionError
-from psm_model.io import read_joint_trajectory, read_targets
+from psm_model.io import read_targets
+from psm_model.recordings.options import add_recording_options, load_trajectory, recording_options
 from psm_model.robot_model import load_model
 from psm_model.viewer.timeline import MAX_FRAMES, frame_count
 
@@ -36,7 +37,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
                "(open arm.html#t=2.5 to pause at t = 2.5 s);  psm-view joints.csv --meshes ~/dvrk_model/meshes "
                "--html arm.html",
     )
-    parser.add_argument("joints", type=Path, metavar="JOINTS.csv", help="the joint trajectory")
+    parser.add_argument("joints", type=Path, metavar="JOINTS.csv|REC",
+                        help="the joint trajectory, or a recording (ROS bag, dVRK CSV export, see psm-log)")
     parser.add_argument("--html", type=Path, metavar="FILE",
                         help="write one self-contained HTML animation here (atomically) instead of serving")
     parser.add_argument("--targets", type=Path, metavar="CSV",
@@ -56,6 +58,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="animation frames (HTML) or updates (live) per second (default: 30)")
     parser.add_argument("--no-wait", action="store_true",
                         help="live: start playing at once instead of when a browser opens the page")
+    add_recording_options(parser)
     add_verbosity(parser)
     return parser
 
@@ -125,7 +128,7 @@ def main(argv=None) -> int:
                                             ("the --urdf file", args.urdf)])
     if args.urdf is not None and os.path.lexists(args.urdf):  # read by path (meshes beside it): a regular,
         check_input_file(args.urdf, "a URDF file", streams=False)  # bounded file (a missing one: its loader says)
-    trajectory = read_joint_trajectory(args.joints)
+    trajectory = load_trajectory(args.joints, recording_options(args))
     targets = read_targets(args.targets) if args.targets is not None else None
     _check_frame_count(trajectory, args)
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None, need_folder=True)

@@ -8,7 +8,7 @@ library cannot parse (truncated, corrupt, not a bag) is one line naming the file
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 import logging
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,8 +40,12 @@ class TopicSummary:
 
 
 def available() -> bool:
-    """Whether rosbags is installed."""
-    return importlib.util.find_spec("rosbags") is not None
+    """Whether rosbags can be imported."""
+    try:
+        importlib.import_module("rosbags")
+    except ImportError:
+        return False
+    return True
 
 
 def _size(path: Path) -> int:

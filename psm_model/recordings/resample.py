@@ -36,7 +36,7 @@ class Timing:
     Attributes:
         samples: number of stamps.
         duration: last minus first stamp [s].
-        step: median interval [s].
+        step: the sample interval [s] (:func:`fitted_step`).
         jitter_rms: rms deviation of the intervals (gaps and drops left out) from the step [s].
         jitter_max: their largest deviation [s].
         dropped: messages missing between stamps up to GAP_STEPS steps apart.
@@ -53,7 +53,7 @@ class Timing:
 
     @property
     def rate(self) -> float:
-        """The median rate [Hz]."""
+        """The sampling rate [Hz]."""
         return 1.0 / self.step if self.step > 0 else 0.0
 
     def describe(self) -> str:
@@ -63,13 +63,31 @@ class Timing:
                 f"{self.jitter_rms * 1e3:.3g} ms (max {self.jitter_max * 1e3:.3g} ms), {self.dropped:,} dropped{gaps}")
 
 
+def fitted_step(t: np.ndarray, median: float) -> float:
+    """The sample interval [s] as the slope of the stamps against their sample numbers.
+
+    The numbers count a dropped message's place (an interval of about k steps adds k); the
+    fit runs over the longest stretch between gaps. Jitter of a fraction j of the step leaves
+    an error of about j / N^1.5 steps, where the median of the intervals errs by about j / N^0.5.
+    """
+    bounds = segment_bounds(t, median)
+    first, stop = max(bounds, key=lambda b: b[1] - b[0])
+    stretch = t[first:stop]
+    if len(stretch) < 3:
+        return median
+    counts = np.maximum(1, np.round(np.diff(stretch) / median))
+    number = np.r_[0.0, np.cumsum(counts)]
+    slope = np.polyfit(number, stretch - stretch[0], 1)[0]
+    return float(slope) if slope > 0 else median
+
+
 def timing(t: np.ndarray) -> Timing:
     """Describe stamps ``t`` [s] (sorted, strictly increasing)."""
     t = np.asarray(t, dtype=float)
     dt = np.diff(t)
     if not dt.size:
         return Timing(len(t), 0.0, 0.0, 0.0, 0.0, 0, [])
-    step = float(np.median(dt))
+    step = fitted_step(t, float(np.median(dt)))
     ratio = dt / step
     regular = ratio < 1.5
     deviation = dt[regular] - step
@@ -155,7 +173,7 @@ def resample(log: RecordedJoints, rate: float | None = None, gaps: str = "split"
 
     Args:
         log: sorted samples.
-        rate: the grid's rate [Hz] (None: the median rate of the stamps).
+        rate: the grid's rate [Hz] (None: the stamps' own, :func:`fitted_step`).
         gaps: ``"split"`` (each gap starts a new segment) or ``"refuse"``.
 
     Returns:

@@ -4,8 +4,9 @@ A recording's sample interval is 50 us to 0.1 s (10 Hz to 20 kHz; the dVRK publi
 by default, up to 1 kHz). A time column's median step, read in each unit, is a plausible
 interval in one unit, in two (the unit is ambiguous: refused, naming both and
 ``--time-unit``), or in none (refused). psm-model's own CSVs declare ``t`` in seconds: there
-any step up to :data:`MAX_SECONDS_STEP` is read as seconds and only a larger one is
-detected, so a 1 Hz toy trajectory keeps working while ``rostopic echo -p``'s nanoseconds
+any step up to :data:`MAX_SECONDS_STEP` (and any step in a file of fewer than
+:data:`MIN_RECORDING_SAMPLES` samples) is read as seconds and only a larger one is detected,
+so a 1 Hz toy trajectory keeps working while ``rostopic echo -p``'s nanoseconds
 (steps of millions) are found.
 """
 
@@ -23,6 +24,9 @@ UNIT_NAMES = {"s": "seconds", "ms": "milliseconds", "us": "microseconds", "ns": 
 PLAUSIBLE_STEP = (5e-5, 0.1)
 #: psm-model's ``t`` column is seconds up to this median step [s].
 MAX_SECONDS_STEP = 10.0
+#: psm-model's ``t`` column is seconds, whatever its steps, in a file of fewer samples (a
+#: hand-made trajectory, not a recording).
+MIN_RECORDING_SAMPLES = 100
 
 
 def median_step(t: np.ndarray) -> float:
@@ -58,7 +62,7 @@ def detect_time_unit(t: np.ndarray, where, column: str, declared: str | None = N
     step = median_step(t)
     if step <= 0:
         return "s", None
-    if seconds_declared and step <= MAX_SECONDS_STEP:
+    if seconds_declared and (step <= MAX_SECONDS_STEP or len(t) < MIN_RECORDING_SAMPLES):
         return "s", None
     units = plausible_units(step)
     if seconds_declared:
