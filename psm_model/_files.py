@@ -39,8 +39,9 @@ from pathlib import Path
 
 from psm_model.errors import InputFileError
 
-#: Largest input file read by the commands (CSV trajectories) [bytes].
-MAX_INPUT_BYTES = 64 * 1024 * 1024
+#: Largest input file read by the commands (CSV trajectories) [bytes]: a 1-hour 1 kHz recording
+#: of every column fits; ``--max-bytes`` raises it.
+MAX_INPUT_BYTES = 2 * 1024 ** 3
 #: How long a FIFO output waits for a reader before it is refused [s].
 FIFO_WAIT_S = 5.0
 #: Temporary files of outputs not yet committed (removed on any exception).

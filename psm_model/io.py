@@ -37,7 +37,7 @@ from psm_model.errors import InputFileError
 TARGET_POSITION = ("x", "y", "z")
 TARGET_QUATERNION = ("qx", "qy", "qz", "qw")
 #: The most data rows read from a CSV file.
-MAX_ROWS = 1_000_000
+MAX_ROWS = 10_000_000
 #: The most columns in a CSV file's header.
 MAX_COLUMNS = 1_000
 #: Rows parsed per block of memory.
@@ -146,7 +146,10 @@ def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False
     stream, label = open_input(path, "a CSV file", _files.MAX_INPUT_BYTES if max_bytes is None else max_bytes)
     with stream:
         try:
-            return _parse_table(stream, label, Path(path), required, optional, allow_extra, max_rows)
+            from psm_model.recordings.fast_csv import parse_table  # numpy's parser where the file is plain
+
+            return parse_table(stream, label, Path(path), required, optional, allow_extra, max_rows,
+                               regular=os.fspath(path) != "-" and os.path.isfile(path))
         except InputFileError:
             raise
         except OSError as exc:

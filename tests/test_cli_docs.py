@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "cli.md"
-COMMANDS = {"psm-urdf": "urdf", "psm-ik": "ik", "psm-id": "id", "psm-view": "view", "psm-mjcf": "mjcf"}
+COMMANDS = {"psm-urdf": "urdf", "psm-ik": "ik", "psm-id": "id", "psm-view": "view", "psm-mjcf": "mjcf",
+            "psm-log": "log"}
 
 
 def _section(program: str) -> str:
