@@ -42,7 +42,7 @@ class CsvTopic:
 
     Attributes:
         name: the topic (from ``# Topic:``, else the file's stem).
-        stamps: the raw time column (N,) in its file unit, as read.
+        stamps: the raw time column (N,) in its file unit: int64 when its cells are integers.
         names: the joint names (from ``name.K`` columns), or None.
         fields: ``kind -> (N, k)`` for position, velocity, effort.
         lines: the file line of each row, (N,).
@@ -134,10 +134,13 @@ def _section(label: str, topic: str, rows: list[tuple[int, str]]) -> CsvTopic:
     values = _numbers(label, header, data, numeric)
     lines = np.array([n for n, _ in data])
     by_column = {c: values[:, k] for k, c in enumerate(numeric)}
-    stamps = by_column[header.index(time_candidates[0])]
     used = time_candidates[0]
-    if used in ("header.stamp", "field.header.stamp") and np.any(stamps == 0) and len(time_candidates) > 1:
-        stamps, used = by_column[header.index(time_candidates[1])], time_candidates[1]
+    if used in ("header.stamp", "field.header.stamp") and np.any(by_column[header.index(used)] == 0) \
+            and len(time_candidates) > 1:
+        used = time_candidates[1]
+    stamps = _integers(data, header.index(used))
+    if stamps is None:
+        stamps = by_column[header.index(used)]
     arrays: dict[str, np.ndarray] = {k: np.column_stack([by_column[fields[k][i]] for i in sorted(fields[k])])
               for k in ("position", "velocity", "effort") if k in fields}
     names = None
@@ -145,6 +148,16 @@ def _section(label: str, topic: str, rows: list[tuple[int, str]]) -> CsvTopic:
         first = data[0][1].split(",")
         names = [first[fields["name"][i]].strip().strip('"') for i in sorted(fields["name"])]
     return CsvTopic(name=topic, stamps=stamps, names=names, fields=arrays, lines=lines, time_column=used)
+
+
+def _integers(data: list[tuple[int, str]], column: int) -> np.ndarray | None:
+    """The column as int64 when every cell is an integer (nanosecond stamps keep every digit,
+    which a double of 1.7e18 does not), else None."""
+    try:
+        return np.loadtxt(io.StringIO("\n".join(text for _, text in data)), delimiter=",", usecols=[column],
+                          dtype=np.int64, comments=None, ndmin=1)
+    except (ValueError, OverflowError):
+        return None
 
 
 def _numbers(label: str, header: list[str], data: list[tuple[int, str]], columns: list[int]) -> np.ndarray:

@@ -148,7 +148,7 @@ def load_trajectory(path, options: RecordingOptions):
         unit, note = detect_time_unit(trajectory.t, trajectory.path, "t", None, seconds_declared=True)
         if note:
             logger.warning("%s: %s", trajectory.path, note)
-            trajectory = replace(trajectory, t=trajectory.t * TIME_UNITS[unit])
+            trajectory = replace(trajectory, t=(trajectory.t - trajectory.t[0]) * TIME_UNITS[unit])
         check_units(trajectory.q, trajectory.path)
         return trajectory
     parts, report = segments(path, options, uniform=False)

@@ -91,7 +91,9 @@ def read_own_csv(path: str | os.PathLike, time_unit: str | None = None, max_rows
                                             else np.zeros(count) for j in PSM_JOINTS])
     unit, note = detect_time_unit(table.columns[time_column], table.path, time_column, time_unit,
                                   seconds_declared=time_column == "t")
-    t = table.columns[time_column] * TIME_UNITS[unit]
+    raw = table.columns[time_column]
+    # a converted clock starts at 0: epoch nanoseconds scaled as they are would keep 0.2 us steps
+    t = raw if unit == "s" else (raw - raw[0]) * TIME_UNITS[unit]
     position = quantities["position"]
     assert position is not None
     return RecordedJoints(t=t, q=position, velocity=quantities["velocity"], effort=quantities["effort"],

@@ -106,6 +106,8 @@ def read_dvrk_recording(path: Path, options: ReadOptions) -> RecordedJoints:
                              options.topic, options.jaw_topic)
     streams: list[JointStream | None] = []
     notes: list[str] = []
+    integral = [sections[n].stamps for n in (arm, jaw) if n is not None and sections[n].stamps.dtype.kind == "i"]
+    origin = min(int(s[0]) for s in integral) if integral else 0  # integers first: a double of 1.7e18 ns loses them
     for name in (arm, jaw):
         if name is None:
             streams.append(None)
@@ -115,7 +117,8 @@ def read_dvrk_recording(path: Path, options: ReadOptions) -> RecordedJoints:
                                       options.time_unit)
         if note and options.time_unit is None and unit != "ns":
             notes.append(note)
-        streams.append(JointStream(topic=name, stamps=section.stamps * TIME_UNITS[unit], joints=section.joints,
+        stamps = (section.stamps - origin if section.stamps.dtype.kind == "i" else section.stamps).astype(float)
+        streams.append(JointStream(topic=name, stamps=stamps * TIME_UNITS[unit], joints=section.joints,
                                    position=section.fields["position"], velocity=section.fields.get("velocity"),
                                    effort=section.fields.get("effort")))
     assert streams[0] is not None
