@@ -21,7 +21,9 @@ import numpy as np
 logger = logging.getLogger(__name__)
 
 #: Bytes whose presence sends a file to the line-by-line parser.
-_SLOW_MARKS = (b"#", b"\r", b"_", b"\n\n", b'"', b"'")
+_SLOW_MARKS = (b"#", b"\r", b"\n\n", b'"', b"'")
+#: ... and in the rows (a header's names have them): ``float()`` reads ``1_0``, the line parser refuses it.
+_SLOW_IN_ROWS = (b"_",)
 _BOM = b"\xef\xbb\xbf"
 
 
@@ -39,6 +41,8 @@ def _fast(payload: bytes, label: str, path: Path, required, optional, allow_extr
         return None
     header = [name.strip() for name in header_text.split(",")]
     _header_problems(label, 1, header, required, optional, allow_extra)
+    if any(payload.find(mark, end + 1) >= 0 for mark in _SLOW_IN_ROWS):
+        return None
     body = memoryview(payload)[end + 1:]
     rows = payload.count(b"\n", end + 1) + (0 if payload.endswith(b"\n") else 1)
     if rows == 0 or rows > max_rows:

@@ -3,7 +3,7 @@
 The columns may be named the way ROS writes them (``PSM1_outer_yaw``, ``PSM1_outer_yaw_effort``,
 see :mod:`psm_model.recordings.names`); the time column is ``t`` (seconds, but a column whose
 steps are plainly not seconds is detected, see :mod:`psm_model.recordings.timebase`), or
-``time`` / ``timestamp`` / ``%time`` (unit detected). Other columns are ignored.
+``timestamp`` / ``%time`` (unit detected). Other columns are ignored.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from psm_model.recordings.names import canonical_joint
 from psm_model.recordings.timebase import TIME_UNITS, detect_time_unit
 
 #: Accepted names of the time column, in order of preference.
-TIME_COLUMNS = ("t", "time", "timestamp", "%time")
+TIME_COLUMNS = ("t", "timestamp", "%time")
 _KIND = re.compile(r"^(?P<base>.*?)(?:_(?P<kind>vel|velocity|acc|acceleration|effort))?$", re.IGNORECASE)
 _KINDS = {None: "position", "vel": "velocity", "velocity": "velocity", "acc": "acceleration",
           "acceleration": "acceleration", "effort": "effort"}
