@@ -71,7 +71,7 @@ from psm_model import PoeModel, ik, load_model, trajectory
 from psm_model.cli import ArgumentParser, Progress
 from psm_model.derivatives import spline_rates
 from psm_model.inverse_dynamics import effort_profile
-from psm_model.io import write_text_atomically
+from psm_model.io import format_rows, read_table, write_text_atomically
 from psm_model.validation.dh_table import DH_ROWS, TIP_ROW, TOOL_SHAFT
 
 PROGRAM = "bench.py"
@@ -615,6 +615,10 @@ def run_scaling(sizes: Sizes, progress: Progress) -> dict:
             for name, backend in backends.items():
                 row[f"id_{name}_rates_given_s"] = timed(
                     lambda backend=backend, t=t, Q=Q, V=V, A=A: effort_profile(backend, t, Q, V, A), repeats, warmup=3)
+            # a recording's CSV: t and 21 columns of %.17g numbers (a joint log's width), read back
+            wide = folder / f"wide_{n}.csv"
+            wide.write_text(format_rows(["t"] + [f"c{k}" for k in range(21)], np.column_stack([t, Q, Q, Q])))
+            row["csv_read_22_columns_s"] = timed(lambda wide=wide: read_table(wide, ("t",), allow_extra=True), repeats)
             progress.update(f"bench --scaling: {n} samples, programs")
             joints = folder / f"joints_{n}.csv"
             efforts = folder / f"efforts_{n}.csv"
@@ -697,7 +701,7 @@ SCALING_COLUMNS = (
     ("id_pinocchio_s", "id pin", "us"), ("id_poe_s", "id poe", "us"), ("spline_rates_s", "spline", "us"),
     ("id_pinocchio_rates_given_s", "id pin v,a", "us"), ("id_poe_rates_given_s", "id poe v,a", "us"),
     ("psm_ik_program_s", "psm-ik prog", "s"), ("psm_id_program_s", "psm-id prog", "s"),
-    ("psm_id_poe_program_s", "poe prog", "s"),
+    ("psm_id_poe_program_s", "poe prog", "s"), ("csv_read_22_columns_s", "csv read 22", "us"),
 )
 
 

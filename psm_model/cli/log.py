@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import OutputSet, display_path
-from psm_model.cli._common import (ArgumentParser, add_verbosity, check_outputs, check_stdout, configure_logging,
-                                   report_errors)
+from psm_model.cli._common import (ArgumentParser, Progress, add_verbosity, check_outputs, check_stdout,
+                                   configure_logging, report_errors)
 from psm_model.constants import ARM_JOINTS, PSM_JOINTS
 from psm_model.errors import InputFileError
 from psm_model.io import format_rows
@@ -99,7 +99,11 @@ def main(argv=None) -> int:
     check_outputs([("-o", args.output)], [("the recording", args.recording)])
     if args.output is None:
         check_stdout("the joints CSV")
-    parts, report = segments(args.recording, options, uniform=True)
+    progress = Progress(PROGRAM)
+    try:
+        parts, report = segments(args.recording, options, uniform=True, progress=progress.update)
+    finally:
+        progress.close()
     if args.output is None and len(parts) > 1:
         start, length = report.gaps[0]
         raise InputFileError(args.recording, None, f"{len(parts)} segments (a gap of {length:.4g} s at t = {start:.6g} "

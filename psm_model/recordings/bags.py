@@ -122,9 +122,9 @@ def summaries(path: Path, max_bytes: int | None = None, receive_times: bool = Fa
         reader.close()
 
 
-def _stream(path: Path, reader, connections, topic: str, origin: int) -> JointStream:
+def _stream(path: Path, reader, connections, topic: str, origin: int, progress=None) -> JointStream:
     """Every message of a JointState topic as a stream (header stamps, receive time where zero),
-    its times in seconds after ``origin`` [ns]."""
+    its times in seconds after ``origin`` [ns]; ``progress(text)`` is told every 10,000 messages."""
     capacity = sum(int(c.msgcount) for c in connections)
     stamps = np.zeros(capacity, dtype=np.int64)
     arrays: dict[str, np.ndarray | None] = {}
@@ -153,6 +153,8 @@ def _stream(path: Path, reader, connections, topic: str, origin: int) -> JointSt
                 continue
             values[count] = row
         count += 1
+        if progress is not None and count % 10_000 == 0:
+            progress(f"reading {topic}: {100 * count // capacity}%")
     if names is None:
         raise InputFileError(path, None, f"the topic {topic} has no messages")
     joints = canonical_joints(names) if names else canonical_joints(_default_names(topic, width))
@@ -182,8 +184,9 @@ def _first_joints(path: Path, reader, connections) -> list[str | None]:
 
 
 def read_bag(path: Path, topic: str | None = None, jaw_topic: str | None = None,
-             max_bytes: int | None = None) -> RecordedJoints:
-    """The arm's (and jaw's) joint states of a bag as one joint log (see the module docstring).
+             max_bytes: int | None = None, progress=None) -> RecordedJoints:
+    """The arm's (and jaw's) joint states of a bag as one joint log (see the module docstring);
+    ``progress(text)``, if given, hears how far the reading is.
 
     Raises:
         InputFileError: rosbags missing, an unreadable bag, no or several arm topics, a wrong
@@ -199,8 +202,8 @@ def read_bag(path: Path, topic: str | None = None, jaw_topic: str | None = None,
                         if connections[0].msgtype == JOINT_STATE}
         arm, jaw = select_topics(path, joint_topics, all_topics, topic, jaw_topic)
         origin = int(_guard(path, lambda: reader.start_time))
-        arm_stream = _stream(path, reader, by_topic[arm], arm, origin)
-        jaw_stream = _stream(path, reader, by_topic[jaw], jaw, origin) if jaw is not None else None
+        arm_stream = _stream(path, reader, by_topic[arm], arm, origin, progress)
+        jaw_stream = _stream(path, reader, by_topic[jaw], jaw, origin, progress) if jaw is not None else None
     finally:
         reader.close()
     kind = "ros1" if path.suffix == ".bag" else "ros2"

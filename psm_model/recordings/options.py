@@ -100,11 +100,12 @@ def _plain_csv(path) -> bool:
     return True
 
 
-def read_checked(path, options: RecordingOptions) -> RecordedJoints:
-    """The recording read, converted from degrees if asked, checked for unit mistakes, cropped."""
+def read_checked(path, options: RecordingOptions, progress=None) -> RecordedJoints:
+    """The recording read, converted from degrees if asked, checked for unit mistakes, cropped
+    (``progress(text)`` hears how far a bag's reading is)."""
     if options.end is not None and options.start is not None and options.end <= options.start:
         raise InputFileError(path, None, f"--end {options.end:g} is not after --start {options.start:g}")
-    log = read_recording(path, options.read_options())
+    log = read_recording(path, options.read_options(), progress)
     if options.degrees:
         log = replace(log, q=degrees_to_radians(log.q),
                       velocity=None if log.velocity is None else degrees_to_radians(log.velocity),
@@ -115,9 +116,9 @@ def read_checked(path, options: RecordingOptions) -> RecordedJoints:
     return crop(log, options.start, options.end)
 
 
-def segments(path, options: RecordingOptions, uniform: bool) -> tuple[list[RecordedJoints], Timing]:
+def segments(path, options: RecordingOptions, uniform: bool, progress=None) -> tuple[list[RecordedJoints], Timing]:
     """The recording as uniform segments (a plain CSV as it is where ``uniform`` is False or it is uniform)."""
-    log = read_checked(path, options)
+    log = read_checked(path, options, progress)
     report = timing(log.t)
     if log.kind == "csv" and options.rate is None:
         dt = np.diff(log.t)

@@ -75,8 +75,9 @@ def container(path: str | os.PathLike) -> str:
     return "dvrk-csv" if looks_like_dvrk_csv(head.decode("utf-8", "replace")) else "csv"
 
 
-def read_recording(path: str | os.PathLike, options: ReadOptions | None = None) -> RecordedJoints:
-    """Read any recording (see the module docstring) into one joint log on its own stamps.
+def read_recording(path: str | os.PathLike, options: ReadOptions | None = None, progress=None) -> RecordedJoints:
+    """Read any recording (see the module docstring) into one joint log on its own stamps;
+    ``progress(text)``, if given, hears how far a bag's reading is.
 
     Raises:
         InputFileError: one line naming the file for any problem of the container or content.
@@ -86,7 +87,7 @@ def read_recording(path: str | os.PathLike, options: ReadOptions | None = None) 
     if kind in ("ros1", "ros2"):
         if options.time_unit is not None:
             raise InputFileError(path, None, "--time-unit applies to CSV time columns; a bag's stamps are nanoseconds")
-        return bags.read_bag(Path(path), options.topic, options.jaw_topic, options.max_bytes)
+        return bags.read_bag(Path(path), options.topic, options.jaw_topic, options.max_bytes, progress)
     if kind == "dvrk-csv":
         return read_dvrk_recording(Path(path), options)
     if options.topic is not None or options.jaw_topic is not None:
