@@ -203,3 +203,25 @@ def test_bad_rows_name_their_line_as_before(tmp_path, row, message):
     with pytest.raises(Exception) as caught:
         read_joint_trajectory(path)
     assert str(caught.value).startswith(f"{path}:4:") and message in str(caught.value), str(caught.value)
+
+
+def test_rostopic_echo_p_output_reads_the_arm(data, tmp_path, capsys):
+    """``rostopic echo -p /PSM1/measured_js``: %time and field.header.stamp in ns, field.nameK ..."""
+    stamps = 1_530_000_000_000_000_000 + np.round(data["t"] * 1e9).astype(np.int64)
+    names = TOPICS[1][2]  # dVRK 1.x names
+    header = ["%time", "field.header.seq", "field.header.stamp", "field.header.frame_id"]
+    header += [f"field.name{k}" for k in range(6)]
+    header += [f"field.{kind}{k}" for kind in ("position", "velocity", "effort") for k in range(6)]
+    rows = [",".join(header)]
+    for k, stamp in enumerate(stamps):
+        cells = [str(stamp + 700_000), str(k), str(stamp), "", *names]
+        cells += ["%.17g" % v for kind in ("q", "velocity", "effort") for v in data[kind][k, :6]]
+        rows.append(",".join(cells))
+    path = tmp_path / "echo.csv"
+    path.write_text("\n".join(rows) + "\n")
+    assert psm_log([str(path), "-o", str(tmp_path / "o.csv")]) == 0, capsys.readouterr().err
+    table = read_table(tmp_path / "o.csv", ("t",), allow_extra=True)
+    arm = ["t", *JOINTS[:6], *(f"{j}_vel" for j in JOINTS[:6]), *(f"{j}_effort" for j in JOINTS[:6])]
+    assert table.header == arm  # one topic: no jaw
+    expected = np.column_stack([data["t"], data["q"][:, :6], data["velocity"][:, :6], data["effort"][:, :6]])
+    assert_close(table.stack(arm), expected, atol=1e-12, what="rostopic -p -> CSV (header stamps)")
