@@ -193,3 +193,26 @@ def test_without_rosbags_a_bag_names_the_extra(recording, tmp_path):
     assert done.returncode == 2
     assert done.stderr == (f"psm-log: error: {bags['ros1']}: reading ROS bags needs the rosbags package: "
                            "pip install 'psm-model[bags]'\n"), done.stderr
+
+
+def test_a_jaw_on_its_own_stamps_is_merged_onto_the_arms(recording, tmp_path, capsys):
+    """The jaw published at 100 Hz, 2.5 ms after the arm's samples (values: a cubic spline of the
+    log's jaw at those times): merged onto the arm's stamps it is the log's jaw again."""
+    from scipy.interpolate import CubicSpline
+
+    _, data, _, _ = recording
+    t = data["t"]
+    jaw_t = np.arange(0.0025, t[-1], 0.01)
+    arm_stamps = EPOCH_NS + np.round(t * 1e9).astype(np.int64)
+    jaw_stamps = EPOCH_NS + np.round(jaw_t * 1e9).astype(np.int64)
+    rows = {name: data[name].copy() for name in ("q", "velocity", "effort")}
+    for name in rows:  # write_bag takes jaw message k from row k's column 6
+        rows[name][: len(jaw_t), 6] = CubicSpline(t, data[name][:, 6])(jaw_t)
+    bag = write_bag(tmp_path / "jaw", "ros1", arm_stamps, rows["q"], rows["velocity"], rows["effort"],
+                    jaw_stamps_ns=jaw_stamps)
+    assert psm_log([str(bag), "-o", str(tmp_path / "j.csv")]) == 0, capsys.readouterr().err
+    merged = _table(tmp_path / "j.csv")
+    inside = (t >= jaw_t[0]) & (t <= jaw_t[-1])  # arm samples outside the jaw's span are dropped
+    assert len(merged) == inside.sum()
+    assert_close(merged[:, 1:7], data["q"][inside, :6], atol=1e-12, what="the arm's joints, as recorded")
+    assert_close(merged[:, 7], data["q"][inside, 6], atol=2e-3, what="the jaw on the arm's stamps [rad]")
