@@ -225,3 +225,21 @@ def test_rostopic_echo_p_output_reads_the_arm(data, tmp_path, capsys):
     assert table.header == arm  # one topic: no jaw
     expected = np.column_stack([data["t"], data["q"][:, :6], data["velocity"][:, :6], data["effort"][:, :6]])
     assert_close(table.stack(arm), expected, atol=1e-12, what="rostopic -p -> CSV (header stamps)")
+
+
+def test_a_gap_gives_identification_two_logs_and_check_refuses_it(tmp_path, capsys):
+    data = log_slice(8.0)
+    t = data["t"].copy()
+    t[800:] += 2.0  # a 2 s pause after 4 s: two stretches of 800 and 801 samples
+    path = _write(tmp_path / "gap.csv", data, t=t)
+    first, second = load_logs(path, RecordingOptions())
+    assert (len(first), len(second)) == (800, 801)
+    assert_close(second.q, data["q"][800:], atol=0, what="the second log's positions")
+    assert_close(second.t - second.t[0], data["t"][800:] - data["t"][800], atol=1e-12, what="its times")
+    assert psm_log([str(path), "--info"]) == 0
+    assert "segment 2: t = 6 .. 10 s, 801 samples at 200 Hz" in capsys.readouterr().out
+    from psm_model.cli.identify import main as psm_identify
+
+    assert psm_identify(["check", "wpi2018", str(path)]) == 2
+    assert "psm-identify check takes one stretch of samples, and the recording has 2 (a gap of 2.005 s at t = 3.995 s)" \
+        in capsys.readouterr().err
