@@ -125,7 +125,8 @@ def _lines(stream, path):
 
 def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False,
                max_rows: int | None = None, max_bytes: int | None = None) -> Table:
-    """Read a numeric CSV with a header row, streaming it (the file is never held whole).
+    """Read a numeric CSV with a header row: a regular file whole (a plain numeric one parsed by
+    numpy, :mod:`psm_model.recordings.fast_csv`), a pipe streamed line by line.
 
     Args:
         path: a regular file, a pipe or FIFO, or ``-`` for stdin (see :func:`psm_model._files.open_input`).
