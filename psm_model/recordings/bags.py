@@ -3,7 +3,9 @@
 ``rosbags`` (pure Python, no ROS needed) is the optional extra ``bags``:
 ``pip install 'psm-model[bags]'``; without it, a bag gives one line naming the extra. Times
 are the messages' header stamps [s], the receive time where a stamp is zero. A bag that the
-library cannot parse (truncated, corrupt, not a bag) is one line naming the file.
+library cannot parse (truncated, corrupt, not a bag) is one line naming the file. Messages are
+decoded with rosbags' standard ROS 1 (Noetic) or ROS 2 (Humble) types, never with the
+definitions a bag carries (which rosbags would compile into code).
 """
 
 from __future__ import annotations
@@ -54,8 +56,41 @@ def _size(path: Path) -> int:
     return path.stat().st_size
 
 
-def _open(path: Path, max_bytes: int | None):
-    """An open ``AnyReader`` on ``path``.
+class _Bag:
+    """A bag open for reading: its connections, raw messages, and the deserializer of the ROS
+    generation's standard types (``rosbags``' own typestore: the definitions a bag carries are
+    never compiled, so nothing from the file becomes code)."""
+
+    def __init__(self, path: Path):
+        from rosbags.rosbag1 import Reader as Reader1
+        from rosbags.rosbag2 import Reader as Reader2
+        from rosbags.typesys import Stores, get_typestore
+
+        self.ros1 = path.suffix == ".bag"
+        self.reader = Reader1(path) if self.ros1 else Reader2(path)
+        typestore = get_typestore(Stores.ROS1_NOETIC if self.ros1 else Stores.ROS2_HUMBLE)
+        self.deserialize_raw = typestore.deserialize_ros1 if self.ros1 else typestore.deserialize_cdr
+
+    @property
+    def connections(self):
+        return list(self.reader.connections)
+
+    @property
+    def start_time(self) -> int:
+        return int(self.reader.start_time)
+
+    def messages(self, connections=None):
+        return self.reader.messages(connections=connections or self.connections)
+
+    def deserialize(self, raw, msgtype: str):
+        return self.deserialize_raw(raw, msgtype)
+
+    def close(self) -> None:
+        self.reader.close()
+
+
+def _open(path: Path, max_bytes: int | None) -> _Bag:
+    """The bag at ``path``, open.
 
     Raises:
         InputFileError: rosbags missing, the bag too large, or unreadable.
@@ -66,12 +101,9 @@ def _open(path: Path, max_bytes: int | None):
     size = _size(path)
     if size > limit:
         raise InputFileError(path, None, f"{size:,} bytes, larger than {limit:,}, the limit for a bag (--max-bytes)")
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
-
-    reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
-    _guard(path, reader.open)
-    return reader
+    bag = _guard(path, _Bag, path)
+    _guard(path, bag.reader.open)
+    return bag
 
 
 def _bag_error(path: Path, exc: Exception) -> InputFileError:
@@ -109,8 +141,10 @@ def summaries(path: Path, max_bytes: int | None = None, receive_times: bool = Fa
     """Every topic of a bag: type and count (and receive times when asked)."""
     reader = _open(path, max_bytes)
     try:
-        found = {name: TopicSummary(name, info.msgtype or "?", int(info.msgcount))
-                 for name, info in _guard(path, lambda: reader.topics).items()}
+        found: dict[str, TopicSummary] = {}
+        for connection in reader.connections:
+            summary = found.setdefault(connection.topic, TopicSummary(connection.topic, connection.msgtype, 0))
+            summary.count += int(connection.msgcount)
         if receive_times:
             stamps: dict[str, list[int]] = {name: [] for name in found}
             for connection, stamp, _ in _messages(path, reader):
@@ -201,7 +235,7 @@ def read_bag(path: Path, topic: str | None = None, jaw_topic: str | None = None,
         joint_topics = {name: _first_joints(path, reader, connections) for name, connections in by_topic.items()
                         if connections[0].msgtype == JOINT_STATE}
         arm, jaw = select_topics(path, joint_topics, all_topics, topic, jaw_topic)
-        origin = int(_guard(path, lambda: reader.start_time))
+        origin = _guard(path, lambda: reader.start_time)
         arm_stream = _stream(path, reader, by_topic[arm], arm, origin, progress)
         jaw_stream = _stream(path, reader, by_topic[jaw], jaw, origin, progress) if jaw is not None else None
     finally:
