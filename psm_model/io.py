@@ -20,6 +20,8 @@ the target folder and renamed, so a failed run never leaves a partial file.
 
 from __future__ import annotations
 
+import io
+import logging
 import math
 import os
 from dataclasses import dataclass, field
@@ -27,17 +29,19 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model import _files
+from psm_model import _fast_csv, _files
 from psm_model._files import open_input, shorten
 from psm_model._files import write_bytes_atomically, write_text_atomically  # noqa: F401 (re-exported)
 from psm_model.constants import ARM_JOINTS, PSM_JOINTS
 from psm_model.errors import InputFileError
 
+logger = logging.getLogger(__name__)
+
 # The joint columns of the joints and efforts formats are PSM_JOINTS in order, jaw optional.
 TARGET_POSITION = ("x", "y", "z")
 TARGET_QUATERNION = ("qx", "qy", "qz", "qw")
 #: The most data rows read from a CSV file.
-MAX_ROWS = 1_000_000
+MAX_ROWS = 10_000_000
 #: The most columns in a CSV file's header.
 MAX_COLUMNS = 1_000
 #: Rows parsed per block of memory.
@@ -125,7 +129,8 @@ def _lines(stream, path):
 
 def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False,
                max_rows: int | None = None, max_bytes: int | None = None) -> Table:
-    """Read a numeric CSV with a header row, streaming it (the file is never held whole).
+    """Read a numeric CSV with a header row: a regular file whole (a plain numeric one parsed by
+    numpy, :mod:`psm_model._fast_csv`), a pipe streamed line by line.
 
     Args:
         path: a regular file, a pipe or FIFO, or ``-`` for stdin (see :func:`psm_model._files.open_input`).
@@ -146,11 +151,33 @@ def read_table(path: str | os.PathLike, required, optional=(), allow_extra=False
     stream, label = open_input(path, "a CSV file", _files.MAX_INPUT_BYTES if max_bytes is None else max_bytes)
     with stream:
         try:
-            return _parse_table(stream, label, Path(path), required, optional, allow_extra, max_rows)
+            if os.fspath(path) == "-" or not os.path.isfile(path):  # a pipe: line by line as it streams
+                return _parse_table(stream, label, Path(path), required, optional, allow_extra, max_rows)
+            payload = stream.read()
+            table = _fast_table(payload, label, Path(path), required, optional, allow_extra, max_rows)
+            if table is not None:
+                return table
+            logger.debug("%s: read line by line", label)
+            return _parse_table(io.BytesIO(payload), label, Path(path), required, optional, allow_extra, max_rows)
         except InputFileError:
             raise
         except OSError as exc:
             raise InputFileError(label, None, f"cannot read: {exc.strerror}") from None
+
+
+def _fast_table(payload: bytes, label: str, path: Path, required, optional, allow_extra: bool,
+                max_rows: int) -> Table | None:
+    """The table by numpy's C parser when the file is plain (:mod:`psm_model._fast_csv`), else None."""
+    found = _fast_csv.plain_header(payload, MAX_COLUMNS)
+    if found is None:
+        return None
+    header, end = found
+    _header_problems(label, 1, header, required, optional, allow_extra)
+    values = _fast_csv.plain_rows(payload, end, len(header), max_rows)
+    if values is None:
+        return None
+    columns = {name: np.ascontiguousarray(values[:, i]) for i, name in enumerate(header)}
+    return Table(path=path, header=header, columns=columns, lines=np.arange(2, len(values) + 2))
 
 
 def _parse_table(stream, label: str, path: Path, required, optional, allow_extra: bool, max_rows: int) -> Table:

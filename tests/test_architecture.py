@@ -20,7 +20,7 @@ PACKAGE = REPO_ROOT / "psm_model"
 
 #: Layers, lowest first; a module is in the layer of its longest listed prefix.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("psm_model.errors", "psm_model.constants", "psm_model._arrays", "psm_model._files", "psm_model.lie",
+    ("psm_model.errors", "psm_model.constants", "psm_model._arrays", "psm_model._files", "psm_model._fast_csv", "psm_model.lie",
      "psm_model.mimic", "psm_model.derivatives", "psm_model.trajectory"),
     # the actuation model sits beside the descriptions: a parameter set's actuation section is one
     ("psm_model.description", "psm_model.io", "psm_model.recordings", "psm_model.actuation"),

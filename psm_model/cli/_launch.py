@@ -64,3 +64,7 @@ def psm_identify() -> int:
 
 def psm_wrench() -> int:
     return launch("psm-wrench", "psm_model.cli.wrench")
+
+
+def psm_log() -> int:
+    return launch("psm-log", "psm_model.cli.log")
