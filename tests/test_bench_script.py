@@ -95,7 +95,7 @@ def test_the_timed_computations_agree_with_their_references(check_run):
 
 def test_quiet_when_piped_and_the_output_written_atomically(check_run):
     done, document, folder = check_run
-    assert_progress_only(done.stderr, "bench")  # piped: stage lines, no warnings
+    assert_progress_only(done.stderr, "progress: bench")  # piped: stage lines, no warnings
     assert "rnea_in_parallel_us_per_sample" in done.stdout  # the table names the keys
     assert sorted(p.name for p in folder.iterdir()) == ["bench.json"], "temporary files left behind"
     assert document["settings"]["check"] is True

@@ -20,7 +20,7 @@ from psm_model.constants import DEFAULT_ARM, DEFAULT_GRAVITY, DEFAULT_MODEL, DEF
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.mounting import mounting_gravity
 from psm_model.description.params import ParameterSet, load_parameter_set
-from psm_model.errors import InvalidChoiceError, InvalidValueError
+from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
 
 #: Model variants: the parallelogram as mimic joints, or the report's serial chain.
 MODELS = ("full", "simplified")
@@ -56,13 +56,16 @@ def check_gravity(gravity) -> tuple[float, float, float]:
     """Gravity as three finite floats of magnitude at most :data:`MAX_GRAVITY` [m/s^2].
 
     Raises:
-        InvalidValueError: not three numbers, not finite, or larger than 100 g.
+        DimensionError: not three components.
+        InvalidValueError: not numbers, not finite, or larger than 100 g.
     """
     try:
         vector = tuple(float(g) for g in gravity)
     except (TypeError, ValueError):
         raise InvalidValueError(f"gravity must be three numbers [m/s^2], got {gravity!r:.80}") from None
-    if len(vector) != 3 or not all(math.isfinite(g) for g in vector):
+    if len(vector) != 3:
+        raise DimensionError(f"gravity must have 3 components [m/s^2], got {len(vector)}")
+    if not all(math.isfinite(g) for g in vector):
         raise InvalidValueError(f"gravity must be three finite numbers [m/s^2], got {vector!r:.80}")
     if math.hypot(*vector) > MAX_GRAVITY:
         raise InvalidValueError(f"gravity {math.hypot(*vector):.3g} m/s^2 is above {MAX_GRAVITY:g} m/s^2 (100 g)")

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from psm_model.constants import DEFAULT_TOOL
 
 HALF_PI = np.pi / 2
 
@@ -65,7 +64,7 @@ def modified_dh(alpha: float, a: float, theta: float, d: float) -> np.ndarray:
     return _rot_x(alpha) @ _trans(x=a) @ _rot_z(theta) @ _trans(z=d)
 
 
-def dh_frames(q, tool: str = DEFAULT_TOOL) -> list[np.ndarray]:
+def dh_frames(q, tool: str = "400006") -> list[np.ndarray]:
     """Poses in rcm_link of the DH frames 1..6 and the tip frame, for joints q (>= 6 entries).
 
     Args:
@@ -89,6 +88,6 @@ def dh_frames(q, tool: str = DEFAULT_TOOL) -> list[np.ndarray]:
     return frames
 
 
-def dh_tip(q, tool: str = DEFAULT_TOOL) -> np.ndarray:
+def dh_tip(q, tool: str = "400006") -> np.ndarray:
     """Pose of the tool tip in rcm_link (4 x 4, metres), for joints q as in :func:`dh_frames`."""
     return dh_frames(q, tool)[-1]
