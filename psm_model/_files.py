@@ -109,6 +109,10 @@ def output_target(path: str | os.PathLike, option: str | None = None) -> tuple[s
     """
     text = os.fsdecode(path)
     info: os.stat_result | None
+    if text.endswith(("/", os.sep)) or os.path.basename(text) in ("", ".", ".."):
+        # "-o out/" names a folder: never a file called "out", nor the file "afile" of "afile/"
+        raise _refuse(path, option, "the name ends with a slash: a folder, not a file name (give a file in it)",
+                      errno.EISDIR)
     try:
         link = os.lstat(text)
     except FileNotFoundError:

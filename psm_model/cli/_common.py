@@ -31,6 +31,7 @@ import os
 import re
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -167,6 +168,17 @@ def positive_float(text: str) -> float:
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be positive: {text!r}")
     return value
+
+
+def output_path(text: str) -> Path:
+    """argparse type of an output file: a path, but never one that names a folder (``out/``).
+
+    ``Path("out/")`` drops the slash, so the name would be written as a file ``out`` (or replace
+    the file ``afile`` of ``afile/``): refused here, while the slash is still there.
+    """
+    if text.endswith(("/", os.sep)) or os.path.basename(text) in (".", ".."):
+        raise argparse.ArgumentTypeError(f"{shorten(text, 80)} names a folder, not a file (give a file name in it)")
+    return Path(text)
 
 
 def tool_part(text: str) -> str:

@@ -19,7 +19,7 @@ import numpy as np
 
 from psm_model._files import display_path, figure_png
 from psm_model.cli._mounting import gravity_options
-from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
+from psm_model.cli._common import (output_path, ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
                                    bounded_int, check_outputs, check_stdout, configure_logging, finite_float,
                                    first_non_finite, limits_warning, max_threads, non_negative_float,
                                    positive_float, readable_params, report_errors, warn)
@@ -63,7 +63,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="joint trajectory: t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw[,jaw] "
                              "[rad, m] and optional <joint>_vel, <joint>_acc columns; or a recording (ROS bag, "
                              "dVRK CSV export, see psm-log)")
-    parser.add_argument("-o", "--output", type=Path, metavar="FILE",
+    parser.add_argument("-o", "--output", type=output_path, metavar="FILE",
                         help="write the efforts CSV here (atomically) instead of stdout")
     parser.add_argument("--backend", choices=BACKENDS, default="pinocchio",
                         help="pinocchio: pin.rneaInParallel on the mimic model; poe: the hand-written batched "
@@ -80,13 +80,13 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--threads", type=bounded_int(1, max_threads()), default=min(2, max_threads()), metavar="N",
                         help=f"threads of the pinocchio backend, 1 to {max_threads()} (4 per CPU, at most 64; "
                              "default: 2)")
-    parser.add_argument("--plot", type=Path, metavar="PNG",
+    parser.add_argument("--plot", type=output_path, metavar="PNG",
                         help="plot the efforts per joint over time (and, with --simulate, the tracking errors)")
     sim = parser.add_argument_group("forward simulation")
-    sim.add_argument("--simulate", type=Path, metavar="REPORT.json",
+    sim.add_argument("--simulate", type=output_path, metavar="REPORT.json",
                      help="integrate the forward dynamics under the feedforward efforts alone and under computed "
                           "torque, and write the joint and tool-tip tracking errors here (JSON)")
-    sim.add_argument("--simulated-joints", type=Path, metavar="CSV",
+    sim.add_argument("--simulated-joints", type=output_path, metavar="CSV",
                      help="with --simulate: also write the open-loop (feedforward) run's joints at every step "
                           "as a joints CSV, which psm-view replays")
     sim.add_argument("--engine", choices=ENGINES, default="mujoco" if mujoco_available() else "model",

@@ -24,7 +24,7 @@ from psm_model._files import OutputSet, display_path, figure_png
 from psm_model.cli._mounting import gravity_options
 from psm_model.cli.identify_export import add_export_parser, run_export
 from psm_model.cli.identify_excite import add_excite_parser, run_excite
-from psm_model.cli._common import (
+from psm_model.cli._common import (output_path,
     ArgumentParser,
     Progress,
     add_verbosity,
@@ -65,7 +65,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                                           "joints, <joint>_effort) and write them as a parameter set (YAML).")
     fit.add_argument("logs", type=Path, nargs="+", metavar="LOG.csv|REC",
                      help="training logs (or recordings: ROS bags, dVRK CSV exports, see psm-log)")
-    fit.add_argument("-o", "--output", type=Path, required=True, metavar="SET.yaml",
+    fit.add_argument("-o", "--output", type=output_path, required=True, metavar="SET.yaml",
                      help="the parameter set to write (atomically)")
     fit.add_argument("--validate", type=Path, action="append", default=[], metavar="LOG.csv",
                      help="a log not fitted on, to report the metric on (repeatable)")
@@ -88,8 +88,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
                           "on a time split of the training logs; default uses psm_model.actuation's values")
     gravity_options(fit).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                      metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
-    fit.add_argument("--report", type=Path, metavar="R.json", help="write the fit's details here (JSON)")
-    fit.add_argument("--plot", type=Path, metavar="P.png",
+    fit.add_argument("--report", type=output_path, metavar="R.json", help="write the fit's details here (JSON)")
+    fit.add_argument("--plot", type=output_path, metavar="P.png",
                      help="predicted vs measured efforts per joint on the first --validate log (else the first log)")
     add_recording_options(fit)
     add_verbosity(fit)
@@ -104,8 +104,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
     check.add_argument("--tool", choices=TOOLS, default=DEFAULT_TOOL, help=f"the instrument (default: {DEFAULT_TOOL})")
     gravity_options(check).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
-    check.add_argument("--plot", type=Path, metavar="P.png", help="predicted vs measured efforts per joint")
-    check.add_argument("--preprocessed", type=Path, metavar="JOINTS.csv",
+    check.add_argument("--plot", type=output_path, metavar="P.png", help="predicted vs measured efforts per joint")
+    check.add_argument("--preprocessed", type=output_path, metavar="JOINTS.csv",
                        help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
                             "_vel, _acc), the input of psm-id")
     add_recording_options(check)

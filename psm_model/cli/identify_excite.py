@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import OutputSet, display_path, figure_png
-from psm_model.cli._common import (
+from psm_model.cli._common import (output_path,
     Progress,
     add_verbosity,
     bounded_int,
@@ -45,7 +45,7 @@ def add_excite_parser(commands) -> argparse.ArgumentParser:
                                              "fit builds it, is well conditioned, inside the joint limits with a "
                                              "margin, the dVRK's velocity and acceleration bounds and the minimum "
                                              "insertion (docs/identification.md).")
-    excite.add_argument("-o", "--output", type=Path, required=True, metavar="EXCITATION.csv",
+    excite.add_argument("-o", "--output", type=output_path, required=True, metavar="EXCITATION.csv",
                         help="the trajectory to write: t, the joints, _vel, _acc (SI)")
     excite.add_argument("--model", choices=MODELS, default="simplified",
                         help="the variant psm-identify fit will fit (default: simplified)")
@@ -69,8 +69,8 @@ def add_excite_parser(commands) -> argparse.ArgumentParser:
     excite.add_argument("--compare", type=Path, action="append", default=[], metavar="LOG.csv",
                         help="a recorded log (psm-identify fit's format) whose conditioning and margins to report "
                              "beside the design's, e.g. Wang et al.'s excitation (repeatable)")
-    excite.add_argument("--report", type=Path, metavar="R.json", help="conditioning, margins, bounds, settings (JSON)")
-    excite.add_argument("--plot", type=Path, metavar="P.png", help="positions and rates against their bounds")
+    excite.add_argument("--report", type=output_path, metavar="R.json", help="conditioning, margins, bounds, settings (JSON)")
+    excite.add_argument("--plot", type=output_path, metavar="P.png", help="positions and rates against their bounds")
     add_verbosity(excite)
     return excite
 

@@ -11,7 +11,7 @@ import argparse
 from pathlib import Path
 
 from psm_model._files import OutputSet, display_path
-from psm_model.cli._common import add_verbosity, check_outputs, finite_float, readable_params
+from psm_model.cli._common import output_path, add_verbosity, check_outputs, finite_float, readable_params
 from psm_model.description.render import ARMS, MODELS, TOOLS
 
 
@@ -26,7 +26,7 @@ def add_export_parser(commands) -> argparse.ArgumentParser:
     export.add_argument("params", metavar="SET", help="a shipped set's name, a YAML set or a gravity file (.json)")
     export.add_argument("--saw-gc", action="store_true", required=True,
                         help="the controller's gravity file format (sawIntuitiveResearchKit share/kinematic)")
-    export.add_argument("-o", "--output", type=Path, required=True, metavar="FILE.json", help="the file to write")
+    export.add_argument("-o", "--output", type=output_path, required=True, metavar="FILE.json", help="the file to write")
     export.add_argument("--arm", choices=ARMS, default="classic", help="the arm (default: classic)")
     export.add_argument("--model", choices=MODELS, default=None,
                         help="the variant whose gravity is exported (default: the one the set was identified "

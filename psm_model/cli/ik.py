@@ -21,7 +21,7 @@ import numpy as np
 
 from psm_model import trajectory
 from psm_model._files import figure_png
-from psm_model.cli._common import (ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
+from psm_model.cli._common import (output_path, ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
                                    bounded_float, bounded_int, check_outputs, check_stdout, configure_logging,
                                    display_path, finite_float, report_errors)
 from psm_model.constants import CP_FRAME, TIP_FRAME
@@ -64,7 +64,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("target", metavar="TARGET",
                         help=f"{', '.join(PATH_NAMES)}, or a targets CSV file (use ./NAME for a file called like a path)")
-    parser.add_argument("-o", "--output", type=Path, metavar="FILE",
+    parser.add_argument("-o", "--output", type=output_path, metavar="FILE",
                         help="write the joints CSV here (atomically) instead of stdout")
     parser.add_argument("--method", choices=("closed-form", "iterative"),
                         help="IK method (default: closed-form for poses, iterative for positions and for the "
@@ -95,7 +95,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     iterative.add_argument("--max-iterations", type=bounded_int(1, MAX_ITERATIONS), metavar="N", default=100,
                            help=f"iteration cap per attempt, at most {MAX_ITERATIONS:,}; a sample that fails is "
                                 f"retried from up to {IterativeOptions().restarts} more seeds (default 100)")
-    parser.add_argument("--plot", type=Path, metavar="PNG",
+    parser.add_argument("--plot", type=output_path, metavar="PNG",
                         help="also write a PNG: target and achieved tip paths in 3-D, residual per sample and, "
                              "for the iterative method, the error over iterations")
     parser.add_argument("--jaw", type=finite_float, metavar="RAD",

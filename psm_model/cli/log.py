@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import OutputSet, display_path
-from psm_model.cli._common import (ArgumentParser, Progress, add_verbosity, check_outputs, check_stdout,
+from psm_model.cli._common import (output_path, ArgumentParser, Progress, add_verbosity, check_outputs, check_stdout,
                                    configure_logging, report_errors)
 from psm_model.constants import ARM_JOINTS, PSM_JOINTS
 from psm_model.errors import InputFileError
@@ -41,7 +41,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("recording", type=Path, metavar="REC", help="the recording: a file, a ROS 2 bag folder, or - "
                         "(a joints CSV on stdin)")
-    parser.add_argument("-o", "--output", type=Path, metavar="CSV",
+    parser.add_argument("-o", "--output", type=output_path, metavar="CSV",
                         help="write the joints CSV here (atomically; one file per segment, -1, -2 ... before the "
                              "suffix, when gaps split the recording) instead of stdout")
     parser.add_argument("--info", action="store_true", help="list the topics and what would be read; write no CSV")

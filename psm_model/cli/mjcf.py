@@ -14,7 +14,7 @@ from pathlib import Path
 from psm_model._files import write_text_atomically
 from psm_model.cli._mounting import gravity_options
 from psm_model.cli._scene import add_scene_option, check_scene, write_scene
-from psm_model.cli._common import (write_stdout,
+from psm_model.cli._common import (output_path, write_stdout,
     ArgumentParser,
     add_model_options,
     add_verbosity,
@@ -55,7 +55,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="visuals from the dVRK's own meshes (dvrk_model's meshes folder), converted and embedded "
                              "in the MJCF (one self-contained file); alone, the folder is $DVRK_MODEL_MESHES or a "
                              "dvrk_model package on ROS_PACKAGE_PATH / AMENT_PREFIX_PATH (default: primitive shapes)")
-    parser.add_argument("-o", "--output", type=Path, metavar="FILE",
+    parser.add_argument("-o", "--output", type=output_path, metavar="FILE",
                         help="write the MJCF here (atomically) instead of stdout")
     add_scene_option(parser)
     add_verbosity(parser)

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from psm_model.cli._common import (write_stdout, ArgumentParser, add_model_options, add_verbosity, check_outputs,
+from psm_model.cli._common import (output_path, write_stdout, ArgumentParser, add_model_options, add_verbosity, check_outputs,
                                    check_stdout, configure_logging, display_path, report_errors, variant_from_args)
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.meshes import apply_meshes, locate_meshes
@@ -35,7 +35,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                              "of that folder, 'package' writes package://dvrk_model/meshes/... URIs (for ROS tools); "
                              "alone, the folder is $DVRK_MODEL_MESHES or a dvrk_model package on ROS_PACKAGE_PATH / "
                              "AMENT_PREFIX_PATH (default: primitive shapes)")
-    parser.add_argument("-o", "--output", type=Path, metavar="FILE",
+    parser.add_argument("-o", "--output", type=output_path, metavar="FILE",
                         help="write the URDF here (atomically) instead of stdout")
     add_verbosity(parser)
     return parser

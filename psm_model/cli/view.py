@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.cli._common import (ArgumentParser, positive_float, add_model_options, add_verbosity, check_outputs,
+from psm_model.cli._common import (output_path, ArgumentParser, positive_float, add_model_options, add_verbosity, check_outputs,
                                    check_input_file, configure_logging, display_path, first_non_finite,
                                    limits_warning, report_errors, warn)
 from psm_model.description.meshes import locate_meshes
@@ -39,7 +39,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("joints", type=Path, metavar="JOINTS.csv|REC",
                         help="the joint trajectory, or a recording (ROS bag, dVRK CSV export, see psm-log)")
-    parser.add_argument("--html", type=Path, metavar="FILE",
+    parser.add_argument("--html", type=output_path, metavar="FILE",
                         help="write one self-contained HTML animation here (atomically) instead of serving")
     parser.add_argument("--targets", type=Path, metavar="CSV",
                         help="also draw this target path (a psm-ik input CSV: t,x,y,z[,qx,qy,qz,qw])")

@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import OutputSet, display_path, figure_png
-from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs, configure_logging,
+from psm_model.cli._common import (output_path, ArgumentParser, add_model_options, add_verbosity, check_outputs,
+                                   configure_logging,
                                    finite_float, positive_float, readable_params, report_errors)
 from psm_model.constants import DEFAULT_GRAVITY
 
@@ -69,11 +70,11 @@ def get_argument_parser() -> argparse.ArgumentParser:
         sub.add_argument("--cutoff", type=positive_float, default=DEFAULT_CUTOFF_HZ, metavar="HZ",
                          help=f"residual low-pass cut-off [Hz] (default: {DEFAULT_CUTOFF_HZ:g})")
         if name == "estimate":
-            sub.add_argument("-o", "--output", type=Path, metavar="FILE", help="the wrench CSV (default: stdout)")
+            sub.add_argument("-o", "--output", type=output_path, metavar="FILE", help="the wrench CSV (default: stdout)")
             sub.add_argument("--bands", type=Path, metavar="BANDS.yaml", help="contact bands (psm-wrench calibrate)")
-            sub.add_argument("--plot", type=Path, metavar="PNG", help="plot the forces and contact over time")
+            sub.add_argument("--plot", type=output_path, metavar="PNG", help="plot the forces and contact over time")
         else:
-            sub.add_argument("-o", "--output", type=Path, required=True, metavar="BANDS.yaml", help="the bands (YAML)")
+            sub.add_argument("-o", "--output", type=output_path, required=True, metavar="BANDS.yaml", help="the bands (YAML)")
             sub.add_argument("--detect", nargs="+", choices=WRENCH_AXES, default=list(DEFAULT_DETECT), metavar="AXIS",
                              help=f"the axes contact is judged on, of {', '.join(WRENCH_AXES)} "
                                   f"(default: {' '.join(DEFAULT_DETECT)})")
@@ -85,7 +86,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     pay.add_argument("--link", required=True, help="the link carrying the load (e.g. pitch_link)")
     pay.add_argument("--at", nargs=3, type=finite_float, required=True, metavar=("X", "Y", "Z"),
                      help="the load's point in rcm_link with the arm at q = 0 [m]")
-    pay.add_argument("--json", type=Path, metavar="FILE", help="write mass_kg, uncertainty_kg and the fit (JSON)")
+    pay.add_argument("--json", type=output_path, metavar="FILE", help="write mass_kg, uncertainty_kg and the fit (JSON)")
     return parser
 
 

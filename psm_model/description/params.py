@@ -238,6 +238,24 @@ _BoundedLoader.add_constructor("tag:yaml.org,2002:map", _construct_map)
 _BoundedLoader.add_constructor("tag:yaml.org,2002:seq", _construct_sequence)
 
 
+#: The keys a parameter set may have at its top level, and in its ``identification:`` provenance.
+TOP_LEVEL_KEYS = ("name", "source", "links", "actuation", "identification")
+IDENTIFICATION_KEYS = ("model", "tool", "gravity", "mounting_pitch", "logs", "method", "solver_status", "ridge",
+                       "base_parameters", "smoothing_selection", "date", "metric", "refit", "pipeline", "base_set")
+
+
+def _refuse_unknown_keys(label: str, mapping: dict, known, what: str) -> None:
+    """A key not in ``known`` is refused naming its line and column, with the closest known key."""
+    import difflib
+
+    for key in mapping:
+        if key not in known:
+            close = difflib.get_close_matches(str(key), known, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ParameterSetError(f"{_where(label, mapping, key)}: unknown {what} {shorten(str(key), 40)}{hint}; "
+                                    f"valid: {', '.join(known)}")
+
+
 def _where(label: str, container: object, key) -> str:
     """``file:line:col`` of ``container[key]`` when known, else the file."""
     marks = getattr(container, "marks", None)
@@ -430,8 +448,13 @@ def parse_parameter_set(payload: bytes, path: str | os.PathLike, label: str | No
 
         return gravity_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
     data = parse_parameter_yaml(payload, label)
-    if not isinstance(data, dict) or not isinstance(data.get("links"), dict):
+    if not isinstance(data, dict):
         raise ParameterSetError(f"{label}: expected a mapping with a 'links' mapping")
+    _refuse_unknown_keys(label, data, TOP_LEVEL_KEYS, "top-level key")
+    if not isinstance(data.get("links"), dict):
+        raise ParameterSetError(f"{label}: expected a mapping with a 'links' mapping")
+    if isinstance(data.get("identification"), dict):
+        _refuse_unknown_keys(label, data["identification"], IDENTIFICATION_KEYS, "identification key")
     links = data["links"]
     unknown = [name for name in links if name not in PARAMETER_LINKS]
     if unknown:

@@ -278,3 +278,17 @@ def test_a_fifo_reader_that_goes_away_is_one_line(tmp_path, capsys):
     line = _one_line(capsys.readouterr().err)
     assert line.startswith(f"psm-id: error: {fifo}: the reader went away"), line
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+
+
+@pytest.mark.parametrize("name", ["new_folder/", "afile/", "afile/.", "..", "."])
+def test_an_output_that_names_a_folder_is_refused_before_any_work(tmp_path, capsys, monkeypatch, name):
+    """``-o out/`` never becomes a file ``out``, nor replaces the file ``afile`` of ``afile/``."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("kept\n")
+    before = _snapshot(tmp_path)
+    with pytest.raises(SystemExit) as usage:  # a usage error, before any work
+        psm_ik(["crown", "--samples", "5", "-o", name])
+    assert usage.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "names a folder, not a file" in err, err
+    assert _snapshot(tmp_path) == before

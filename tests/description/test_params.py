@@ -8,6 +8,7 @@ Tolerances: 1e-12 (the conversion is exact arithmetic on the typed figures).
 """
 
 import copy
+import re
 from pathlib import Path
 
 import numpy as np
@@ -279,3 +280,25 @@ def test_a_valid_custom_set_changes_the_dynamics(tmp_path, rng):
         for q in base.random_configuration(rng, 5):
             assert_close(heavy.mass_matrix(q), 2 * base.mass_matrix(q), atol=1e-12, what="M doubled")
             assert_close(heavy.gravity_torque(q), 2 * base.gravity_torque(q), atol=1e-12, what="g doubled")
+
+
+@pytest.mark.parametrize("misspelt, meant, section", [("linkz", "links", None), ("actuations", "actuation", None),
+                                                     ("sourc", "source", None), ("modle", "model", "identification"),
+                                                     ("metrics", "metric", "identification")])
+def test_a_misspelt_key_is_refused_naming_its_line_and_the_key_meant(tmp_path, misspelt, meant, section):
+    import yaml
+
+    from psm_model.description.params import load_parameter_set, resolve_parameter_set
+
+    document = yaml.safe_load(resolve_parameter_set("wpi2018").read_text())
+    target = document if section is None else document[section]
+    target[misspelt] = target.pop(meant) if meant in target else {"x": 1}
+    path = tmp_path / "set.yaml"
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    with pytest.raises(ParameterSetError) as raised:
+        load_parameter_set(path)
+    message = str(raised.value)
+    line = next(k + 1 for k, text in enumerate(path.read_text().splitlines()) if text.lstrip().startswith(misspelt + ":"))
+    assert re.match(rf"{re.escape(str(path))}:(\d+):\d+: unknown ", message), message
+    assert int(re.match(rf"{re.escape(str(path))}:(\d+)", message).group(1)) in (line, line + 1), (line, message)
+    assert f"'{misspelt}'" in message and f"did you mean '{meant}'?" in message, message
