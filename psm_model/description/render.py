@@ -1,7 +1,8 @@
 """Render the PSM xacro to URDF, cached on disk by a hash of every input.
 
 The cache folder is ``$PSM_MODEL_CACHE`` if set, else ``$XDG_CACHE_HOME/psm-model`` or
-``~/.cache/psm-model``. A cache entry's name is the SHA-256 of the xacro sources, the validated
+``~/.cache/psm-model`` (:mod:`psm_model.description.cache`: one that cannot be used is skipped
+with a warning). A cache entry's name is the SHA-256 of the xacro sources, the validated
 parameter set, the xacro arguments and the xacro version, so editing any of them renders anew.
 Files are written to a temporary name in the same folder and renamed, so a reader never sees a
 partial URDF. An entry's name ends with the SHA-256 of its content (``_<16 hex digits>.urdf``);
@@ -26,8 +27,8 @@ from pathlib import Path
 from xml.sax.saxutils import escape
 
 from psm_model._files import display_path
+from psm_model.description import cache
 from psm_model.description.instruments import CATALOGUE_FILE, catalogue_extract
-from psm_model._files import write_text_atomically
 from psm_model.description.resources import MAIN_XACRO, urdf_directory
 from psm_model.description.variant import ARMS, MODELS, PREFIX_TOKEN, TOOLS, Variant, as_variant  # noqa: F401
 from psm_model.description.params import ParameterSet
@@ -38,15 +39,6 @@ logger = logging.getLogger(__name__)
 
 #: Changes when the cache layout or the rendering changes (part of every cache key).
 _CACHE_FORMAT = "2"
-
-def _cache_directory() -> Path:
-    if os.environ.get("PSM_MODEL_CACHE"):
-        return Path(os.environ["PSM_MODEL_CACHE"]).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "psm-model"
-
-
-
 
 def _input_hash(variant: Variant) -> str:
     digest = hashlib.sha256(f"format={_CACHE_FORMAT}\n".encode())
@@ -92,8 +84,9 @@ def _render(variant: Variant) -> str:
 
     source = urdf_directory() / MAIN_XACRO
     # xacro expands $(...) in the path it is given: use a temporary folder whose path has no '$'.
-    bases = [b for b in (tempfile.gettempdir(), "/tmp", os.fspath(_cache_directory().parent))
-             if "$" not in b and os.path.isdir(b)]
+    configured = cache.configured_folder()
+    bases = [b for b in (tempfile.gettempdir(), "/tmp", os.fspath(configured.parent) if configured else "")
+             if b and "$" not in b and os.path.isdir(b)]
     if not bases:
         raise DescriptionError(f"the temporary folder {display_path(tempfile.gettempdir())!r} holds '$', which "
                                "xacro would expand: set TMPDIR to a folder without it")
@@ -124,12 +117,14 @@ def _cached(folder: Path, stem: str) -> tuple[Path, str] | None:
     else None; an entry that does not (truncated, edited) is logged and removed."""
     if not folder.is_dir():
         return None
-    for candidate in sorted(folder.glob(f"{stem}_*.urdf")):
+    try:
+        candidates = sorted(folder.glob(f"{stem}_*.urdf"))
+    except OSError:
+        return None
+    for candidate in candidates:
         recorded = candidate.stem[len(stem) + 1:]
-        try:
-            text = candidate.read_bytes().decode("utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            logger.warning("URDF cache entry %s is unreadable (%s); rendering it anew", candidate, exc)
+        text = cache.read_entry(candidate)
+        if text is None:
             continue
         if _content_digest(text) == recorded:
             return candidate, text
@@ -145,7 +140,7 @@ def _cached(folder: Path, stem: str) -> tuple[Path, str] | None:
 def _cached_urdf(variant: Variant) -> tuple[Path, str]:
     """The cache entry of ``variant`` and its text, rendering it when missing or damaged."""
     key = _input_hash(variant)
-    folder = _cache_directory()
+    folder = cache.cache_folder()
     arm_tag = "" if variant.arm == "classic" else f"_{variant.arm}"
     stem = f"psm_{variant.model}_{variant.tool}{arm_tag}_{key[:20]}"
     hit = _cached(folder, stem)
@@ -156,9 +151,7 @@ def _cached_urdf(variant: Variant) -> tuple[Path, str]:
     path = folder / f"{stem}_{_content_digest(text)}.urdf"
     logger.info("rendered %s (arm=%s, model=%s, tool=%s) to %s", MAIN_XACRO, variant.arm, variant.model,
                 variant.tool, path)
-    folder.mkdir(parents=True, exist_ok=True)
-    write_text_atomically(path, text)
-    return path, text
+    return cache.store_entry(folder, path.name, text), text
 
 
 def variant_urdf(variant: Variant) -> tuple[Path, str]:
