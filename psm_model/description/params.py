@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -266,6 +267,10 @@ def _where(label: str, container: object, key) -> str:
     return f"{label}:{mark.line + 1}:{mark.column + 1}" if mark is not None else label
 
 
+#: Characters a YAML file may not hold (C0 controls but tab and newlines, DEL, the non-characters).
+_CONTROL_CHARACTER = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f\ufffe\uffff]")
+
+
 def parse_parameter_yaml(payload: bytes, label: str) -> object:
     """Parse a parameter set's bytes under the bounds of the module docstring.
 
@@ -284,6 +289,13 @@ def parse_parameter_yaml(payload: bytes, label: str) -> object:
         line = payload.count(b"\n", 0, exc.start) + 1
         column = exc.start - (payload.rfind(b"\n", 0, exc.start) + 1) + 1
         raise ParameterSetError(f"{label}:{line}:{column}: not UTF-8 text (byte 0x{payload[exc.start]:02x})") from None
+    control = _CONTROL_CHARACTER.search(text)  # YAML's reader refuses these: say where, in one line
+    if control is not None:
+        index = control.start()
+        line = text.count("\n", 0, index) + 1
+        column = index - (text.rfind("\n", 0, index) + 1) + 1
+        raise ParameterSetError(f"{label}:{line}:{column}: a control character (U+{ord(control.group()):04X}) is "
+                                "not allowed in a parameter file")
     loader = _BoundedLoader(text, label)
     try:
         return loader.get_single_data()

@@ -302,3 +302,13 @@ def test_a_misspelt_key_is_refused_naming_its_line_and_the_key_meant(tmp_path, m
     assert re.match(rf"{re.escape(str(path))}:(\d+):\d+: unknown ", message), message
     assert int(re.match(rf"{re.escape(str(path))}:(\d+)", message).group(1)) in (line, line + 1), (line, message)
     assert f"'{misspelt}'" in message and f"did you mean '{meant}'?" in message, message
+
+
+@pytest.mark.parametrize("character", ["\x00", "\x07", "\x1b", "\x7f"])
+def test_a_control_character_is_one_line_naming_its_place(tmp_path, character):
+    from psm_model.description.params import load_parameter_set
+
+    path = tmp_path / "set.yaml"
+    path.write_text(f"name: ok\nlinks:\n  yaw_link: a{character}b\n", encoding="utf-8")
+    with pytest.raises(ParameterSetError, match=rf"set.yaml:3:14: a control character \(U\+{ord(character):04X}\)"):
+        load_parameter_set(path)
