@@ -48,6 +48,8 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 
+import math
+
 import numpy as np
 
 from psm_model._arrays import as_batch
@@ -191,6 +193,21 @@ def actuation_terms(joint_names=PSM_JOINTS) -> tuple[Term, ...]:
         for motor in WRIST_JOINTS:
             terms.extend(Term("motor", motor, term) for term in MOTOR_TERMS)
     return tuple(terms)
+
+
+def _finite_number(value) -> bool:
+    """Whether ``value`` is an int or float (not a bool) that is a finite float."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:  # an integer of hundreds of digits
+        return False
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:40]}... ({len(text)} characters)"
 
 
 @dataclass
@@ -422,8 +439,8 @@ class ActuationModel:
                     raise InvalidValueError(f"{where}.{key}.{name}: expected a mapping of term -> number")
                 for term, value in terms.items():
                     field_name = f"{where}.{key}.{name}.{term}"
-                    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-                        raise InvalidValueError(f"{field_name}: must be a finite number, got {value!r}")
+                    if not _finite_number(value):
+                        raise InvalidValueError(f"{field_name}: must be a finite number, got {_short(value)}")
                     if term == "smoothing" or (term == "dahl_shape" and side == "joint"):
                         if value <= 0:
                             raise InvalidValueError(f"{field_name}: must be positive, got {value!r}")

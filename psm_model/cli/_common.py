@@ -324,6 +324,9 @@ def report_errors(program: str):
                 where = f"{display_path(exc.filename)}: " if exc.filename else ""
                 say(f"error: {where}{exc.strerror or exc}")
                 return EXIT_BAD_INPUT
+            except OverflowError:  # a number past any float, met where no check came first
+                say("error: a number in the input is too large to compute with")
+                return EXIT_BAD_INPUT
             except RecursionError:
                 say("error: input nested too deeply")
                 return EXIT_BAD_INPUT

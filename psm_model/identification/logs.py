@@ -61,6 +61,10 @@ class JointLog:
         return len(self.t)
 
 
+#: The largest joint effort a log may hold [N m; N]: the PSM's motors give a few N m and tens of N.
+MAX_EFFORT = 1e4
+
+
 def check_log(log: JointLog, minimum: int = MINIMUM_SAMPLES) -> JointLog:
     """Check shapes, finiteness, length and uniform sampling of an in-memory log.
 
@@ -76,6 +80,11 @@ def check_log(log: JointLog, minimum: int = MINIMUM_SAMPLES) -> JointLog:
         bad = np.flatnonzero(~np.all(np.isfinite(np.reshape(values, (len(t), -1))), axis=1))
         if bad.size:
             raise InputFileError(where, None, f"{what} is not finite at sample {int(bad[0])}")
+    too_large = np.flatnonzero(np.any(np.abs(np.asarray(log.effort, dtype=float)) > MAX_EFFORT, axis=1))
+    if too_large.size:  # no PSM joint makes a kN m: a unit or a column mix-up, refused before the fit
+        k = int(too_large[0])
+        raise InputFileError(where, None, f"effort at sample {k} is {float(np.abs(log.effort[k]).max()):.3g}, beyond "
+                             f"{MAX_EFFORT:g} N m (N for insertion): not a PSM's efforts")
     if len(t) < minimum:
         raise InputFileError(where, None, f"too short: {len(t)} samples, the metric needs at least {minimum} "
                              f"(it drops 200 at each end)")
