@@ -7,7 +7,6 @@ import re
 import numpy as np
 import pytest
 
-from psm_model.constants import PSM_JOINTS
 from psm_model.errors import InputFileError, ParameterSetError
 from psm_model.identification.logs import MAX_EFFORT, JointLog, check_log
 
