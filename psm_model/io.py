@@ -74,8 +74,20 @@ class Table:
         return np.column_stack([self.columns[n] for n in names]) if names else np.zeros((len(self), 0))
 
 
+def separator_hint(path, line_no: int, header: list[str]) -> None:
+    """A one-column header holding ``;``, a tab or ``|`` is a file with another separator: say so."""
+    if len(header) == 1:
+        for separator, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars")):
+            if separator in header[0]:
+                raise InputFileError(path, line_no, f"the columns are separated by {name}; psm-model reads "
+                                     f"comma-separated files (convert it, e.g. tr '{separator}' ',' < in > out.csv)"
+                                     if separator != "\t" else f"the columns are separated by {name}; psm-model "
+                                     "reads comma-separated files (convert it, e.g. tr '\\t' ',' < in > out.csv)")
+
+
 def _header_problems(path, line_no: int, header: list[str], required, optional, allow_extra: bool) -> None:
     """Check the header in linear time (sets, one pass); raise InputFileError on a problem."""
+    separator_hint(path, line_no, header)
     if any(not name for name in header):
         raise InputFileError(path, line_no, "empty column name in the header")
     seen: set[str] = set()

@@ -59,6 +59,10 @@ MAX_THREADS = 64
 _PROGRAM = ["psm-model"]
 
 
+#: A run of more than 80 non-space characters in a usage error (a pasted file, a runaway value).
+_LONG_WORD = re.compile(r"\S{81,}")
+
+
 class ArgumentParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line on stderr (exit code 2), no usage block.
 
@@ -71,6 +75,8 @@ class ArgumentParser(argparse.ArgumentParser):
         self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str):
+        # a value of 100,000 characters is not echoed whole: any long word is cut, its length named
+        message = _LONG_WORD.sub(lambda m: f"{m.group()[:60]}... ({len(m.group()):,} characters)", message)
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {escape_text(message)} (see {self.prog} --help)\n")
 
     def _print_message(self, message, file=None):
@@ -184,7 +190,12 @@ def output_path(text: str) -> Path:
 def tool_part(text: str) -> str:
     """argparse type: a catalogued instrument part (the error lists the valid ones)."""
     if text not in TOOLS:
-        raise argparse.ArgumentTypeError(f"unknown tool {text!r}; valid choices: {', '.join(TOOLS)}")
+        import difflib
+
+        close = difflib.get_close_matches(text, TOOLS, n=3, cutoff=0.6)
+        hint = f"did you mean {' or '.join(close)}? " if close else ""
+        raise argparse.ArgumentTypeError(f"unknown tool {shorten(text, 40)}; {hint}valid choices (psm-urdf --list-tools): "
+                                         f"{', '.join(TOOLS)}")
     return text
 
 
@@ -394,8 +405,10 @@ def readable_params(value):
     a private temporary copy of its bytes is yielded, removed afterwards.
     """
     text = os.fspath(value) if isinstance(value, (str, os.PathLike)) else value
+    if text == "-":  # standard input, read once like any pipe
+        text = "/dev/stdin"
     if not isinstance(text, str) or os.path.isfile(text) or not os.path.lexists(text):
-        yield value
+        yield text if text == "/dev/stdin" else value
         return
     import tempfile
 
