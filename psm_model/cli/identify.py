@@ -96,6 +96,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     check.add_argument("--tool", choices=TOOLS, default="400006", help="the instrument (default: 400006)")
     check.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    check.add_argument("--metric", choices=("4hz", "wang2019"), default="4hz",
+                       help="the signal pipeline (docs/identification.md): 4hz (default): 4 Hz zero-phase low-pass, "
+                            "rates from q; wang2019: Wang et al.'s (17 Hz, the recorded velocity, 5-point difference)")
     check.add_argument("--plot", type=Path, metavar="P.png", help="predicted vs measured efforts per joint")
     check.add_argument("--preprocessed", type=Path, metavar="JOINTS.csv",
                        help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
@@ -199,7 +202,8 @@ def _check(args) -> int:
                   [("the log", args.log), ("the parameter set", params_file)])
     log = read_log(args.log)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
-        result = check_parameter_set(params, log, model=args.model, tool=args.tool, gravity=args.gravity)
+        result = check_parameter_set(params, log, model=args.model, tool=args.tool, gravity=args.gravity,
+                                     metric=args.metric)
     identified = result.parameter_set.identified_for
     if identified not in (None, result.model):
         print(f"{PROGRAM}: warning: {result.parameter_set.name!r} was identified for the {identified} variant; "

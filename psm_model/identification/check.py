@@ -19,8 +19,8 @@ from psm_model.identification.metric import (
     MetricTable,
     ProcessedLog,
     evaluate,
-    preprocess,
 )
+from psm_model.identification.pipelines import DEFAULT_PIPELINE, process
 
 
 @dataclass
@@ -59,7 +59,8 @@ def predict_efforts(model, parameter_set: ParameterSet | None, q, v, a, t=None, 
 
 
 def check_parameter_set(params: str | os.PathLike | ParameterSet, log: JointLog | ProcessedLog,
-                        model: str | None = None, tool: str = "400006", gravity=None) -> Check:
+                        model: str | None = None, tool: str = "400006", gravity=None,
+                        metric: str = DEFAULT_PIPELINE) -> Check:
     """The metric of a parameter set on a log.
 
     Args:
@@ -68,6 +69,8 @@ def check_parameter_set(params: str | os.PathLike | ParameterSet, log: JointLog 
         model: the variant; default the one the set was identified for, else ``"full"``.
         tool: the instrument.
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
+        metric: the signal pipeline of a raw log (:data:`psm_model.identification.pipelines.PIPELINES`:
+            ``"4hz"`` or ``"wang2019"``); a processed log keeps its own.
     """
     from psm_model import load_model
 
@@ -75,9 +78,9 @@ def check_parameter_set(params: str | os.PathLike | ParameterSet, log: JointLog 
     variant = model or parameter_set.identified_for or "full"
     kwargs = {} if gravity is None else {"gravity": gravity}
     psm = load_model(variant, tool=tool, params=parameter_set.path, **kwargs)
-    processed = preprocess(log) if isinstance(log, JointLog) else log
+    processed = process(log, metric)
     predicted = predict_efforts(psm, parameter_set, processed.q, processed.velocity, processed.acceleration,
                                 processed.t)
     coupling = parameter_set.actuation.coupling if parameter_set.actuation is not None else None
-    table = evaluate(processed.effort, predicted, coupling, name=processed.name)
+    table = evaluate(processed.effort, predicted, coupling, name=processed.name, metric=processed.pipeline)
     return Check(table=table, processed=processed, predicted=predicted, model=variant, parameter_set=parameter_set)

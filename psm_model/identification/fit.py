@@ -143,7 +143,8 @@ class Identification:
     def evaluate(self, log: JointLog | ProcessedLog) -> MetricTable:
         """The metric of this fit on a log (raw logs are preprocessed first)."""
         processed = preprocess(log) if isinstance(log, JointLog) else log
-        return evaluate(processed.effort, self.predict(processed), self.actuation.coupling, name=processed.name)
+        return evaluate(processed.effort, self.predict(processed), self.actuation.coupling, name=processed.name,
+                        metric=processed.pipeline)
 
 
 def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray):

@@ -34,6 +34,8 @@ WANG_WINDOW = 1111
 #: Metric rows: the arm joints in joint space, then the three wrist motors.
 METRIC_ROWS: tuple[str, ...] = ("yaw", "pitch", "insertion", "roll", "wrist_motor_1", "wrist_motor_2", "wrist_motor_3")
 
+#: The column of Wang et al.'s figures in the tables.
+REFERENCE_COLUMN = "Wang et al. (RA-L 2019)"
 #: Wang et al. (RA-L 2019), relative errors on their held-out excitation, in the window.
 WANG_2019: dict[str, float] = {
     "yaw": 0.093, "pitch": 0.178, "insertion": 0.191, "roll": 0.135,
@@ -52,6 +54,7 @@ class ProcessedLog:
         acceleration: central differences of the velocity, (N, 7).
         effort: filtered measured efforts [N m; N], (N, 7).
         name: where it came from.
+        pipeline: the name of the preprocessing (:mod:`psm_model.identification.pipelines`).
     """
 
     t: np.ndarray
@@ -60,6 +63,7 @@ class ProcessedLog:
     acceleration: np.ndarray
     effort: np.ndarray
     name: str = "<memory>"
+    pipeline: str = "4hz"
 
     def __len__(self) -> int:
         return len(self.t)
@@ -75,7 +79,7 @@ class ProcessedLog:
     def select(self, index) -> ProcessedLog:
         """The samples ``index`` (a slice, mask or index array)."""
         return ProcessedLog(self.t[index], self.q[index], self.velocity[index], self.acceleration[index],
-                            self.effort[index], self.name)
+                            self.effort[index], self.name, self.pipeline)
 
 
 def lowpass(values: np.ndarray, sample_rate: float, cutoff: float = CUTOFF_HZ, order: int = FILTER_ORDER) -> np.ndarray:
@@ -126,6 +130,7 @@ class MetricTable:
         window_rms: the rms error there, (7,).
         samples: processed samples compared.
         name: the log's name.
+        metric: the signal pipeline's name (:mod:`psm_model.identification.pipelines`).
     """
 
     rows: tuple[str, ...]
@@ -135,30 +140,44 @@ class MetricTable:
     window_rms: np.ndarray
     samples: int
     name: str = ""
+    metric: str = "4hz"
 
     def to_dict(self) -> dict:
         """Plain floats, JSON-ready."""
-        return {"log": self.name, "samples": self.samples,
+        return {"log": self.name, "samples": self.samples, "metric": self.metric,
                 "relative": dict(zip(self.rows, map(float, self.relative))),
                 "rms": dict(zip(self.rows, map(float, self.rms))),
                 "window_relative": dict(zip(self.rows, map(float, self.window_relative))),
                 "window_rms": dict(zip(self.rows, map(float, self.window_rms)))}
 
     def format(self, reference: dict[str, float] | None = WANG_2019) -> str:
-        """A text table, one metric row per line, with Wang et al.'s figures beside."""
-        head = f"{'joint':<14}{'relative':>10}{'rms':>11}{'window rel':>12}{'window rms':>12}"
+        """A text table, one metric row per line, units in the headers, with Wang et al.'s
+        figures beside and a last verdict line (which rows beat them in the window)."""
+        head = (f"{'row':<14}{'relative [-]':>14}{'rms [N m; N]':>14}{'window rel. [-]':>17}"
+                f"{'window rms [N m; N]':>21}")
         if reference:
-            head += f"{'Wang 2019':>11}"
-        lines = [f"{self.name}: {self.samples} samples after the cut (window: first {min(WANG_WINDOW, self.samples)})",
-                 head]
+            head += f"{REFERENCE_COLUMN:>26}"
+        lines = [f"{self.name} ({self.metric} metric): {self.samples} samples after the cut "
+                 f"(window: first {min(WANG_WINDOW, self.samples)})", head]
         for i, row in enumerate(self.rows):
-            line = (f"{row:<14}{self.relative[i]:>10.4f}{self.rms[i]:>11.4g}{self.window_relative[i]:>12.4f}"
-                    f"{self.window_rms[i]:>12.4g}")
+            line = (f"{row:<14}{self.relative[i]:>14.4f}{self.rms[i]:>14.4g}{self.window_relative[i]:>17.4f}"
+                    f"{self.window_rms[i]:>21.4g}")
             if reference:
                 ref = reference.get(row)
-                line += f"{ref:>11.3f}" if ref is not None else f"{'-':>11}"
+                line += f"{ref:>26.3f}" if ref is not None else f"{'-':>26}"
             lines.append(line)
+        if reference:
+            lines.append(self.verdict(reference))
         return "\n".join(lines)
+
+    def verdict(self, reference: dict[str, float] = WANG_2019) -> str:
+        """One line: on how many rows the window's relative error is below ``reference``."""
+        rows = [r for r in self.rows if r in reference]
+        behind = [r for r in rows if not self.window_relative[self.rows.index(r)] < reference[r]]
+        if not behind:
+            return f"verdict: better than {REFERENCE_COLUMN} on all {len(rows)} rows (window, {self.metric} metric)"
+        return (f"verdict: better than {REFERENCE_COLUMN} on {len(rows) - len(behind)} of {len(rows)} rows "
+                f"(window, {self.metric} metric); behind on {', '.join(behind)}")
 
 
 def _errors(measured: np.ndarray, predicted: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -169,10 +188,11 @@ def _errors(measured: np.ndarray, predicted: np.ndarray) -> tuple[np.ndarray, np
 
 
 def evaluate(measured: np.ndarray, predicted: np.ndarray, coupling: np.ndarray | None = None,
-             name: str = "", window: int = WANG_WINDOW) -> MetricTable:
-    """Compare predicted joint efforts with (filtered) measured ones, both (N, 7) in joint space."""
+             name: str = "", window: int = WANG_WINDOW, metric: str = "4hz") -> MetricTable:
+    """Compare predicted joint efforts with (filtered) measured ones, both (N, 7) in joint space
+    (``metric``: the name of the pipeline that processed them, for the table)."""
     measured = to_metric_space(measured, coupling)
     predicted = to_metric_space(predicted, coupling)
     relative, rms = _errors(measured, predicted)
     w_rel, w_rms = _errors(measured[:window], predicted[:window])
-    return MetricTable(METRIC_ROWS, relative, rms, w_rel, w_rms, len(measured), name)
+    return MetricTable(METRIC_ROWS, relative, rms, w_rel, w_rms, len(measured), name, metric)

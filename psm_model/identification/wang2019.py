@@ -103,4 +103,5 @@ def preprocess_wang(log: JointLog, drop: int = DROP_SAMPLES) -> ProcessedLog:
     acc = _filter_columns(b, a, five_point_difference(velocity, h))
     effort = _filter_columns(b, a, np.asarray(log.effort, dtype=float))
     keep = slice(drop, len(log.t) - drop)
-    return ProcessedLog(np.asarray(log.t, dtype=float)[keep], q[keep], v[keep], acc[keep], effort[keep], log.name)
+    return ProcessedLog(np.asarray(log.t, dtype=float)[keep], q[keep], v[keep], acc[keep], effort[keep], log.name,
+                        "wang2019")
