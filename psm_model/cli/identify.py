@@ -42,6 +42,13 @@ def _name(text: str) -> str:
     return text
 
 
+def _fraction(text: str) -> float:
+    value = finite_float(text)
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"must lie strictly between 0 and 1: {text!r}")
+    return value
+
+
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-identify`` (sub-commands ``fit`` and ``check``)."""
     parser = ArgumentParser(
@@ -62,6 +69,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
                      help="the parameter set to write (atomically)")
     fit.add_argument("--validate", type=Path, action="append", default=[], metavar="LOG.csv",
                      help="a log not fitted on, to report the metric on (repeatable)")
+    fit.add_argument("--split", type=_fraction, default=None, metavar="F",
+                     help="fit on the first fraction F of every log's processed samples only and report the rest, "
+                          "never fitted on, in both metrics (4hz and wang2019) as validation")
     fit.add_argument("--model", choices=MODELS, default="simplified",
                      help="the variant whose dynamics are fitted; simplified (default): link 2 as one body turning "
                           "about the RCM; full: link 2 split over the parallelogram bars with fixed fractions")
@@ -141,6 +151,7 @@ def _fit(args) -> int:
     from psm_model.identification.estimate import DEFAULT_RIDGE, IdentificationError
     from psm_model.identification.export import parameter_set_text, physical_links
     from psm_model.identification.metric import preprocess
+    from psm_model.identification.split import held_out_tables, time_split
 
     check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
                   [(f"the log {p}", p) for p in list(args.logs) + list(args.validate)])
@@ -150,11 +161,13 @@ def _fit(args) -> int:
         logs = [read_log(p) for p in args.logs]
         validation = [read_log(p) for p in args.validate]
         ridge = DEFAULT_RIDGE if args.ridge is None else args.ridge
-        fit = identify(logs, model=args.model, tool=args.tool, consistent=args.consistent, ridge=ridge,
+        training = logs if args.split is None else [time_split(log, args.split)[0] for log in logs]
+        fit = identify(training, model=args.model, tool=args.tool, consistent=args.consistent, ridge=ridge,
                        gravity=args.gravity, smoothing="auto" if args.smoothing == "auto" else None,
                        progress=lambda text: progress.update(text, force=True))
         progress.update("evaluating", force=True)
-        tables = [fit.evaluate(log) for log in validation]
+        tables = [] if args.split is None else held_out_tables(fit, logs, args.split)
+        tables += held_out_tables(fit, validation, None)
     finally:
         progress.close()
     for table in fit.train:

@@ -98,7 +98,7 @@ def parameter_set_document(identification, name: str, validation=()) -> dict:
 
 def _table(table) -> dict:
     data = table.to_dict()
-    return {"log": data["log"], "samples": data["samples"],
+    return {"log": data["log"], "metric": data["metric"], "samples": data["samples"],
             **{key: {row: round(value, 4) for row, value in data[key].items()}
                for key in ("relative", "window_relative", "rms")}}
 

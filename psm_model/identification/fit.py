@@ -81,6 +81,12 @@ ELLIPSOIDS: dict[str, tuple[tuple[float, float, float], tuple[float, float, floa
 BASE_SAMPLES = 300
 
 
+def spring_indices(labels) -> np.ndarray:
+    """Indices of the actuation labels that are springs: the consistent fit keeps them >= 0
+    (a negative stiffness would push a joint away from its rest position)."""
+    return np.array([i for i, label in enumerate(labels) if label.endswith(".spring")], dtype=int)
+
+
 def prior_parameters() -> np.ndarray:
     """theta_0 of the 70 inertial parameters (see the module docstring): per link the prior
     mass, the centre of its :data:`ELLIPSOIDS` entry as centre of mass, and rbe501's rotational
@@ -251,7 +257,8 @@ def identify(logs, model: str = "simplified", tool: str = "400006", consistent: 
     estimate = wls
     if consistent:
         say("consistent fit (semidefinite program)")
-        non_negative = regressor.n_inertial + non_negative_indices(actuation.labels)
+        non_negative = regressor.n_inertial + np.union1d(non_negative_indices(actuation.labels),
+                                                          spring_indices(actuation.labels))
         scales = {link: (PRIOR_MASS[link], LENGTH_SCALE[link]) for link in PARAMETER_LINKS}
         # in the full variant pitch_link's parameters describe five bodies at other places
         # (the xacro's split), so its ellipsoid in the pitch frame does not apply there

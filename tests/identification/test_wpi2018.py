@@ -19,14 +19,17 @@ from psm_model.identification import (
     WANG_2019,
     check_parameter_set,
     identify,
-    preprocess,
     read_log,
 )
 from psm_model.identification.metric import METRIC_ROWS, to_metric_space
+from psm_model.identification.pipelines import PIPELINES, process
+from psm_model.identification.split import time_split
 from psm_model.identification.regressor import parameter_set_vector, pseudo_inertia
 
 #: ``<repo>/../shared/reference`` (as ``SHARED_REFERENCE`` in tests/conftest.py).
 SHARED_REFERENCE = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
+if not SHARED_REFERENCE.is_dir():  # a git worktree under <checkout>/wt/<name>: beside the checkout
+    SHARED_REFERENCE = Path(__file__).resolve().parents[2] / ".." / ".." / "shared" / "reference"
 LOGS = SHARED_REFERENCE / "dvrk_logs"
 TRAIN = LOGS / "wpi_psm_excitation1_2018.csv"
 DRIFT = LOGS / "wpi_psm_excitation1_2019.csv"
@@ -35,6 +38,8 @@ DRIFT = LOGS / "wpi_psm_excitation1_2019.csv"
 PREDICTION_TOLERANCE = 2e-3
 #: Metric figures are stored to 4 decimals; regenerated ones may differ by this much.
 METRIC_TOLERANCE = 2e-3
+#: The set was fitted on the first SPLIT of the 2018 log's processed samples.
+SPLIT = 0.6
 
 
 def _logs():
@@ -55,6 +60,8 @@ def test_shipped_set_is_physically_consistent():
     for term, value in zip(actuation.terms, actuation.vector):
         if term.term in ("coulomb", "viscous", "armature", "counterbalance"):
             assert value >= 0, f"{term.label} = {value}"
+    springs = [(t.label, v) for t, v in zip(actuation.terms, actuation.vector) if t.term == "spring"]
+    assert springs and all(v >= 0 for _, v in springs), springs  # no negative stiffness
     for variant in ("full", "simplified"):  # loads everywhere --params does
         assert load_model(variant, params="wpi2018").nq == 7
 
@@ -62,41 +69,43 @@ def test_shipped_set_is_physically_consistent():
 def test_shipped_set_reproduces_its_recorded_figures_through_rnea():
     train, drift = _logs()
     document = yaml.safe_load(load_parameter_set("wpi2018").path.read_text())["identification"]["metric"]
-    for log, recorded in ((train, document["train"][0]), (drift, document["validation"][0])):
-        table = check_parameter_set("wpi2018", log).table
-        assert_close(table.relative, [recorded["relative"][r] for r in METRIC_ROWS], atol=1e-4,
-                     what=f"relative error on {log.name}")
-        assert_close(table.window_relative, [recorded["window_relative"][r] for r in METRIC_ROWS], atol=1e-4,
-                     what=f"window relative error on {log.name}")
-    # on its training log it beats Wang et al.'s held-out figures on every row (Wang's window)
-    table = check_parameter_set("wpi2018", train).table
-    assert np.all(table.window_relative < [WANG_2019[r] for r in METRIC_ROWS]), table.format()
+    recorded = {(t["log"], t["metric"]): t for t in document["validation"]}
+    cases = [(time_split(train, SPLIT, metric)[1], metric) for metric in PIPELINES]
+    cases += [(process(drift, metric), metric) for metric in PIPELINES]
+    for processed, metric in cases:
+        table = check_parameter_set("wpi2018", processed).table
+        figures = recorded[(processed.name, metric)]
+        assert_close(table.relative, [figures["relative"][r] for r in METRIC_ROWS], atol=1e-4,
+                     what=f"relative error on {processed.name} ({metric})")
+        assert_close(table.window_relative, [figures["window_relative"][r] for r in METRIC_ROWS], atol=1e-4,
+                     what=f"window relative error on {processed.name} ({metric})")
+
+
+@pytest.mark.parametrize("metric", list(PIPELINES))
+def test_held_out_tail_of_the_training_log_beats_wang_et_al(metric):
+    """The set was fitted on the first 60 % of the 2018 log only: on the last 40 %, in both
+    pipelines, it beats Wang et al.'s held-out figures on every row by 10 % or more."""
+    train, _ = _logs()
+    shipped = load_parameter_set("wpi2018")
+    assert shipped.path.read_text().count(f"[:{100 * SPLIT:g} %]") >= 1  # fitted on the head only
+    table = check_parameter_set(shipped, time_split(train, SPLIT, metric)[1]).table
+    wang = np.array([WANG_2019[r] for r in METRIC_ROWS])
+    assert np.all(table.window_relative < 0.9 * wang), table.format()
+    assert np.all(table.relative < 0.9 * wang), table.format()
 
 
 def test_regenerating_wpi2018_from_the_shared_log_gives_the_shipped_set():
-    """The command the set came from (docs/identification.md), re-run through the library."""
+    """The command the set came from (docs/identification.md, ``--split 0.6``), through the library."""
     train, drift = _logs()
-    fit = identify([train], model="simplified", tool="400006", smoothing="auto")
+    head, tail = time_split(train, SPLIT)
+    fit = identify([head], model="simplified", tool="400006", smoothing="auto")
     shipped = load_parameter_set("wpi2018")
     assert fit.actuation.smoothing == shipped.actuation.smoothing
-    processed = preprocess(train)
-    check = check_parameter_set(shipped, processed)
-    regenerated = to_metric_space(fit.predict(processed))
+    check = check_parameter_set(shipped, tail)
+    regenerated = to_metric_space(fit.predict(tail))
     recorded = to_metric_space(check.predicted)
-    scale = np.sqrt(np.mean(to_metric_space(processed.effort) ** 2, axis=0))
+    scale = np.sqrt(np.mean(to_metric_space(tail.effort) ** 2, axis=0))
     worst = np.max(np.abs(regenerated - recorded), axis=0) / scale
     assert np.all(worst < PREDICTION_TOLERANCE), f"regenerated vs shipped efforts differ by {worst} of the rms"
     assert_close(fit.evaluate(drift).relative, check_parameter_set(shipped, drift).table.relative,
                  atol=METRIC_TOLERANCE, what="drift-log metric, regenerated vs shipped")
-
-
-def test_a_time_split_of_the_training_log_generalises():
-    """Fitted on the first 60 % of the 2018 log, the model predicts the last 40 % (never seen)
-    better than Wang et al.'s held-out figures on every row."""
-    train, _ = _logs()
-    processed = preprocess(train)
-    cut = int(0.6 * len(processed))
-    smoothing = load_parameter_set("wpi2018").actuation.smoothing  # chosen on the same 60 %: see the docs
-    fit = identify([processed.select(slice(0, cut))], model="simplified", smoothing=smoothing)
-    table = fit.evaluate(processed.select(slice(cut, len(processed))))
-    assert np.all(table.relative < [WANG_2019[r] for r in METRIC_ROWS]), table.format()

@@ -5,14 +5,14 @@
 # Identified for the 'simplified' variant with tool 400006: its link parameters load in every
 # variant, but they reproduce the measured efforts with that one.
 name: wpi2018
-source: 'identified by psm-identify (consistent fit) from wpi_psm_excitation1_2018.csv; logs: a Classic PSM with
-  a 400006 instrument, recorded by Wang et al. (WPI-AIM/dvrk_dynamics_identification, RA-L 2019), wpi_psm_excitation1
-  of 2018; validated on its 2019 re-recording'
+source: 'identified by psm-identify (consistent fit) from wpi_psm_excitation1_2018.csv [:60 %]; logs: a Classic
+  PSM with a 400006 instrument, recorded by Wang et al. (WPI-AIM/dvrk_dynamics_identification, RA-L 2019), wpi_psm_excitation1
+  of 2018, its first 60 % (after the cut); its last 40 % held out'
 identification:
   model: simplified
   tool: '400006'
   gravity: [0.0, 0.0, -9.81]
-  logs: [wpi_psm_excitation1_2018.csv]
+  logs: ['wpi_psm_excitation1_2018.csv [:60 %]']
   method: consistent
   solver_status: optimal
   ridge: 1.0e-06
@@ -21,83 +21,112 @@ identification:
     method: time-split validation on the training logs
     fraction: 0.6
     factors_of_default: [1.0, 2.0, 4.0, 8.0, 16.0, 32.0]
-  date: '2026-12-15'
+  date: '2026-12-21'
   metric:
     train:
-    - log: wpi_psm_excitation1_2018.csv
-      samples: 5599
-      relative: {yaw: 0.0177, pitch: 0.0983, insertion: 0.115, roll: 0.0515, wrist_motor_1: 0.0804, wrist_motor_2: 0.082,
-        wrist_motor_3: 0.0605}
-      window_relative: {yaw: 0.0185, pitch: 0.1074, insertion: 0.1125, roll: 0.0592, wrist_motor_1: 0.0867, wrist_motor_2: 0.0872,
-        wrist_motor_3: 0.0738}
-      rms: {yaw: 0.0163, pitch: 0.0656, insertion: 0.1102, roll: 0.0003, wrist_motor_1: 0.0023, wrist_motor_2: 0.002,
+    - log: wpi_psm_excitation1_2018.csv [:60 %]
+      metric: 4hz
+      samples: 3359
+      relative: {yaw: 0.018, pitch: 0.0987, insertion: 0.1127, roll: 0.0534, wrist_motor_1: 0.0802, wrist_motor_2: 0.0804,
+        wrist_motor_3: 0.0581}
+      window_relative: {yaw: 0.0186, pitch: 0.1068, insertion: 0.112, roll: 0.0586, wrist_motor_1: 0.0865, wrist_motor_2: 0.0866,
+        wrist_motor_3: 0.0647}
+      rms: {yaw: 0.0164, pitch: 0.0657, insertion: 0.1101, roll: 0.0003, wrist_motor_1: 0.0024, wrist_motor_2: 0.0019,
         wrist_motor_3: 0.0013}
     validation:
+    - log: wpi_psm_excitation1_2018.csv [60 %:]
+      metric: 4hz
+      samples: 2240
+      relative: {yaw: 0.0175, pitch: 0.0976, insertion: 0.1189, roll: 0.0494, wrist_motor_1: 0.0829, wrist_motor_2: 0.0849,
+        wrist_motor_3: 0.0666}
+      window_relative: {yaw: 0.0182, pitch: 0.1061, insertion: 0.1168, roll: 0.0506, wrist_motor_1: 0.0794, wrist_motor_2: 0.0864,
+        wrist_motor_3: 0.0575}
+      rms: {yaw: 0.0164, pitch: 0.0653, insertion: 0.1105, roll: 0.0003, wrist_motor_1: 0.0024, wrist_motor_2: 0.002,
+        wrist_motor_3: 0.0015}
+    - log: wpi_psm_excitation1_2018.csv [60 %:]
+      metric: wang2019
+      samples: 2240
+      relative: {yaw: 0.0586, pitch: 0.1386, insertion: 0.1586, roll: 0.0746, wrist_motor_1: 0.0996, wrist_motor_2: 0.1014,
+        wrist_motor_3: 0.1006}
+      window_relative: {yaw: 0.0556, pitch: 0.1476, insertion: 0.1514, roll: 0.0787, wrist_motor_1: 0.095, wrist_motor_2: 0.1053,
+        wrist_motor_3: 0.0933}
+      rms: {yaw: 0.0547, pitch: 0.0928, insertion: 0.1525, roll: 0.0005, wrist_motor_1: 0.0029, wrist_motor_2: 0.0024,
+        wrist_motor_3: 0.0023}
     - log: wpi_psm_excitation1_2019.csv
+      metric: 4hz
       samples: 5599
-      relative: {yaw: 0.02, pitch: 0.1373, insertion: 0.1038, roll: 0.2119, wrist_motor_1: 0.2193, wrist_motor_2: 0.3092,
-        wrist_motor_3: 0.2708}
-      window_relative: {yaw: 0.0205, pitch: 0.1585, insertion: 0.0963, roll: 0.1974, wrist_motor_1: 0.2309, wrist_motor_2: 0.3122,
-        wrist_motor_3: 0.2943}
-      rms: {yaw: 0.0185, pitch: 0.0928, insertion: 0.0983, roll: 0.0015, wrist_motor_1: 0.0072, wrist_motor_2: 0.0092,
-        wrist_motor_3: 0.0075}
+      relative: {yaw: 0.02, pitch: 0.1388, insertion: 0.1041, roll: 0.2088, wrist_motor_1: 0.2148, wrist_motor_2: 0.3108,
+        wrist_motor_3: 0.2602}
+      window_relative: {yaw: 0.0205, pitch: 0.1605, insertion: 0.0962, roll: 0.194, wrist_motor_1: 0.2262, wrist_motor_2: 0.3132,
+        wrist_motor_3: 0.2832}
+      rms: {yaw: 0.0185, pitch: 0.0938, insertion: 0.0986, roll: 0.0015, wrist_motor_1: 0.007, wrist_motor_2: 0.0093,
+        wrist_motor_3: 0.0072}
+    - log: wpi_psm_excitation1_2019.csv
+      metric: wang2019
+      samples: 5599
+      relative: {yaw: 0.0606, pitch: 0.1643, insertion: 0.1303, roll: 0.2127, wrist_motor_1: 0.2186, wrist_motor_2: 0.3172,
+        wrist_motor_3: 0.265}
+      window_relative: {yaw: 0.0623, pitch: 0.1852, insertion: 0.1206, roll: 0.1988, wrist_motor_1: 0.2328, wrist_motor_2: 0.3245,
+        wrist_motor_3: 0.2845}
+      rms: {yaw: 0.056, pitch: 0.1112, insertion: 0.1264, roll: 0.0016, wrist_motor_1: 0.0071, wrist_motor_2: 0.0095,
+        wrist_motor_3: 0.0074}
 links:
   yaw_link:
-    mass: 1.096842107
-    com: [0.008997209141, -0.0002915567818, 0.2675041638]
-    inertia: {ixx: 0.01142612232, iyy: 0.01146137698, izz: 3.536642217e-05, ixy: 1.146589732e-06, ixz: 0.0006350130604,
-      iyz: -2.063074259e-05}
+    mass: 1.091620602
+    com: [0.008673390663, -0.0002874209256, 0.2690026943]
+    inertia: {ixx: 0.01092569165, iyy: 0.01095776326, izz: 3.217118895e-05, ixy: 1.06654022e-06, ixz: 0.0005922701728,
+      iyz: -1.967418184e-05}
   pitch_link:
-    mass: 5.106038927
-    com: [0.005057195853, -0.02527524492, -0.01604330405]
-    inertia: {ixx: 0.1749439516, iyy: 0.04513018456, izz: 0.1650372941, ixy: -0.04514218862, ixz: 0.00301449001,
-      iyz: -0.01011041277}
+    mass: 5.106017372
+    com: [0.00501396374, -0.02536199349, -0.01595835275]
+    inertia: {ixx: 0.1750228172, iyy: 0.0448560715, izz: 0.1651311915, ixy: -0.04520694437, ixz: 0.003366268673,
+      iyz: -0.01022551615}
   insertion_link:
-    mass: 0.241457601
-    com: [-0.09842819446, -0.04116364441, -0.1108776649]
-    inertia: {ixx: 2.167122437e-08, iyy: 2.676012614e-08, izz: 1.999220412e-08, ixy: -2.579386346e-09, ixz: -6.947725767e-09,
-      iyz: -2.905596799e-09}
+    mass: 0.2426974925
+    com: [-0.09819950065, -0.04219588386, -0.1104877041]
+    inertia: {ixx: 2.166065145e-08, iyy: 2.666760488e-08, izz: 2.001736948e-08, ixy: -2.638649953e-09, ixz: -6.909184278e-09,
+      iyz: -2.968847388e-09}
   roll_link:
-    mass: 0.009457451177
-    com: [0.01000203188, -0.009609328177, -0.44833074]
-    inertia: {ixx: 1.997639077e-05, iyy: 1.98504696e-05, izz: 1.279485394e-07, ixy: -7.062631542e-10, ixz: -8.534789595e-09,
-      iyz: -1.580590929e-06}
+    mass: 0.01002429953
+    com: [0.01033344612, -0.007741532217, -0.4244876826]
+    inertia: {ixx: 0.0001185847499, iyy: 0.0001179325164, izz: 6.613107551e-07, ixy: -4.809234491e-08, ixz: -6.445426512e-07,
+      iyz: -8.79354911e-06}
   wrist_pitch_link:
-    mass: 0.009704509888
-    com: [-0.01667885928, -0.00241818934, 0.0107688098]
-    inertia: {ixx: 3.281315204e-12, iyy: 6.068955764e-12, izz: 4.986996125e-12, ixy: -3.694179693e-13, ixz: 1.77792494e-12,
-      iyz: 2.904762062e-13}
+    mass: 0.009228521483
+    com: [-0.017563628, -0.003160911032, 0.009029221278]
+    inertia: {ixx: 2.968003398e-12, iyy: 5.992077056e-12, izz: 5.272645973e-12, ixy: -5.430744791e-13, ixz: 1.564751829e-12,
+      iyz: 2.917439928e-13}
   wrist_yaw_link:
-    mass: 0.00482867356
-    com: [-0.002084370706, -0.01929685779, 0.004825469555]
-    inertia: {ixx: 6.081560637e-12, iyy: 2.501362118e-12, izz: 6.036738072e-12, ixy: -4.806693642e-13, ixz: 1.442830599e-13,
-      iyz: 9.715103839e-13}
+    mass: 0.00539191924
+    com: [-0.001230173176, -0.01962547585, 0.003650486023]
+    inertia: {ixx: 6.044395384e-12, iyy: 2.225092112e-12, izz: 5.962612664e-12, ixy: -2.689867415e-13, ixz: 5.767646651e-14,
+      iyz: 7.324018568e-13}
   jaw_link:
-    mass: 0.005713656399
-    com: [0.008898424877, 0.02069734589, -0.01368650594]
-    inertia: {ixx: 6.779850837e-08, iyy: 4.192374259e-08, izz: 1.08132306e-07, ixy: 5.249038346e-08, ixz: -5.706268201e-09,
-      iyz: 7.287568793e-09}
+    mass: 0.006192192994
+    com: [0.008756153081, 0.02043195349, -0.01351121753]
+    inertia: {ixx: 1.322808025e-07, iyy: 7.299026386e-08, izz: 1.904240192e-07, ixy: 9.047429743e-08, ixz: -2.205639012e-08,
+      iyz: 3.044102399e-08}
 actuation:
   tool: '400006'
   joints:
-    yaw: {coulomb: 0.09542303837, viscous: 5.534167028e-10, offset: -0.8690347163, armature: 8.654127985e-09, dahl: 0.07179922537,
+    yaw: {coulomb: 0.09357276829, viscous: 1.001086069e-11, offset: -0.8667009732, armature: 4.396806619e-09, dahl: 0.07258045165,
       smoothing: 0.32, dahl_shape: 20.0}
-    pitch: {coulomb: 0.1978532754, viscous: 1.660207112e-10, offset: -0.1253012648, armature: 7.669904382e-09, dahl: 0.1402747196,
+    pitch: {coulomb: 0.1920425437, viscous: 1.734204558e-10, offset: -0.1248518693, armature: 3.900450737e-09, dahl: 0.1486360247,
       smoothing: 0.64, dahl_shape: 20.0}
-    insertion: {coulomb: 0.386715449, viscous: 0.3759459963, offset: 0.08470726007, armature: 0.4647582193, dahl: 0.2220449995,
-      counterbalance: 0.2517424065, smoothing: 0.04, dahl_shape: 400.0}
-    roll: {coulomb: 0.002128050455, viscous: 0.0004276929724, offset: -0.005021183971, armature: 0.0, spring: 0.001647363058,
-      dahl: 0.001437282959, smoothing: 0.2, dahl_shape: 20.0}
-    wrist_pitch: {coulomb: 1.831668758e-09, viscous: 0.001607957002, armature: 0.0001789812389, spring: 0.002576562199,
-      dahl: 0.01184121683, smoothing: 0.1, dahl_shape: 20.0}
-    wrist_yaw: {coulomb: 0.0008583539845, viscous: 0.003701693977, armature: 5.829968499e-12, spring: -0.0004602326155,
-      dahl: 0.002338775814, smoothing: 0.1, dahl_shape: 20.0}
-    jaw: {coulomb: 0.001011751732, viscous: 0.003551054917, armature: 0.0, spring: 0.0006329337889, dahl: 0.001326950974,
+    insertion: {coulomb: 0.3868462805, viscous: 0.3433738916, offset: 0.07622853053, armature: 0.4629757711, dahl: 0.2273568796,
+      counterbalance: 0.2554075608, smoothing: 0.04, dahl_shape: 400.0}
+    roll: {coulomb: 0.002122692519, viscous: 0.0003960828112, offset: -0.00505189423, armature: 0.0, spring: 0.001624602353,
+      dahl: 0.001500862232, smoothing: 0.2, dahl_shape: 20.0}
+    wrist_pitch: {coulomb: 0.005925273579, viscous: 0.001364428153, armature: 0.000187040047, spring: 0.002977991291,
+      dahl: 0.01172106793, smoothing: 0.2, dahl_shape: 20.0}
+    wrist_yaw: {coulomb: 0.001220427688, viscous: 0.003782435984, armature: 3.191795248e-05, spring: 8.454671998e-12,
+      dahl: 0.002307875809, smoothing: 0.2, dahl_shape: 20.0}
+    jaw: {coulomb: 0.001073457456, viscous: 0.003500666653, armature: 0.0, spring: 0.0007816928511, dahl: 0.001345369349,
       smoothing: 0.4, dahl_shape: 20.0}
   motors:
-    wrist_pitch: {coulomb: 0.005133131672, viscous: 0.001549896196, offset: 0.02366527567, armature: 0.0001735979372,
-      spring: 0.002483323437, dahl: 1.82300254e-10, smoothing: 0.1}
-    wrist_yaw: {coulomb: 0.004951167387, viscous: 0.001930250787, offset: -0.01445177325, armature: 0.0002972188043,
-      spring: 0.005684454872, dahl: 0.007674972087, smoothing: 0.1}
-    jaw: {coulomb: 0.006427797268, viscous: 0.001661690121, offset: -0.005476705408, armature: 0.0001591598247,
-      spring: 0.001130733464, dahl: 0.009995097387, smoothing: 0.4}
+    wrist_pitch: {coulomb: 1.736523877e-09, viscous: 0.001315136969, offset: 0.02373780649, armature: 0.0001809768501,
+      spring: 0.002870257197, dahl: 1.051185684e-10, smoothing: 0.2}
+    wrist_yaw: {coulomb: 0.005769758982, viscous: 0.001488578578, offset: -0.01426023058, armature: 0.0002669672657,
+      spring: 0.005611547007, dahl: 0.007191684536, smoothing: 0.2}
+    jaw: {coulomb: 0.006310937611, viscous: 0.001668270034, offset: -0.005428251575, armature: 0.0001513624006,
+      spring: 0.0008456265233, dahl: 0.01022052289, smoothing: 0.4}
