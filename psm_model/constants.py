@@ -29,3 +29,8 @@ CP_FRAME = "tool_cp_link"
 
 #: Default gravity in the root (rcm_link) frame, [m/s^2].
 DEFAULT_GRAVITY: tuple[float, float, float] = (0.0, 0.0, -9.81)
+
+#: The parameter set every command and :func:`psm_model.load_model` use when none is named:
+#: the identified real arm (``urdf/params/wpi2018.yaml``, docs/identification.md). The
+#: report's guesses stay available by name, ``"rbe501"``.
+DEFAULT_PARAMETER_SET = "wpi2018"

@@ -103,7 +103,8 @@ class PsmModel:
         Args:
             model: ``"full"`` (parallelogram as mimic joints) or ``"simplified"``.
             tool: a catalogued instrument part (``psm_model.TOOLS``; default ``"400006"``).
-            params: inertial parameter set, by name or YAML path (default ``rbe501``).
+            params: inertial parameter set, by name or YAML path (default
+                :data:`psm_model.constants.DEFAULT_PARAMETER_SET`, the identified arm).
             prefix: link and joint name prefix.
             gravity: gravity vector in rcm_link, [m/s^2].
             arm: ``"classic"`` (default) or ``"si"``.

@@ -39,6 +39,7 @@ from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, che
 from psm_model.description.params import MAX_PARAMS_BYTES, available_parameter_sets  # noqa: F401
 from psm_model.description.render import ARMS, MODELS, TOOLS
 from psm_model.cli._signals import stop_message, stop_on_signals
+from psm_model.constants import DEFAULT_PARAMETER_SET
 from psm_model.errors import InputFileError, PsmModelError, UnreachableError
 from psm_model.io import MAX_COLUMNS, MAX_ROWS  # noqa: F401
 
@@ -174,9 +175,10 @@ def add_model_options(parser: argparse.ArgumentParser, params: bool = True) -> N
         try:
             names = ", ".join(available_parameter_sets())
         except PsmModelError:  # pragma: no cover - broken install
-            names = "rbe501"
-        group.add_argument("--params", default="rbe501", metavar="NAME|PATH",
-                           help=f"inertial parameter set: a shipped name ({names}) or a YAML file (default: rbe501)")
+            names = DEFAULT_PARAMETER_SET
+        group.add_argument("--params", default=DEFAULT_PARAMETER_SET, metavar="NAME|PATH",
+                           help=f"inertial parameter set: a shipped name ({names}) or a YAML file (default: "
+                                f"{DEFAULT_PARAMETER_SET}, the identified arm; rbe501: the report's)")
 
 
 def add_verbosity(parser: argparse.ArgumentParser) -> None:

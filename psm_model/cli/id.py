@@ -32,6 +32,7 @@ from psm_model.mujoco import available as mujoco_available
 from psm_model.robot_model import BACKENDS, load_model
 from psm_model.simulate import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
+from psm_model.cli._params import choose_model, say_parameter_set
 
 PROGRAM = "psm-id"
 
@@ -211,10 +212,8 @@ def main(argv=None) -> int:
         _check_step_count(trajectory.t, args.step)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         parameter_set = load_parameter_set(params)
-        args.model = args.model or parameter_set.identified_for or "full"
-        if parameter_set.identified_for not in (None, args.model):
-            warn(f"the parameter set {parameter_set.name!r} was identified for the {parameter_set.identified_for} "
-                 f"variant; with --model {args.model} its efforts are not the identified arm's")
+        args.model = choose_model(args.model, parameter_set)
+        say_parameter_set(PROGRAM, parameter_set, args.model)
         actuation = None if args.rigid_only else parameter_set.actuation
         args.actuation_included = actuation is not None
         psm = load_model(model=args.model, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)

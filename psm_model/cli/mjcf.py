@@ -25,8 +25,10 @@ from psm_model.cli._common import (
     readable_params,
     report_errors,
 )
+from psm_model.cli._params import choose_model, model_default_from_set, say_parameter_set
 from psm_model.constants import DEFAULT_GRAVITY
 from psm_model.description.meshes import PACKAGE_OPTION, locate_meshes
+from psm_model.description.params import load_parameter_set
 from psm_model.mujoco.mjcf import DEFAULT_TIMESTEP, mjcf_text
 
 PROGRAM = "psm-mjcf"
@@ -42,6 +44,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         epilog="example: psm-mjcf -o psm.xml && python -m mujoco.viewer --mjcf psm.xml",
     )
     add_model_options(parser)
+    model_default_from_set(parser)
     parser.add_argument("--prefix", default="", metavar="P",
                         help="prefix for every body, joint and site name, e.g. PSM1_ (default: none)")
     parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
@@ -74,6 +77,9 @@ def main(argv=None) -> int:
         check_stdout("the MJCF")
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None, need_folder=True)
     with readable_params(args.params) as params:  # a pipe is read once
+        parameter_set = load_parameter_set(params)
+        args.model = choose_model(args.model, parameter_set)
+        say_parameter_set(PROGRAM, parameter_set, args.model)
         text = mjcf_text(meshes=meshes, model=args.model, tool=args.tool, params=params, prefix=args.prefix,
                          gravity=args.gravity, timestep=args.timestep, arm=args.arm)
     if args.output is None:

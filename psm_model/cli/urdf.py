@@ -7,7 +7,9 @@ import sys
 from pathlib import Path
 
 from psm_model.cli._common import (ArgumentParser, add_model_options, add_verbosity, check_outputs,
-                                   check_stdout, configure_logging, display_path, report_errors)
+                                   check_stdout, configure_logging, display_path, readable_params, report_errors)
+from psm_model.cli._params import choose_model, model_default_from_set, say_parameter_set
+from psm_model.description.params import load_parameter_set
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.meshes import apply_meshes, locate_meshes
 from psm_model._files import write_text_atomically
@@ -26,6 +28,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                "psm-urdf --list-tools",
     )
     add_model_options(parser)
+    model_default_from_set(parser)
     parser.add_argument("--list-tools", action="store_true",
                         help="print the catalogued instruments (part, generation, wrist, name, tool file) and exit")
     parser.add_argument("--prefix", default="", metavar="P",
@@ -65,7 +68,11 @@ def main(argv=None) -> int:
     if args.output is None:
         check_stdout("the URDF")
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None)
-    text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=args.params, arm=args.arm)
+    with readable_params(args.params) as params:  # a pipe is read once, into a private copy
+        parameter_set = load_parameter_set(params)
+        args.model = choose_model(args.model, parameter_set)
+        say_parameter_set(PROGRAM, parameter_set, args.model)
+        text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=params, arm=args.arm)
     if meshes is not None:
         meshed = apply_meshes(text, meshes, prefix=args.prefix, document="the rendered URDF", tool=args.tool,
                               arm=args.arm)

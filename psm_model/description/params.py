@@ -290,13 +290,15 @@ def resolve_parameter_set(name_or_path: str | os.PathLike | None) -> Path:
 
     Args:
         name_or_path: a shipped set's name (e.g. ``"rbe501"``), a path to a YAML file, or None
-            for the default ``rbe501``.
+            for the default :data:`psm_model.constants.DEFAULT_PARAMETER_SET`.
 
     Raises:
         InvalidChoiceError: a name that is neither a shipped set nor an existing file.
     """
     if name_or_path is None:
-        name_or_path = "rbe501"
+        from psm_model.constants import DEFAULT_PARAMETER_SET
+
+        name_or_path = DEFAULT_PARAMETER_SET
     if not isinstance(name_or_path, (str, os.PathLike)):
         raise ParameterSetError(f"params must be a parameter-set name or the path of a YAML file (a str or a "
                                 f"path), got {type(name_or_path).__name__} {_show(name_or_path)}")

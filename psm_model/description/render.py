@@ -262,7 +262,8 @@ def urdf_path(
         model: ``"full"`` or ``"simplified"``.
         tool: a catalogued instrument part (:data:`TOOLS`, default ``"400006"``).
         prefix: prepended to every link and joint name.
-        params: parameter-set name or YAML path (default ``rbe501``).
+        params: parameter-set name or YAML path (default
+            :data:`psm_model.constants.DEFAULT_PARAMETER_SET`).
         arm: ``"classic"`` (default) or ``"si"``.
 
     Returns:

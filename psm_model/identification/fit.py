@@ -197,7 +197,7 @@ def select_smoothing(processed, model: str = "simplified", tool: str = "400006",
 
 
 def identify(logs, model: str = "simplified", tool: str = "400006", consistent: bool = True,
-             ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = None,
+             ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = "auto",
              gravity=None, progress=None, dahl_shape: dict | None = None) -> Identification:
     """Fit the PSM's rigid-body and actuation parameters to joint logs.
 
@@ -209,7 +209,8 @@ def identify(logs, model: str = "simplified", tool: str = "400006", consistent: 
         ridge: weight of the pull toward the prior.
         iterations: weight re-estimation rounds of the least squares.
         smoothing: joint -> tanh smoothing of the Coulomb terms [rad/s, m/s] (defaults for
-            joints not given), or ``"auto"``: chosen by :func:`select_smoothing` on the logs.
+            joints not given; None: all defaults), or ``"auto"`` (the default, as
+            ``psm-identify fit``'s): chosen by :func:`select_smoothing` on the logs.
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
         progress: a callable taking a one-line status, or None.
         dahl_shape: joint -> Dahl shape [1/rad; 1/m] (defaults for joints not given).

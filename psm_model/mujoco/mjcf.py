@@ -667,7 +667,8 @@ def mjcf_text(
     Args:
         model: ``"full"`` (parallelogram as joint equalities) or ``"simplified"``.
         tool: a catalogued instrument part (``psm_model.TOOLS``, e.g. ``"400006"``).
-        params: inertial parameter set, by name or YAML path (default ``rbe501``); its joint
+        params: inertial parameter set, by name or YAML path (default
+            :data:`psm_model.constants.DEFAULT_PARAMETER_SET`); its joint
             actuation (armature, damping, friction loss), when it has one, goes on the joints.
         prefix: link and joint name prefix.
         gravity: gravity in rcm_link, [m/s^2].
