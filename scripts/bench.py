@@ -352,8 +352,8 @@ def ik_lm_path(ets, poses: np.ndarray, q0: np.ndarray, tolerance: float):
 def build(sizes: Sizes, single_calls_only: bool = False):
     """The benchmarks and the checks made while setting them up (only the single calls if asked)."""
     rng = np.random.default_rng(SEED)
-    psm = load_model("full")
-    simplified = load_model("simplified")
+    psm = load_model("full", params="rbe501")
+    simplified = load_model("simplified", params="rbe501")
     poe = PoeModel.from_urdf(psm.urdf_path, gravity=psm.gravity)
     model = psm.model
     data = model.createData()  # the bare calls' own Data
@@ -571,7 +571,7 @@ def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
 # ---------------------------------------------------------------------------------- scaling
 def run_scaling(sizes: Sizes, progress: Progress) -> dict:
     """psm-ik and psm-id cost against trajectory length, through the library and the programs."""
-    psm = load_model("full")
+    psm = load_model("full", params="rbe501")
     backends = {"pinocchio": psm, "poe": PoeModel.from_urdf(psm.urdf_path, gravity=psm.gravity)}
     rows = []
 

@@ -190,7 +190,7 @@ def dynamics(full, simplified) -> dict:
             "poe": effort_profile(poe, path.t, joints).effort,
             "simulation": simulate_tracking(full, reference),
         }
-    weightless = psm_model.load_model("full", gravity=(0.0, 0.0, 0.0))
+    weightless = psm_model.load_model("full", params="rbe501", gravity=(0.0, 0.0, 0.0))
     line = paths["line"]
     profile = effort_profile(weightless, line["path"].t, line["profile"].q)
     reference = JointReference(line["path"].t, profile.q, profile.velocity, profile.acceleration)
@@ -814,8 +814,8 @@ def compute(figures: bool = True):
         status.line(f"[{time.perf_counter() - started:5.1f} s] {message}")
 
     progress("loading the full and simplified models")
-    full = psm_model.load_model("full")
-    simplified = psm_model.load_model("simplified")
+    full = psm_model.load_model("full", params="rbe501")  # the report's set, by name
+    simplified = psm_model.load_model("simplified", params="rbe501")
     progress("crown IK (Figs. 6-8)")
     crown = crown_ik(full, simplified)
     progress("the report's crown preset")

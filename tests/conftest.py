@@ -78,13 +78,15 @@ def _load(model: str, tool: str):
 
     key = (model, str(tool))
     if key not in _MODELS:
-        _MODELS[key] = load_model(model=model, tool=str(tool))
+        # the report's set, by name: the cross-checks and the report's figures are on it (the
+        # identified default, wpi2018, has tests of its own: tests/identification/test_wpi2018.py)
+        _MODELS[key] = load_model(model=model, tool=str(tool), params="rbe501")
     return _MODELS[key]
 
 
 @pytest.fixture(scope="session")
 def psm_loader():
-    """``psm_loader(model, tool)`` -> a session-cached PsmModel (default params, gravity).
+    """``psm_loader(model, tool)`` -> a session-cached PsmModel (the rbe501 set, default gravity).
 
     Tests that change a model's state (e.g. its gravity) must load their own instead.
     """

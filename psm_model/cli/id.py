@@ -213,7 +213,6 @@ def main(argv=None) -> int:
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         parameter_set = load_parameter_set(params)
         args.model = choose_model(args.model, parameter_set)
-        say_parameter_set(PROGRAM, parameter_set, args.model)
         actuation = None if args.rigid_only else parameter_set.actuation
         args.actuation_included = actuation is not None
         psm = load_model(model=args.model, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)
@@ -281,6 +280,7 @@ def main(argv=None) -> int:
         if args.plot is not None:
             outputs.add(args.plot, _plot_png(profile, joints, results), "--plot")
         outputs.commit()
+    say_parameter_set(PROGRAM, parameter_set, args.model)
     print(f"{PROGRAM}: {display_path(args.joints)}: {profile.summary(joints)}", file=messages)
     if results is not None:
         for result in results.values():

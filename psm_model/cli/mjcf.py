@@ -79,13 +79,14 @@ def main(argv=None) -> int:
     with readable_params(args.params) as params:  # a pipe is read once
         parameter_set = load_parameter_set(params)
         args.model = choose_model(args.model, parameter_set)
-        say_parameter_set(PROGRAM, parameter_set, args.model)
         text = mjcf_text(meshes=meshes, model=args.model, tool=args.tool, params=params, prefix=args.prefix,
                          gravity=args.gravity, timestep=args.timestep, arm=args.arm)
     if args.output is None:
         sys.stdout.write(text)
+        say_parameter_set(PROGRAM, parameter_set, args.model)
     else:
         write_text_atomically(args.output, text, "-o")
+        say_parameter_set(PROGRAM, parameter_set, args.model)
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
         where = f", meshes={display_path(meshes.folder)}" if meshes is not None and meshes.folder is not None else ""
         print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "

@@ -71,7 +71,6 @@ def main(argv=None) -> int:
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         parameter_set = load_parameter_set(params)
         args.model = choose_model(args.model, parameter_set)
-        say_parameter_set(PROGRAM, parameter_set, args.model)
         text = render_urdf(model=args.model, tool=args.tool, prefix=args.prefix, params=params, arm=args.arm)
     if meshes is not None:
         meshed = apply_meshes(text, meshes, prefix=args.prefix, document="the rendered URDF", tool=args.tool,
@@ -79,8 +78,10 @@ def main(argv=None) -> int:
         text = meshed.text
     if args.output is None:
         sys.stdout.write(text)
+        say_parameter_set(PROGRAM, parameter_set, args.model)
     else:
         write_text_atomically(args.output, text, "-o")
+        say_parameter_set(PROGRAM, parameter_set, args.model)
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
         print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "
               f"params={display_path(args.params)}{arm})", file=sys.stderr)

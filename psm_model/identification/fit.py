@@ -221,7 +221,9 @@ def identify(logs, model: str = "simplified", tool: str = "400006", consistent: 
 
     say = progress or (lambda text: None)
     kwargs = {} if gravity is None else {"gravity": gravity}
-    psm = load_model(model, tool=tool, **kwargs)
+    # the regressor needs the variant's structure only (it is linear in the parameters): the
+    # report's set, named, so that a fit does not depend on the default set
+    psm = load_model(model, tool=tool, params="rbe501", **kwargs)
     processed = [preprocess(log) if isinstance(log, JointLog) else log for log in logs]
     selection = None
     if isinstance(smoothing, str):

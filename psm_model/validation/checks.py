@@ -220,7 +220,7 @@ class Context:
         if key not in self._models:
             from psm_model import load_model
 
-            self._models[key] = load_model(model, str(tool), backend=backend)
+            self._models[key] = load_model(model, str(tool), params="rbe501", backend=backend)
         return self._models[key]
 
     @property

@@ -85,7 +85,7 @@ def _forward_of_inverse(ctx: Context) -> dict:
 
     t = np.arange(0.0, 2.0 + 0.005, 0.01)
     reference = JointReference(t, *sinusoid(t, np.full(7, 0.3)))
-    runs = simulate_tracking(psm_model.load_model("full", gravity=(0.0, 0.0, 0.0)), reference)
+    runs = simulate_tracking(psm_model.load_model("full", params="rbe501", gravity=(0.0, 0.0, 0.0)), reference)
     ff, ct = runs["feedforward"], runs["computed_torque"]
     return {"ff_q": worst_difference(ff.q, ff.q_reference), "ff_tip": float(ff.tip_position_error.max()),
             "ct_q": worst_difference(ct.q, ct.q_reference)}

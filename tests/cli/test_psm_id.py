@@ -68,7 +68,8 @@ def run(capsys, *argv):
 @pytest.mark.parametrize("model", ["full", "simplified"])
 def test_efforts_equal_reduced_full_tree_with_rate_columns(model, psm_loader, tmp_path, capsys):
     joints = write_joints(tmp_path / "j.csv", rates=True)
-    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--model", model)
+    # the report's set, as the reference tree (psm_loader) has it
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--model", model, "--params", "rbe501")
     assert code == 0, err
     header, t, tau = read_efforts(tmp_path / "tau.csv")
     assert header == ["t", *PSM_JOINTS]
@@ -81,7 +82,7 @@ def test_efforts_equal_reduced_full_tree_with_rate_columns(model, psm_loader, tm
 
 def test_efforts_without_rate_columns_use_the_spline(full_psm, tmp_path, capsys):
     joints = write_joints(tmp_path / "j.csv", jaw=False)
-    code, out, err = run(capsys, joints)  # CSV on stdout, summary on stderr
+    code, out, err = run(capsys, joints, "--params", "rbe501")  # CSV on stdout, summary on stderr
     assert code == 0, err
     (tmp_path / "tau.csv").write_text(out)
     header, t, tau = read_efforts(tmp_path / "tau.csv")
@@ -94,7 +95,7 @@ def test_efforts_without_rate_columns_use_the_spline(full_psm, tmp_path, capsys)
     # and close to the efforts at the analytic rates (the spline's error, docs/dynamics.md)
     v_true[:, 6] = a_true[:, 6] = 0.0
     assert_close(tau, reference_efforts(full_psm, q, v_true, a_true)[:, :6], atol=1e-5, what="vs analytic rates")
-    assert err.count("\n") == 1 and "101 samples" in err
+    assert err.count("\n") == 2 and "101 samples" in err and "parameter set rbe501" in err
 
 
 def test_full_precision_output(tmp_path, capsys):
@@ -110,17 +111,17 @@ def test_gravity_only_and_gravity_vector(full_psm, tmp_path, capsys):
     joints = write_joints(tmp_path / "j.csv", rates=True)
     _, q, _, _ = sinusoid()
     zero = np.zeros_like(q)
-    code, _, err = run(capsys, joints, "--gravity-only", "-o", tmp_path / "g.csv")
+    code, _, err = run(capsys, joints, "--gravity-only", "--params", "rbe501", "-o", tmp_path / "g.csv")
     assert code == 0, err
     gravity = read_efforts(tmp_path / "g.csv")[2]
     assert_close(gravity, reference_efforts(full_psm, q, zero, zero), atol=1e-10, rtol=1e-10, what="g(q)")
     assert np.abs(gravity).max() > 0.1
-    run(capsys, joints, "--gravity-only", "--gravity", "0", "0", "9.81", "-o", tmp_path / "up.csv")
+    run(capsys, joints, "--gravity-only", "--params", "rbe501", "--gravity", "0", "0", "9.81", "-o", tmp_path / "up.csv")
     assert_close(read_efforts(tmp_path / "up.csv")[2], -gravity, atol=1e-12, rtol=1e-12, what="reversed gravity")
-    run(capsys, joints, "--gravity-only", "--gravity", "0", "0", "0", "-o", tmp_path / "none.csv")
+    run(capsys, joints, "--gravity-only", "--params", "rbe501", "--gravity", "0", "0", "0", "-o", tmp_path / "none.csv")
     assert_close(read_efforts(tmp_path / "none.csv")[2], 0.0, atol=0, what="no gravity")
     sideways = (1.5, -4.0, 2.0)
-    run(capsys, joints, "--gravity", *sideways, "-o", tmp_path / "side.csv")
+    run(capsys, joints, "--params", "rbe501", "--gravity", *sideways, "-o", tmp_path / "side.csv")
     t, q, v, a = sinusoid()
     assert_close(read_efforts(tmp_path / "side.csv")[2], reference_efforts(full_psm, q, v, a, gravity=sideways),
                  atol=1e-10, rtol=1e-10, what="full efforts, sideways gravity")
@@ -145,8 +146,10 @@ TIP_BOUNDS = {"model": (1e-6, 1e-6), "mujoco": (2e-5, 1e-4)}
 
 def test_simulate_report_and_plot(tmp_path, capsys):
     joints = write_joints(tmp_path / "j.csv", duration=2.0)
+    # the tracking bounds hold for the report's set (the identified arm's hard friction and
+    # light wrist track to about 8e-5 m in MuJoCo: docs/identification.md)
     code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json",
-                         "--plot", tmp_path / "t.png")
+                         "--plot", tmp_path / "t.png", "--params", "rbe501")
     assert code == 0, err
     report = json.loads((tmp_path / "r.json").read_text())
     assert report["samples"] == 201 and report["integrator"]["max_step_s"] == 1e-3
@@ -249,7 +252,7 @@ def _script() -> Path:
 
 def test_console_script(tmp_path):
     joints = write_joints(tmp_path / "j.csv", duration=0.5)
-    done = subprocess.run([str(_script()), str(joints), "--simulate", str(tmp_path / "r.json")],
+    done = subprocess.run([str(_script()), str(joints), "--simulate", str(tmp_path / "r.json"), "--params", "rbe501"],
                           capture_output=True, text=True, timeout=300, check=False, env=dict(os.environ))
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw,jaw\n")
@@ -278,7 +281,8 @@ def test_tip_tracks_psm_ik_paths_under_computed_torque(path_name, full_psm, tmp_
     joints = tmp_path / "j.csv"
     assert psm_ik([path_name, "-o", str(joints)]) == 0, capsys.readouterr().err
     capsys.readouterr()
-    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json")
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json",
+                         "--params", "rbe501")  # the reference tree's set
     assert code == 0, err
     report = json.loads((tmp_path / "r.json").read_text())
     ct = report["computed_torque"]
@@ -303,7 +307,7 @@ def test_psm_ik_then_psm_id_console_scripts(tmp_path):
                           text=True, timeout=300, check=False)
     assert done.returncode == 0, done.stderr
     done = subprocess.run([str(_script()), str(tmp_path / "j.csv"), "--simulate", str(tmp_path / "r.json"),
-                           "--plot", str(tmp_path / "t.png")], capture_output=True, text=True, timeout=300,
+                           "--plot", str(tmp_path / "t.png"), "--params", "rbe501"], capture_output=True, text=True, timeout=300,
                           check=False)
     assert done.returncode == 0, done.stderr
     report = json.loads((tmp_path / "r.json").read_text())
@@ -342,10 +346,12 @@ def test_joints_outside_the_limits_draw_one_warning(full_psm, tmp_path, capsys):
     header = ["t", *PSM_JOINTS, *(f"{j}_vel" for j in PSM_JOINTS), *(f"{j}_acc" for j in PSM_JOINTS)]
     joints = tmp_path / "wide.csv"
     write_csv(joints, header, np.column_stack([t, q, v, a]))
-    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv")
+    code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--params", "rbe501")
     assert code == 0, err
     assert err == (f"psm-id: warning: {joints}:9: 1 of 101 samples are outside the joint limits, the first at "
-                   f"t = {t[7]:g} s (pitch = 1.2, limits -0.925025 .. 0.925025); efforts computed as given\n")
+                   f"t = {t[7]:g} s (pitch = 1.2, limits -0.925025 .. 0.925025); efforts computed as given\n"
+                   "psm-id: parameter set rbe501 (not identified from measurements, without actuation terms); "
+                   "model full\n")
     tau = read_efforts(tmp_path / "tau.csv")[2]
     assert_close(tau, reference_efforts(full_psm, q, v, a), atol=1e-10, rtol=1e-10, what="efforts, as given")
 
@@ -399,8 +405,10 @@ def test_bad_output_paths_are_refused_before_any_work(case, tmp_path, capsys):
 def test_every_message_line_names_the_program(tmp_path, capsys):
     joints = write_joints(tmp_path / "j.csv", duration=0.2)
     code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--simulate", tmp_path / "r.json",
-                         "--plot", tmp_path / "t.png")
-    assert code == 0 and err == "", err
+                         "--plot", tmp_path / "t.png", "--params", "rbe501")
+    # stderr: progress (when slow) and, last, the one line naming the set
+    assert code == 0 and err.splitlines()[-1].startswith("psm-id: parameter set rbe501 "), err
+    assert all(line.startswith("psm-id: ") for line in err.splitlines()), err
     lines = out.splitlines()
     assert len(lines) == 5 and all(line.startswith("psm-id: ") for line in lines), out
     assert lines[-1] == f"psm-id: wrote {tmp_path / 'tau.csv'}, {tmp_path / 'r.json'}, {tmp_path / 't.png'}"

@@ -16,6 +16,9 @@ VARIANTS = [(model, tool) for model in ("full", "simplified") for tool in ("4000
 RBE501_LIMITS = ([-1.588, -0.925025, 0.0, -4.53786, -1.39626, -1.39626, -0.698132],
                  [1.588, 0.925025, 0.24, 4.53786, 1.39626, 1.39626, 1.39626])
 
+#: What psm-urdf says on stderr about the default set.
+SET_LINE = "psm-urdf: parameter set wpi2018 (identified for the simplified variant, with actuation terms); model simplified\n"
+
 
 def _check_loads_with_dh_fk(path: Path, tool: str, rng, prefix=""):
     model = pin.buildModelFromUrdf(str(path), mimic=True)
@@ -54,14 +57,16 @@ def test_stdout_without_output_option(capsys, rng, tmp_path):
     assert main(["--model", "simplified", "--prefix", "PSM3_"]) == 0
     captured = capsys.readouterr()
     assert captured.out == render_urdf("simplified", prefix="PSM3_")
-    assert captured.err == ""
+    assert captured.err == SET_LINE  # the one line saying which set it used
     path = tmp_path / "from_stdout.urdf"
     path.write_text(captured.out)
     _check_loads_with_dh_fk(path, "400006", rng, prefix="PSM3_")
 
 
-def test_defaults_are_full_400006_rbe501(capsys):
+def test_defaults_are_the_identified_arm_in_its_variant(capsys):
     assert main([]) == 0
+    assert capsys.readouterr().out == render_urdf("simplified", "400006", params="wpi2018")
+    assert main(["--params", "rbe501"]) == 0  # the report's set: identified for no variant, so full
     assert capsys.readouterr().out == render_urdf("full", "400006", params="rbe501")
 
 
@@ -181,4 +186,17 @@ def test_the_urdf_cache_creates_its_own_folder(tmp_path, capsys, monkeypatch):
     assert main(["-o", str(out)]) == 0, capsys.readouterr().err
     (cached,) = cache.iterdir()
     assert cached.read_text() == out.read_text() and "<robot" in cached.read_text()
-    assert capsys.readouterr().err == f"psm-urdf: wrote {out} (model=full, tool=400006, params=rbe501)\n"
+    # the default set, wpi2018, and the variant it was identified for
+    assert capsys.readouterr().err == f"{SET_LINE}psm-urdf: wrote {out} (model=simplified, tool=400006, params=wpi2018)\n"
+
+
+def test_the_set_picks_the_variant_and_another_draws_the_warning(tmp_path, capsys):
+    out = tmp_path / "psm.urdf"
+    assert main(["--params", "rbe501", "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "parameter set rbe501 (not identified from measurements" in err and "model=full" in err
+    assert out.read_text() == render_urdf("full", params="rbe501")
+    assert main(["--model", "full", "-o", str(out)]) == 0  # wpi2018 was identified for simplified
+    err = capsys.readouterr().err
+    assert "warning: the parameter set 'wpi2018' was identified for the simplified variant" in err, err
+    assert out.read_text() == render_urdf("full", params="wpi2018")

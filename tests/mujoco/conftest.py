@@ -43,7 +43,7 @@ def mujoco_models(mujoco):
     def load(model="full", tool="400006", prefix=""):
         key = (model, tool, prefix)
         if key not in cache:
-            cache[key] = MujocoModel.from_variant(model, tool=tool, prefix=prefix)
+            cache[key] = MujocoModel.from_variant(model, tool=tool, prefix=prefix, params="rbe501")  # as full_psm
         return cache[key]
 
     return load

@@ -11,6 +11,9 @@ from psm_model.cli.mjcf import main
 from psm_model.description import urdf_directory
 from psm_model.mujoco.mjcf import mjcf_text
 
+#: What psm-mjcf says on stderr about the default set.
+SET_LINE = "psm-mjcf: parameter set wpi2018 (identified for the simplified variant, with actuation terms); model simplified\n"
+
 
 def _one_error_line(err: str) -> str:
     lines = err.strip().splitlines()
@@ -20,12 +23,20 @@ def _one_error_line(err: str) -> str:
     return lines[0]
 
 
-def test_writes_a_file_mujoco_loads_with_four_equalities(tmp_path, capsys, mujoco):
+def test_the_default_set_and_its_variant(tmp_path, capsys, mujoco):
     out = tmp_path / "psm.xml"
     assert main(["-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith(SET_LINE) and "model=simplified" in err and "params=wpi2018" in err, err
+    assert out.read_text() == mjcf_text("simplified", params="wpi2018")
+
+
+def test_writes_a_file_mujoco_loads_with_four_equalities(tmp_path, capsys, mujoco):
+    out = tmp_path / "psm.xml"
+    assert main(["--params", "rbe501", "-o", str(out)]) == 0  # rbe501: the full variant
     captured = capsys.readouterr()
     assert captured.out == "" and str(out) in captured.err
-    assert out.read_text() == mjcf_text()
+    assert out.read_text() == mjcf_text(params="rbe501")
     model = mujoco.MjModel.from_xml_path(str(out))
     assert model.neq == 4 and model.nu == 7
     assert sorted(p.name for p in tmp_path.iterdir()) == ["psm.xml"]  # no temporary file left
@@ -36,7 +47,7 @@ def test_stdout_options_gravity_timestep_prefix(capsys, mujoco):
             "--timestep", "0.0005"]
     assert main(argv) == 0
     captured = capsys.readouterr()
-    assert captured.err == ""
+    assert captured.err == SET_LINE  # the one line saying which set it used
     assert captured.out == mjcf_text("simplified", tool="420006", prefix="PSM1_", gravity=(0, 9.81, 0),
                                      timestep=0.0005)
     model = mujoco.MjModel.from_xml_string(captured.out)
@@ -95,6 +106,6 @@ def test_the_console_script(tmp_path):
     out = tmp_path / "psm.xml"
     result = subprocess.run([program, "-o", str(out)], capture_output=True, text=True, timeout=120, check=False)
     assert result.returncode == 0, result.stderr
-    assert out.read_text() == mjcf_text()
+    assert out.read_text() == mjcf_text("simplified")  # the default set's variant
     bad = subprocess.run([program, "--tool", "999"], capture_output=True, text=True, timeout=120, check=False)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
