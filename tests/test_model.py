@@ -48,7 +48,7 @@ def test_batched_rnea_equals_rnea(full_psm, rng):
     q, v, a = _states(full_psm, rng, 40)
     expected = np.array([full_psm.rnea(*state) for state in zip(q, v, a)])
     assert_close(full_psm.rnea(q, v, a), expected, atol=1e-12, what="rnea on an (N, 7) batch")
-    psm = load_model("full")
+    psm = load_model("full", params="rbe501")  # as full_psm
     for threads in (1, 2):
         psm.threads = threads
         assert_close(psm.rnea(q, v, a), expected, atol=1e-12, what=f"batched rnea, {threads} threads")

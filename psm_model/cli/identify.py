@@ -30,6 +30,7 @@ from psm_model.cli._common import (
     readable_params,
     report_errors,
 )
+from psm_model.cli._refit import add_refit_parser, run_refit
 from psm_model.constants import DEFAULT_GRAVITY
 from psm_model.description.render import MODELS, TOOLS
 
@@ -59,7 +60,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
                "psm-identify check my_arm.yaml log2.csv --plot check.png",
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check}",
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,refit}",
                                      parser_class=ArgumentParser)
     fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
                               description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
@@ -114,6 +115,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                        help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
                             "_vel, _acc), the input of psm-id")
     add_verbosity(check)
+    add_refit_parser(commands)
     return parser
 
 
@@ -155,11 +157,10 @@ def _fit(args) -> int:
 
     check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
                   [(f"the log {p}", p) for p in list(args.logs) + list(args.validate)])
+    logs = [read_log(p) for p in args.logs]  # bad input: one error line, before any progress
+    validation = [read_log(p) for p in args.validate]
     progress = Progress(PROGRAM)
     try:
-        progress.update("reading logs", force=True)
-        logs = [read_log(p) for p in args.logs]
-        validation = [read_log(p) for p in args.validate]
         ridge = DEFAULT_RIDGE if args.ridge is None else args.ridge
         training = logs if args.split is None else [time_split(log, args.split)[0] for log in logs]
         fit = identify(training, model=args.model, tool=args.tool, consistent=args.consistent, ridge=ridge,
@@ -244,4 +245,6 @@ def main(argv=None) -> int:
     """Run ``psm-identify``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
+    if args.command == "refit":
+        return run_refit(args)
     return _fit(args) if args.command == "fit" else _check(args)

@@ -38,7 +38,7 @@ def time_split(log: JointLog, fraction: float, pipeline: str = "4hz") -> tuple[P
     """
     processed = process(log, pipeline)
     cut = _cut(processed, fraction)
-    percent = f"{100 * fraction:g} %"
+    percent = f"{100 * fraction:.3g} %"
     return (_named(processed.select(slice(0, cut)), f":{percent}"),
             _named(processed.select(slice(cut, len(processed))), f"{percent}:"))
 

@@ -17,6 +17,7 @@ import yaml
 
 from dh_reference import dh_frames
 from helpers import assert_close
+from psm_model.constants import DEFAULT_PARAMETER_SET
 from psm_model import InvalidChoiceError, ParameterSetError, available_parameter_sets, load_model, load_parameter_set
 from psm_model.description import PARAMETER_LINKS, urdf_directory
 from psm_model.poe.lie import make_transform
@@ -253,7 +254,7 @@ def test_not_a_parameter_set(tmp_path):
 
 def test_names_and_paths(tmp_path):
     assert "rbe501" in available_parameter_sets()
-    assert load_parameter_set(None).path == load_parameter_set("rbe501").path
+    assert load_parameter_set(None).path == load_parameter_set(DEFAULT_PARAMETER_SET).path
     with pytest.raises(InvalidChoiceError, match="rbe501"):
         load_parameter_set("no_such_set")
     missing = tmp_path / "absent.yaml"
@@ -274,7 +275,7 @@ def test_a_valid_custom_set_changes_the_dynamics(tmp_path, rng):
     path = _write(tmp_path, data)
     assert load_parameter_set(path).name == "doubled"
     for model in ("full", "simplified"):
-        base, heavy = load_model(model), load_model(model, params=path)
+        base, heavy = load_model(model, params="rbe501"), load_model(model, params=path)  # _edited doubles rbe501
         assert_close(heavy.total_mass(), 34.0, atol=1e-12, what="total mass of the doubled set")
         for q in base.random_configuration(rng, 5):
             assert_close(heavy.mass_matrix(q), 2 * base.mass_matrix(q), atol=1e-12, what="M doubled")

@@ -185,9 +185,10 @@ def test_the_xacro_works_standalone():
     import xacro
 
     source = str(urdf_directory() / "psm.urdf.xacro")
-    assert xacro.process_file(source).toprettyxml(indent="  ") == render_urdf("full", "400006")
+    # the xacro's own default set is the report's (rbe501)
+    assert xacro.process_file(source).toprettyxml(indent="  ") == render_urdf("full", "400006", params="rbe501")
     standalone = xacro.process_file(source, mappings={"model": "simplified", "tool": "420006", "prefix": "PSM2_"})
-    assert standalone.toprettyxml(indent="  ") == render_urdf("simplified", "420006", prefix="PSM2_")
+    assert standalone.toprettyxml(indent="  ") == render_urdf("simplified", "420006", prefix="PSM2_", params="rbe501")
     si_snake = xacro.process_file(source, mappings={"tool": "400143", "arm": "si"})  # the whole catalogue
     assert si_snake.toprettyxml(indent="  ") == render_urdf("full", "400143", arm="si")  # an extract
     for mappings, match in (({"model": "half"}, "valid_choices_are_full_simplified"),

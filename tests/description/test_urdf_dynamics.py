@@ -44,9 +44,9 @@ def test_pinocchio_reads_the_joint_friction(variant):
 
 def test_sets_without_actuation_have_no_dynamics_elements():
     for variant in ("full", "simplified"):
-        text = render_urdf(variant)
+        text = render_urdf(variant, params="rbe501")
         assert "<dynamics" not in text
-        model = load_model(variant).model
+        model = load_model(variant, params="rbe501").model
         assert not np.any(model.damping) and not np.any(model.friction)
 
 
@@ -68,7 +68,7 @@ def test_the_cache_key_follows_the_friction(tmp_path, monkeypatch):
     monkeypatch.setenv("PSM_MODEL_CACHE", str(tmp_path / "cache"))
     source = Path(urdf_directory() / "params" / "wpi2018.yaml").read_text()
     changed = tmp_path / "changed.yaml"
-    target = "viscous: 0.3759459963"
+    target = "viscous: 0.3433738916"  # insertion's
     assert target in source
     changed.write_text(source.replace(target, "viscous: 0.5"))
     text = render_urdf("simplified", params=str(changed))

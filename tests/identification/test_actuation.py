@@ -124,7 +124,7 @@ def test_a_counterbalance_of_the_inserted_mass_cancels_the_insertion_gravity(rng
     from psm_model import load_model
     from psm_model.description.params import load_parameter_set
 
-    psm = load_model("full")
+    psm = load_model("full", params="rbe501")
     links = load_parameter_set("rbe501").links
     carried = sum(links[name].mass for name in ("insertion_link", "roll_link", "wrist_pitch_link",
                                                 "wrist_yaw_link", "jaw_link"))

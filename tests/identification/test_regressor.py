@@ -46,7 +46,7 @@ def test_regressor_times_parameters_is_rnea_plus_actuation(variant, psm_loader, 
 def test_regressor_follows_the_gravity_vector(psm_loader, rng):
     from psm_model import load_model
 
-    psm = load_model("full", gravity=(1.0, -2.0, -9.0))
+    psm = load_model("full", params="rbe501", gravity=(1.0, -2.0, -9.0))
     regressor = Regressor(psm)
     theta = regressor.parameters(load_parameter_set("rbe501"))
     q, v, a = _states(psm, rng, 5)

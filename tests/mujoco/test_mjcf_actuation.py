@@ -89,7 +89,7 @@ def test_what_mjcf_cannot_say_is_listed(wpi):
 
 
 def test_a_set_without_actuation_exports_zeros(mujoco):
-    text = mjcf_text("full")
+    text = mjcf_text("full", params="rbe501")
     assert "Actuation" not in text
     for attribute in ("armature=", "damping=", "frictionloss=", "stiffness="):
         assert attribute not in text

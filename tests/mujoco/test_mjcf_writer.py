@@ -169,11 +169,11 @@ def _yaw_link_inertia(urdf_text: str, ixx: str, iyy: str, izz: str) -> str:
     ("0.0", "0.0", "0.0", "not positive definite"),
 ])
 def test_an_inertia_mujoco_refuses_is_an_error_naming_the_link(ixx, iyy, izz, fragment, mujoco):
-    urdf = _yaw_link_inertia(render_urdf("simplified"), ixx, iyy, izz)
+    urdf = _yaw_link_inertia(render_urdf("simplified", params="rbe501"), ixx, iyy, izz)
     with pytest.raises(DescriptionError, match=rf"link 'yaw_link': .*{fragment}"):
         urdf_to_mjcf(urdf)
     # and MuJoCo does refuse that inertia: put it into a file the writer accepted
-    good = mjcf_text("simplified")
+    good = mjcf_text("simplified", params="rbe501")
     bad = good.replace('fullinertia="0.002458 0.002458 0.00015 0.0 0.0 0.0"',
                        f'fullinertia="{ixx} {iyy} {izz} 0.0 0.0 0.0"')
     assert bad != good
@@ -182,13 +182,13 @@ def test_an_inertia_mujoco_refuses_is_an_error_naming_the_link(ixx, iyy, izz, fr
 
 
 def test_a_negative_mass_is_refused():
-    urdf = render_urdf("simplified").replace('<mass value="5.0"/>', '<mass value="-5.0"/>', 1)
+    urdf = render_urdf("simplified", params="rbe501").replace('<mass value="5.0"/>', '<mass value="-5.0"/>', 1)
     with pytest.raises(DescriptionError, match="link 'yaw_link': negative mass"):
         urdf_to_mjcf(urdf)
 
 
 def test_a_moving_link_without_inertial_is_refused():
-    text = render_urdf("simplified")
+    text = render_urdf("simplified", params="rbe501")
     start = text.index("<inertial>", text.index('<link name="yaw_link">'))
     end = text.index("</inertial>", start) + len("</inertial>")
     with pytest.raises(DescriptionError, match="link 'yaw_link' moves but has no <inertial>"):
@@ -252,7 +252,7 @@ def test_stl_and_obj_meshes_become_assets_with_their_scale_and_other_formats_are
     (tmp_path / "meshes").mkdir()
     _binary_stl(tmp_path / "meshes" / "part.stl")
     _obj(tmp_path / "meshes" / "part.obj")
-    urdf = render_urdf("simplified")
+    urdf = render_urdf("simplified", params="rbe501")
     anchor = '<link name="yaw_link">'
     visuals = ('<visual><geometry><mesh filename="meshes/part.stl" scale="0.001 0.002 0.003"/></geometry></visual>'
                '<visual><geometry><mesh filename="package://dvrk_model/meshes/part.obj"/></geometry></visual>'
@@ -299,13 +299,13 @@ def test_the_writer_needs_no_mujoco():
 @pytest.mark.parametrize("izz, accepted", [("0.004916", True), ("0.0049160000001", False)])
 def test_the_triangle_inequality_boundary_is_mujocos(izz, accepted, mujoco):
     """A + B = C exactly (a flat plate) loads; 2e-11 relative beyond it MuJoCo and the writer refuse."""
-    urdf = _yaw_link_inertia(render_urdf("simplified"), "0.002458", "0.002458", izz)
+    urdf = _yaw_link_inertia(render_urdf("simplified", params="rbe501"), "0.002458", "0.002458", izz)
     if accepted:
         mujoco.MjModel.from_xml_string(urdf_to_mjcf(urdf))
     else:
         with pytest.raises(DescriptionError, match="triangle inequality"):
             urdf_to_mjcf(urdf)
-        bad = mjcf_text("simplified").replace('fullinertia="0.002458 0.002458 0.00015 0.0 0.0 0.0"',
+        bad = mjcf_text("simplified", params="rbe501").replace('fullinertia="0.002458 0.002458 0.00015 0.0 0.0 0.0"',
                                               f'fullinertia="0.002458 0.002458 {izz} 0.0 0.0 0.0"')
         with pytest.raises(ValueError, match="A \\+ B >= C"):
             mujoco.MjModel.from_xml_string(bad)

@@ -24,7 +24,7 @@ _PIN = {}
 def _pinocchio(model, tool, prefix):
     key = (model, tool, prefix)
     if key not in _PIN:
-        _PIN[key] = load_model(model, tool=tool, prefix=prefix)
+        _PIN[key] = load_model(model, tool=tool, prefix=prefix, params="rbe501")  # as mujoco_models
     return _PIN[key]
 
 
@@ -137,8 +137,8 @@ def test_joint_order_is_by_name_not_by_index(mujoco_models, rng):
 def test_gravity_is_settable_and_reaches_the_plant_model(mujoco, rng):
     from psm_model.mujoco.model import MujocoModel
 
-    mj = MujocoModel.from_variant("simplified", gravity=(0.0, 0.0, -9.81))
-    psm = load_model("simplified", gravity=(1.0, 2.0, 3.0))
+    mj = MujocoModel.from_variant("simplified", params="rbe501", gravity=(0.0, 0.0, -9.81))
+    psm = load_model("simplified", params="rbe501", gravity=(1.0, 2.0, 3.0))
     mj.gravity = (1.0, 2.0, 3.0)
     assert mj.gravity.tolist() == [1.0, 2.0, 3.0] and mj.mj_model.opt.gravity.tolist() == [1.0, 2.0, 3.0]
     q = psm.random_configuration(rng)
