@@ -190,7 +190,7 @@ def test_the_xacro_works_standalone():
     standalone = xacro.process_file(source, mappings={"model": "simplified", "tool": "420006", "prefix": "PSM2_"})
     assert standalone.toprettyxml(indent="  ") == render_urdf("simplified", "420006", prefix="PSM2_", params="rbe501")
     si_snake = xacro.process_file(source, mappings={"tool": "400143", "arm": "si"})  # the whole catalogue
-    assert si_snake.toprettyxml(indent="  ") == render_urdf("full", "400143", arm="si")  # an extract
+    assert si_snake.toprettyxml(indent="  ") == render_urdf("full", "400143", arm="si", params="rbe501")  # an extract
     for mappings, match in (({"model": "half"}, "valid_choices_are_full_simplified"),
                             ({"tool": "1"}, "unknown tool argument '1'; valid choices: 400001, .*, 420327"),
                             ({"arm": "xi"}, "unknown arm argument 'xi'; valid choices: classic, si")):

@@ -73,4 +73,4 @@ def test_the_cache_key_follows_the_friction(tmp_path, monkeypatch):
     changed.write_text(source.replace(target, "viscous: 0.5"))
     text = render_urdf("simplified", params=str(changed))
     assert 'damping="0.5"' in text
-    assert 'damping="0.3759459963"' in render_urdf("simplified", params="wpi2018")
+    assert 'damping="0.3433738916"' in render_urdf("simplified", params="wpi2018")

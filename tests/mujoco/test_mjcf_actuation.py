@@ -96,7 +96,7 @@ def test_a_set_without_actuation_exports_zeros(mujoco):
     m = mujoco.MjModel.from_xml_string(text)
     assert not (np.any(m.dof_armature) or np.any(m.dof_damping) or np.any(m.dof_frictionloss)
                 or np.any(m.jnt_stiffness))
-    assert text == urdf_to_mjcf(render_urdf("full"), source="psm full 400006")
+    assert text == urdf_to_mjcf(render_urdf("full", params="rbe501"), source="psm full 400006")
 
 
 def test_mujoco_plant_with_the_set_tracks_under_computed_torque(mujoco):
