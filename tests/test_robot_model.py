@@ -22,7 +22,7 @@ SAMPLES = 6
 
 
 def _load(backend: str, variant: str, prefix: str = ""):
-    return load_model(variant, prefix=prefix, backend=backend)
+    return load_model(variant, prefix=prefix, backend=backend, params="rbe501")
 
 
 BACKEND_LOADERS = {name: (lambda variant, prefix="", name=name: _load(name, variant, prefix)) for name in BACKENDS}
@@ -38,7 +38,7 @@ def model(request):
 @pytest.fixture(scope="module", params=VARIANTS)
 def reference(request):
     """The Pinocchio model, the reference the other backends are compared with."""
-    return load_model(request.param)
+    return load_model(request.param, params="rbe501")
 
 
 def _states(model, rng, count=SAMPLES):

@@ -28,7 +28,7 @@ def _fk(psm, joints):
 
 
 def _write_targets(path: Path, with_orientation: bool, count=30, rng=None):
-    psm = load_model("simplified")
+    psm = load_model("simplified", params="rbe501")
     rng = rng or np.random.default_rng(7)
     q = psm.random_configuration(rng, count)
     q[:, 2] = rng.uniform(0.08, 0.2, count)  # reachable with either tool
@@ -107,7 +107,7 @@ def test_pose_csv_uses_the_closed_form_and_position_csv_the_iterative(tmp_path, 
                  what="closed-form positions through FK")
     assert main([str(poses_file), "-o", str(out), "--position-only", "--tool", "420006"]) == 0
     assert "iterative position IK" in capsys.readouterr().out
-    assert_close(_fk(load_model("full", "420006"), read_joint_trajectory(out))[:, :3, 3], poses[:, :3, 3],
+    assert_close(_fk(load_model("full", "420006", params="rbe501"), read_joint_trajectory(out))[:, :3, 3], poses[:, :3, 3],
                  atol=1e-9, what="tool 420006, position only")
 
 

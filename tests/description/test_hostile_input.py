@@ -157,13 +157,13 @@ def _names(text):
 
 @pytest.mark.parametrize("prefix", ["1e5", "true", "01", "+5", "1.50", "$(cwd)", "$(find_psm)", "${1+1}", "$$x"])
 def test_the_prefix_comes_through_verbatim(prefix):
-    plain = _names(render_urdf("full"))
-    assert _names(render_urdf("full", prefix=prefix)) == [prefix + name for name in plain]
+    plain = _names(render_urdf("full", params="rbe501"))
+    assert _names(render_urdf("full", prefix=prefix, params="rbe501")) == [prefix + name for name in plain]
 
 
 def test_a_numeric_looking_prefix_loads_and_moves_like_none(rng):
-    plain = load_model(model="simplified")
-    prefixed = load_model(model="simplified", prefix="1e5")
+    plain = load_model(model="simplified", params="rbe501")
+    prefixed = load_model(model="simplified", prefix="1e5", params="rbe501")
     assert list(prefixed.joint_names) == ["1e5" + name for name in plain.joint_names]
     q = plain.random_configuration(rng, size=5)
     assert_close(prefixed.forward_kinematics(q), plain.forward_kinematics(q), atol=1e-15, what="FK with prefix 1e5")
@@ -204,23 +204,23 @@ def own_cache(tmp_path, monkeypatch):
 
 
 def test_a_truncated_cache_entry_is_rendered_anew(own_cache, caplog):
-    good = render_urdf("simplified", "420006")
+    good = render_urdf("simplified", "420006", params="rbe501")
     (entry,) = own_cache.iterdir()
     entry.write_text(good[: len(good) // 2])
     with caplog.at_level(logging.WARNING, logger="psm_model.description.render"):
-        assert render_urdf("simplified", "420006") == good
+        assert render_urdf("simplified", "420006", params="rbe501") == good
     assert any("does not match the content hash" in r.getMessage() for r in caplog.records)
     assert urdf_path("simplified", "420006").read_text() == good
     assert len(list(own_cache.iterdir())) == 1
 
 
 def test_an_edited_cache_entry_does_not_change_the_model(own_cache):
-    good = render_urdf("simplified")
+    good = render_urdf("simplified", params="rbe501")
     (entry,) = own_cache.iterdir()
     edited = good.replace('<mass value="2.0"/>', '<mass value="20.0"/>', 1)
     assert edited != good
     entry.write_text(edited)
-    psm = load_model(model="simplified")
+    psm = load_model(model="simplified", params="rbe501")
     masses = [inertia.mass for inertia in psm.model.inertias]
     assert 20.0 not in masses and 2.0 in masses
     assert urdf_path("simplified").read_text() == good
@@ -232,5 +232,5 @@ def test_a_temporary_folder_with_substitutions_does_not_reach_xacro(own_cache, t
     odd = tmp_path / "$(cwd)"
     odd.mkdir()
     monkeypatch.setattr(tempfile, "tempdir", str(odd))
-    text = render_urdf("simplified", "420006", prefix="P_")
+    text = render_urdf("simplified", "420006", prefix="P_", params="rbe501")
     assert 'name="P_yaw_link"' in text and os.listdir(odd) == []

@@ -17,8 +17,8 @@ def test_pinocchio_and_poe_agree_on_the_dynamics(part, arm, rng):
     """RNEA, the mass matrix and C v (the Coriolis matrix itself is not unique) of the
     Pinocchio model (mimic=True and its workarounds) against the hand-written PoE/RNE backend
     (its own URDF parse), to 1e-10 (N m, kg m^2)."""
-    pin_model = load_model("full", tool=part, arm=arm)
-    poe_model = load_model("full", tool=part, arm=arm, backend="poe")
+    pin_model = load_model("full", tool=part, arm=arm, params="rbe501")
+    poe_model = load_model("full", tool=part, arm=arm, backend="poe", params="rbe501")
     q = pin_model.random_configuration(rng, 8)
     v, a = rng.normal(size=q.shape), rng.normal(size=q.shape)
     assert_close(pin_model.rnea(q, v, a), poe_model.rnea(q, v, a), atol=1e-10, what=f"{part}/{arm} rnea")
@@ -42,7 +42,7 @@ def test_every_command_takes_a_catalogued_tool_and_the_si_arm(tmp_path, capsys):
     assert '<mimic joint="wrist_yaw" multiplier="1"' in urdf.read_text()
     assert psm_ik.main(["circle", "--tool", "400143", "--arm", "si", "--samples", "8", "--jaw", "0.1",
                         "-o", str(joints)]) == 0
-    model = load_model("full", tool="400143", arm="si")
+    model = load_model("full", tool="400143", arm="si", params="rbe501")
     path = read_joint_trajectory(joints)
     assert_close(model.forward_kinematics(path.q)[:, :3, 3], trajectory.circle(samples=8).position, atol=1e-10,
                  what="circle on the Si arm with 400143")
@@ -90,8 +90,8 @@ def test_mujoco_takes_the_new_structures(part, arm, rng):
 
     if not available():
         pytest.skip("the mujoco package is not installed")
-    pin_model = load_model("full", tool=part, arm=arm)
-    mujoco_model = MujocoModel.from_variant("full", part, arm=arm)
+    pin_model = load_model("full", tool=part, arm=arm, params="rbe501")
+    mujoco_model = MujocoModel.from_variant("full", part, arm=arm, params="rbe501")
     q = pin_model.random_configuration(rng, 6)
     v, a = rng.normal(size=q.shape), rng.normal(size=q.shape)
     for frame in ("tool_tip_link", "tool_cp_link"):

@@ -23,7 +23,7 @@ SAMPLES = 12
 def _model(model: str, part: str, arm: str):
     from psm_model import load_model
 
-    return load_model(model, tool=part, arm=arm)
+    return load_model(model, tool=part, arm=arm, params="rbe501")
 
 
 @pytest.mark.parametrize("part", available_instruments())
@@ -108,7 +108,7 @@ def test_jacobians_of_both_tip_frames(part, rng):
 
     entry = tool_file(part)
     psm = _model("full", part, "classic")
-    poe = PoeModel.from_variant("full", part)
+    poe = PoeModel.from_variant("full", part, params="rbe501")
     for q in rng.uniform(psm.lower_limits, psm.upper_limits, size=(4, 7)):
         for frame in ("tool_cp_link", "tool_tip_link"):
             expected = _numeric_jacobian(entry, "classic", q, frame)

@@ -246,7 +246,7 @@ def test_links_missing_from_a_variant_are_skipped(psm_loader, mesh_folder):
 def test_prefixed_names(psm_loader, mesh_folder, tmp_path):
     from psm_model.description.render import render_urdf
 
-    text = render_urdf(prefix="PSM2_")
+    text = render_urdf(prefix="PSM2_", params="rbe501")
     result = apply_meshes(text, MeshSource(mesh_folder), prefix="PSM2_")
     urdf = yourdfpy.URDF.load(str(_write(tmp_path / "p.urdf", result.text)), load_meshes=False)
     assert {"PSM2_jaw_1_link", "PSM2_jaw_2_link"} <= set(urdf.link_map)
@@ -336,7 +336,7 @@ def test_the_hand_written_backend_reads_the_meshed_urdf_unchanged(full_psm, mesh
     from psm_model.robot_model import load_model
 
     path = _write(tmp_path / "meshed.urdf", apply_meshes(full_psm.urdf_text, MeshSource(mesh_folder)).text)
-    meshed, plain = PoeModel.from_urdf(path), load_model(backend="poe")
+    meshed, plain = PoeModel.from_urdf(path), load_model(backend="poe", params="rbe501")
     assert meshed.nq == plain.nq == 7
     q = plain.random_configuration(rng, 8)
     v, a = rng.normal(size=(2, 8, plain.nv))
@@ -350,14 +350,14 @@ def test_the_hand_written_backend_reads_the_meshed_urdf_unchanged(full_psm, mesh
 def test_the_si_arm_and_a_snake_wrist_keep_their_primitives(psm_loader, mesh_folder):
     from psm_model.description.render import render_urdf
 
-    si = apply_meshes(render_urdf(arm="si"), MeshSource(mesh_folder), tool="400006", arm="si")
+    si = apply_meshes(render_urdf(arm="si", params="rbe501"), MeshSource(mesh_folder), tool="400006", arm="si")
     links = {link.get("name"): link for link in ET.fromstring(si.text).findall("link")}
     for name in set(LINK_MESHES) - INSTRUMENT_LINKS:
         assert links[name].find("visual/geometry/mesh") is None, name
     assert links["roll_link"].find("visual/geometry/mesh") is not None
     assert {h.link for h in JAW_HALVES} <= set(links)
     # a jaw that hangs on another link than wrist_yaw_link gets no halves (they would be misplaced)
-    text = render_urdf().replace('<parent link="wrist_yaw_link"/>\n    <child link="jaw_link"/>',
+    text = render_urdf(params="rbe501").replace('<parent link="wrist_yaw_link"/>\n    <child link="jaw_link"/>',
                                  '<parent link="wrist_pitch_link"/>\n    <child link="jaw_link"/>')
     assert 'parent link="wrist_pitch_link"/>\n    <child link="jaw_link"' in text
     moved = apply_meshes(text, MeshSource(mesh_folder))

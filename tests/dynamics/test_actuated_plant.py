@@ -72,7 +72,7 @@ def test_channel_form_is_the_actuation_model(rng):
 
 
 def test_plant_forward_dynamics_inverts_its_inverse_dynamics(rng):
-    psm = load_model("full")
+    psm = load_model("full", params="rbe501")
     actuation = random_actuation(rng)
     plant = ActuatedPlant(psm, actuation)
     form = plant.form

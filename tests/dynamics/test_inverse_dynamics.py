@@ -42,7 +42,7 @@ def test_pinocchio_backend_equals_reduced_full_tree(model, psm_loader, rng):
 @pytest.mark.parametrize("threads", [1, 2])
 def test_thread_count_does_not_change_efforts(full_psm, rng, threads):
     q, v, a = random_states(full_psm, rng, 33)
-    threaded = load_model("full")
+    threaded = load_model("full", params="rbe501")
     threaded.threads = threads
     tau = inverse_dynamics(threaded, q, v, a)
     reference = ReducedReference(full_psm.urdf_path, full_psm.joint_names)
@@ -61,7 +61,7 @@ def test_gravity_efforts_are_rnea_at_rest(model, psm_loader, rng):
 
 
 def test_gravity_vector_is_honoured(rng):
-    psm = load_model("full")  # its own instance: the gravity is changed below
+    psm = load_model("full", params="rbe501")  # its own instance: the gravity is changed below
     backend = psm
     q = psm.random_configuration(rng, 20)
     down = gravity_efforts(backend, q)
@@ -104,9 +104,9 @@ def test_effort_profile_with_and_without_rate_columns(full_psm, rng):
 
 
 def test_bad_backend_and_shapes(full_psm):
-    assert load_model("full", backend="poe").backend == "poe"
+    assert load_model("full", backend="poe", params="rbe501").backend == "poe"
     with pytest.raises(InvalidChoiceError, match="backend"):
-        load_model("full", backend="matlab")
+        load_model("full", backend="matlab", params="rbe501")
     backend = full_psm
     with pytest.raises(DimensionError):
         inverse_dynamics(backend, np.zeros((3, 7)), np.zeros((3, 7)), np.zeros((2, 7)))
@@ -119,7 +119,7 @@ def test_poe_backend_agrees_with_pinocchio(model, psm_loader, rng):
     psm = psm_loader(model, "400006")
     q, v, a = random_states(psm, rng, 50)
     tau_pin = inverse_dynamics(psm, q, v, a)
-    poe = load_model(model, backend="poe")
+    poe = load_model(model, backend="poe", params="rbe501")
     tau_poe = inverse_dynamics(poe, q, v, a)
     scale = np.abs(tau_pin).max()
     assert_close(tau_poe, tau_pin, atol=1e-8 * scale, rtol=1e-8, what=f"{model}: poe vs pinocchio")

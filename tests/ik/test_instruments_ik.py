@@ -83,7 +83,7 @@ def test_the_measured_offsets_are_the_instruments(part, psm_loader):
 @pytest.mark.parametrize("part", ["420006", "410298", "400093"])
 def test_closed_form_on_the_si_arm(part, rng):
     entry = tool_file(part)
-    psm = load_model("simplified", tool=part, arm="si")
+    psm = load_model("simplified", tool=part, arm="si", params="rbe501")
     q = _sample(entry, "si", rng, 10)
     assert_close(geometry_of(psm).upper_limits[:3], ARMS["si"]["upper"], atol=0, what="si limits")
     for frame in FRAMES:

@@ -44,7 +44,7 @@ def psm(model: str, backend: str):
     """A PSM variant (tool 400006) in one backend, cached."""
     key = (model, backend)
     if key not in _PSMS:
-        _PSMS[key] = load_model(model, backend=backend)
+        _PSMS[key] = load_model(model, backend=backend, params="rbe501")
     return _PSMS[key]
 
 

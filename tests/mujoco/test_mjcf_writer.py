@@ -41,7 +41,7 @@ def _urdf_inertials(urdf: ET.Element) -> dict[str, tuple[list[float], float, lis
 @pytest.mark.parametrize("model, tool, prefix", VARIANTS)
 def test_the_file_loads_from_a_path_with_the_structure_asked_for(model, tool, prefix, tmp_path, mujoco):
     path = tmp_path / "psm.xml"
-    path.write_text(mjcf_text(model, tool=tool, prefix=prefix))
+    path.write_text(mjcf_text(model, tool=tool, prefix=prefix, params="rbe501"))
     m = mujoco.MjModel.from_xml_path(str(path))
     assert m.nu == 7
     assert m.neq == (4 if model == "full" else 0)
@@ -63,7 +63,7 @@ def test_the_file_loads_from_a_path_with_the_structure_asked_for(model, tool, pr
 
 
 def test_the_full_model_has_the_four_parallelogram_equalities(mujoco):
-    text = mjcf_text("full")
+    text = mjcf_text("full", params="rbe501")
     m = mujoco.MjModel.from_xml_string(text)
     assert m.neq >= 4, "the exported parallelogram has fewer than four equality constraints"
     def name(kind, i):
@@ -94,8 +94,8 @@ def test_the_full_model_has_the_four_parallelogram_equalities(mujoco):
 
 @pytest.mark.parametrize("model", ["full", "simplified"])
 def test_inertials_are_copied_exactly(model, mujoco):
-    urdf = ET.fromstring(render_urdf(model))
-    mjcf = ET.fromstring(mjcf_text(model))
+    urdf = ET.fromstring(render_urdf(model, params="rbe501"))
+    mjcf = ET.fromstring(mjcf_text(model, params="rbe501"))
     compiler = mjcf.find("compiler")
     assert compiler.attrib == {"angle": "radian", "autolimits": "true", "inertiafromgeom": "false"}
     expected = _urdf_inertials(urdf)
@@ -115,8 +115,8 @@ def test_inertials_are_copied_exactly(model, mujoco):
 
 
 def test_every_number_reads_back_to_the_urdf_double():
-    urdf = ET.fromstring(render_urdf("full"))
-    mjcf = ET.fromstring(mjcf_text("full"))
+    urdf = ET.fromstring(render_urdf("full", params="rbe501"))
+    mjcf = ET.fromstring(mjcf_text("full", params="rbe501"))
     joints = {j.get("name"): j for j in urdf.findall("joint")}
     for body in mjcf.iter("body"):
         joint = next((j for j in joints.values() if j.find("child").get("link") == body.get("name")), None)
@@ -212,12 +212,12 @@ def test_bad_gravity_and_timestep_are_refused():
     with pytest.raises(InvalidValueError, match="gravity"):
         mjcf_text("simplified", gravity=(0.0, float("nan"), 1.0))
     with pytest.raises(InvalidValueError, match="timestep"):
-        mjcf_text("simplified", timestep=0.0)
+        mjcf_text("simplified", timestep=0.0, params="rbe501")
 
 
 def test_actuation_goes_on_the_joints(mujoco):
     actuation = {"yaw": {"armature": 0.01, "damping": 0.2, "frictionloss": 0.03}, "insertion": {"damping": 1.5}}
-    m = mujoco.MjModel.from_xml_string(urdf_to_mjcf(render_urdf("full"), actuation=actuation))
+    m = mujoco.MjModel.from_xml_string(urdf_to_mjcf(render_urdf("full", params="rbe501"), actuation=actuation))
     yaw = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "yaw")]
     insertion = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "insertion")]
     assert (m.dof_armature[yaw], m.dof_damping[yaw], m.dof_frictionloss[yaw]) == (0.01, 0.2, 0.03)
@@ -225,7 +225,7 @@ def test_actuation_goes_on_the_joints(mujoco):
     others = np.setdiff1d(np.arange(m.nv), [yaw, insertion])
     assert not np.any(m.dof_armature[others]) and not np.any(m.dof_damping[others])
     with pytest.raises(InvalidValueError, match="joint 'yaw': damping"):
-        urdf_to_mjcf(render_urdf("full"), actuation={"yaw": {"damping": -1.0}})
+        urdf_to_mjcf(render_urdf("full", params="rbe501"), actuation={"yaw": {"damping": -1.0}})
 
 
 _TETRAHEDRON = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)

@@ -38,7 +38,7 @@ def model(request, mujoco):
     """A MujocoModel of each variant (its own instance: the gravity test changes it)."""
     from psm_model.mujoco.model import MujocoModel
 
-    return MujocoModel.from_variant(request.param)
+    return MujocoModel.from_variant(request.param, params="rbe501")
 
 
 def test_names_sizes_and_limits(model):

@@ -22,5 +22,5 @@ def test_the_python_examples_run(mujoco, capsys):
 def test_the_page_shows_the_written_constraint_settings():
     text = PAGE.read_text()
     solimp = " ".join(repr(v) for v in EQUALITY_SOLIMP)
-    assert f'solimp="{solimp}"' in text and f'solimp="{solimp}"' in mjcf_text()
-    assert 'solref="0.002 1.0"' in text and 'solref="0.002 1.0"' in mjcf_text()
+    assert f'solimp="{solimp}"' in text and f'solimp="{solimp}"' in mjcf_text(params="rbe501")
+    assert 'solref="0.002 1.0"' in text and 'solref="0.002 1.0"' in mjcf_text(params="rbe501")

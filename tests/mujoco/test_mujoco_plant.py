@@ -109,11 +109,11 @@ def test_under_gravity_the_plants_differ_by_the_soft_loops_sag(crown, mujoco):
     from psm_model.mujoco.model import MujocoModel
     from psm_model.mujoco.plant import simulate_tracking as simulate_on_mujoco
 
-    psm = load_model("full")
+    psm = load_model("full", params="rbe501")
     reference = _reference(psm, crown, samples=5)
     sag, difference = [], []
     for step in (1e-3, 5e-4):
-        plant = MujocoModel.from_variant("full", timestep=step)
+        plant = MujocoModel.from_variant("full", timestep=step, params="rbe501")
         a = simulate_tracking(psm, reference, max_step=step, engine="model", controllers=("feedforward",))
         b = simulate_on_mujoco(psm, reference, max_step=step, controllers=("feedforward",), plant=plant)
         sag.append(b["feedforward"].closure_error.max())
@@ -138,7 +138,7 @@ def test_the_plant_of_the_hand_written_model_maps_joints_by_name(full_psm, mujoc
     from psm_model.mujoco.plant import plant_for
     from psm_model.poe import PoeModel
 
-    poe = PoeModel.from_variant("full")
+    poe = PoeModel.from_variant("full", params="rbe501")
     plant = plant_for(poe)
     assert plant.joint_names == poe.joint_names
     q = full_psm.random_configuration(np.random.default_rng(7))

@@ -36,7 +36,7 @@ def assert_scaled(actual, expected, what: str, tolerance: float = PINOCCHIO_TOLE
 @lru_cache(maxsize=None)
 def poe_psm(model: str, tool: str) -> PoeModel:
     """A cached PoeModel of a PSM variant (do not mutate)."""
-    return PoeModel.from_variant(model=model, tool=tool)
+    return PoeModel.from_variant(model=model, tool=tool, params="rbe501")
 
 
 def random_state(model, rng: np.random.Generator, count: int):

@@ -62,8 +62,8 @@ def test_batched_rnea_on_the_full_psm_matches_pinocchio_to_1e_10(full_psm, rng):
 def test_gravity_direction_is_followed(rng):
     direction = rng.normal(size=3)
     gravity = 9.81 * direction / np.linalg.norm(direction)
-    poe = PoeModel.from_variant("full", gravity=gravity)
-    reference = PsmModel.from_variant("full", gravity=gravity)
+    poe = PoeModel.from_variant("full", gravity=gravity, params="rbe501")
+    reference = PsmModel.from_variant("full", gravity=gravity, params="rbe501")
     q, v, a = random_state(poe, rng, 3)
     for k in range(3):
         assert_scaled(poe.rnea(q[k], v[k], a[k]), reference.rnea(q[k], v[k], a[k]), what="rnea, tilted gravity")

@@ -41,7 +41,7 @@ def test_names_limits_and_sizes():
 
 def test_prefixed_variant_accepts_names_with_and_without_prefix(rng):
     plain = poe_psm("simplified", "400006")
-    prefixed = PoeModel.from_variant("simplified", prefix="PSM2_")
+    prefixed = PoeModel.from_variant("simplified", prefix="PSM2_", params="rbe501")
     assert prefixed.joint_names == tuple("PSM2_" + n for n in plain.joint_names)
     q = plain.random_configuration(rng, 3)
     assert_close(prefixed.forward_kinematics(q, "tool_tip_link"), plain.forward_kinematics(q), what="no prefix")
@@ -65,7 +65,7 @@ def test_bad_inputs_give_one_line_errors():
 
 
 def test_gravity_is_settable_and_copied(rng):
-    poe = PoeModel.from_variant("simplified")
+    poe = PoeModel.from_variant("simplified", params="rbe501")
     q = poe.random_configuration(rng, 2)
     g_down = poe.gravity_torque(q)
     poe.gravity = (0.0, 0.0, 9.81)
