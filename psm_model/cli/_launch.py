@@ -9,6 +9,7 @@ its exit code and one line. Nothing here imports more than the standard library.
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 
 from psm_model.cli._signals import stop_message, stop_on_signals
@@ -58,4 +59,8 @@ def psm_view() -> int:
 
 
 def psm_identify() -> int:
+    # the fits' matrices are small (about 125 columns): one BLAS thread, as more only spin and
+    # multiply the CPU time; a value the user set is kept
+    for name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(name, "1")
     return launch("psm-identify", "psm_model.cli.identify")

@@ -153,8 +153,20 @@ class Identification:
                         metric=processed.pipeline)
 
 
-def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray):
-    A = np.concatenate([np.einsum("ij,njk->nik", P, regressor.matrix(p.q, p.velocity, p.acceleration, p.t))
+def _rigid_columns(regressor: Regressor, p: ProcessedLog, cache: dict | None) -> np.ndarray:
+    """The rigid-body columns of a log, from ``cache`` (log id -> columns) when there (they do
+    not depend on the actuation structure, so the smoothing selection computes them once)."""
+    if cache is not None and id(p) in cache:
+        return cache[id(p)]
+    rigid = regressor.rigid(p.q, p.velocity, p.acceleration)
+    if cache is not None:
+        cache[id(p)] = rigid
+    return rigid
+
+
+def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray, cache: dict | None = None):
+    A = np.concatenate([np.einsum("ij,njk->nik", P, regressor.matrix(p.q, p.velocity, p.acceleration, p.t,
+                                                                    rigid=_rigid_columns(regressor, p, cache)))
                         for p in processed])
     b = np.concatenate([p.effort @ P.T for p in processed])
     return A, b
@@ -184,10 +196,11 @@ def select_smoothing(processed, model: str = "simplified", tool: str = "400006",
     heads = [p.select(slice(0, int(fraction * len(p)))) for p in processed]
     tails = [p.select(slice(int(fraction * len(p)), len(p))) for p in processed]
     errors = []
+    cache: dict = {}  # the heads' rigid columns, shared by every factor (heads stay referenced)
     for k, factor in enumerate(factors):
         say(f"choosing the friction smoothing: {k + 1}/{len(factors)}")
         smoothing = {j: e * factor for j, e in DEFAULT_SMOOTHING.items()}
-        fit = identify(heads, model=model, tool=tool, smoothing=smoothing, **options)
+        fit = identify(heads, model=model, tool=tool, smoothing=smoothing, rigid_cache=cache, **options)
         errors.append(np.mean([fit.evaluate(tail).relative for tail in tails], axis=0))
     best = np.argmin(np.array(errors), axis=0)
     joints = tuple(DEFAULT_SMOOTHING)  # metric rows are in this joint order (wrist joints = motors)
@@ -198,7 +211,8 @@ def select_smoothing(processed, model: str = "simplified", tool: str = "400006",
 
 def identify(logs, model: str = "simplified", tool: str = "400006", consistent: bool = True,
              ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = "auto",
-             gravity=None, progress=None, dahl_shape: dict | None = None) -> Identification:
+             gravity=None, progress=None, dahl_shape: dict | None = None,
+             rigid_cache: dict | None = None) -> Identification:
     """Fit the PSM's rigid-body and actuation parameters to joint logs.
 
     Args:
@@ -214,6 +228,8 @@ def identify(logs, model: str = "simplified", tool: str = "400006", consistent: 
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
         progress: a callable taking a one-line status, or None.
         dahl_shape: joint -> Dahl shape [1/rad; 1/m] (defaults for joints not given).
+        rigid_cache: a dict in which the logs' rigid-body columns are kept for another call on
+            the same log objects, model and gravity (as :func:`select_smoothing` does).
     Raises:
         IdentificationError: rank-deficient logs or a solver that did not reach its optimum.
     """
@@ -249,7 +265,7 @@ def identify(logs, model: str = "simplified", tool: str = "400006", consistent: 
     base = base_parameters(W, labels=regressor.labels)
     say(f"regressor over {sum(len(p) for p in processed)} samples ({base.rank} base parameters)")
     P = metric_matrix(actuation.coupling, psm.joint_names)
-    A, b = _stack(regressor, processed, P)
+    A, b = _stack(regressor, processed, P, rigid_cache)
     data = Compressed.of(A, b)
     del A
     effort_rms = np.sqrt(np.mean(np.concatenate([p.effort for p in processed]) ** 2, axis=0))

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.optimize import lsq_linear
@@ -48,6 +49,7 @@ class Refit:
         actuation: the refitted actuation model.
         model: the variant (the base set's).
         sigma: per-metric-row rms residual of the fit [N m; N], (7,).
+        psm: the model (a RobotModel) loaded with the base set.
         train: metric tables on the training data.
         logs: names of the training data.
     """
@@ -56,7 +58,7 @@ class Refit:
     actuation: ActuationModel
     model: str
     sigma: np.ndarray
-    psm: object = None
+    psm: Any = None
     train: list[MetricTable] = field(default_factory=list)
     logs: list[str] = field(default_factory=list)
 

@@ -214,15 +214,16 @@ class Regressor:
             out[k] = G.T @ (Y @ GT_T)
         return out[0] if single else out
 
-    def matrix(self, q, v, a, t=None) -> np.ndarray:
+    def matrix(self, q, v, a, t=None, rigid=None) -> np.ndarray:
         """The whole regressor Y, (N, nq, n_parameters) or (nq, n_parameters).
 
         Args:
             q, v, a: (N, nq) joint positions, rates, accelerations (SI).
             t: the sample times [s] (N,) when the samples are a trajectory (the Dahl friction
                 columns need them; without, those columns are zero).
+            rigid: :meth:`rigid` of the same samples, when already computed.
         """
-        rigid = self.rigid(q, v, a)
+        rigid = self.rigid(q, v, a) if rigid is None else rigid
         along = axis_gravity(self.psm, q) if any(t_.term == "counterbalance" for t_ in self.actuation.terms) else None
         act = self.actuation.regressor(q, v, a, along, t)
         return np.concatenate([rigid, act], axis=-1)
