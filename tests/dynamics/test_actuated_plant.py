@@ -138,7 +138,7 @@ def test_dahl_states_converge_with_the_step(rng):
     # A Dahl-only model (no stiff friction, so the step is the one asked for), no gravity: the
     # open-loop error shrinks faster than h^2 as the step halves (about 8x: the |w| kink of the
     # Dahl rate at each reversal costs Runge-Kutta 4 its fourth order there).
-    psm = load_model("full", gravity=(0.0, 0.0, 0.0))
+    psm = load_model("full", params="rbe501", gravity=(0.0, 0.0, 0.0))
     actuation = ActuationModel.zero()
     coefficients = {f"joint.{j}.dahl": 0.05 for j in ("yaw", "pitch", "insertion")}
     coefficients.update({f"motor.{j}.dahl": 0.001 for j in ("wrist_pitch", "wrist_yaw", "jaw")})

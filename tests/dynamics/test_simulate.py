@@ -96,7 +96,7 @@ def test_forward_of_inverse_returns_the_trajectory(model):
     # Without gravity the PSM has no unstable equilibrium, so the open-loop run stays on the
     # trajectory over its whole length; what remains is the Runge-Kutta error, largest on the
     # light wrist, and it shrinks like h^4.
-    psm = load_model(model, gravity=(0.0, 0.0, 0.0))
+    psm = load_model(model, params="rbe501", gravity=(0.0, 0.0, 0.0))
     reference = sinusoid_reference(2.0)
     results = simulate_tracking(psm, reference)
     for name, result in results.items():
@@ -128,7 +128,7 @@ def test_computed_torque_tracks_under_gravity(model, psm_loader):
 
 def test_computed_torque_corrects_wrong_feedforward(full_psm):
     # Feedforward from a model whose gravity is 10 % weak: closed loop stays close.
-    weak = load_model("full", gravity=(0.0, 0.0, -0.9 * 9.81))
+    weak = load_model("full", params="rbe501", gravity=(0.0, 0.0, -0.9 * 9.81))
     reference = sinusoid_reference(1.0)
     results = simulate_tracking(full_psm, reference, controller_model=weak)
     ct, ff = results["computed_torque"], results["feedforward"]
@@ -144,7 +144,7 @@ def test_computed_torque_equilibrium_with_per_joint_gains(full_psm, rng):
     t = np.array([0.0, 0.6])
     hold = np.tile(q_r, (2, 1))
     reference = JointReference(t, hold, np.zeros((2, 7)), np.zeros((2, 7)))
-    weak_model = load_model("full", gravity=(0.0, 0.0, -0.9 * 9.81))
+    weak_model = load_model("full", params="rbe501", gravity=(0.0, 0.0, -0.9 * 9.81))
     kp = np.array([1e4, 2e4, 1e4, 3e4, 1e4, 2e4, 1e4])
     kd = 2.0 * np.sqrt(kp)
     result = simulate_tracking(full_psm, reference, controller_model=weak_model, kp=kp, kd=kd,

@@ -53,7 +53,10 @@ def test_the_readme_crown_runs_on_mujoco(crown, tmp_path, capsys, mujoco):
     ct, ff = report["computed_torque"], report["feedforward"]
     assert ct["engine"] == ff["engine"] == "mujoco"
     assert ct["diverged_at_s"] is None and ff["diverged_at_s"] is None
-    assert ct["tip_position_error_max_m"] < 2e-5, ct
+    # the README runs the default set, the identified arm: its hard friction (MuJoCo's
+    # frictionloss) and light wrist hold computed torque to about 7e-5 m here (rbe501's
+    # 2e-5 m bound is checked in tests/cli/test_psm_id.py)
+    assert ct["tip_position_error_max_m"] < 1e-4, ct
     assert ct["closure_error_max_rad"] < 1e-6, ct
     assert ct["left_joint_limits_at_s"] is None
     # open loop the arm drifts, but the limits stop it: a bounded error, not hundreds of metres
@@ -88,7 +91,7 @@ def test_the_plant_integrates_the_models_dynamics_with_held_efforts(model, crown
     """MuJoCo (efforts held over each step, implicit-fast Euler) against RK4 of the model's forward
     dynamics (efforts at every stage), open loop over 0.2 s without gravity: the difference halves
     with the step (first order)."""
-    psm = load_model(model, gravity=(0.0, 0.0, 0.0))
+    psm = load_model(model, params="rbe501", gravity=(0.0, 0.0, 0.0))
     reference = _reference(psm, crown, samples=5)
     differences = []
     for step in (1e-3, 5e-4):
