@@ -210,7 +210,7 @@ def test_a_truncated_cache_entry_is_rendered_anew(own_cache, caplog):
     with caplog.at_level(logging.WARNING, logger="psm_model.description.render"):
         assert render_urdf("simplified", "420006", params="rbe501") == good
     assert any("does not match the content hash" in r.getMessage() for r in caplog.records)
-    assert urdf_path("simplified", "420006").read_text() == good
+    assert urdf_path("simplified", "420006", params="rbe501").read_text() == good
     assert len(list(own_cache.iterdir())) == 1
 
 
@@ -223,7 +223,7 @@ def test_an_edited_cache_entry_does_not_change_the_model(own_cache):
     psm = load_model(model="simplified", params="rbe501")
     masses = [inertia.mass for inertia in psm.model.inertias]
     assert 20.0 not in masses and 2.0 in masses
-    assert urdf_path("simplified").read_text() == good
+    assert urdf_path("simplified", params="rbe501").read_text() == good
 
 
 def test_a_temporary_folder_with_substitutions_does_not_reach_xacro(own_cache, tmp_path, monkeypatch):

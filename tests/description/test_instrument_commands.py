@@ -38,7 +38,7 @@ def test_every_command_takes_a_catalogued_tool_and_the_si_arm(tmp_path, capsys):
     from psm_model import trajectory
 
     urdf, joints, efforts, html = (tmp_path / name for name in ("psm.urdf", "j.csv", "e.csv", "v.html"))
-    assert psm_urdf.main(["--tool", "400143", "--arm", "si", "-o", str(urdf)]) == 0
+    assert psm_urdf.main(["--tool", "400143", "--arm", "si", "--params", "rbe501", "-o", str(urdf)]) == 0
     assert '<mimic joint="wrist_yaw" multiplier="1"' in urdf.read_text()
     assert psm_ik.main(["circle", "--tool", "400143", "--arm", "si", "--samples", "8", "--jaw", "0.1",
                         "-o", str(joints)]) == 0
@@ -46,7 +46,8 @@ def test_every_command_takes_a_catalogued_tool_and_the_si_arm(tmp_path, capsys):
     path = read_joint_trajectory(joints)
     assert_close(model.forward_kinematics(path.q)[:, :3, 3], trajectory.circle(samples=8).position, atol=1e-10,
                  what="circle on the Si arm with 400143")
-    assert psm_id.main([str(joints), "--tool", "400143", "--arm", "si", "--gravity-only", "-o", str(efforts)]) == 0
+    assert psm_id.main([str(joints), "--tool", "400143", "--arm", "si", "--gravity-only", "--params", "rbe501",
+                        "-o", str(efforts)]) == 0
     header = efforts.read_text().splitlines()[0].split(",")
     data = np.loadtxt(efforts, delimiter=",", skiprows=1)
     columns = [header.index(name) for name in model.joint_names]
