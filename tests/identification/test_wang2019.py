@@ -118,3 +118,35 @@ def test_pipelines_by_name():
     assert process(processed, "wang2019") is processed  # processed logs pass through
     with pytest.raises(InvalidChoiceError, match="wang2019"):
         pipeline("wang")
+
+
+def test_the_table_names_units_wangs_column_and_ends_with_a_verdict(rng):
+    from psm_model.identification.metric import METRIC_ROWS, REFERENCE_COLUMN, WANG_2019, evaluate
+
+    tau = rng.normal(size=(300, 7))
+    wang = np.array([WANG_2019[r] for r in METRIC_ROWS])
+    close = evaluate(tau, tau * (1 - 0.5 * wang), metric="wang2019")  # relative error 0.5 x Wang's, every row
+    text = close.format().splitlines()
+    assert REFERENCE_COLUMN == "Wang et al. (RA-L 2019)" and REFERENCE_COLUMN in text[1]
+    assert "[N m; N]" in text[1] and "[-]" in text[1] and "(wang2019 metric)" in text[0]
+    assert text[-1] == "verdict: better than Wang et al. (RA-L 2019) on all 7 rows (window, wang2019 metric)"
+    far = evaluate(tau, tau * (1 - 2 * wang))
+    assert far.format().splitlines()[-1].endswith("behind on " + ", ".join(METRIC_ROWS))
+
+
+def test_check_takes_the_metric_by_name_and_refuses_a_log_without_velocities(tmp_path, capsys):
+    from psm_model.cli.identify import get_argument_parser, main
+    from psm_model.io import write_csv
+
+    check = get_argument_parser()._subparsers._group_actions[0].choices["check"]
+    (metric,) = [a for a in check._actions if "--metric" in a.option_strings]
+    assert tuple(metric.choices) == tuple(PIPELINES) and metric.default == "4hz"
+    log, _ = _log()
+    path = tmp_path / "log.csv"
+    from psm_model.constants import PSM_JOINTS
+
+    write_csv(path, ["t", *PSM_JOINTS, *(f"{j}_effort" for j in PSM_JOINTS)], np.column_stack([log.t, log.q, log.effort]))
+    code = main(["check", "rbe501", str(path), "--metric", "wang2019", "--plot", str(tmp_path / "p.png")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and str(path) in err and "_vel" in err, err
+    assert not (tmp_path / "p.png").exists()
