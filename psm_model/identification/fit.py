@@ -259,9 +259,14 @@ def identify(logs, model: str = "simplified", tool: str = "400006", consistent: 
     say("base parameters")
     rng = np.random.default_rng(0)
     # generic states; the times only make the Dahl columns generic too
-    W = regressor.matrix(psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
-                         rng.normal(size=(BASE_SAMPLES, psm.nv)),
-                         0.005 * np.arange(BASE_SAMPLES)).reshape(-1, regressor.n_parameters)
+    states = (psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
+              rng.normal(size=(BASE_SAMPLES, psm.nv)))
+    rigid = None if rigid_cache is None else rigid_cache.get("base states")
+    if rigid is None:
+        rigid = regressor.rigid(*states)
+        if rigid_cache is not None:
+            rigid_cache["base states"] = rigid  # the same seeded states on every call
+    W = regressor.matrix(*states, 0.005 * np.arange(BASE_SAMPLES), rigid=rigid).reshape(-1, regressor.n_parameters)
     base = base_parameters(W, labels=regressor.labels)
     say(f"regressor over {sum(len(p) for p in processed)} samples ({base.rank} base parameters)")
     P = metric_matrix(actuation.coupling, psm.joint_names)
