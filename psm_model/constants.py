@@ -38,3 +38,8 @@ DEFAULT_ARM = "classic"
 
 #: The largest gravity magnitude a model accepts, [m/s^2] (100 g: anything larger is a typo).
 MAX_GRAVITY = 981.0
+
+#: The parameter set every command and :func:`psm_model.load_model` use when none is named:
+#: the identified real arm (``urdf/params/wpi2018.yaml``, docs/identification.md). The
+#: report's guesses stay available by name, ``"rbe501"``.
+DEFAULT_PARAMETER_SET = "wpi2018"

@@ -40,9 +40,7 @@ from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, che
 from psm_model.description.params import MAX_PARAMS_BYTES, available_parameter_sets  # noqa: F401
 from psm_model.description.render import ARMS, MODELS, TOOLS
 from psm_model.cli._signals import CLOSED_AT_START, stop_message, stop_on_signals
-from psm_model.constants import DEFAULT_ARM, DEFAULT_GRAVITY, DEFAULT_MODEL, DEFAULT_TOOL
-from psm_model.description.params import load_parameter_set
-from psm_model.description.variant import Variant
+from psm_model.constants import DEFAULT_ARM, DEFAULT_MODEL, DEFAULT_PARAMETER_SET, DEFAULT_TOOL
 from psm_model.errors import InputFileError, PsmModelError, UnreachableError
 from psm_model.io import MAX_COLUMNS, MAX_ROWS  # noqa: F401
 
@@ -214,9 +212,10 @@ def add_model_options(parser: argparse.ArgumentParser, params: bool = True) -> N
         try:
             names = ", ".join(available_parameter_sets())
         except PsmModelError:  # pragma: no cover - broken install
-            names = "rbe501"
-        group.add_argument("--params", default="rbe501", metavar="NAME|PATH",
-                           help=f"inertial parameter set: a shipped name ({names}) or a YAML file (default: rbe501)")
+            names = DEFAULT_PARAMETER_SET
+        group.add_argument("--params", default=DEFAULT_PARAMETER_SET, metavar="NAME|PATH",
+                           help=f"inertial parameter set: a shipped name ({names}) or a YAML file (default: "
+                                f"{DEFAULT_PARAMETER_SET}, the identified arm; rbe501: the report's)")
 
 
 def add_verbosity(parser: argparse.ArgumentParser) -> None:
@@ -421,18 +420,6 @@ def readable_params(value):
         with open(copy, "wb") as handle:
             handle.write(payload)
         yield copy
-
-
-def variant_from_args(args: argparse.Namespace) -> Variant:
-    """The command's :class:`~psm_model.description.variant.Variant`, built once from its options.
-
-    Reads ``--model``, ``--tool``, ``--arm`` and, where the command has them, ``--params`` (read
-    and validated once, a pipe included), ``--prefix`` and ``--gravity``.
-    """
-    with readable_params(getattr(args, "params", None)) as params:
-        parameter_set = load_parameter_set(params, model=args.model, tool=args.tool, arm=args.arm)
-    return Variant.make(args.model, args.tool, prefix=getattr(args, "prefix", "") or "", params=parameter_set,
-                        arm=args.arm, gravity=getattr(args, "gravity", None) or DEFAULT_GRAVITY)
 
 
 def limits_warning(psm, q: np.ndarray, t: np.ndarray, lines, path, consequence: str) -> str | None:

@@ -35,6 +35,7 @@ from psm_model.backends import BACKENDS, load_model
 from psm_model.description.variant import Variant
 from psm_model.simulation import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
+from psm_model.cli._params import choose_model, say_parameter_set
 
 PROGRAM = "psm-id"
 
@@ -216,10 +217,7 @@ def main(argv=None) -> int:
         _check_step_count(trajectory.t, args.step)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         parameter_set = load_parameter_set(params, model=args.model or "full", tool=args.tool, arm=args.arm)
-        args.model = args.model or parameter_set.identified_for or "full"
-        if parameter_set.identified_for not in (None, args.model):
-            warn(f"the parameter set {parameter_set.name!r} was identified for the {parameter_set.identified_for} "
-                 f"variant; with --model {args.model} its efforts are not the identified arm's")
+        args.model = choose_model(args.model, parameter_set)
         actuation = None if args.rigid_only else parameter_set.actuation
         args.actuation_included = actuation is not None
         variant = Variant.make(args.model, args.tool, params=parameter_set, arm=args.arm, gravity=args.gravity)
@@ -286,6 +284,7 @@ def main(argv=None) -> int:
         if args.plot is not None:
             outputs.add(args.plot, _plot_png(profile, joints, results), "--plot")
         outputs.commit()
+    say_parameter_set(PROGRAM, parameter_set, args.model)
     print(f"{PROGRAM}: {display_path(args.joints)}: {profile.summary(joints)}", file=messages)
     if results is not None:
         for result in results.values():

@@ -35,6 +35,7 @@ from psm_model.cli._common import (output_path,
     readable_params,
     report_errors,
 )
+from psm_model.cli._refit import add_refit_parser, run_refit
 from psm_model.constants import DEFAULT_GRAVITY, DEFAULT_TOOL
 from psm_model.description.render import MODELS, TOOLS
 from psm_model.cli._recording_options import add_recording_options, load_logs, recording_options
@@ -48,6 +49,13 @@ def _name(text: str) -> str:
     return text
 
 
+def _fraction(text: str) -> float:
+    value = finite_float(text)
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"must lie strictly between 0 and 1: {text!r}")
+    return value
+
+
 def get_argument_parser() -> argparse.ArgumentParser:
     """The argument parser of ``psm-identify`` (sub-commands ``fit`` and ``check``)."""
     parser = ArgumentParser(
@@ -58,7 +66,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
                "psm-identify check my_arm.yaml log2.csv --plot check.png",
     )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,export,excite}",
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,refit,export,excite}",
                                      parser_class=ArgumentParser)
     fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
                               description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
@@ -69,6 +77,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
                      help="the parameter set to write (atomically)")
     fit.add_argument("--validate", type=Path, action="append", default=[], metavar="LOG.csv",
                      help="a log not fitted on, to report the metric on (repeatable)")
+    fit.add_argument("--split", type=_fraction, default=None, metavar="F",
+                     help="fit on the first fraction F of every log's processed samples only and report the rest, "
+                          "never fitted on, in both metrics (4hz and wang2019) as validation")
     fit.add_argument("--model", choices=MODELS, default="simplified",
                      help="the variant whose dynamics are fitted; simplified (default): link 2 as one body turning "
                           "about the RCM; full: link 2 split over the parallelogram bars with fixed fractions")
@@ -104,12 +115,16 @@ def get_argument_parser() -> argparse.ArgumentParser:
     check.add_argument("--tool", choices=TOOLS, default=DEFAULT_TOOL, help=f"the instrument (default: {DEFAULT_TOOL})")
     gravity_options(check).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    check.add_argument("--metric", choices=("4hz", "wang2019"), default="4hz",
+                       help="the signal pipeline (docs/identification.md): 4hz (default): 4 Hz zero-phase low-pass, "
+                            "rates from q; wang2019: Wang et al.'s (17 Hz, the recorded velocity, 5-point difference)")
     check.add_argument("--plot", type=output_path, metavar="P.png", help="predicted vs measured efforts per joint")
     check.add_argument("--preprocessed", type=output_path, metavar="JOINTS.csv",
                        help="also write the log after the metric's preprocessing as a joints CSV (t, joints, "
                             "_vel, _acc), the input of psm-id")
     add_recording_options(check)
     add_verbosity(check)
+    add_refit_parser(commands)
     add_export_parser(commands)
     add_excite_parser(commands)
     return parser
@@ -149,21 +164,23 @@ def _fit(args) -> int:
     from psm_model.identification.estimate import DEFAULT_RIDGE, IdentificationError
     from psm_model.identification.export import parameter_set_text, physical_links
     from psm_model.identification.metric import preprocess
+    from psm_model.identification.split import held_out_tables, time_split
 
     check_outputs([("-o", args.output), ("--report", args.report), ("--plot", args.plot)],
                   [(f"the log {p}", p) for p in list(args.logs) + list(args.validate)])
+    options = recording_options(args)  # bad input: one error line, before any progress
+    logs = [segment for p in args.logs for segment in load_logs(p, options)]
+    validation = [segment for p in args.validate for segment in load_logs(p, options)]
     progress = Progress(PROGRAM)
     try:
-        progress.update("reading logs", force=True)
-        options = recording_options(args)
-        logs = [segment for p in args.logs for segment in load_logs(p, options)]
-        validation = [segment for p in args.validate for segment in load_logs(p, options)]
         ridge = DEFAULT_RIDGE if args.ridge is None else args.ridge
-        fit = identify(logs, model=args.model, tool=args.tool, consistent=args.consistent, ridge=ridge,
+        training = logs if args.split is None else [time_split(log, args.split)[0] for log in logs]
+        fit = identify(training, model=args.model, tool=args.tool, consistent=args.consistent, ridge=ridge,
                        gravity=args.gravity, smoothing="auto" if args.smoothing == "auto" else None,
                        progress=lambda text: progress.update(text, force=True))
         progress.update("evaluating", force=True)
-        tables = [fit.evaluate(log) for log in validation]
+        tables = [] if args.split is None else held_out_tables(fit, logs, args.split)
+        tables += held_out_tables(fit, validation, None)
     finally:
         progress.close()
     for table in fit.train:
@@ -211,7 +228,8 @@ def _check(args) -> int:
                   [("the log", args.log), ("the parameter set", params_file)])
     (log,) = load_logs(args.log, recording_options(args), single=True)
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
-        result = check_parameter_set(params, log, model=args.model, tool=args.tool, gravity=args.gravity)
+        result = check_parameter_set(params, log, model=args.model, tool=args.tool, gravity=args.gravity,
+                                     metric=args.metric)
     identified = result.parameter_set.identified_for
     if identified not in (None, result.model):
         print(f"{PROGRAM}: warning: {result.parameter_set.name!r} was identified for the {identified} variant; "
@@ -239,6 +257,8 @@ def main(argv=None) -> int:
     """Run ``psm-identify``; returns the exit code."""
     args = get_argument_parser().parse_args(argv)
     configure_logging(args.verbose)
+    if args.command == "refit":
+        return run_refit(args)
     if args.command == "export":
         return run_export(args, PROGRAM)
     if args.command == "excite":

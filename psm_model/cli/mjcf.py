@@ -24,9 +24,9 @@ from psm_model.cli._common import (output_path, write_stdout,
     display_path,
     finite_float,
     positive_float,
-    variant_from_args,
     report_errors,
 )
+from psm_model.cli._params import model_default_from_set, say_parameter_set, variant_from_args
 from psm_model.constants import DEFAULT_GRAVITY
 from psm_model.description.meshes import PACKAGE_OPTION, locate_meshes
 from psm_model.mjcf import DEFAULT_TIMESTEP, mjcf_text
@@ -44,6 +44,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         epilog="example: psm-mjcf -o psm.xml && python -m mujoco.viewer --mjcf psm.xml",
     )
     add_model_options(parser)
+    model_default_from_set(parser)
     parser.add_argument("--prefix", default="", metavar="P",
                         help="prefix for every body, joint and site name, e.g. PSM1_ (default: none)")
     gravity_options(parser).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
@@ -77,13 +78,16 @@ def main(argv=None) -> int:
     if args.output is None and args.scene is None:
         check_stdout("the MJCF")
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None, need_folder=True)
-    text = mjcf_text(variant_from_args(args), meshes=meshes, timestep=args.timestep)  # a --params pipe read once
+    variant = variant_from_args(args)  # the set read once (a --params pipe too), its variant chosen
+    text = mjcf_text(variant, meshes=meshes, timestep=args.timestep)
     if args.scene is not None:
         return write_scene(args, text, meshes, PROGRAM)
     if args.output is None:
         write_stdout(text)
+        say_parameter_set(PROGRAM, variant.resolved_parameter_set(), variant.model)
     else:
         write_text_atomically(args.output, text, "-o")
+        say_parameter_set(PROGRAM, variant.resolved_parameter_set(), variant.model)
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
         where = f", meshes={display_path(meshes.folder)}" if meshes is not None and meshes.folder is not None else ""
         print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "

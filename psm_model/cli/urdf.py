@@ -6,8 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from psm_model.cli._common import (output_path, write_stdout, ArgumentParser, add_model_options, add_verbosity, check_outputs,
-                                   check_stdout, configure_logging, display_path, report_errors, variant_from_args)
+from psm_model.cli._common import (output_path, write_stdout, ArgumentParser, add_model_options, add_verbosity,
+                                   check_outputs, check_stdout, configure_logging, display_path, report_errors)
+from psm_model.cli._params import model_default_from_set, say_parameter_set, variant_from_args
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.meshes import apply_meshes, locate_meshes
 from psm_model._files import write_text_atomically
@@ -26,6 +27,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                "psm-urdf --list-tools",
     )
     add_model_options(parser)
+    model_default_from_set(parser)
     parser.add_argument("--list-tools", action="store_true",
                         help="print the catalogued instruments (part, generation, wrist, name, tool file) and exit")
     parser.add_argument("--prefix", default="", metavar="P",
@@ -65,15 +67,18 @@ def main(argv=None) -> int:
     if args.output is None:
         check_stdout("the URDF")
     meshes = None if args.meshes is None else locate_meshes(args.meshes or None)
-    text = render_urdf(variant_from_args(args))
+    variant = variant_from_args(args)  # the set read once (a --params pipe too), its variant chosen
+    text = render_urdf(variant)
     if meshes is not None:
         meshed = apply_meshes(text, meshes, prefix=args.prefix, document="the rendered URDF", tool=args.tool,
                               arm=args.arm)
         text = meshed.text
     if args.output is None:
         write_stdout(text)
+        say_parameter_set(PROGRAM, variant.resolved_parameter_set(), variant.model)
     else:
         write_text_atomically(args.output, text, "-o")
+        say_parameter_set(PROGRAM, variant.resolved_parameter_set(), variant.model)
         arm = f", arm={args.arm}" if args.arm != "classic" else ""
         print(f"{PROGRAM}: wrote {display_path(args.output)} (model={args.model}, tool={args.tool}, "
               f"params={display_path(args.params)}{arm})", file=sys.stderr)

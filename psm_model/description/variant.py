@@ -10,6 +10,7 @@ option is checked in two places (robot_descriptions' one name through every load
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 from dataclasses import dataclass, field, replace
@@ -21,6 +22,8 @@ from psm_model.description.instruments import available_instruments, get_instrum
 from psm_model.description.mounting import mounting_gravity
 from psm_model.description.params import ParameterSet, load_parameter_set
 from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
+
+logger = logging.getLogger(__name__)
 
 #: Model variants: the parallelogram as mimic joints, or the report's serial chain.
 MODELS = ("full", "simplified")
@@ -97,7 +100,7 @@ class Variant:
     @classmethod
     def make(
         cls,
-        model: str = DEFAULT_MODEL,
+        model: str | None = None,
         tool: str | int = DEFAULT_TOOL,
         prefix: str = "",
         params: str | os.PathLike | ParameterSet | None = None,
@@ -106,6 +109,10 @@ class Variant:
         mounting_pitch: float | None = None,
     ) -> Variant:
         """Validate the arguments and read and validate the parameter set (once).
+
+        ``model`` None (the default) takes the variant the parameter set was identified for
+        (``wpi2018``: simplified), else :data:`~psm_model.constants.DEFAULT_MODEL`; a model other
+        than the set's is logged as a warning.
 
         ``mounting_pitch`` [rad], when given, sets the gravity as the dVRK controller does
         (:func:`psm_model.description.mounting.mounting_gravity`), in place of ``gravity``.
@@ -116,7 +123,7 @@ class Variant:
             InvalidValueError: a gravity vector that is not three finite numbers of at most 100 g.
             ParameterSetError: a parameter file that is not physical.
         """
-        if model not in MODELS:
+        if model is not None and model not in MODELS:
             raise InvalidChoiceError("model", model, MODELS)
         part = get_instrument(tool).part  # InvalidChoiceError listing the catalogue
         if arm not in ARMS:
@@ -128,7 +135,12 @@ class Variant:
             gravity = mounting_gravity(mounting_pitch)
         vector = check_gravity(gravity)
         parameter_set = params if isinstance(params, ParameterSet) else load_parameter_set(
-            params, model=model, tool=part, arm=arm)  # a controller gravity file is reduced to this variant
+            params, model=model or DEFAULT_MODEL, tool=part, arm=arm)  # a gravity file is reduced to this variant
+        if model is None:  # the variant the set was identified for, else the default
+            model = parameter_set.identified_for or DEFAULT_MODEL
+        elif parameter_set.identified_for not in (None, model):
+            logger.warning("the parameter set %r was identified for the %s variant; with model %s its efforts are "
+                           "not the identified arm's", parameter_set.name, parameter_set.identified_for, model)
         return cls(model=model, tool=part, prefix=prefix, params=parameter_set.path, arm=arm, gravity=vector,
                    parameter_set=parameter_set)
 
@@ -182,4 +194,4 @@ def as_variant(variant: Variant | str | None = None, **options) -> Variant:
     for name in options:
         if name not in known:
             raise InvalidChoiceError("variant option", name, known)
-    return Variant.make(DEFAULT_MODEL if variant is None else variant, **options)
+    return Variant.make(variant, **options)

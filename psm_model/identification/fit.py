@@ -82,6 +82,12 @@ ELLIPSOIDS: dict[str, tuple[tuple[float, float, float], tuple[float, float, floa
 BASE_SAMPLES = 300
 
 
+def spring_indices(labels) -> np.ndarray:
+    """Indices of the actuation labels that are springs: the consistent fit keeps them >= 0
+    (a negative stiffness would push a joint away from its rest position)."""
+    return np.array([i for i, label in enumerate(labels) if label.endswith(".spring")], dtype=int)
+
+
 def prior_parameters() -> np.ndarray:
     """theta_0 of the 70 inertial parameters (see the module docstring): per link the prior
     mass, the centre of its :data:`ELLIPSOIDS` entry as centre of mass, and rbe501's rotational
@@ -144,11 +150,24 @@ class Identification:
     def evaluate(self, log: JointLog | ProcessedLog) -> MetricTable:
         """The metric of this fit on a log (raw logs are preprocessed first)."""
         processed = preprocess(log) if isinstance(log, JointLog) else log
-        return evaluate(processed.effort, self.predict(processed), self.actuation.coupling, name=processed.name)
+        return evaluate(processed.effort, self.predict(processed), self.actuation.coupling, name=processed.name,
+                        metric=processed.pipeline)
 
 
-def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray):
-    A = np.concatenate([np.einsum("ij,njk->nik", P, regressor.matrix(p.q, p.velocity, p.acceleration, p.t))
+def _rigid_columns(regressor: Regressor, p: ProcessedLog, cache: dict | None) -> np.ndarray:
+    """The rigid-body columns of a log, from ``cache`` (log id -> columns) when there (they do
+    not depend on the actuation structure, so the smoothing selection computes them once)."""
+    if cache is not None and id(p) in cache:
+        return cache[id(p)]
+    rigid = regressor.rigid(p.q, p.velocity, p.acceleration)
+    if cache is not None:
+        cache[id(p)] = rigid
+    return rigid
+
+
+def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray, cache: dict | None = None):
+    A = np.concatenate([np.einsum("ij,njk->nik", P, regressor.matrix(p.q, p.velocity, p.acceleration, p.t,
+                                                                    rigid=_rigid_columns(regressor, p, cache)))
                         for p in processed])
     b = np.concatenate([p.effort @ P.T for p in processed])
     return A, b
@@ -178,10 +197,11 @@ def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_T
     heads = [p.select(slice(0, int(fraction * len(p)))) for p in processed]
     tails = [p.select(slice(int(fraction * len(p)), len(p))) for p in processed]
     errors = []
+    cache: dict = {}  # the heads' rigid columns, shared by every factor (heads stay referenced)
     for k, factor in enumerate(factors):
         say(f"choosing the friction smoothing: {k + 1}/{len(factors)}")
         smoothing = {j: e * factor for j, e in DEFAULT_SMOOTHING.items()}
-        fit = identify(heads, model=model, tool=tool, smoothing=smoothing, **options)
+        fit = identify(heads, model=model, tool=tool, smoothing=smoothing, rigid_cache=cache, **options)
         errors.append(np.mean([fit.evaluate(tail).relative for tail in tails], axis=0))
     best = np.argmin(np.array(errors), axis=0)
     joints = tuple(DEFAULT_SMOOTHING)  # metric rows are in this joint order (wrist joints = motors)
@@ -191,8 +211,9 @@ def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_T
 
 
 def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consistent: bool = True,
-             ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = None,
-             gravity=None, progress=None, dahl_shape: dict | None = None) -> Identification:
+             ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = "auto",
+             gravity=None, progress=None, dahl_shape: dict | None = None,
+             rigid_cache: dict | None = None) -> Identification:
     """Fit the PSM's rigid-body and actuation parameters to joint logs.
 
     Args:
@@ -203,10 +224,13 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
         ridge: weight of the pull toward the prior.
         iterations: weight re-estimation rounds of the least squares.
         smoothing: joint -> tanh smoothing of the Coulomb terms [rad/s, m/s] (defaults for
-            joints not given), or ``"auto"``: chosen by :func:`select_smoothing` on the logs.
+            joints not given; None: all defaults), or ``"auto"`` (the default, as
+            ``psm-identify fit``'s): chosen by :func:`select_smoothing` on the logs.
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
         progress: a callable taking a one-line status, or None.
         dahl_shape: joint -> Dahl shape [1/rad; 1/m] (defaults for joints not given).
+        rigid_cache: a dict in which the logs' rigid-body columns are kept for another call on
+            the same log objects, model and gravity (as :func:`select_smoothing` does).
     Raises:
         IdentificationError: rank-deficient logs or a solver that did not reach its optimum.
     """
@@ -214,7 +238,9 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
 
     say = progress or (lambda text: None)
     kwargs = {} if gravity is None else {"gravity": gravity}
-    psm = load_model(model, tool=tool, **kwargs)
+    # the regressor needs the variant's structure only (it is linear in the parameters): the
+    # report's set, named, so that a fit does not depend on the default set
+    psm = load_model(model, tool=tool, params="rbe501", **kwargs)
     processed = [preprocess(log) if isinstance(log, JointLog) else log for log in logs]
     selection = None
     if isinstance(smoothing, str):
@@ -234,13 +260,18 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
     say("base parameters")
     rng = np.random.default_rng(0)
     # generic states; the times only make the Dahl columns generic too
-    W = regressor.matrix(psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
-                         rng.normal(size=(BASE_SAMPLES, psm.nv)),
-                         0.005 * np.arange(BASE_SAMPLES)).reshape(-1, regressor.n_parameters)
+    states = (psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
+              rng.normal(size=(BASE_SAMPLES, psm.nv)))
+    rigid = None if rigid_cache is None else rigid_cache.get("base states")
+    if rigid is None:
+        rigid = regressor.rigid(*states)
+        if rigid_cache is not None:
+            rigid_cache["base states"] = rigid  # the same seeded states on every call
+    W = regressor.matrix(*states, 0.005 * np.arange(BASE_SAMPLES), rigid=rigid).reshape(-1, regressor.n_parameters)
     base = base_parameters(W, labels=regressor.labels)
     say(f"regressor over {sum(len(p) for p in processed)} samples ({base.rank} base parameters)")
     P = metric_matrix(actuation.coupling, psm.joint_names)
-    A, b = _stack(regressor, processed, P)
+    A, b = _stack(regressor, processed, P, rigid_cache)
     data = Compressed.of(A, b)
     del A
     effort_rms = np.sqrt(np.mean(np.concatenate([p.effort for p in processed]) ** 2, axis=0))
@@ -251,7 +282,8 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
     estimate = wls
     if consistent:
         say("consistent fit (semidefinite program)")
-        non_negative = regressor.n_inertial + non_negative_indices(actuation.labels)
+        non_negative = regressor.n_inertial + np.union1d(non_negative_indices(actuation.labels),
+                                                          spring_indices(actuation.labels))
         scales = {link: (PRIOR_MASS[link], LENGTH_SCALE[link]) for link in PARAMETER_LINKS}
         # in the full variant pitch_link's parameters describe five bodies at other places
         # (the xacro's split), so its ellipsoid in the pitch frame does not apply there

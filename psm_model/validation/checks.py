@@ -222,7 +222,7 @@ class Context:
         if key not in self._models:
             from psm_model.backends import load_model
 
-            self._models[key] = load_model(model, tool=str(tool), backend=backend)
+            self._models[key] = load_model(model, tool=str(tool), params="rbe501", backend=backend)
         return self._models[key]
 
     @property

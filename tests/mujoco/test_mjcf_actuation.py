@@ -89,14 +89,14 @@ def test_what_mjcf_cannot_say_is_listed(wpi):
 
 
 def test_a_set_without_actuation_exports_zeros(mujoco):
-    text = mjcf_text("full")
+    text = mjcf_text("full", params="rbe501")
     assert "Actuation" not in text
     for attribute in ("armature=", "damping=", "frictionloss=", "stiffness="):
         assert attribute not in text
     m = mujoco.MjModel.from_xml_string(text)
     assert not (np.any(m.dof_armature) or np.any(m.dof_damping) or np.any(m.dof_frictionloss)
                 or np.any(m.jnt_stiffness))
-    assert text == urdf_to_mjcf(render_urdf("full"), source="psm full 400006")
+    assert text == urdf_to_mjcf(render_urdf("full", params="rbe501"), source="psm full 400006")
 
 
 def test_mujoco_plant_with_the_set_tracks_under_computed_torque(mujoco):
