@@ -1,32 +1,50 @@
-"""The Python examples in the README and the docs run as written (docs/viewer.md's live example
-waits for a browser, and its export is run by tests/viewer)."""
+"""Every Python example of the README and the docs runs as written.
+
+Each page's fenced ``python`` blocks run in order, in one namespace per block, in a folder that
+holds the Quick start's ``crown_joints.csv`` (and ``j.csv``, the docs' name for a joints file). A
+block that cannot run here (it waits for a browser, or is a template) is preceded by the line
+``<!-- not run: REASON -->``, and a test keeps those few named and explained.
+"""
 
 from __future__ import annotations
 
 import re
+import shutil
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PAGES = ["README.md", "docs/api.md", "docs/index.md", "docs/model.md", "docs/poe.md", "docs/ik.md",
-         "docs/dynamics.md"]
+PAGES = ["README.md"] + sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").glob("*.md"))
+_BLOCK = re.compile(r"^(?:(<!-- not run: (.*?) -->)\n)?( *)```python\n(.*?)^\3```", flags=re.S | re.M)
 
 
-def _python_blocks(page: str) -> list[str]:
+def _blocks(page: str) -> list[tuple[str | None, str]]:
+    """(reason it is not run or None, source) of each python block of ``page``."""
     text = (ROOT / page).read_text()
-    blocks = re.findall(r"^( *)```python\n(.*?)^\1```", text, flags=re.S | re.M)
-    return [re.sub(rf"^{indent}", "", body, flags=re.M) for indent, body in blocks]
+    return [(match.group(2), re.sub(rf"^{match.group(3)}", "", match.group(4), flags=re.M))
+            for match in _BLOCK.finditer(text)]
 
 
-@pytest.mark.parametrize("page", PAGES)
+PAGES_WITH_PYTHON = [page for page in PAGES if _blocks(page)]
+
+
+@pytest.mark.parametrize("page", PAGES_WITH_PYTHON)
 def test_python_examples_run(page, capsys, tmp_path, monkeypatch):
     from psm_model.cli.ik import main as psm_ik
 
-    monkeypatch.chdir(tmp_path)  # the examples read the Quick start's crown_joints.csv
+    monkeypatch.chdir(tmp_path)
     assert psm_ik(["crown", "-o", "crown_joints.csv"]) == 0
-    blocks = _python_blocks(page)
-    assert blocks, f"{page} has no python example"
-    for number, source in enumerate(blocks, start=1):
+    shutil.copy("crown_joints.csv", "j.csv")
+    for number, (skipped, source) in enumerate(_blocks(page), start=1):
+        if skipped is not None:
+            continue
         namespace: dict = {"__name__": f"example_{number}"}
         exec(compile(source, f"{page} (python block {number})", "exec"), namespace)
+
+
+def test_the_blocks_not_run_are_few_and_say_why():
+    skipped = [(page, reason) for page in PAGES for reason, _ in _blocks(page) if reason is not None]
+    assert all(len(reason) > 20 for _, reason in skipped), skipped
+    assert len(skipped) <= 3, skipped
+    assert len(PAGES_WITH_PYTHON) >= 8, PAGES_WITH_PYTHON
