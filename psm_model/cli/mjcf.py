@@ -14,6 +14,7 @@ from pathlib import Path
 from psm_model._files import write_text_atomically
 from psm_model.cli._mounting import gravity_options
 from psm_model.cli._scene import add_scene_option, check_scene, write_scene
+from psm_model.cli._meshes_option import meshes_value
 from psm_model.cli._common import (output_path, write_stdout,
     ArgumentParser,
     add_model_options,
@@ -52,7 +53,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, metavar="S",
                         help="simulation step written into <option> [s]; the parallelogram constraints' time "
                              f"constant is twice it (default: {DEFAULT_TIMESTEP:g})")
-    parser.add_argument("--meshes", nargs="?", const="", default=None, metavar="DIR",
+    parser.add_argument("--meshes", nargs="?", const="", default=None, type=meshes_value, metavar="DIR",
                         help="visuals from the dVRK's own meshes (dvrk_model's meshes folder), converted and embedded "
                              "in the MJCF (one self-contained file); alone, the folder is $DVRK_MODEL_MESHES or a "
                              "dvrk_model package on ROS_PACKAGE_PATH / AMENT_PREFIX_PATH (default: primitive shapes)")

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from psm_model.cli._meshes_option import meshes_value
 from psm_model.cli._common import (output_path, write_stdout, ArgumentParser, add_model_options, add_verbosity,
                                    check_outputs, check_stdout, configure_logging, display_path, report_errors)
 from psm_model.cli._params import model_default_from_set, say_parameter_set, variant_from_args
@@ -32,7 +33,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="print the catalogued instruments (part, generation, wrist, name, tool file) and exit")
     parser.add_argument("--prefix", default="", metavar="P",
                         help="prefix for every link and joint name, e.g. PSM1_ (default: none)")
-    parser.add_argument("--meshes", nargs="?", const="", default=None, metavar="DIR|package",
+    parser.add_argument("--meshes", nargs="?", const="", default=None, type=meshes_value, metavar="DIR|package",
                         help="visuals from the dVRK's own meshes (dvrk_model's meshes folder): DIR writes file:// URIs "
                              "of that folder, 'package' writes package://dvrk_model/meshes/... URIs (for ROS tools); "
                              "alone, the folder is $DVRK_MODEL_MESHES or a dvrk_model package on ROS_PACKAGE_PATH / "

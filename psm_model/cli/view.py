@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from psm_model.cli._meshes_option import meshes_value
 from psm_model.cli._common import (output_path, ArgumentParser, positive_float, add_model_options, add_verbosity, check_outputs,
                                    check_input_file, configure_logging, display_path, first_non_finite,
                                    limits_warning, report_errors, warn)
@@ -44,7 +45,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--targets", type=Path, metavar="CSV",
                         help="also draw this target path (a psm-ik input CSV: t,x,y,z[,qx,qy,qz,qw])")
     add_model_options(parser, params=False)
-    parser.add_argument("--meshes", nargs="?", const="", default=None, metavar="DIR|package",
+    parser.add_argument("--meshes", nargs="?", const="", default=None, type=meshes_value, metavar="DIR|package",
                         help="draw the dVRK's own meshes from dvrk_model's meshes folder DIR; 'package': the "
                              "dvrk_model package on ROS_PACKAGE_PATH / AMENT_PREFIX_PATH; alone: $DVRK_MODEL_MESHES, "
                              "else that package (default: primitive shapes)")

@@ -72,3 +72,10 @@ def test_a_file_name_that_starts_with_a_dash_after_double_dash(joints, tmp_path,
     (tmp_path / "-j.csv").write_text(joints.read_text())
     assert psm_id(["-o", "tau.csv", "--", "-j.csv"]) == 0
     assert (tmp_path / "tau.csv").read_text().startswith("t,yaw")
+
+
+@pytest.mark.parametrize("program", ["psm-view", "psm-urdf", "psm-mjcf"])
+def test_a_file_after_meshes_is_not_taken_for_the_folder(joints, program):
+    done = subprocess.run([str(BIN / program), "--meshes", str(joints)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+    assert "is a file, not a meshes folder; put the file before the option" in done.stderr, done.stderr
