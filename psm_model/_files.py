@@ -27,6 +27,7 @@ a byte count, so no input can make a command read without end.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import fcntl
 import io
@@ -291,15 +292,41 @@ class OutputSet:
                         stream.write(payload)
                 except OSError as exc:
                     raise type(exc)(exc.errno, exc.strerror or str(exc), given) from None
-            for given, target, temporary in self._files:
-                try:
-                    os.replace(temporary, target)
-                except OSError as exc:
-                    raise type(exc)(exc.errno, exc.strerror or str(exc), given) from None
-                _LIVE_TEMPORARIES.discard(temporary)
+            for given, _, _ in self._files:  # a target that became a folder (or worse) meanwhile
+                output_target(given)
+            self._rename_all()
         finally:
             self.discard()
         self.committed = True
+
+    def _rename_all(self) -> None:
+        """Rename every temporary file over its target, or none: on a failure (an immutable or
+        append-only target, a full folder) the targets already replaced get their old content
+        back, from a hard link made before the rename."""
+        done: list[tuple[str, str | None]] = []  # (target, its backup or None when it was new)
+        try:
+            for given, target, temporary in self._files:
+                backup = _backup(target)
+                try:
+                    os.replace(temporary, target)
+                except OSError as exc:
+                    if backup is not None:
+                        _discard(backup)
+                    raise type(exc)(exc.errno, exc.strerror or str(exc), given) from None
+                _LIVE_TEMPORARIES.discard(temporary)
+                done.append((target, backup))
+        except BaseException:
+            for target, backup in reversed(done):
+                with contextlib.suppress(OSError):
+                    if backup is None:
+                        os.unlink(target)
+                    else:
+                        os.replace(backup, target)
+                        _LIVE_TEMPORARIES.discard(backup)
+            raise
+        for _, backup in done:
+            if backup is not None:
+                _discard(backup)
 
     def discard(self) -> None:
         """Remove every temporary file not yet renamed."""
@@ -308,6 +335,27 @@ class OutputSet:
                 _discard(temporary)
         self._files.clear()
         self._streams.clear()
+
+
+def _backup(target: str) -> str | None:
+    """A hard link to an existing regular ``target`` beside it (None: no file there, or no links)."""
+    try:
+        if not stat.S_ISREG(os.lstat(target).st_mode):
+            return None
+    except OSError:
+        return None
+    folder = os.path.dirname(target) or "."
+    for attempt in range(5):
+        backup = os.path.join(folder, f"{_temporary_prefix(os.path.basename(target))}{os.getpid()}-{attempt}.old")
+        try:
+            os.link(target, backup)
+        except FileExistsError:
+            continue
+        except OSError:  # a file system without hard links: the rename goes ahead unprotected
+            return None
+        _LIVE_TEMPORARIES.add(backup)
+        return backup
+    return None
 
 
 def write_bytes_atomically(path: str | os.PathLike, payload: bytes, option: str | None = None) -> Path:

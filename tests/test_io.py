@@ -137,3 +137,52 @@ def test_a_table_larger_than_one_block_of_rows_is_read_whole(tmp_path):
     table = read_table(path, ("t", "x", "y", "z"))
     assert table.columns["t"].tolist() == t.tolist() and table.columns["x"].tolist() == t.tolist()
     assert table.lines[0] == 2 and table.lines[-1] == 10_001
+
+
+def _chattr(flag: str, path) -> bool:
+    import shutil
+    import subprocess
+
+    if shutil.which("chattr") is None:
+        return False
+    return subprocess.run(["chattr", flag, str(path)], capture_output=True).returncode == 0
+
+
+@pytest.mark.parametrize("attribute", ["+i", "+a"])
+def test_outputs_are_all_or_nothing_when_a_later_rename_is_refused(tmp_path, attribute):
+    """The first output is not replaced when the second cannot be (an immutable or append-only file)."""
+    from psm_model._files import OutputSet
+
+    first, second = tmp_path / "tau.csv", tmp_path / "report.json"
+    first.write_text("old efforts\n")
+    second.write_text("old report\n")
+    if not _chattr(attribute, second):
+        pytest.skip("chattr is not available or not allowed on this file system")
+    try:
+        with pytest.raises(OSError) as raised:
+            with OutputSet() as outputs:
+                outputs.add(first, b"new efforts\n", "-o")
+                outputs.add(second, b"new report\n", "--simulate")
+                outputs.commit()
+        assert raised.value.filename == str(second)  # the path given, never a temporary file
+        assert first.read_text() == "old efforts\n" and second.read_text() == "old report\n"
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json", "tau.csv"]  # no temporaries left
+    finally:
+        _chattr(attribute.replace("+", "-"), second)
+
+
+def test_an_output_that_became_a_folder_before_the_commit_leaves_every_output_as_it_was(tmp_path):
+    from psm_model._files import OutputSet
+
+    first, second = tmp_path / "tau.csv", tmp_path / "plot.png"
+    first.write_text("old efforts\n")
+    with pytest.raises(OSError) as raised:
+        with OutputSet() as outputs:
+            outputs.add(first, b"new efforts\n", "-o")
+            outputs.add(second, b"png", "--plot")
+            second.mkdir()
+            (second / "inside").write_text("x")
+            outputs.commit()
+    assert raised.value.filename == str(second)
+    assert first.read_text() == "old efforts\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plot.png", "tau.csv"]
