@@ -25,7 +25,7 @@ from psm_model.recordings.own_csv import is_canonical
 from psm_model.recordings.reader import ReadOptions, container, read_recording
 from psm_model.recordings.resample import Timing, crop, resample, timing
 from psm_model.recordings.timebase import TIME_UNITS, detect_time_unit
-from psm_model.recordings.units import check_units, degrees_to_radians
+from psm_model.recordings.units import check_rates, check_units, degrees_to_radians
 
 logger = logging.getLogger(__name__)
 
@@ -151,10 +151,12 @@ def load_trajectory(path, options: RecordingOptions):
             logger.warning("%s: %s", trajectory.path, note)
             trajectory = replace(trajectory, t=(trajectory.t - trajectory.t[0]) * TIME_UNITS[unit])
         check_units(trajectory.q, trajectory.path)
+        check_rates(trajectory.velocity, trajectory.acceleration, trajectory.path, trajectory.lines)
         return trajectory
     parts, report = segments(path, options, uniform=False)
     log = one_segment(path, parts, report, "this command")
     t = log.t - log.t[0] if log.kind != "csv" else log.t
+    check_rates(log.velocity, log.acceleration, log.path, log.lines)
     return JointTrajectory(t=t, q=log.q, velocity=log.velocity, acceleration=log.acceleration, has_jaw=log.has_jaw,
                            path=Path(log.path), lines=log.lines)
 

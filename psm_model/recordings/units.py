@@ -86,6 +86,31 @@ def check_units(q: np.ndarray, where, degrees: bool = False) -> None:
                              "millimetres; the insertion must be in metres (divide by 1000)")
 
 
+#: The largest joint rate a recording or trajectory may give [rad/s; m/s] and acceleration
+#: [rad/s^2; m/s^2]: the dVRK's joints move at a few rad/s; beyond these it is a unit or a column mix-up.
+MAX_RATE = 1e3
+MAX_ACCELERATION = 1e6
+
+
+def check_rates(velocity, acceleration, where, lines=None) -> None:
+    """Refuse velocities or accelerations (N, 7) no PSM reaches, naming the joint, sample and line.
+
+    Raises:
+        InputFileError: the first value beyond :data:`MAX_RATE` / :data:`MAX_ACCELERATION`.
+    """
+    for what, values, bound in (("velocity", velocity, MAX_RATE), ("acceleration", acceleration, MAX_ACCELERATION)):
+        if values is None:
+            continue
+        values = np.asarray(values, dtype=float)
+        beyond = np.argwhere(np.abs(values) > bound)
+        if beyond.size:
+            k, j = (int(i) for i in beyond[0])
+            line = int(lines[k]) if lines is not None else None
+            raise InputFileError(where, line, f"the {what} of {PSM_JOINTS[j]} is {values[k, j]:.3g}, beyond "
+                                 f"{bound:g} (rad or m per second{'' if what == 'velocity' else ' squared'}): "
+                                 "not a PSM's motion")
+
+
 def degrees_to_radians(values: np.ndarray) -> np.ndarray:
     """Revolute columns of a (N, 7) array divided by 180 / pi (insertion left as is)."""
     out = np.array(values, dtype=float)

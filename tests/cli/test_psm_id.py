@@ -330,13 +330,13 @@ def test_non_finite_efforts_are_refused_naming_the_line_and_joint(tmp_path, caps
     line = _only_line(err)
     assert f"{joints}:2: the effort of yaw at t = 0 s is not finite" in line, line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["far.csv"]
-    # with the rates given, the first non-finite effort is the fast sample's own (v^2 overflows)
+    # with the rates given, a velocity no PSM reaches is refused at its own line, before any effort
     joints.write_text("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw," + ",".join(
         f"{j}_{k}" for k in ("vel", "acc") for j in ARM_JOINTS) + "\n" + "\n".join(
         f"{t},0,0.3,0.1,0,0,0,0,{v},0,0,0,0," + ",".join(["0"] * 6) for t, v in ((0, 0), (0.1, 1e200), (0.2, 0)))
         + "\n")
     code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv")
-    assert code == 2 and f"{joints}:3: the effort of" in _only_line(err)
+    assert code == 2 and f"{joints}:3: the velocity of pitch is 1e+200, beyond 1000" in _only_line(err)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["far.csv"]
 
 
