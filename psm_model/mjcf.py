@@ -351,66 +351,420 @@ class _Writer:
         return self.inline[key]
 
     def geoms(self, link_element: ET.Element, link: str, materials: Mapping[str, str]) -> list[ET.Element]:
+        """The geoms of a link's visuals, in their order (skipped visuals leave gaps in the numbering)."""
         out = []
         for k, visual in enumerate(link_element.findall("visual")):
-            geometry = visual.find("geometry")
-            shape = None if geometry is None or len(geometry) == 0 else geometry[0]
-            if shape is None:
-                continue
-            geom = ET.Element("geom")
-            geom.set("name", f"{link}_visual_{k}")
-            what = f"link {link!r} visual {k}"
-            parts: list[tuple[str, str]] = []  # inline meshes: (asset, rgba) per colour
-            if shape.tag == "box":
-                size = _triple(shape.get("size"), (0, 0, 0), f"{what} box size", self.source)
-                geom.set("type", "box")
-                geom.set("size", _numbers(0.5 * s for s in size))
-            elif shape.tag == "cylinder":
-                radius = _number(shape.get("radius"), f"{what} cylinder radius", self.source, 0.0)
-                length = _number(shape.get("length"), f"{what} cylinder length", self.source, 0.0)
-                geom.set("type", "cylinder")
-                geom.set("size", _numbers((radius, 0.5 * length)))
-            elif shape.tag == "sphere":
-                geom.set("type", "sphere")
-                geom.set("size", format_number(_number(shape.get("radius"), f"{what} sphere radius",
-                                                       self.source, 0.0)))
-            elif shape.tag == "mesh":
-                filename = shape.get("filename", "")
-                if not self.inline_meshes and Path(urlparse(filename).path).suffix.lower() not in _MESH_FORMATS:
-                    logger.info("%s: %s: mesh %r skipped: MuJoCo reads OBJ and STL only", self.source, what, filename)
-                    continue
-                path = _mesh_file(filename, self.base_directory, self.package_directories)
-                if path is None:
-                    logger.info("%s: %s: mesh %r skipped: no folder known for its package", self.source, what,
-                                filename)
-                    continue
-                scale = _triple(shape.get("scale"), (1.0, 1.0, 1.0), f"{what} mesh scale", self.source)
-                geom.set("type", "mesh")
-                if self.inline_meshes:
-                    parts = self.inline_mesh_assets(path, scale)
-                else:
-                    geom.set("mesh", self.mesh_asset(path, scale))
-            else:
-                logger.info("%s: %s: <%s> skipped: not a box, cylinder, sphere or mesh", self.source, what, shape.tag)
-                continue
-            xyz, rpy = _origin(visual, what, self.source)
-            _place(geom, xyz, rpy)
-            geom.set("contype", "0")
-            geom.set("conaffinity", "0")
-            geom.set("group", "1")
-            rgba = _rgba(visual, materials)
-            if rgba is not None:
-                geom.set("rgba", rgba)
-            if not parts:
-                out.append(geom)
-            for j, (asset, part_rgba) in enumerate(parts):
-                part = copy.deepcopy(geom)
-                if len(parts) > 1:
-                    part.set("name", f"{link}_visual_{k}_part{j}")
-                part.set("mesh", asset)
-                part.set("rgba", part_rgba)  # the file's colours, as psm-view shows them
-                out.append(part)
+            out += self.visual_geoms(visual, link, k, materials)
         return out
+
+    def visual_geoms(self, visual: ET.Element, link: str, k: int, materials: Mapping[str, str]) -> list[ET.Element]:
+        """The geoms of visual ``k`` of ``link`` (one per colour for an inline mesh; none when
+        it is skipped): shape, placement, no collisions, group 1, colour."""
+        geometry = visual.find("geometry")
+        shape = None if geometry is None or len(geometry) == 0 else geometry[0]
+        if shape is None:
+            return []
+        geom = ET.Element("geom")
+        geom.set("name", f"{link}_visual_{k}")
+        what = f"link {link!r} visual {k}"
+        parts = self.shape(geom, shape, what)  # inline meshes: (asset, rgba) per colour
+        if parts is None:
+            return []
+        xyz, rpy = _origin(visual, what, self.source)
+        _place(geom, xyz, rpy)
+        geom.set("contype", "0")
+        geom.set("conaffinity", "0")
+        geom.set("group", "1")
+        rgba = _rgba(visual, materials)
+        if rgba is not None:
+            geom.set("rgba", rgba)
+        return _mesh_parts(geom, parts, f"{link}_visual_{k}")
+
+    def shape(self, geom: ET.Element, shape: ET.Element, what: str) -> list[tuple[str, str]] | None:
+        """Set the geom's ``type`` and ``size`` (half extents [m]) or mesh from a URDF shape;
+        returns the inline mesh parts (``(asset, rgba)``; empty otherwise), None when skipped."""
+        if shape.tag == "box":
+            size = _triple(shape.get("size"), (0, 0, 0), f"{what} box size", self.source)
+            geom.set("type", "box")
+            geom.set("size", _numbers(0.5 * s for s in size))
+        elif shape.tag == "cylinder":
+            radius = _number(shape.get("radius"), f"{what} cylinder radius", self.source, 0.0)
+            length = _number(shape.get("length"), f"{what} cylinder length", self.source, 0.0)
+            geom.set("type", "cylinder")
+            geom.set("size", _numbers((radius, 0.5 * length)))
+        elif shape.tag == "sphere":
+            geom.set("type", "sphere")
+            geom.set("size", format_number(_number(shape.get("radius"), f"{what} sphere radius",
+                                                   self.source, 0.0)))
+        elif shape.tag == "mesh":
+            return self.mesh_shape(geom, shape, what)
+        else:
+            logger.info("%s: %s: <%s> skipped: not a box, cylinder, sphere or mesh", self.source, what, shape.tag)
+            return None
+        return []
+
+    def mesh_shape(self, geom: ET.Element, shape: ET.Element, what: str) -> list[tuple[str, str]] | None:
+        """A URDF ``<mesh>``: the geom's mesh asset (by file), or the inline parts; None (with a
+        log line) for a format MuJoCo cannot read or a package with no known folder."""
+        filename = shape.get("filename", "")
+        if not self.inline_meshes and Path(urlparse(filename).path).suffix.lower() not in _MESH_FORMATS:
+            logger.info("%s: %s: mesh %r skipped: MuJoCo reads OBJ and STL only", self.source, what, filename)
+            return None
+        path = _mesh_file(filename, self.base_directory, self.package_directories)
+        if path is None:
+            logger.info("%s: %s: mesh %r skipped: no folder known for its package", self.source, what,
+                        filename)
+            return None
+        scale = _triple(shape.get("scale"), (1.0, 1.0, 1.0), f"{what} mesh scale", self.source)
+        geom.set("type", "mesh")
+        if self.inline_meshes:
+            return self.inline_mesh_assets(path, scale)
+        geom.set("mesh", self.mesh_asset(path, scale))
+        return []
+
+
+def _mesh_parts(geom: ET.Element, parts: list[tuple[str, str]], name: str) -> list[ET.Element]:
+    """The geom itself when it has no inline parts, else one copy per part (named ``name_partJ``
+    when there are several) with the part's mesh asset and the file's colour."""
+    if not parts:
+        return [geom]
+    out = []
+    for j, (asset, part_rgba) in enumerate(parts):
+        part = copy.deepcopy(geom)
+        if len(parts) > 1:
+            part.set("name", f"{name}_part{j}")
+        part.set("mesh", asset)
+        part.set("rgba", part_rgba)  # the file's colours, as psm-view shows them
+        out.append(part)
+    return out
+
+
+@dataclass(frozen=True)
+class _UrdfModel:
+    """The parse stage's intermediate: a URDF's links, joints and materials, checked to be one tree.
+
+    Each link's ``<inertial>`` and ``<visual>`` elements stay the URDF's (in ``links``): the build
+    stage reads them body by body, depth first, so its refusals come in the order of the bodies.
+    """
+
+    name: str  # the MJCF model's name: the robot's, or "robot"
+    source: str  # the document's name in messages
+    links: dict[str, ET.Element]  # link name -> its <link> element, in the URDF's order
+    joints: list[_Joint]  # in the URDF's order
+    by_name: dict[str, _Joint]  # joint name -> joint
+    child_of: dict[str, _Joint]  # child link -> the joint above it
+    root: str  # the one link that is no joint's child
+    materials: dict[str, str]  # top-level <material> name -> its rgba text
+
+    @property
+    def inertials(self) -> dict[str, ET.Element | None]:
+        """Link name -> its ``<inertial>`` element (None when it has none)."""
+        return {name: element.find("inertial") for name, element in self.links.items()}
+
+    @property
+    def visuals(self) -> dict[str, list[ET.Element]]:
+        """Link name -> its ``<visual>`` elements."""
+        return {name: element.findall("visual") for name, element in self.links.items()}
+
+
+def _links(robot: ET.Element, source: str) -> dict[str, ET.Element]:
+    """Link name -> ``<link>`` element, refusing a nameless or twice-declared link."""
+    links = {}
+    for element in robot.findall("link"):
+        name = element.get("name")
+        if not name:
+            raise DescriptionError(f"{source}: a <link> has no name")
+        if name in links:
+            raise DescriptionError(f"{source}: link {name!r} is declared twice")
+        links[name] = element
+    return links
+
+
+def _joint_tree(joints: list[_Joint], links: Mapping[str, ET.Element],
+                source: str) -> tuple[dict[str, _Joint], dict[str, _Joint]]:
+    """(joint name -> joint, child link -> joint), refusing a twice-declared joint, a joint naming
+    a missing link and a link that is the child of two joints."""
+    by_name = {}
+    child_of = {}
+    for joint in joints:
+        if joint.name in by_name:
+            raise DescriptionError(f"{source}: joint {joint.name!r} is declared twice")
+        by_name[joint.name] = joint
+        for end in (joint.parent, joint.child):
+            if end not in links:
+                raise DescriptionError(f"{source}: joint {joint.name!r} names the missing link {end!r}")
+        if joint.child in child_of:
+            raise DescriptionError(f"{source}: link {joint.child!r} is the child of two joints")
+        child_of[joint.child] = joint
+    return by_name, child_of
+
+
+def _root(links: Mapping[str, ET.Element], child_of: Mapping[str, _Joint], source: str) -> str:
+    """The one link that is no joint's child."""
+    roots = [name for name in links if name not in child_of]
+    if len(roots) != 1:
+        raise DescriptionError(f"{source}: expected one root link, found {len(roots)}: {roots}")
+    return roots[0]
+
+
+def _check_mimics(joints: list[_Joint], by_name: Mapping[str, _Joint], source: str) -> None:
+    """Refuse a joint that mimics a missing or fixed joint."""
+    for joint in joints:
+        if joint.mimic is not None:
+            target = by_name.get(joint.mimic[0])
+            if target is None or target.kind == "fixed":
+                raise DescriptionError(f"{source}: joint {joint.name!r} mimics {joint.mimic[0]!r}, "
+                                       "which is not a movable joint")
+
+
+def _materials(robot: ET.Element) -> dict[str, str]:
+    """Top-level ``<material>`` name -> its rgba text (those with both)."""
+    materials: dict[str, str] = {}
+    for material in robot.findall("material"):
+        color = material.find("color")
+        material_name, rgba = material.get("name"), None if color is None else color.get("rgba")
+        if material_name and rgba:
+            materials[material_name] = rgba
+    return materials
+
+
+def _parse_urdf_model(urdf_text: str, source: str = "<urdf>") -> _UrdfModel:
+    """Parse stage: URDF text -> :class:`_UrdfModel` (links, joints, the root, the materials).
+
+    Raises:
+        DescriptionError: not a URDF, a malformed or unsupported link or joint, not one tree, or a
+            mimic of a missing or fixed joint (as :func:`urdf_to_mjcf`).
+    """
+    robot = parse_urdf(urdf_text, source)
+    links = _links(robot, source)
+    joints = [_parse_joint(element, source) for element in robot.findall("joint")]
+    by_name, child_of = _joint_tree(joints, links, source)
+    root = _root(links, child_of, source)
+    _check_mimics(joints, by_name, source)
+    return _UrdfModel(robot.get("name") or "robot", source, links, joints, by_name, child_of, root,
+                      _materials(robot))
+
+
+def _checked_gravity(gravity) -> tuple[float, ...]:
+    """Gravity [m/s^2] as a tuple of three finite floats (else InvalidValueError)."""
+    gravity = tuple(float(g) for g in np.asarray(gravity, dtype=float).reshape(-1))
+    if len(gravity) != 3 or not all(math.isfinite(g) for g in gravity):
+        raise InvalidValueError(f"gravity must be three finite numbers [m/s^2], got {gravity!r}")
+    return gravity
+
+
+def _check_timestep(timestep) -> None:
+    """Refuse a timestep [s] that is not a finite positive number."""
+    if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
+        raise InvalidValueError(f"the MJCF timestep must be a positive number of seconds, got {timestep!r}")
+
+
+def _checked_actuation(actuation: Mapping[str, Mapping[str, float]] | None) -> dict[str, Mapping[str, float]]:
+    """The joint actuation as a dict, refusing an unknown field or a value that is not finite
+    (or negative, for a field other than ``stiffness``)."""
+    actuation = dict(actuation or {})
+    for name, values in actuation.items():
+        for key, value in values.items():
+            if key not in ACTUATION_FIELDS:
+                raise InvalidValueError(f"joint {name!r}: unknown actuation field {key!r}; valid: "
+                                        f"{', '.join(ACTUATION_FIELDS)}")
+            if not (math.isfinite(float(value)) and (float(value) >= 0.0 or key in _SIGNED_FIELDS)):
+                raise InvalidValueError(f"joint {name!r}: {key} must be finite and non-negative, got {value!r}")
+    return actuation
+
+
+def _children(links: Mapping[str, ET.Element], joints: list[_Joint],
+              visual_only: Mapping[str, _Joint]) -> dict[str, list[_Joint]]:
+    """Link -> the joints to its child bodies (visual-only links left out), sorted by name."""
+    children: dict[str, list[_Joint]] = {name: [] for name in links}
+    for joint in joints:
+        if joint.child not in visual_only:
+            children[joint.parent].append(joint)
+    for kids in children.values():
+        kids.sort(key=lambda j: j.name)  # Pinocchio's order, so actuated joints come out alike
+    return children
+
+
+def _tip_link(links: Mapping[str, ET.Element], tip_frame: str) -> str | None:
+    """The first link named ``tip_frame`` or ending with it (a prefixed one), or None."""
+    tip_links = [name for name in links if name == tip_frame or name.endswith(tip_frame)]
+    return tip_links[0] if tip_links else None
+
+
+@dataclass(frozen=True)
+class _Bodies:
+    """What the body tree is built from (see :func:`_add_body`)."""
+
+    model: _UrdfModel
+    writer: _Writer
+    visual_only: Mapping[str, _Joint]  # visual-only link -> its joint
+    children: Mapping[str, list[_Joint]]
+    tip_link: str | None
+    tip_frame: str
+    timestep: float  # [s]
+    actuation: Mapping[str, Mapping[str, float]]
+
+
+def _add_joint(body: ET.Element, joint: _Joint, timestep: float,
+               actuation: Mapping[str, Mapping[str, float]]) -> None:
+    """A movable joint's ``<joint>`` in its child body: axis, range and stiff limits (joints that
+    mimic nothing), the actuation fields that are not zero."""
+    element = ET.SubElement(body, "joint")
+    element.set("name", joint.name)
+    element.set("type", "slide" if joint.kind == "prismatic" else "hinge")
+    element.set("axis", _numbers(joint.axis))
+    if joint.mimic is None and joint.lower is not None:
+        element.set("range", _numbers((joint.lower, joint.upper)))
+        element.set("solreflimit", _numbers((LIMIT_SOLREF_STEPS * timestep, 1.0)))
+        element.set("solimplimit", _numbers(LIMIT_SOLIMP))
+    for key in ACTUATION_FIELDS:
+        value = actuation.get(joint.name, {}).get(key, 0.0)
+        if float(value) != 0.0:
+            element.set(key, format_number(value))
+
+
+def _add_visual_only(bodies: _Bodies, link: str, body: ET.Element) -> None:
+    """The geoms of the visual-only children of ``link``, each in a ``<frame>`` at its joint's zero."""
+    for part in sorted((j for j in bodies.visual_only.values() if j.parent == link), key=lambda j: j.name):
+        frame = ET.SubElement(body, "frame")  # the visual-only link at its joint's zero
+        _place(frame, part.xyz, part.rpy)
+        for geom in bodies.writer.geoms(bodies.model.links[part.child], part.child, bodies.model.materials):
+            frame.append(geom)
+
+
+def _add_tip_site(body: ET.Element, tip_link: str, tip_frame: str) -> None:
+    """The ``tool_tip`` site (prefixed as the link is) at the tip link's origin."""
+    site = ET.SubElement(body, "site")
+    site.set("name", "tool_tip" if tip_link == tip_frame else tip_link[: -len(tip_frame)] + "tool_tip")
+    site.set("size", "0.002")
+    site.set("group", "2")
+
+
+def _add_body(bodies: _Bodies, link: str, parent_element: ET.Element) -> None:
+    """The ``<body>`` of ``link`` under ``parent_element`` (placed at its joint's origin, with its
+    inertial, joint, geoms and site), then its child bodies, depth first, children by name."""
+    model = bodies.model
+    body = ET.SubElement(parent_element, "body")
+    body.set("name", link)
+    joint = model.child_of.get(link)
+    if joint is not None:
+        _place(body, joint.xyz, joint.rpy)
+    inertial = _inertial(model.links[link], link, joint is not None and joint.kind != "fixed", model.source)
+    if inertial is not None:
+        body.append(inertial)
+    if joint is not None and joint.kind != "fixed":
+        _add_joint(body, joint, bodies.timestep, bodies.actuation)
+    for geom in bodies.writer.geoms(model.links[link], link, model.materials):
+        body.append(geom)
+    _add_visual_only(bodies, link, body)
+    if link == bodies.tip_link:
+        _add_tip_site(body, link, bodies.tip_frame)
+    for kid in bodies.children[link]:
+        _add_body(bodies, kid.child, body)
+
+
+def _mjcf_root(name: str, source: str, timestep: float, gravity) -> ET.Element:
+    """``<mujoco>`` with its provenance comment, ``<compiler>`` and ``<option>`` (timestep [s],
+    gravity [m/s^2])."""
+    mujoco = ET.Element("mujoco")
+    mujoco.set("model", name)
+    mujoco.append(ET.Comment(f" Written by psm-model from {source}; numbers are exact (repr). "))
+    compiler = ET.SubElement(mujoco, "compiler")
+    compiler.set("angle", "radian")
+    compiler.set("autolimits", "true")
+    compiler.set("inertiafromgeom", "false")
+    option = ET.SubElement(mujoco, "option")
+    option.set("timestep", format_number(timestep))
+    option.set("integrator", "implicitfast")
+    option.set("gravity", _numbers(gravity))
+    return mujoco
+
+
+def _add_equalities(mujoco: ET.Element, mimics: list[_Joint], timestep: float) -> None:
+    """The parallelogram's comment and one stiff joint equality per mimic joint (none: nothing)."""
+    if not mimics:
+        return
+    mujoco.append(ET.Comment(_CONSTRAINT_COMMENT))
+    equality = ET.SubElement(mujoco, "equality")
+    solref = _numbers((EQUALITY_SOLREF_STEPS * timestep, 1.0))
+    solimp = _numbers(EQUALITY_SOLIMP)
+    for mimic in mimics:
+        primary, multiplier, offset = mimic.mimic or ("", 1.0, 0.0)
+        element = ET.SubElement(equality, "joint")
+        element.set("name", f"{mimic.name}_mimics_{primary}")
+        element.set("joint1", mimic.name)
+        element.set("joint2", primary)
+        element.set("polycoef", _numbers((offset, multiplier, 0.0, 0.0, 0.0)))
+        element.set("solref", solref)
+        element.set("solimp", solimp)
+
+
+def _add_actuators(mujoco: ET.Element, actuated: list[_Joint], actuation_notes) -> None:
+    """The actuation comment (when there are notes) and one ``<motor>`` (gear 1) per joint."""
+    if actuation_notes:
+        mujoco.append(ET.Comment(" " + "\n     ".join(actuation_notes) + " "))
+    actuator = ET.SubElement(mujoco, "actuator")
+    for motor_joint in actuated:
+        motor = ET.SubElement(actuator, "motor")
+        motor.set("name", motor_joint.name)
+        motor.set("joint", motor_joint.name)
+        motor.set("gear", "1")
+
+
+def _add_home_key(mujoco: ET.Element, movable: list[_Joint], actuated: list[_Joint]) -> None:
+    """The ``home`` keyframe: every joint at 0, every control 0."""
+    keyframe = ET.SubElement(mujoco, "keyframe")
+    home = ET.SubElement(keyframe, "key")
+    home.set("name", "home")
+    home.set("qpos", _numbers(0.0 for _ in movable))
+    home.set("ctrl", _numbers(0.0 for _ in actuated))
+
+
+def _build_mjcf(
+    model: _UrdfModel,
+    *,
+    gravity=DEFAULT_GRAVITY,
+    timestep: float = DEFAULT_TIMESTEP,
+    actuation: Mapping[str, Mapping[str, float]] | None = None,
+    actuation_notes=(),
+    base_directory: str | os.PathLike | None = None,
+    package_directories: Mapping[str, str | os.PathLike] | None = None,
+    tip_frame: str = TIP_FRAME,
+    inline_meshes: bool = False,
+    visual_only_links: Collection[str] = (),
+) -> ET.Element:
+    """Build stage: a parsed URDF -> the ``<mujoco>`` element tree (arguments as for
+    :func:`urdf_to_mjcf`, already checked: gravity three finite numbers [m/s^2], timestep [s] > 0).
+
+    Raises:
+        DescriptionError: a visual-only link that is not a massless unmimicked leaf, an inertia
+            MuJoCo would refuse, a malformed visual or a mesh file that cannot be read.
+    """
+    writer = _Writer(model.source, None if base_directory is None else Path(base_directory),
+                     {k: Path(v) for k, v in (package_directories or {}).items()}, inline_meshes=inline_meshes)
+    visual_only = _visual_only_joints(visual_only_links, model.links, model.joints, model.child_of, model.source)
+    children = _children(model.links, model.joints, visual_only)
+    bodies = _Bodies(model, writer, visual_only, children, _tip_link(model.links, tip_frame), tip_frame, timestep,
+                     actuation or {})
+    mujoco = _mjcf_root(model.name, model.source, timestep, gravity)
+    mujoco.append(writer.asset)
+    worldbody = ET.SubElement(mujoco, "worldbody")
+    _add_body(bodies, model.root, worldbody)
+    if len(writer.asset) == 0:
+        mujoco.remove(writer.asset)
+    movable = [j for j in _depth_first(model.root, children) if j.kind != "fixed"]
+    _add_equalities(mujoco, [j for j in movable if j.mimic is not None], timestep)
+    actuated = [j for j in movable if j.mimic is None]
+    _add_actuators(mujoco, actuated, actuation_notes)
+    _add_home_key(mujoco, movable, actuated)
+    return mujoco
+
+
+def _write_mjcf(mujoco: ET.Element) -> str:
+    """Write stage: the ``<mujoco>`` element tree -> MJCF text (two-space indents, a final
+    newline). Indents the tree in place."""
+    ET.indent(mujoco, space="  ")
+    return ET.tostring(mujoco, encoding="unicode") + "\n"
 
 
 def urdf_to_mjcf(
@@ -463,160 +817,15 @@ def urdf_to_mjcf(
         InvalidValueError: a non-finite gravity or a non-positive timestep, or an actuation value
             that is negative or not finite.
     """
-    gravity = tuple(float(g) for g in np.asarray(gravity, dtype=float).reshape(-1))
-    if len(gravity) != 3 or not all(math.isfinite(g) for g in gravity):
-        raise InvalidValueError(f"gravity must be three finite numbers [m/s^2], got {gravity!r}")
-    if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
-        raise InvalidValueError(f"the MJCF timestep must be a positive number of seconds, got {timestep!r}")
-    robot = parse_urdf(urdf_text, source)
-
-    links = {}
-    for element in robot.findall("link"):
-        name = element.get("name")
-        if not name:
-            raise DescriptionError(f"{source}: a <link> has no name")
-        if name in links:
-            raise DescriptionError(f"{source}: link {name!r} is declared twice")
-        links[name] = element
-    joints = [_parse_joint(element, source) for element in robot.findall("joint")]
-    by_name = {}
-    child_of = {}
-    for joint in joints:
-        if joint.name in by_name:
-            raise DescriptionError(f"{source}: joint {joint.name!r} is declared twice")
-        by_name[joint.name] = joint
-        for end in (joint.parent, joint.child):
-            if end not in links:
-                raise DescriptionError(f"{source}: joint {joint.name!r} names the missing link {end!r}")
-        if joint.child in child_of:
-            raise DescriptionError(f"{source}: link {joint.child!r} is the child of two joints")
-        child_of[joint.child] = joint
-    roots = [name for name in links if name not in child_of]
-    if len(roots) != 1:
-        raise DescriptionError(f"{source}: expected one root link, found {len(roots)}: {roots}")
-    for joint in joints:
-        if joint.mimic is not None:
-            target = by_name.get(joint.mimic[0])
-            if target is None or target.kind == "fixed":
-                raise DescriptionError(f"{source}: joint {joint.name!r} mimics {joint.mimic[0]!r}, "
-                                       "which is not a movable joint")
-    actuation = dict(actuation or {})
-    for name, values in actuation.items():
-        for key, value in values.items():
-            if key not in ACTUATION_FIELDS:
-                raise InvalidValueError(f"joint {name!r}: unknown actuation field {key!r}; valid: "
-                                        f"{', '.join(ACTUATION_FIELDS)}")
-            if not (math.isfinite(float(value)) and (float(value) >= 0.0 or key in _SIGNED_FIELDS)):
-                raise InvalidValueError(f"joint {name!r}: {key} must be finite and non-negative, got {value!r}")
-
-    materials: dict[str, str] = {}
-    for material in robot.findall("material"):
-        color = material.find("color")
-        material_name, rgba = material.get("name"), None if color is None else color.get("rgba")
-        if material_name and rgba:
-            materials[material_name] = rgba
-
-    writer = _Writer(source, None if base_directory is None else Path(base_directory),
-                     {k: Path(v) for k, v in (package_directories or {}).items()}, inline_meshes=inline_meshes)
-    visual_only = _visual_only_joints(visual_only_links, links, joints, child_of, source)
-    children: dict[str, list[_Joint]] = {name: [] for name in links}
-    for joint in joints:
-        if joint.child not in visual_only:
-            children[joint.parent].append(joint)
-    for kids in children.values():
-        kids.sort(key=lambda j: j.name)  # Pinocchio's order, so actuated joints come out alike
-
-    tip_links = [name for name in links if name == tip_frame or name.endswith(tip_frame)]
-    tip_link = tip_links[0] if tip_links else None
-    moving_below = {}  # link -> whether a movable joint lies between it and the root
-
-    def build(link: str, parent_element: ET.Element, moving: bool) -> None:
-        body = ET.SubElement(parent_element, "body")
-        body.set("name", link)
-        joint = child_of.get(link)
-        if joint is not None:
-            _place(body, joint.xyz, joint.rpy)
-        inertial = _inertial(links[link], link, joint is not None and joint.kind != "fixed", source)
-        if inertial is not None:
-            body.append(inertial)
-        if joint is not None and joint.kind != "fixed":
-            element = ET.SubElement(body, "joint")
-            element.set("name", joint.name)
-            element.set("type", "slide" if joint.kind == "prismatic" else "hinge")
-            element.set("axis", _numbers(joint.axis))
-            if joint.mimic is None and joint.lower is not None:
-                element.set("range", _numbers((joint.lower, joint.upper)))
-                element.set("solreflimit", _numbers((LIMIT_SOLREF_STEPS * timestep, 1.0)))
-                element.set("solimplimit", _numbers(LIMIT_SOLIMP))
-            for key in ACTUATION_FIELDS:
-                value = actuation.get(joint.name, {}).get(key, 0.0)
-                if float(value) != 0.0:
-                    element.set(key, format_number(value))
-        for geom in writer.geoms(links[link], link, materials):
-            body.append(geom)
-        for part in sorted((j for j in visual_only.values() if j.parent == link), key=lambda j: j.name):
-            frame = ET.SubElement(body, "frame")  # the visual-only link at its joint's zero
-            _place(frame, part.xyz, part.rpy)
-            for geom in writer.geoms(links[part.child], part.child, materials):
-                frame.append(geom)
-        if link == tip_link:
-            site = ET.SubElement(body, "site")
-            site.set("name", "tool_tip" if tip_link == tip_frame else tip_link[: -len(tip_frame)] + "tool_tip")
-            site.set("size", "0.002")
-            site.set("group", "2")
-        moving_below[link] = moving
-        for kid in children[link]:
-            build(kid.child, body, moving or kid.kind != "fixed")
-
-    mujoco = ET.Element("mujoco")
-    mujoco.set("model", robot.get("name") or "robot")
-    mujoco.append(ET.Comment(f" Written by psm-model from {source}; numbers are exact (repr). "))
-    compiler = ET.SubElement(mujoco, "compiler")
-    compiler.set("angle", "radian")
-    compiler.set("autolimits", "true")
-    compiler.set("inertiafromgeom", "false")
-    option = ET.SubElement(mujoco, "option")
-    option.set("timestep", format_number(timestep))
-    option.set("integrator", "implicitfast")
-    option.set("gravity", _numbers(gravity))
-    mujoco.append(writer.asset)
-    worldbody = ET.SubElement(mujoco, "worldbody")
-    build(roots[0], worldbody, False)
-    if len(writer.asset) == 0:
-        mujoco.remove(writer.asset)
-
-    movable = [j for j in _depth_first(roots[0], children) if j.kind != "fixed"]
-    mimics = [j for j in movable if j.mimic is not None]
-    if mimics:
-        mujoco.append(ET.Comment(_CONSTRAINT_COMMENT))
-        equality = ET.SubElement(mujoco, "equality")
-        solref = _numbers((EQUALITY_SOLREF_STEPS * timestep, 1.0))
-        solimp = _numbers(EQUALITY_SOLIMP)
-        for mimic in mimics:
-            primary, multiplier, offset = mimic.mimic or ("", 1.0, 0.0)
-            element = ET.SubElement(equality, "joint")
-            element.set("name", f"{mimic.name}_mimics_{primary}")
-            element.set("joint1", mimic.name)
-            element.set("joint2", primary)
-            element.set("polycoef", _numbers((offset, multiplier, 0.0, 0.0, 0.0)))
-            element.set("solref", solref)
-            element.set("solimp", solimp)
-    actuated = [j for j in movable if j.mimic is None]
-    if actuation_notes:
-        mujoco.append(ET.Comment(" " + "\n     ".join(actuation_notes) + " "))
-    actuator = ET.SubElement(mujoco, "actuator")
-    for motor_joint in actuated:
-        motor = ET.SubElement(actuator, "motor")
-        motor.set("name", motor_joint.name)
-        motor.set("joint", motor_joint.name)
-        motor.set("gear", "1")
-    keyframe = ET.SubElement(mujoco, "keyframe")
-    home = ET.SubElement(keyframe, "key")
-    home.set("name", "home")
-    home.set("qpos", _numbers(0.0 for _ in movable))
-    home.set("ctrl", _numbers(0.0 for _ in actuated))
-    ET.indent(mujoco, space="  ")
-    return ET.tostring(mujoco, encoding="unicode") + "\n"
+    gravity = _checked_gravity(gravity)
+    _check_timestep(timestep)
+    model = _parse_urdf_model(urdf_text, source)
+    checked = _checked_actuation(actuation)
+    tree = _build_mjcf(model, gravity=gravity, timestep=timestep, actuation=checked,
+                       actuation_notes=actuation_notes, base_directory=base_directory,
+                       package_directories=package_directories, tip_frame=tip_frame,
+                       inline_meshes=inline_meshes, visual_only_links=visual_only_links)
+    return _write_mjcf(tree)
 
 
 def _visual_only_joints(names: Collection[str], links: Mapping[str, ET.Element], joints: list[_Joint],
@@ -763,33 +972,65 @@ def joint_actuation(actuation, prefix: str = "") -> tuple[dict[str, dict[str, fl
 
     form = channel_form(actuation)
     names = tuple(actuation.joint_names)
-    n = len(names)
+    fields = _joint_side_fields(form, names, prefix)
+    left_out = _add_motor_side_fields(fields, actuation, form, names, prefix)
+    left_out += _left_out_terms(actuation)
+    notes = list(_ACTUATION_NOTE_HEAD)
+    notes += [f"- {line}" for line in left_out] if left_out else ["- nothing"]
+    for line in notes:
+        if "--" in line:  # pragma: no cover - an XML comment cannot hold "--"
+            raise DescriptionError(f"actuation note {line!r} cannot go into an XML comment")
+    return fields, notes
+
+
+#: The first lines of :func:`joint_actuation`'s comment (what is exact, what approximated).
+_ACTUATION_NOTE_HEAD = (
+    "Actuation (psm_model.actuation): joint-side armature, damping (viscous) and stiffness (spring,",
+    "springref 0) are exact; frictionloss is the Coulomb magnitude as MuJoCo's dry-friction constraint,",
+    "not the model's smooth coulomb tanh(v / smoothing). Not expressed in this file:")
+
+
+def _joint_side_fields(form, names: tuple[str, ...], prefix: str) -> dict[str, dict[str, float]]:
+    """Prefixed joint name -> the joint-side armature [kg m^2; kg], damping [N m s/rad; N s/m],
+    frictionloss [N m; N] and stiffness [N m/rad; N/m] of a channel form."""
     fields: dict[str, dict[str, float]] = {}
     for j, name in enumerate(names):
         values = {"armature": form.armature[j], "damping": form.viscous[j], "frictionloss": form.coulomb[j],
                   "stiffness": form.spring[j]}
         fields[prefix + name] = {k: float(v) for k, v in values.items()}
-    notes = ["Actuation (psm_model.actuation): joint-side armature, damping (viscous) and stiffness (spring,",
-             "springref 0) are exact; frictionloss is the Coulomb magnitude as MuJoCo's dry-friction constraint,",
-             "not the model's smooth coulomb tanh(v / smoothing). Not expressed in this file:"]
+    return fields
+
+
+def _add_motor_side_fields(fields: dict[str, dict[str, float]], actuation, form, names: tuple[str, ...],
+                           prefix: str) -> list[str]:
+    """Add to ``fields`` the motor-side armature, viscous and spring terms whose joint-space matrix
+    ``A^-T diag(c) A^-1`` is diagonal; returns the note lines of those that are not."""
+    left_out: list[str] = []
+    motors = list(range(len(names), len(form.selection)))
+    if not motors:
+        return left_out
+    rows = form.selection[motors]
+    for term, field_name, unit in (("armature", "armature", "kg m^2"), ("viscous", "damping", "N m s/rad"),
+                                   ("spring", "stiffness", "N m/rad")):
+        c = getattr(form, term)[motors]
+        if not np.any(c != 0.0):
+            continue
+        matrix = rows.T @ (c[:, None] * rows)
+        off = matrix - np.diag(np.diag(matrix))
+        if np.abs(off).max() <= _DIAGONAL_TOLERANCE * np.abs(matrix).max():
+            for index in np.flatnonzero(np.diag(matrix)):
+                fields[prefix + names[int(index)]][field_name] += float(matrix[index, index])
+        else:
+            left_out.append(f"motor-side {term} {_listing(actuation, 'motor', term)} {unit}: through the "
+                            "instrument coupling a full joint-space matrix A^-T diag(c) A^-1, which per-joint "
+                            f"{field_name} cannot hold")
+    return left_out
+
+
+def _left_out_terms(actuation) -> list[str]:
+    """The note lines of the terms no joint attribute holds: offsets, Dahl terms, the motor-side
+    Coulomb friction and the insertion counterbalance (those that are not zero)."""
     left_out = []
-    motors = list(range(n, len(form.selection)))
-    if motors:
-        rows = form.selection[motors]
-        for term, field_name, unit in (("armature", "armature", "kg m^2"), ("viscous", "damping", "N m s/rad"),
-                                       ("spring", "stiffness", "N m/rad")):
-            c = getattr(form, term)[motors]
-            if not np.any(c != 0.0):
-                continue
-            matrix = rows.T @ (c[:, None] * rows)
-            off = matrix - np.diag(np.diag(matrix))
-            if np.abs(off).max() <= _DIAGONAL_TOLERANCE * np.abs(matrix).max():
-                for index in np.flatnonzero(np.diag(matrix)):
-                    fields[prefix + names[int(index)]][field_name] += float(matrix[index, index])
-            else:
-                left_out.append(f"motor-side {term} {_listing(actuation, 'motor', term)} {unit}: through the "
-                                "instrument coupling a full joint-space matrix A^-T diag(c) A^-1, which per-joint "
-                                f"{field_name} cannot hold")
     for side in ("joint", "motor"):
         for term, unit, why in (("offset", "N m (insertion N)", "a constant effort"),
                                 ("dahl", "N m (insertion N)", "hysteresis with state"),
@@ -802,11 +1043,7 @@ def joint_actuation(actuation, prefix: str = "") -> tuple[dict[str, dict[str, fl
     if actuation.counterbalance != 0.0:
         left_out.append(f"insertion counterbalance {format_number(actuation.counterbalance)} kg (opposes gravity "
                         "along the insertion axis)")
-    notes += [f"- {line}" for line in left_out] if left_out else ["- nothing"]
-    for line in notes:
-        if "--" in line:  # pragma: no cover - an XML comment cannot hold "--"
-            raise DescriptionError(f"actuation note {line!r} cannot go into an XML comment")
-    return fields, notes
+    return left_out
 
 
 def expressed_actuation(actuation):
