@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import logging
 import os
+from collections.abc import Mapping
 from functools import cached_property
 from pathlib import Path
 
@@ -70,30 +71,44 @@ def _load(xml: str, source: str, path: Path | None = None):
         raise DescriptionError(f"{source}: MuJoCo refused the MJCF: {str(exc).strip().splitlines()[0]}") from None
 
 
-def _joint_map(model, joint_names, source: str) -> MimicMap:
-    """G and offset of ``qpos = G q + offset`` from the motors and the joint equalities."""
-    def name(kind, i):
-        return mujoco.mj_id2name(model, kind, i)
+def _name(model, kind, i) -> str:
+    """The name of MuJoCo object ``i`` of ``kind`` (an ``mjtObj``)."""
+    return mujoco.mj_id2name(model, kind, i)
 
+
+def _check_one_dof(model, source: str) -> None:
+    """Refuse a joint that is not a hinge or a slide."""
     for j in range(model.njnt):
         if int(model.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
-            raise DescriptionError(f"{source}: joint {name(mujoco.mjtObj.mjOBJ_JOINT, j)!r} is not a hinge or a "
-                                   "slide; only 1-DoF joints are supported")
-    if joint_names is None:
-        joint_names = []
-        for u in range(model.nu):
-            if int(model.actuator_trntype[u]) != int(mujoco.mjtTrn.mjTRN_JOINT):
-                raise DescriptionError(f"{source}: actuator {name(mujoco.mjtObj.mjOBJ_ACTUATOR, u)!r} does not "
-                                       "drive a joint")
-            joint_names.append(name(mujoco.mjtObj.mjOBJ_JOINT, int(model.actuator_trnid[u, 0])))
-    joint_names = tuple(joint_names)
+            raise DescriptionError(f"{source}: joint {_name(model, mujoco.mjtObj.mjOBJ_JOINT, j)!r} is not a hinge "
+                                   "or a slide; only 1-DoF joints are supported")
+
+
+def _motor_joint_names(model, source: str) -> list[str]:
+    """The joints the actuators drive, in the order of the actuators (each must drive a joint)."""
+    joint_names = []
+    for u in range(model.nu):
+        if int(model.actuator_trntype[u]) != int(mujoco.mjtTrn.mjTRN_JOINT):
+            raise DescriptionError(f"{source}: actuator {_name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, u)!r} does not "
+                                   "drive a joint")
+        joint_names.append(_name(model, mujoco.mjtObj.mjOBJ_JOINT, int(model.actuator_trnid[u, 0])))
+    return joint_names
+
+
+def _joint_ids(model, joint_names: tuple[str, ...]) -> list[int]:
+    """MuJoCo's joint id of each name (UnknownJointError for a name the model lacks)."""
     ids = []
     for joint in joint_names:
         j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
         if j < 0:
-            raise UnknownJointError(joint, [name(mujoco.mjtObj.mjOBJ_JOINT, k) for k in range(model.njnt)])
+            raise UnknownJointError(joint, [_name(model, mujoco.mjtObj.mjOBJ_JOINT, k) for k in range(model.njnt)])
         ids.append(j)
-    # joint1 -> (joint2, c0, c1): q1 - q1_0 = c0 + c1 (q2 - q2_0)
+    return ids
+
+
+def _joint_equalities(model, source: str) -> dict[int, tuple[int, float, float]]:
+    """The active joint equalities as joint1 -> (joint2, c0, c1): q1 - q1_0 = c0 + c1 (q2 - q2_0);
+    refuses one that is not linear, fixes a joint, or a joint in two."""
     equalities = {}
     for e in range(model.neq):
         if int(model.eq_type[e]) != int(mujoco.mjtEq.mjEQ_JOINT) or not model.eq_active0[e]:
@@ -101,12 +116,22 @@ def _joint_map(model, joint_names, source: str) -> MimicMap:
         first, second = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
         coefficients = model.eq_data[e, :5]
         if np.any(coefficients[2:] != 0.0):
-            raise DescriptionError(f"{source}: equality {name(mujoco.mjtObj.mjOBJ_EQUALITY, e)!r} is not linear")
+            raise DescriptionError(f"{source}: equality {_name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e)!r} is not "
+                                   "linear")
         if second < 0:
-            raise DescriptionError(f"{source}: equality {name(mujoco.mjtObj.mjOBJ_EQUALITY, e)!r} fixes a joint")
+            raise DescriptionError(f"{source}: equality {_name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e)!r} fixes a "
+                                   "joint")
         if first in equalities:
-            raise DescriptionError(f"{source}: joint {name(mujoco.mjtObj.mjOBJ_JOINT, first)!r} is in two equalities")
+            raise DescriptionError(f"{source}: joint {_name(model, mujoco.mjtObj.mjOBJ_JOINT, first)!r} is in two "
+                                   "equalities")
         equalities[first] = (second, float(coefficients[0]), float(coefficients[1]))
+    return equalities
+
+
+def _joint_rows(model, ids: list[int], equalities: Mapping[int, tuple[int, float, float]],
+                source: str) -> list[tuple[np.ndarray, float]]:
+    """Per MuJoCo joint in qpos order, its row of G and its offset [rad; m]: a unit row for an
+    actuated joint, the primary's scaled (through chains of equalities) for a tied one."""
     nq = len(ids)
     rows: dict[int, tuple[np.ndarray, float]] = {}
     qpos0 = model.qpos0
@@ -125,15 +150,32 @@ def _joint_map(model, joint_names, source: str) -> MimicMap:
             x0 = float(qpos0[model.jnt_qposadr[primary]])
             rows[j] = (c1 * primary_row, float(qpos0[address]) + c0 + c1 * (primary_offset - x0))
         else:
-            raise DescriptionError(f"{source}: joint {name(mujoco.mjtObj.mjOBJ_JOINT, j)!r} is neither actuated nor "
-                                   "tied to an actuated joint by an equality")
+            raise DescriptionError(f"{source}: joint {_name(model, mujoco.mjtObj.mjOBJ_JOINT, j)!r} is neither "
+                                   "actuated nor tied to an actuated joint by an equality")
         return rows[j]
 
-    order = sorted(range(model.njnt), key=lambda j: model.jnt_qposadr[j])
-    matrix = np.array([resolve(j, ())[0] for j in order]).reshape(model.nq, nq)
-    offset = np.array([resolve(j, ())[1] for j in order])
+    return [resolve(j, ()) for j in _qpos_order(model)]
+
+
+def _qpos_order(model) -> list[int]:
+    """MuJoCo's joint ids in the order of their qpos addresses."""
+    return sorted(range(model.njnt), key=lambda j: model.jnt_qposadr[j])
+
+
+def _joint_map(model, joint_names, source: str) -> MimicMap:
+    """G and offset of ``qpos = G q + offset`` from the motors and the joint equalities."""
+    _check_one_dof(model, source)
+    if joint_names is None:
+        joint_names = _motor_joint_names(model, source)
+    joint_names = tuple(joint_names)
+    ids = _joint_ids(model, joint_names)
+    equalities = _joint_equalities(model, source)
+    rows = _joint_rows(model, ids, equalities, source)
+    order = _qpos_order(model)
+    matrix = np.array([row for row, _ in rows]).reshape(model.nq, len(ids))
+    offset = np.array([value for _, value in rows])
     return MimicMap(matrix=matrix, offset=offset,
-                    full_joint_names=tuple(name(mujoco.mjtObj.mjOBJ_JOINT, j) for j in order),
+                    full_joint_names=tuple(_name(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in order),
                     joint_names=joint_names)
 
 
