@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import logging
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -104,6 +105,97 @@ def _tip(plant: MujocoModel, tip_frame: str) -> tuple[str, int]:
     raise DescriptionError(f"{plant.source}: no tool_tip site and no {tip_frame} body")
 
 
+@dataclass(frozen=True)
+class _Addresses:
+    """Where the plant's joints sit in MuJoCo's state (indices into ``qpos``, ``qvel``)."""
+
+    qpos: np.ndarray  # qpos address of each joint of the mimic map's full list
+    full_dof: np.ndarray  # dof address of each joint of the full list
+    dof: np.ndarray  # dof address of each actuated joint
+    actuated_qpos: np.ndarray  # qpos address of each actuated joint
+    mimic_rows: np.ndarray  # the mimic joints' indices in the full list
+
+
+def _addresses(plant: MujocoModel) -> _Addresses:
+    """The plant's joint addresses, by joint name."""
+    m = plant.mj_model
+    mimic_map = plant.mimic_map
+    full = mimic_map.full_joint_names
+    mimic_rows = np.flatnonzero(~np.isin(np.arange(len(full)), [full.index(n) for n in plant.joint_names]))
+    qpos_address = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in full])
+    full_dof = m.jnt_dofadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in full]]
+    dof_address = np.array([m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
+                            for n in plant.joint_names])
+    actuated_qpos = qpos_address[[full.index(n) for n in plant.joint_names]]
+    return _Addresses(qpos_address, full_dof, dof_address, actuated_qpos, mimic_rows)
+
+
+class _Recorder:
+    """The run's outputs at the step points: joint positions and rates (M, nq) [rad, m; rad/s,
+    m/s], the tip pose (M, 4, 4) and the loop closure error (M,) [rad]."""
+
+    def __init__(self, count: int, plant: MujocoModel, d, addresses: _Addresses, tip: tuple[str, int]):
+        nq = plant.nq
+        self.q, self.v = np.empty((count, nq)), np.empty((count, nq))
+        self.tip = np.empty((count, 4, 4))
+        self.closure = np.zeros(count)
+        self.d, self.at, self.mimic_map = d, addresses, plant.mimic_map
+        self.tip_kind, self.tip_index = tip
+
+    def record(self, i: int, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Store the state at times[i] (``qpos``, ``qvel``) and the tip pose MuJoCo computed for it."""
+        d, at = self.d, self.at
+        self.q[i] = qpos[at.actuated_qpos]
+        self.v[i] = qvel[at.dof]
+        pose = np.eye(4)
+        if self.tip_kind == "site":
+            pose[:3, :3], pose[:3, 3] = d.site_xmat[self.tip_index].reshape(3, 3), d.site_xpos[self.tip_index]
+        else:
+            pose[:3, :3], pose[:3, 3] = d.xmat[self.tip_index].reshape(3, 3), d.xpos[self.tip_index]
+        self.tip[i] = pose
+        if len(at.mimic_rows):
+            expected = self.mimic_map.full_configuration(self.q[i])[at.mimic_rows]
+            self.closure[i] = float(np.max(np.abs(qpos[at.qpos[at.mimic_rows]] - expected)))
+
+    def result(self, keep: int, diverged_at: float | None) -> dict:
+        """The first ``keep`` step points, as :func:`run` returns them."""
+        return {"q": self.q[:keep], "v": self.v[:keep], "tip": self.tip[:keep], "closure": self.closure[:keep],
+                "diverged_at": diverged_at}
+
+
+def _set_initial_state(d, addresses: _Addresses, mimic_map, q0: np.ndarray, v0: np.ndarray) -> None:
+    """Every joint of the tree at the reference's first sample (mimic joints through the map)."""
+    d.qpos[addresses.qpos] = mimic_map.full_configuration(q0)
+    d.qvel[:] = 0.0
+    d.qvel[addresses.full_dof] = mimic_map.full_rate(v0)
+
+
+def _held_effort(controller_model, effort: np.ndarray, q: np.ndarray, v: np.ndarray, q_ref: np.ndarray,
+                 v_ref: np.ndarray, kp, kd, rotor_inertia) -> np.ndarray:
+    """The effort held over one step [N m, N]: the feedforward, plus ``(M(q) + rotor_inertia)
+    (Kp (q_r - q) + Kd (v_r - v))`` with gains (computed torque)."""
+    tau = effort
+    if kp is not None:
+        inertia = controller_model.mass_matrix(q)
+        if rotor_inertia is not None:
+            inertia = inertia + rotor_inertia
+        tau = tau + inertia @ (kp * (q_ref - q) + kd * (v_ref - v))
+    return tau
+
+
+def _diverged(d, t: float) -> bool:
+    """Whether the state past the step (at ``t`` [s]) has diverged (|state| beyond
+    :data:`DIVERGENCE_BOUND`, NaN, or MuJoCo's bad-acceleration warning); logs why."""
+    size = max(np.abs(d.qpos).max(), np.abs(d.qvel).max())
+    if not size <= DIVERGENCE_BOUND:  # also NaN
+        logger.warning("MuJoCo simulation diverged at t = %.6g s: |state| = %g", t, size)
+        return True
+    if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+        logger.warning("MuJoCo simulation diverged at t = %.6g s: bad accelerations", t)
+        return True
+    return False
+
+
 def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
         effort: np.ndarray, kp=None, kd=None, tip_frame: str = TIP_FRAME, progress=None,
         rotor_inertia=None, applied=None) -> dict:
@@ -132,42 +224,13 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
     m = plant.mj_model
     d = mujoco.MjData(m)
     motors = _motor_indices(plant)
-    tip_kind, tip_index = _tip(plant, tip_frame)
-    mimic_map = plant.mimic_map
-    mimic_rows = np.flatnonzero(~np.isin(np.arange(len(mimic_map.full_joint_names)),
-                                         [mimic_map.full_joint_names.index(n) for n in plant.joint_names]))
-    qpos_address = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
-                             for n in mimic_map.full_joint_names])
-    dof_address = np.array([m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]
-                            for n in plant.joint_names])
-    actuated_qpos = qpos_address[[mimic_map.full_joint_names.index(n) for n in plant.joint_names]]
+    tip = _tip(plant, tip_frame)
+    at = _addresses(plant)
     count = len(times)
-    nq = plant.nq
-    q_out, v_out = np.empty((count, nq)), np.empty((count, nq))
-    tip_out = np.empty((count, 4, 4))
-    closure = np.zeros(count)
-    d.qpos[qpos_address] = mimic_map.full_configuration(q_ref[0])
-    d.qvel[:] = 0.0
-    d.qvel[m.jnt_dofadr[[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in mimic_map.full_joint_names]]] = \
-        mimic_map.full_rate(v_ref[0])
-    closed = kp is not None
+    out = _Recorder(count, plant, d, at, tip)
+    _set_initial_state(d, at, plant.mimic_map, q_ref[0], v_ref[0])
     saved_timestep = float(m.opt.timestep)
     diverged_at = None
-
-    def record(i, qpos, qvel):
-        """Store the state at times[i] (``qpos``, ``qvel``) and the tip pose MuJoCo computed for it."""
-        q_out[i] = qpos[actuated_qpos]
-        v_out[i] = qvel[dof_address]
-        pose = np.eye(4)
-        if tip_kind == "site":
-            pose[:3, :3], pose[:3, 3] = d.site_xmat[tip_index].reshape(3, 3), d.site_xpos[tip_index]
-        else:
-            pose[:3, :3], pose[:3, 3] = d.xmat[tip_index].reshape(3, 3), d.xpos[tip_index]
-        tip_out[i] = pose
-        if len(mimic_rows):
-            expected = mimic_map.full_configuration(q_out[i])[mimic_rows]
-            closure[i] = float(np.max(np.abs(qpos[qpos_address[mimic_rows]] - expected)))
-
     report_every = max(1, (count - 1) // 100)
     last = count - 1
     try:
@@ -175,38 +238,25 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
             if progress is not None and i % report_every == 0:
                 progress(i / (count - 1))
             qpos, qvel = d.qpos.copy(), d.qvel.copy()  # the state at times[i]
-            q, v = qpos[actuated_qpos], qvel[dof_address]
-            tau = effort[i]
-            if closed:
-                inertia = controller_model.mass_matrix(q)
-                if rotor_inertia is not None:
-                    inertia = inertia + rotor_inertia
-                tau = tau + inertia @ (kp * (q_ref[i] - q) + kd * (v_ref[i] - v))
-            d.ctrl[motors] = tau
+            q, v = qpos[at.actuated_qpos], qvel[at.dof]
+            d.ctrl[motors] = _held_effort(controller_model, effort[i], q, v, q_ref[i], v_ref[i], kp, kd,
+                                          rotor_inertia)
             if applied is not None:
-                d.qfrc_applied[dof_address] = applied.force(q, v, times[i + 1] - times[i])
+                d.qfrc_applied[at.dof] = applied.force(q, v, times[i + 1] - times[i])
             m.opt.timestep = times[i + 1] - times[i]
             mujoco.mj_step(m, d)  # mj_forward at times[i] (the tip pose recorded), then the step
-            record(i, qpos, qvel)
-            size = max(np.abs(d.qpos).max(), np.abs(d.qvel).max())
-            if not size <= DIVERGENCE_BOUND:  # also NaN
-                logger.warning("MuJoCo simulation diverged at t = %.6g s: |state| = %g", times[i + 1], size)
-                diverged_at, last = float(times[i + 1]), i
-                break
-            if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
-                logger.warning("MuJoCo simulation diverged at t = %.6g s: bad accelerations", times[i + 1])
+            out.record(i, qpos, qvel)
+            if _diverged(d, times[i + 1]):
                 diverged_at, last = float(times[i + 1]), i
                 break
         else:
             mujoco.mj_forward(m, d)
-            record(count - 1, d.qpos, d.qvel)
+            out.record(count - 1, d.qpos, d.qvel)
     finally:
         m.opt.timestep = saved_timestep
     if progress is not None:
         progress(1.0)
-    keep = last + 1
-    return {"q": q_out[:keep], "v": v_out[:keep], "tip": tip_out[:keep], "closure": closure[:keep],
-            "diverged_at": diverged_at}
+    return out.result(last + 1, diverged_at)
 
 
 def check_reference(model, reference) -> None:
@@ -219,6 +269,57 @@ def orientation_error(rotation: np.ndarray, reference: np.ndarray) -> np.ndarray
     """Angle [rad] of ``R_r^T R`` from the chord ``|R - R_r|_F = 2 sqrt(2) sin(angle / 2)``."""
     chord = np.linalg.norm(rotation - reference, axis=(-2, -1))
     return 2.0 * np.arcsin(np.clip(chord / (2.0 * math.sqrt(2.0)), 0.0, 1.0))
+
+
+def _tracking_options(model, max_step, kp, kd, controllers) -> tuple[float, np.ndarray, np.ndarray, tuple]:
+    """The largest step [s], the gains [1/s^2], [1/s] and the controllers, defaults filled in
+    and checked (as :func:`simulate_tracking` takes them)."""
+    max_step = sim.DEFAULT_MAX_STEP if max_step is None else max_step
+    kp = sim.validate_gains(sim.DEFAULT_KP if kp is None else kp, "kp", model.nq)
+    kd = sim.validate_gains(sim.DEFAULT_KD if kd is None else kd, "kd", model.nq)
+    controllers = sim.CONTROLLERS if controllers is None else tuple(controllers)
+    unknown = [c for c in controllers if c not in sim.CONTROLLERS]
+    if unknown:
+        raise InvalidChoiceError("controller", unknown[0], sim.CONTROLLERS)
+    return max_step, kp, kd, controllers
+
+
+def _feedforward(controller_model, controller_actuation, times: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
+                 a_ref: np.ndarray, nq: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """The feedforward efforts at the step points (M, nq) [N m, N] (``rnea`` plus the actuation
+    the MJCF expresses) and the controller's rotor inertia diag(armature) (or None)."""
+    effort = np.asarray(controller_model.rnea(q_ref, v_ref, a_ref), dtype=float).reshape(len(times), nq)
+    rotor_inertia = None
+    if controller_actuation is not None:
+        from psm_model.mjcf import expressed_actuation
+
+        expressed = expressed_actuation(controller_actuation)
+        effort = effort + expressed.model_effort(controller_model, q_ref, v_ref, a_ref, times)
+        rotor_inertia = np.diag([expressed.coefficients.get(f"joint.{name}.armature", 0.0)
+                                 for name in expressed.joint_names])
+    return effort, rotor_inertia
+
+
+def _tracking_result(model, controller: str, out: dict, times: np.ndarray, q_ref: np.ndarray,
+                     oMtip_reference: np.ndarray, limits: tuple[np.ndarray, np.ndarray], kp, kd,
+                     max_step: float) -> sim.SimulationResult:
+    """One controller's :class:`~psm_model.simulation.SimulationResult` from a :func:`run`: tip
+    position [m] and orientation [rad] errors, the times joints first left their limits [s] and
+    their largest overshoot [rad, m]."""
+    lower, upper = limits
+    names = tuple(model.joint_names)
+    q, count = out["q"], len(out["q"])
+    position = np.linalg.norm(out["tip"][:, :3, 3] - oMtip_reference[:count, :3, 3], axis=1)
+    angle = orientation_error(out["tip"][:, :3, :3], oMtip_reference[:count, :3, :3])
+    outside = (q < lower) | (q > upper)
+    left = {names[j]: float(times[int(np.argmax(outside[:, j]))]) for j in range(model.nq) if outside[:, j].any()}
+    overshoot = np.maximum(np.maximum(lower - q, q - upper).max(axis=0), 0.0)
+    return sim.SimulationResult(
+        controller=controller, t=times[:count], q=q, v=out["v"], q_reference=q_ref[:count],
+        tip_position_error=position, tip_orientation_error=angle, kp=kp, kd=kd,
+        diverged_at=out["diverged_at"], max_step=max_step, left_limits=left,
+        joint_names=names, units=tuple(model.joint_units), engine="mujoco", closure_error=out["closure"],
+        limit_overshoot={names[j]: float(overshoot[j]) for j in range(model.nq)})
 
 
 def simulate_tracking(model, reference, max_step: float | None = None, kp=None, kd=None, controllers=None,
@@ -249,30 +350,16 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
         controller name -> :class:`psm_model.simulation.SimulationResult` with ``engine="mujoco"``,
         the closure error per step point and each joint's largest excursion past its limits.
     """
-    max_step = sim.DEFAULT_MAX_STEP if max_step is None else max_step
-    kp = sim.validate_gains(sim.DEFAULT_KP if kp is None else kp, "kp", model.nq)
-    kd = sim.validate_gains(sim.DEFAULT_KD if kd is None else kd, "kd", model.nq)
-    controllers = sim.CONTROLLERS if controllers is None else tuple(controllers)
-    unknown = [c for c in controllers if c not in sim.CONTROLLERS]
-    if unknown:
-        raise InvalidChoiceError("controller", unknown[0], sim.CONTROLLERS)
+    max_step, kp, kd, controllers = _tracking_options(model, max_step, kp, kd, controllers)
     check_reference(model, reference)
     plant = plant_for(model) if plant is None else plant
     times, _ = sim.step_grid(reference.t, max_step)
     q_ref, v_ref, a_ref = reference(times)
     controller_model = model if controller_model is None else controller_model
-    effort = np.asarray(controller_model.rnea(q_ref, v_ref, a_ref), dtype=float).reshape(len(times), model.nq)
-    rotor_inertia = None
-    if controller_actuation is not None:
-        from psm_model.mjcf import expressed_actuation
-
-        expressed = expressed_actuation(controller_actuation)
-        effort = effort + expressed.model_effort(controller_model, q_ref, v_ref, a_ref, times)
-        rotor_inertia = np.diag([expressed.coefficients.get(f"joint.{name}.armature", 0.0)
-                                 for name in expressed.joint_names])
+    effort, rotor_inertia = _feedforward(controller_model, controller_actuation, times, q_ref, v_ref, a_ref,
+                                         model.nq)
     oMtip_reference = model.forward_kinematics(q_ref, TIP_FRAME).reshape(len(times), 4, 4)
-    lower, upper = np.asarray(model.lower_limits), np.asarray(model.upper_limits)
-    names = tuple(model.joint_names)
+    limits = np.asarray(model.lower_limits), np.asarray(model.upper_limits)
     logger.info("simulating %d MuJoCo steps of at most %g s", len(times) - 1, max_step)
     results = {}
     for controller in controllers:
@@ -280,16 +367,6 @@ def simulate_tracking(model, reference, max_step: float | None = None, kp=None, 
         out = run(plant, model, times, q_ref, v_ref, effort, kp if closed else None, kd if closed else None,
                   progress=None if progress is None else (lambda f, c=controller: progress(c, f)),
                   rotor_inertia=rotor_inertia)
-        q, count = out["q"], len(out["q"])
-        position = np.linalg.norm(out["tip"][:, :3, 3] - oMtip_reference[:count, :3, 3], axis=1)
-        angle = orientation_error(out["tip"][:, :3, :3], oMtip_reference[:count, :3, :3])
-        outside = (q < lower) | (q > upper)
-        left = {names[j]: float(times[int(np.argmax(outside[:, j]))]) for j in range(model.nq) if outside[:, j].any()}
-        overshoot = np.maximum(np.maximum(lower - q, q - upper).max(axis=0), 0.0)
-        results[controller] = sim.SimulationResult(
-            controller=controller, t=times[:count], q=q, v=out["v"], q_reference=q_ref[:count],
-            tip_position_error=position, tip_orientation_error=angle, kp=kp if closed else None,
-            kd=kd if closed else None, diverged_at=out["diverged_at"], max_step=max_step, left_limits=left,
-            joint_names=names, units=tuple(model.joint_units), engine="mujoco", closure_error=out["closure"],
-            limit_overshoot={names[j]: float(overshoot[j]) for j in range(model.nq)})
+        results[controller] = _tracking_result(model, controller, out, times, q_ref, oMtip_reference, limits,
+                                               kp if closed else None, kd if closed else None, max_step)
     return results
