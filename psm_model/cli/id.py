@@ -190,11 +190,8 @@ def _plot_png(profile, joints, results=None) -> bytes:
     return figure_png(figure, dpi=100)
 
 
-@report_errors(PROGRAM)
-def main(argv=None) -> int:
-    """Run ``psm-id``; returns the exit code."""
-    parser = get_argument_parser()
-    args = parser.parse_args(argv)
+def _check_options(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Refuse option combinations that cannot run (a usage error, exit 2), before any work."""
     for name in ("kp", "kd"):
         if len(getattr(args, name)) not in (1, 7):
             parser.error(f"--{name} takes one value or 7 (one per joint), got {len(getattr(args, name))}")
@@ -204,7 +201,11 @@ def main(argv=None) -> int:
         parser.error("--simulated-joints needs --simulate")
     if args.simulate is not None and args.engine == "mujoco" and not mujoco_available():
         parser.error("--engine mujoco needs the mujoco package: pip install 'psm-model[mujoco]' (or use --engine model)")
-    configure_logging(args.verbose)
+
+
+def _check_destinations(args: argparse.Namespace) -> None:
+    """Refuse outputs that cannot be written (or that name an input), and a closed stdout the CSV would
+    go to, before any work."""
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output), ("--simulate", args.simulate), ("--plot", args.plot),
                    ("--simulated-joints", args.simulated_joints)],
@@ -212,9 +213,13 @@ def main(argv=None) -> int:
     if args.output is None:
         check_stdout("the efforts CSV")
 
-    trajectory = load_trajectory(args.joints, recording_options(args))
-    if args.simulate is not None:
-        _check_step_count(trajectory.t, args.step)
+
+def _load_models(args: argparse.Namespace):
+    """The parameter set, its actuation model (None with --rigid-only or when it has none), the
+    Pinocchio model (the simulation's plant) and the model of --backend (the efforts').
+
+    Sets ``args.model`` (the variant chosen for the set) and ``args.actuation_included``.
+    """
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         parameter_set = load_parameter_set(params, model=args.model or "full", tool=args.tool, arm=args.arm)
         args.model = choose_model(args.model, parameter_set)
@@ -224,10 +229,14 @@ def main(argv=None) -> int:
         psm = load_model(variant)  # the parameter file is not read again
         psm.threads = args.threads
         model = psm if args.backend == "pinocchio" else load_model(variant, backend=args.backend)
-    _check_rates(trajectory)
+    return parameter_set, actuation, psm, model
+
+
+def _compute_efforts(model, trajectory, args: argparse.Namespace, actuation):
+    """The effort profile of every sample (N m; N for insertion), an overflow blamed on its input line."""
     try:
-        profile = effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
-                                 gravity_only=args.gravity_only, actuation=actuation)
+        return effort_profile(model, trajectory.t, trajectory.q, trajectory.velocity, trajectory.acceleration,
+                              gravity_only=args.gravity_only, actuation=actuation)
     except InvalidValueError as error:
         if error.index is None or len(error.index) != 2:
             raise
@@ -235,38 +244,45 @@ def main(argv=None) -> int:
         raise InputFileError(trajectory.path, int(trajectory.lines[k]) if trajectory.lines is not None else None,
                              f"the effort of {model.joint_names[j]} at t = {float(trajectory.t[k]):g} s is not "
                              "finite (the input's joints or rates are too large)") from None
-    joints = PSM_JOINTS if trajectory.has_jaw else ARM_JOINTS
-    columns = [PSM_JOINTS.index(j) for j in joints]
+
+
+def _check_efforts(psm, trajectory, profile, joints, columns) -> None:
+    """Refuse non-finite efforts of the written joints; warn when the positions leave the joint limits."""
     first_non_finite(profile.effort[:, columns], trajectory.t, trajectory.lines, trajectory.path, "effort", joints)
     warning = limits_warning(psm, trajectory.q, trajectory.t, trajectory.lines, trajectory.path,
                              "efforts computed as given")
     if warning is not None:
         warn(warning)
 
-    results = None
-    if args.simulate is not None:
-        reference = JointReference(trajectory.t, trajectory.q, profile.velocity, profile.acceleration)
-        progress = Progress(PROGRAM)
-        last = [None]
 
-        def show(controller, fraction):
-            if last[0] not in (None, controller):
-                progress.keep()
-            last[0] = controller
-            progress.update(f"simulating {controller.replace('_', ' ')}: {int(100 * fraction):3d}%")
+def _simulate(psm, model, trajectory, profile, args: argparse.Namespace, actuation) -> dict:
+    """The feedforward and computed-torque runs along the trajectory (``--simulate``), with progress
+    on stderr."""
+    reference = JointReference(trajectory.t, trajectory.q, profile.velocity, profile.acceleration)
+    progress = Progress(PROGRAM)
+    last = [None]
 
-        try:
-            # the plant is the Pinocchio model (fast single-sample dynamics) or MuJoCo on its
-            # MJCF (--engine mujoco); the feedforward efforts come from the chosen backend
-            results = simulate_tracking(psm, reference, max_step=args.step, controller_model=model,
-                                        kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
-                                        kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
-                                        progress=show, engine=args.engine,
-                                        actuation=actuation, controller_actuation=actuation)
-        finally:
+    def show(controller, fraction):
+        if last[0] not in (None, controller):
             progress.keep()
+        last[0] = controller
+        progress.update(f"simulating {controller.replace('_', ' ')}: {int(100 * fraction):3d}%")
 
-    messages = sys.stderr if args.output is None else sys.stdout
+    try:
+        # the plant is the Pinocchio model (fast single-sample dynamics) or MuJoCo on its
+        # MJCF (--engine mujoco); the feedforward efforts come from the chosen backend
+        return simulate_tracking(psm, reference, max_step=args.step, controller_model=model,
+                                 kp=np.array(args.kp) if len(args.kp) == 7 else args.kp[0],
+                                 kd=np.array(args.kd) if len(args.kd) == 7 else args.kd[0],
+                                 progress=show, engine=args.engine,
+                                 actuation=actuation, controller_actuation=actuation)
+    finally:
+        progress.keep()
+
+
+def _write_outputs(args: argparse.Namespace, trajectory, profile, results, joints, columns) -> None:
+    """Write the efforts CSV (to -o or stdout), the report, the simulated joints and the plot: all
+    together, or none."""
     text = format_rows(("t",) + joints, np.column_stack([profile.t, profile.effort[:, columns]]))
     with OutputSet() as outputs:  # every output written first, then all committed together, or none
         if args.output is None:
@@ -284,6 +300,12 @@ def main(argv=None) -> int:
         if args.plot is not None:
             outputs.add(args.plot, _plot_png(profile, joints, results), "--plot")
         outputs.commit()
+
+
+def _say_summary(args: argparse.Namespace, parameter_set, profile, results, joints) -> None:
+    """The parameter set used, the effort and simulation summaries and the files written: on stdout
+    when the CSV went to a file, on stderr when it went to stdout."""
+    messages = sys.stderr if args.output is None else sys.stdout
     say_parameter_set(PROGRAM, parameter_set, args.model)
     print(f"{PROGRAM}: {display_path(args.joints)}: {profile.summary(joints)}", file=messages)
     if results is not None:
@@ -295,6 +317,30 @@ def main(argv=None) -> int:
                if p is not None]
     if written:
         print(f"{PROGRAM}: wrote {', '.join(written)}", file=messages)
+
+
+@report_errors(PROGRAM)
+def main(argv=None) -> int:
+    """Run ``psm-id``; returns the exit code."""
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
+    _check_options(parser, args)
+    configure_logging(args.verbose)
+    _check_destinations(args)
+
+    trajectory = load_trajectory(args.joints, recording_options(args))
+    if args.simulate is not None:
+        _check_step_count(trajectory.t, args.step)
+    parameter_set, actuation, psm, model = _load_models(args)
+    _check_rates(trajectory)
+    profile = _compute_efforts(model, trajectory, args, actuation)
+    joints = PSM_JOINTS if trajectory.has_jaw else ARM_JOINTS
+    columns = [PSM_JOINTS.index(j) for j in joints]
+    _check_efforts(psm, trajectory, profile, joints, columns)
+
+    results = _simulate(psm, model, trajectory, profile, args, actuation) if args.simulate is not None else None
+    _write_outputs(args, trajectory, profile, results, joints, columns)
+    _say_summary(args, parameter_set, profile, results, joints)
     return 0
 
 
