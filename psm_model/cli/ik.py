@@ -130,30 +130,30 @@ def _load_targets(args):
     return read_targets(args.target), display_path(args.target)
 
 
-@report_errors(PROGRAM)
-def main(argv=None) -> int:
-    """Run ``psm-ik``; returns the exit code."""
-    args = get_argument_parser().parse_args(argv)
-    configure_logging(args.verbose)
-    from psm_model import ik
-    from psm_model.backends import load_model
-
+def _check_destinations(args) -> None:
+    """Refuse outputs that cannot be written (or that name the targets file), and a closed stdout the
+    CSV would go to, before any work."""
     target_file = None if args.target in PATH_NAMES else Path(args.target)
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the targets file", target_file)])
     if args.output is None:
         check_stdout("the joints CSV")
-    targets, label = _load_targets(args)
-    t, position, rotation = ik.targets_of(targets)
-    mode = "position" if (args.position_only or rotation is None) else "pose"
-    psm = load_model(args.model, tool=args.tool, arm=args.arm)
-    frame = FRAMES[args.frame]
-    if args.jaw is not None:
-        jaw = psm.joint_index("jaw")
-        lower, upper = psm.lower_limits[jaw], psm.upper_limits[jaw]
-        if not lower <= args.jaw <= upper:
-            raise DimensionError(f"--jaw {args.jaw:g} is outside the jaw limits {lower:g} .. {upper:g} rad")
 
-    progress = Progress(PROGRAM, enabled=len(position) >= PROGRESS_MIN_SAMPLES, min_interval=0.1)
+
+def _check_jaw(psm, jaw: float | None) -> None:
+    """Refuse a ``--jaw`` angle [rad] outside the model's jaw limits."""
+    if jaw is not None:
+        index = psm.joint_index("jaw")
+        lower, upper = psm.lower_limits[index], psm.upper_limits[index]
+        if not lower <= jaw <= upper:
+            raise DimensionError(f"--jaw {jaw:g} is outside the jaw limits {lower:g} .. {upper:g} rad")
+
+
+def _solve(psm, targets, args, mode: str, frame: str, samples: int):
+    """The IK along the targets, with progress on stderr for long paths; returns the result and the
+    solver's wall time [s]."""
+    from psm_model import ik
+
+    progress = Progress(PROGRAM, enabled=samples >= PROGRESS_MIN_SAMPLES, min_interval=0.1)
     options = ik.IterativeOptions(position_tolerance=args.tolerance, orientation_tolerance=args.tolerance,
                                   max_iterations=args.max_iterations,
                                   progress=lambda done, total: progress.update(f"{done}/{total} samples",
@@ -163,16 +163,24 @@ def main(argv=None) -> int:
         result = ik.solve_path(psm, targets, method=args.method, mode=mode, options=options, frame=frame)
     finally:
         progress.close()
-    elapsed = time.perf_counter() - started
-    method = result.method
+    return result, time.perf_counter() - started
+
+
+def _refuse_unreachable(result, targets, t: np.ndarray, samples: int) -> None:
+    """Raise UnreachableError (exit 3) naming each failed sample's line (or time [s]) and reason."""
     if not result.ok:
         rows = [int(r) for r in result.failed_rows]
         lines = getattr(targets, "lines", None)
         where = (lambda r: f"line {lines[r]}, t={t[r]:g} s") if lines is not None else (lambda r: f"t={t[r]:g} s")
         reasons = [f"{where(r)}: {result.reasons.get(r, 'failed')}" for r in rows]
-        raise UnreachableError(rows, reasons, total=len(position))
+        raise UnreachableError(rows, reasons, total=samples)
 
-    # Residuals through Pinocchio's forward kinematics (independent of the solver's own).
+
+def _residuals(psm, result, frame: str, position: np.ndarray, rotation, mode: str):
+    """The achieved poses (N, 4, 4) and the position [m] and (pose mode, else None) orientation [rad]
+    residuals, through Pinocchio's forward kinematics (independent of the solver's own)."""
+    from psm_model import ik
+
     achieved = psm.forward_kinematics(result.configurations(), frame)
     position_residual = np.linalg.norm(achieved[:, :3, 3] - position, axis=1)
     orientation_residual = None
@@ -182,23 +190,34 @@ def main(argv=None) -> int:
         targets_44[:, :3, 3] = position
         targets_44[:, 3, 3] = 1.0
         _, orientation_residual = ik.pose_residuals(achieved, targets_44)
+    return achieved, position_residual, orientation_residual
 
+
+def _joints_csv(t: np.ndarray, q: np.ndarray, jaw: float | None) -> str:
+    """The joints CSV: ``t`` [s], the arm joints [rad, m] and, with ``--jaw``, a constant jaw column [rad]."""
     header = ["t", *ARM_JOINTS]
-    data = np.column_stack([t, result.q])
-    if args.jaw is not None:
+    data = np.column_stack([t, q])
+    if jaw is not None:
         header.append("jaw")
-        data = np.column_stack([data, np.full(len(data), args.jaw)])
-    csv_text = format_rows(header, data)
-    png = _plot_png(label, position, achieved[:, :3, 3], position_residual, orientation_residual, result) \
-        if args.plot is not None else None
+        data = np.column_stack([data, np.full(len(data), jaw)])
+    return format_rows(header, data)
 
-    summary = (f"{PROGRAM}: {label}: {len(position)} sample{'s' if len(position) != 1 else ''}, {method} {mode} IK"
+
+def _summary(label: str, samples: int, result, mode: str, frame: str, args, position_residual,
+             orientation_residual, elapsed: float) -> str:
+    """The one-line summary: samples, method, worst residuals [m, rad], wall time [ms], iterations."""
+    summary = (f"{PROGRAM}: {label}: {samples} sample{'s' if samples != 1 else ''}, {result.method} {mode} IK"
                + (f" of {frame}" if args.frame != "tip" else "") + ", worst residual "
                f"{position_residual.max():.3g} m"
                + (f", {orientation_residual.max():.3g} rad" if orientation_residual is not None else "")
                + f" (Pinocchio FK), {elapsed * 1000:.3g} ms")
     if result.iterations is not None:
         summary += f", {result.iterations.mean():.3g} iterations per sample"
+    return summary
+
+
+def _write_outputs(args, csv_text: str, png: bytes | None) -> None:
+    """Write the joints CSV (to -o or stdout) and the plot: both, or none."""
     with OutputSet() as outputs:  # all outputs or none
         if args.output is None:
             outputs.add_stdout(csv_text)
@@ -207,11 +226,44 @@ def main(argv=None) -> int:
         if png is not None:
             outputs.add(args.plot, png, "--plot")
         outputs.commit()
+
+
+def _say_summary(args, summary: str, png: bytes | None) -> None:
+    """The summary on stderr when the CSV went to stdout, else on stdout with the files written."""
     if args.output is None:
         print(summary, file=sys.stderr)
     else:
         print(summary + f"; wrote {display_path(args.output)}"
               + (f" and {display_path(args.plot)}" if png is not None else ""))
+
+
+@report_errors(PROGRAM)
+def main(argv=None) -> int:
+    """Run ``psm-ik``; returns the exit code."""
+    args = get_argument_parser().parse_args(argv)
+    configure_logging(args.verbose)
+    from psm_model import ik
+    from psm_model.backends import load_model
+
+    _check_destinations(args)
+    targets, label = _load_targets(args)
+    t, position, rotation = ik.targets_of(targets)
+    mode = "position" if (args.position_only or rotation is None) else "pose"
+    psm = load_model(args.model, tool=args.tool, arm=args.arm)
+    frame = FRAMES[args.frame]
+    _check_jaw(psm, args.jaw)
+
+    result, elapsed = _solve(psm, targets, args, mode, frame, len(position))
+    _refuse_unreachable(result, targets, t, len(position))
+    achieved, position_residual, orientation_residual = _residuals(psm, result, frame, position, rotation, mode)
+
+    csv_text = _joints_csv(t, result.q, args.jaw)
+    png = _plot_png(label, position, achieved[:, :3, 3], position_residual, orientation_residual, result) \
+        if args.plot is not None else None
+    summary = _summary(label, len(position), result, mode, frame, args, position_residual, orientation_residual,
+                       elapsed)
+    _write_outputs(args, csv_text, png)
+    _say_summary(args, summary, png)
     return 0
 
 
