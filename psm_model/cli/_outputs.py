@@ -1,0 +1,124 @@
+"""The commands' output and stream policy: outputs checked before any work, stdout refused when
+closed, data written to stdout and flushed (a failed write an error, not lost), a ``--params``
+pipe read once.
+
+The mechanics are in :mod:`psm_model._files`; the policy is documented in docs/cli.md.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import sys
+
+from psm_model._files import display_path, output_target
+from psm_model.cli._signals import CLOSED_AT_START
+from psm_model.errors import InputFileError
+
+
+def check_stdout(what: str) -> None:
+    """Refuse, before any work, to write ``what`` to a closed stdout (``cmd >&-``).
+
+    Raises:
+        InputFileError: naming what would have gone there and how to write it to a file.
+    """
+    stream = sys.stdout
+    try:
+        usable = (1 not in CLOSED_AT_START and stream is not None and not stream.closed
+                  and os.fstat(stream.fileno()) is not None)
+    except io.UnsupportedOperation:  # a stdout without a descriptor (captured in tests): usable
+        usable = True
+    except (OSError, ValueError, AttributeError):
+        usable = False
+    if not usable:
+        raise InputFileError("<stdout>", None, f"stdout is closed: nowhere to write {what}; give -o FILE")
+
+
+def write_stdout(text: str) -> None:
+    """Write ``text`` (data) to stdout and flush it; a failed write raises ``OSError`` naming stdout."""
+    try:
+        sys.stdout.write(text)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
+    _flush_stdout()
+
+
+def _flush_stdout() -> None:
+    """Flush stdout now, so that a failed write is reported (``OSError``) instead of lost at exit."""
+    stream = sys.stdout
+    if stream is None or getattr(stream, "closed", False):
+        return
+    try:
+        stream.flush()
+    except OSError as exc:
+        with contextlib.suppress(OSError, ValueError):  # nothing more goes to it at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), stream.fileno())
+        if isinstance(exc, BrokenPipeError):
+            raise
+        raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
+
+
+def check_outputs(outputs, inputs=()) -> None:
+    """Refuse outputs that cannot be written, before any work is done.
+
+    Each output must be a file name (not ``-``: no file output here goes to stdout) that the
+    output policy accepts (:func:`psm_model._files.output_target`: a new or writable regular
+    file in an existing, writable folder, or a symbolic link to one, or a character device or
+    FIFO; a name the file system can hold), and must differ from the other outputs and from
+    the inputs (compared as resolved paths).
+
+    Args:
+        outputs: ``(option, path)`` pairs, e.g. ``("-o", Path("a.csv"))``; a None path is skipped.
+        inputs: ``(what, path)`` pairs of the files read; a None path (or ``-``) is skipped.
+
+    Raises:
+        OSError: naming the output path and the reason (see :func:`psm_model._files.output_target`).
+        InputFileError: ``-`` given, or an output that is an input or another output.
+    """
+    seen: dict[str, str] = {}
+    for what, path in inputs:
+        if path is not None and os.fspath(path) != "-":
+            seen.setdefault(os.path.realpath(path), what)
+    for option, path in outputs:
+        if path is None:
+            continue
+        if os.fspath(path) == "-":
+            hint = "leave -o out to write to stdout" if option == "-o" else "this output cannot go to stdout"
+            raise InputFileError("-", None, f"{option} needs a file name; {hint}")
+        kind, target = output_target(path, option)
+        if kind == "stream":  # a device or FIFO may take several outputs
+            continue
+        resolved = os.path.realpath(target)
+        if resolved in seen:
+            raise InputFileError(display_path(path), None, f"{option} names the same file as {seen[resolved]}")
+        seen[resolved] = option
+
+
+@contextlib.contextmanager
+def readable_params(value):
+    """The ``--params`` value as something the model loaders may read more than once.
+
+    A shipped name or a regular file is returned as is. A pipe or FIFO (``--params <(cmd)``)
+    can be read only once: it is read here (bounded, validated, errors naming it as given) and
+    a private temporary copy of its bytes is yielded, removed afterwards.
+    """
+    text = os.fspath(value) if isinstance(value, (str, os.PathLike)) else value
+    if text == "-":  # standard input, read once like any pipe
+        text = "/dev/stdin"
+    if not isinstance(text, str) or os.path.isfile(text) or not os.path.lexists(text):
+        yield text if text == "/dev/stdin" else value
+        return
+    import tempfile
+
+    from psm_model.description import params as parameter_sets
+
+    payload, label = parameter_sets.read_input_bytes(text, "a parameter set", parameter_sets.MAX_PARAMS_BYTES)
+    parameter_sets.parse_parameter_set(payload, text, label)
+    with tempfile.TemporaryDirectory(prefix="psm-model-params-") as folder:
+        copy = os.path.join(folder, "params.yaml")
+        with open(copy, "wb") as handle:
+            handle.write(payload)
+        yield copy
