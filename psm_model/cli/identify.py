@@ -56,18 +56,9 @@ def _fraction(text: str) -> float:
     return value
 
 
-def get_argument_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``psm-identify`` (sub-commands ``fit`` and ``check``)."""
-    parser = ArgumentParser(
-        prog=PROGRAM,
-        description="Identify the dynamics (inertial parameters, friction, rotor inertia, springs, offsets) of a "
-                    "real PSM from joint logs, and check a parameter set against a log with the metric of "
-                    "docs/identification.md.",
-        epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
-               "psm-identify check my_arm.yaml log2.csv --plot check.png",
-    )
-    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,refit,export,excite}",
-                                     parser_class=ArgumentParser)
+def _add_fit_parser(commands) -> None:
+    """The ``fit`` sub-command's options: the training logs, the output set, the fit's method and
+    its reports."""
     fit = commands.add_parser("fit", help="fit a parameter set to one or more logs",
                               description="Fit the rigid-body and actuation parameters to joint logs (t, the seven "
                                           "joints, <joint>_effort) and write them as a parameter set (YAML).")
@@ -105,6 +96,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     add_recording_options(fit)
     add_verbosity(fit)
 
+
+def _add_check_parser(commands) -> None:
+    """The ``check`` sub-command's options: the set, the log, the variant and the metric's pipeline."""
     check = commands.add_parser("check", help="the metric of a parameter set on a log",
                                 description="Predict a log's efforts with a parameter set (rigid bodies plus its "
                                             "actuation section) and print the metric.")
@@ -124,6 +118,22 @@ def get_argument_parser() -> argparse.ArgumentParser:
                             "_vel, _acc), the input of psm-id")
     add_recording_options(check)
     add_verbosity(check)
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``psm-identify`` (sub-commands ``fit`` and ``check``)."""
+    parser = ArgumentParser(
+        prog=PROGRAM,
+        description="Identify the dynamics (inertial parameters, friction, rotor inertia, springs, offsets) of a "
+                    "real PSM from joint logs, and check a parameter set against a log with the metric of "
+                    "docs/identification.md.",
+        epilog="example: psm-identify fit log1.csv -o my_arm.yaml --validate log2.csv && "
+               "psm-identify check my_arm.yaml log2.csv --plot check.png",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="{fit,check,refit,export,excite}",
+                                     parser_class=ArgumentParser)
+    _add_fit_parser(commands)
+    _add_check_parser(commands)
     add_refit_parser(commands)
     add_export_parser(commands)
     add_excite_parser(commands)
