@@ -193,29 +193,12 @@ def _pseudo_inertia_basis() -> list[np.ndarray]:
     return basis
 
 
-def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bounds: Bounds,
-                   weights: np.ndarray, ridge: float = DEFAULT_RIDGE, iterations: int = 2,
-                   base: BaseParameters | None = None, slack: float = DEFAULT_SLACK) -> Estimate:
-    """The physically consistent fit (semidefinite program, see the module docstring).
-
-    Args:
-        data: as for :func:`weighted_least_squares`.
-        prior, scale: theta_0 and s, (n,).
-        bounds: masses, non-negative coefficients, pseudo-inertia margins.
-        weights: initial per-row weights (e.g. those of the weighted least squares).
-        ridge: lam.
-        iterations: solve, re-estimate the weights from the residuals, solve again ...
-        slack: the final solve takes, among the solutions whose weighted residual norm is
-            within ``1 + slack`` of the best, the one nearest the prior (scaled units).
-    Raises:
-        IdentificationError: the solver did not report an optimal solution.
-    """
-    import cvxpy as cp
-
-    n = data.R.shape[-1]
+def _physical_constraints(theta, bounds: Bounds) -> list:
+    """The consistent fit's constraints on the parameters ``theta`` (a cvxpy expression, SI units):
+    each link's pseudo-inertia positive definite (by ``bounds.eps``, scaled to O(1)), its mass
+    inside its ellipsoid where one is given and between its bounds [kg]; the non-negative
+    coefficients at or above zero."""
     basis = _pseudo_inertia_basis()
-    phi = cp.Variable(n)
-    theta = cp.multiply(scale, phi)
     constraints = []
     for index, link in enumerate(PARAMETER_LINKS):
         block = theta[10 * index:10 * index + 10]
@@ -236,36 +219,79 @@ def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bound
         constraints += [block[0] >= low, block[0] <= high]
     if len(bounds.non_negative):
         constraints.append(theta[np.asarray(bounds.non_negative)] >= 0)
+    return constraints
+
+
+def _solve_program(phi, problem, bounds: Bounds) -> tuple[np.ndarray, str]:
+    """Solve ``problem`` (Clarabel) for the scaled parameters ``phi``; returns their values, the
+    non-negative ones clipped at zero (by at most the solver's tolerance), and the solver's status.
+
+    Raises:
+        IdentificationError: the solver failed, ended other than optimal, or left a non-negative
+            coefficient clearly below zero.
+    """
+    import cvxpy as cp
+
+    try:
+        problem.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError as exc:
+        raise IdentificationError(f"the semidefinite program failed: {exc}") from None
+    status = str(problem.status)
+    if status != cp.OPTIMAL or phi.value is None:
+        raise IdentificationError(f"the semidefinite program ended '{status}' (not optimal): refusing its solution")
+    value = np.array(phi.value)
+    if len(bounds.non_negative):
+        # interior-point solutions meet bounds to the solver's tolerance: clip what is below
+        # zero by less than that, refuse anything else
+        index = np.asarray(bounds.non_negative)
+        worst = np.min(value[index])
+        if worst < -1e-6:
+            raise IdentificationError(f"the semidefinite program returned a coefficient {worst:.3g} (scaled) "
+                                      "below its zero bound: refusing its solution")
+        value[index] = np.maximum(value[index], 0.0)
+    return value, status
+
+
+def _triangular_system(data: Compressed, weights: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``R`` (n, n) and ``z`` (n,) with ``|R phi - z|`` the weighted residual norm of the scaled
+    parameters ``phi`` (``theta = scale * phi``): the triangle of the QR of ``[A_w s, b_w]``."""
+    n = data.R.shape[-1]
+    Aw, bw = data.weighted(weights)
+    augmented = scipy.linalg.qr(np.column_stack([Aw * scale[None, :], bw]), mode="r")[0]
+    return augmented[:n, :n], augmented[:n, n]
+
+
+def consistent_fit(data: Compressed, prior: np.ndarray, scale: np.ndarray, bounds: Bounds,
+                   weights: np.ndarray, ridge: float = DEFAULT_RIDGE, iterations: int = 2,
+                   base: BaseParameters | None = None, slack: float = DEFAULT_SLACK) -> Estimate:
+    """The physically consistent fit (semidefinite program, see the module docstring).
+
+    Args:
+        data: as for :func:`weighted_least_squares`.
+        prior, scale: theta_0 and s, (n,).
+        bounds: masses, non-negative coefficients, pseudo-inertia margins.
+        weights: initial per-row weights (e.g. those of the weighted least squares).
+        ridge: lam.
+        iterations: solve, re-estimate the weights from the residuals, solve again ...
+        slack: the final solve takes, among the solutions whose weighted residual norm is
+            within ``1 + slack`` of the best, the one nearest the prior (scaled units).
+    Raises:
+        IdentificationError: the solver did not report an optimal solution.
+    """
+    import cvxpy as cp
+
+    n = data.R.shape[-1]
+    phi = cp.Variable(n)
+    constraints = _physical_constraints(cp.multiply(scale, phi), bounds)
     phi0 = prior / scale
     weights = np.asarray(weights, dtype=float)
     rows = data.count * len(weights)
-    status = "not solved"
-    value = None
+
     def solve(objective, extra=()):
-        problem = cp.Problem(cp.Minimize(objective), constraints + list(extra))
-        try:
-            problem.solve(solver=cp.CLARABEL)
-        except cp.error.SolverError as exc:
-            raise IdentificationError(f"the semidefinite program failed: {exc}") from None
-        status = str(problem.status)
-        if status != cp.OPTIMAL or phi.value is None:
-            raise IdentificationError(f"the semidefinite program ended '{status}' (not optimal): refusing its solution")
-        value = np.array(phi.value)
-        if len(bounds.non_negative):
-            # interior-point solutions meet bounds to the solver's tolerance: clip what is below
-            # zero by less than that, refuse anything else
-            index = np.asarray(bounds.non_negative)
-            worst = np.min(value[index])
-            if worst < -1e-6:
-                raise IdentificationError(f"the semidefinite program returned a coefficient {worst:.3g} (scaled) "
-                                          "below its zero bound: refusing its solution")
-            value[index] = np.maximum(value[index], 0.0)
-        return value, status
+        return _solve_program(phi, cp.Problem(cp.Minimize(objective), constraints + list(extra)), bounds)
 
     for round_ in range(max(1, int(iterations))):
-        Aw, bw = data.weighted(weights)
-        augmented = scipy.linalg.qr(np.column_stack([Aw * scale[None, :], bw]), mode="r")[0]
-        R, z = augmented[:n, :n], augmented[:n, n]
+        R, z = _triangular_system(data, weights, scale)
         # the norm (a second-order cone), not its square: the same minimiser, better conditioned
         fit_norm = cp.norm((R @ phi - z) / np.sqrt(rows), 2)
         best, status = solve(cp.norm(cp.hstack([(R @ phi - z) / np.sqrt(rows), np.sqrt(ridge) * (phi - phi0)]), 2))

@@ -210,6 +210,73 @@ def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_T
     return chosen
 
 
+def _chosen_smoothing(processed, smoothing, **fit_options) -> tuple[dict | None, dict | None]:
+    """The Coulomb terms' tanh smoothing per joint [rad/s, m/s] (a mapping, or None for the
+    defaults) and how it was chosen: for ``"auto"``, by :func:`select_smoothing` on the logs
+    (with ``fit_options``, :func:`identify`'s), else None.
+
+    Raises:
+        InvalidValueError: a string other than ``"auto"``.
+    """
+    if not isinstance(smoothing, str):
+        return smoothing, None
+    if smoothing != "auto":
+        raise InvalidValueError(f"smoothing must be a mapping or 'auto', got {smoothing!r}")
+    chosen = select_smoothing(processed, **fit_options)
+    selection = {"method": "time-split validation on the training logs", "fraction": SPLIT_FRACTION,
+                 "factors_of_default": list(SMOOTHING_FACTORS)}
+    return chosen, selection
+
+
+def _actuation_model(psm, tool: str, smoothing: dict | None, dahl_shape: dict | None) -> ActuationModel:
+    """The actuation model fitted: the tool's wrist coupling, the given smoothing [rad/s, m/s] and
+    Dahl shapes [1/rad; 1/m] over the defaults of the joints not given."""
+    actuation = ActuationModel(joint_names=tuple(psm.joint_names), coupling=wrist_coupling(tool), tool=str(tool))
+    actuation.smoothing.update({k: float(v) for k, v in (smoothing or {}).items()})
+    actuation.dahl_shape.update({k: float(v) for k, v in (dahl_shape or {}).items()})
+    return ActuationModel(joint_names=actuation.joint_names, smoothing=actuation.smoothing,
+                          dahl_shape=actuation.dahl_shape, coupling=actuation.coupling, tool=actuation.tool)
+
+
+def _base_of(regressor: Regressor, psm, rigid_cache: dict | None) -> BaseParameters:
+    """The base parameters of the regressor, from :data:`BASE_SAMPLES` generic (seeded) states; their
+    rigid-body columns kept in ``rigid_cache`` (when given) for the next call."""
+    rng = np.random.default_rng(0)
+    # generic states; the times only make the Dahl columns generic too
+    states = (psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
+              rng.normal(size=(BASE_SAMPLES, psm.nv)))
+    rigid = None if rigid_cache is None else rigid_cache.get("base states")
+    if rigid is None:
+        rigid = regressor.rigid(*states)
+        if rigid_cache is not None:
+            rigid_cache["base states"] = rigid  # the same seeded states on every call
+    W = regressor.matrix(*states, 0.005 * np.arange(BASE_SAMPLES), rigid=rigid).reshape(-1, regressor.n_parameters)
+    return base_parameters(W, labels=regressor.labels)
+
+
+def _compressed_data(regressor: Regressor, processed, actuation: ActuationModel, psm,
+                     rigid_cache: dict | None) -> Compressed:
+    """The logs' stacked regressor rows and efforts in the motor metric, compressed."""
+    P = metric_matrix(actuation.coupling, psm.joint_names)
+    A, b = _stack(regressor, processed, P, rigid_cache)
+    data = Compressed.of(A, b)
+    del A
+    return data
+
+
+def _bounds(regressor: Regressor, actuation: ActuationModel, model: str) -> Bounds:
+    """The consistent fit's bounds: masses [kg], non-negative actuation coefficients and springs,
+    each link's mass [kg] and length [m] scales and (but pitch_link's in the full variant) its
+    ellipsoid."""
+    non_negative = regressor.n_inertial + np.union1d(non_negative_indices(actuation.labels),
+                                                      spring_indices(actuation.labels))
+    scales = {link: (PRIOR_MASS[link], LENGTH_SCALE[link]) for link in PARAMETER_LINKS}
+    # in the full variant pitch_link's parameters describe five bodies at other places
+    # (the xacro's split), so its ellipsoid in the pitch frame does not apply there
+    ellipsoids = {k: v for k, v in ELLIPSOIDS.items() if model == "simplified" or k != "pitch_link"}
+    return Bounds(mass=MASS_BOUNDS, non_negative=non_negative, scales=scales, ellipsoids=ellipsoids)
+
+
 def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consistent: bool = True,
              ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = "auto",
              gravity=None, progress=None, dahl_shape: dict | None = None,
@@ -242,38 +309,15 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
     # report's set, named, so that a fit does not depend on the default set
     psm = load_model(model, tool=tool, params="rbe501", **kwargs)
     processed = [preprocess(log) if isinstance(log, JointLog) else log for log in logs]
-    selection = None
-    if isinstance(smoothing, str):
-        if smoothing != "auto":
-            raise InvalidValueError(f"smoothing must be a mapping or 'auto', got {smoothing!r}")
-        smoothing = select_smoothing(processed, model=model, tool=tool, consistent=consistent, ridge=ridge,
-                                     iterations=iterations, gravity=gravity, progress=progress,
-                                     dahl_shape=dahl_shape)
-        selection = {"method": "time-split validation on the training logs", "fraction": SPLIT_FRACTION,
-                     "factors_of_default": list(SMOOTHING_FACTORS)}
-    actuation = ActuationModel(joint_names=tuple(psm.joint_names), coupling=wrist_coupling(tool), tool=str(tool))
-    actuation.smoothing.update({k: float(v) for k, v in (smoothing or {}).items()})
-    actuation.dahl_shape.update({k: float(v) for k, v in (dahl_shape or {}).items()})
-    actuation = ActuationModel(joint_names=actuation.joint_names, smoothing=actuation.smoothing,
-                               dahl_shape=actuation.dahl_shape, coupling=actuation.coupling, tool=actuation.tool)
+    smoothing, selection = _chosen_smoothing(processed, smoothing, model=model, tool=tool, consistent=consistent,
+                                             ridge=ridge, iterations=iterations, gravity=gravity, progress=progress,
+                                             dahl_shape=dahl_shape)
+    actuation = _actuation_model(psm, tool, smoothing, dahl_shape)
     regressor = Regressor(psm, actuation)
     say("base parameters")
-    rng = np.random.default_rng(0)
-    # generic states; the times only make the Dahl columns generic too
-    states = (psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
-              rng.normal(size=(BASE_SAMPLES, psm.nv)))
-    rigid = None if rigid_cache is None else rigid_cache.get("base states")
-    if rigid is None:
-        rigid = regressor.rigid(*states)
-        if rigid_cache is not None:
-            rigid_cache["base states"] = rigid  # the same seeded states on every call
-    W = regressor.matrix(*states, 0.005 * np.arange(BASE_SAMPLES), rigid=rigid).reshape(-1, regressor.n_parameters)
-    base = base_parameters(W, labels=regressor.labels)
+    base = _base_of(regressor, psm, rigid_cache)
     say(f"regressor over {sum(len(p) for p in processed)} samples ({base.rank} base parameters)")
-    P = metric_matrix(actuation.coupling, psm.joint_names)
-    A, b = _stack(regressor, processed, P, rigid_cache)
-    data = Compressed.of(A, b)
-    del A
+    data = _compressed_data(regressor, processed, actuation, psm, rigid_cache)
     effort_rms = np.sqrt(np.mean(np.concatenate([p.effort for p in processed]) ** 2, axis=0))
     prior = np.concatenate([prior_parameters(), np.zeros(regressor.n_actuation)])
     scale = parameter_scales(actuation, effort_rms)
@@ -282,14 +326,8 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
     estimate = wls
     if consistent:
         say("consistent fit (semidefinite program)")
-        non_negative = regressor.n_inertial + np.union1d(non_negative_indices(actuation.labels),
-                                                          spring_indices(actuation.labels))
-        scales = {link: (PRIOR_MASS[link], LENGTH_SCALE[link]) for link in PARAMETER_LINKS}
-        # in the full variant pitch_link's parameters describe five bodies at other places
-        # (the xacro's split), so its ellipsoid in the pitch frame does not apply there
-        ellipsoids = {k: v for k, v in ELLIPSOIDS.items() if model == "simplified" or k != "pitch_link"}
-        bounds = Bounds(mass=MASS_BOUNDS, non_negative=non_negative, scales=scales, ellipsoids=ellipsoids)
-        estimate = consistent_fit(data, prior, scale, bounds, wls.weights, ridge=ridge, base=base)
+        estimate = consistent_fit(data, prior, scale, _bounds(regressor, actuation, model), wls.weights, ridge=ridge,
+                                  base=base)
     fitted = actuation.with_vector(estimate.theta[regressor.n_inertial:])
     result = Identification(regressor=regressor, base=base, estimate=estimate, wls=wls, actuation=fitted,
                             logs=[p.name for p in processed],
