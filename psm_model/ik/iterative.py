@@ -744,6 +744,121 @@ def failure_reason(problem: IterativeProblem, attempt: Attempt, iterations: int,
 # ---------------------------------------------------------------------------------------------
 # the solver
 # ---------------------------------------------------------------------------------------------
+@dataclass
+class _Outputs:
+    """The per-sample outputs :func:`solve_iterative` fills in, one row per target.
+
+    Attributes:
+        q: the solved joints of each sample (N, k) [rad, m].
+        status: :class:`IKStatus` codes (N,), int8.
+        iterations: iterations of all of a sample's attempts (N,).
+        position_error: ``|p_target - p(q)|`` (N,) [m]; NaN for a refused target.
+        orientation_error: ``|log3(R_target R(q)^T)|`` (N,) [rad]; NaN for a refused target.
+        reasons: one line per sample that did not converge.
+        history: each sample's ``|e|`` trace, or None when not recorded.
+    """
+
+    q: np.ndarray
+    status: np.ndarray
+    iterations: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    reasons: dict[int, str]
+    history: list[np.ndarray] | None
+
+
+def _empty_outputs(count: int, solved_count: int, record_history: bool) -> _Outputs:
+    """The outputs of ``count`` samples of ``solved_count`` joints, before any is solved."""
+    return _Outputs(q=np.empty((count, solved_count)), status=np.zeros(count, dtype=np.int8),
+                    iterations=np.zeros(count, dtype=int), position_error=np.empty(count),
+                    orientation_error=np.zeros(count), reasons={}, history=[] if record_history else None)
+
+
+def _sample_seed(problem: IterativeProblem, options: IterativeOptions, outputs: _Outputs, k: int,
+                 q: np.ndarray, start: np.ndarray, ok_code: int) -> np.ndarray:
+    """Sample ``k``'s first seed (nq,) [rad, m]: ``start`` without warm start; else the previous
+    answer ``q``, moved by the last step of the path when the two samples before converged
+    (linear extrapolation), clipped into the limits."""
+    if not options.warm_start:
+        return start.copy()
+    if k >= 2 and outputs.status[k - 1] == ok_code and outputs.status[k - 2] == ok_code:
+        # along a path, start from the linear extrapolation of the last two answers
+        q = q.copy()
+        q[problem.columns] += outputs.q[k - 1] - outputs.q[k - 2]
+        np.clip(q, problem.lower, problem.upper, out=q)
+    return q
+
+
+def _record_near_rcm(outputs: _Outputs, k: int, q_solved: np.ndarray, p_target: np.ndarray) -> None:
+    """Record sample ``k`` as a target refused near the RCM: the seed's solved joints kept,
+    NaN errors, the reason, an empty history."""
+    outputs.q[k] = q_solved
+    outputs.status[k] = IKStatus.NEAR_RCM
+    outputs.position_error[k] = outputs.orientation_error[k] = np.nan
+    outputs.reasons[k] = near_rcm_reason(p_target)
+    if outputs.history is not None:
+        outputs.history.append(np.zeros(0))
+
+
+def _best_attempt(problem: IterativeProblem, model, options: IterativeOptions, k: int, q: np.ndarray,
+                  start: np.ndarray, p_target: np.ndarray, r_target: np.ndarray | None,
+                  trace: list | None) -> tuple[Attempt, int]:
+    """Solve sample ``k`` from the seed ``q``, then from the restart seeds while it has not
+    converged; returns the kept attempt (the first that converged, else the smallest ``|e|``)
+    and the iterations of all the attempts."""
+    best = run_attempt(problem, q, p_target, r_target, trace)
+    used = best.iterations
+    if not best.converged and options.restarts:
+        rng = None if problem.psm_arm else np.random.default_rng((int(options.restart_seed), k))
+        for seed in restart_seeds(problem, model, start, p_target, int(options.restarts), rng):
+            candidate = run_attempt(problem, seed, p_target, r_target, trace)
+            used += candidate.iterations
+            if candidate.converged or candidate.error2 < best.error2:
+                best = candidate
+            if best.converged:
+                break
+    return best, used
+
+
+def _record_attempt(problem: IterativeProblem, outputs: _Outputs, k: int, best: Attempt, used: int,
+                    pose_mode: bool, trace: list | None) -> None:
+    """Record sample ``k``'s kept attempt: its solved joints, iterations, errors [m, rad],
+    status and reason when it did not converge, and its ``|e|`` trace."""
+    outputs.q[k] = best.q[problem.columns]
+    outputs.iterations[k] = used
+    outputs.position_error[k] = math.sqrt(best.position_error2)
+    outputs.orientation_error[k] = math.sqrt(best.orientation_error2)
+    if not best.converged:
+        outputs.status[k] = IKStatus.NOT_CONVERGED
+        outputs.reasons[k] = failure_reason(problem, best, used, pose_mode)
+    if outputs.history is not None and trace is not None:
+        outputs.history.append(np.array(trace))
+
+
+def _solve_samples(model, problem: IterativeProblem, options: IterativeOptions, start: np.ndarray,
+                   targets_p: np.ndarray, targets_r: np.ndarray | None, outputs: _Outputs) -> None:
+    """Solve every target in turn into ``outputs`` (each sample seeded by :func:`_sample_seed`),
+    refusing PSM targets within :data:`RCM_DISTANCE_MIN` of the RCM, and report progress."""
+    count = len(targets_p)
+    pose_mode = targets_r is not None
+    near_rcm = problem.psm_arm & ((targets_p * targets_p).sum(axis=1) < RCM_DISTANCE_MIN ** 2)
+    q = start.copy()
+    ok_code = int(IKStatus.OK)  # (an enum member lookup per sample is not free)
+    for k in range(count):
+        q = _sample_seed(problem, options, outputs, k, q, start, ok_code)
+        p_target = targets_p[k]
+        if near_rcm[k]:
+            _record_near_rcm(outputs, k, q[problem.columns], p_target)
+            continue
+        r_target = targets_r[k] if targets_r is not None else None
+        trace: list[float] | None = [] if outputs.history is not None else None
+        best, used = _best_attempt(problem, model, options, k, q, start, p_target, r_target, trace)
+        q = best.q
+        _record_attempt(problem, outputs, k, best, used, pose_mode, trace)
+        if options.progress is not None:
+            options.progress(k + 1, count)
+
+
 def solve_iterative(model, position, rotation=None, q_previous=None, options: IterativeOptions | None = None,
                     frame: str = TIP_FRAME, joints: Sequence[str] | None = None) -> IKResult:
     """Iterative IK for a batch (a path) of frame targets, on any RobotModel.
@@ -781,69 +896,16 @@ def solve_iterative(model, position, rotation=None, q_previous=None, options: It
     solved = solved_joints(model, frame, joints)
     start = start_configuration(model, solved, q_previous)
     problem = build_problem(model, solved, options, pose_mode, frame)
-    columns = problem.columns
-
     count = len(targets_p)
-    q_out = np.empty((count, len(solved)))
-    status = np.zeros(count, dtype=np.int8)
-    iterations = np.zeros(count, dtype=int)
-    position_error = np.empty(count)
-    orientation_error = np.zeros(count)
-    reasons: dict[int, str] = {}
-    history: list[np.ndarray] | None = [] if options.record_history else None
-    near_rcm = problem.psm_arm & ((targets_p * targets_p).sum(axis=1) < RCM_DISTANCE_MIN ** 2)
-    q = start.copy()
-    ok_code = int(IKStatus.OK)  # (an enum member lookup per sample is not free)
-
-    for k in range(count):
-        if not options.warm_start:
-            q = start.copy()
-        elif k >= 2 and status[k - 1] == ok_code and status[k - 2] == ok_code:
-            # along a path, start from the linear extrapolation of the last two answers
-            q = q.copy()
-            q[columns] += q_out[k - 1] - q_out[k - 2]
-            np.clip(q, problem.lower, problem.upper, out=q)
-        p_target = targets_p[k]
-        if near_rcm[k]:
-            q_out[k] = q[columns]
-            status[k] = IKStatus.NEAR_RCM
-            position_error[k] = orientation_error[k] = np.nan
-            reasons[k] = near_rcm_reason(p_target)
-            if history is not None:
-                history.append(np.zeros(0))
-            continue
-        r_target = targets_r[k] if targets_r is not None else None
-        trace: list[float] | None = [] if history is not None else None
-        best = run_attempt(problem, q, p_target, r_target, trace)
-        used = best.iterations
-        if not best.converged and options.restarts:
-            rng = None if problem.psm_arm else np.random.default_rng((int(options.restart_seed), k))
-            for seed in restart_seeds(problem, model, start, p_target, int(options.restarts), rng):
-                candidate = run_attempt(problem, seed, p_target, r_target, trace)
-                used += candidate.iterations
-                if candidate.converged or candidate.error2 < best.error2:
-                    best = candidate
-                if best.converged:
-                    break
-        q = best.q
-        q_out[k] = q[columns]
-        iterations[k] = used
-        position_error[k] = math.sqrt(best.position_error2)
-        orientation_error[k] = math.sqrt(best.orientation_error2)
-        if not best.converged:
-            status[k] = IKStatus.NOT_CONVERGED
-            reasons[k] = failure_reason(problem, best, used, pose_mode)
-        if history is not None and trace is not None:
-            history.append(np.array(trace))
-        if options.progress is not None:
-            options.progress(k + 1, count)
-
-    if status.any():
-        logger.info("iterative IK: %d of %d samples did not converge", int(np.count_nonzero(status)), count)
-    return IKResult(q=q_out, status=status, reasons=reasons, position_error=position_error,
-                    orientation_error=orientation_error, method="iterative",
-                    mode="pose" if pose_mode else "position", iterations=iterations, history=history,
-                    joint_names=problem.names, template=start, columns=solved, jaw_column=jaw_column(model, solved))
+    outputs = _empty_outputs(count, len(solved), options.record_history)
+    _solve_samples(model, problem, options, start, targets_p, targets_r, outputs)
+    if outputs.status.any():
+        logger.info("iterative IK: %d of %d samples did not converge", int(np.count_nonzero(outputs.status)), count)
+    return IKResult(q=outputs.q, status=outputs.status, reasons=outputs.reasons,
+                    position_error=outputs.position_error, orientation_error=outputs.orientation_error,
+                    method="iterative", mode="pose" if pose_mode else "position", iterations=outputs.iterations,
+                    history=outputs.history, joint_names=problem.names, template=start, columns=solved,
+                    jaw_column=jaw_column(model, solved))
 
 
 def jaw_column(model, solved: np.ndarray) -> int | None:
