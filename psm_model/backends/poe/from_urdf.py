@@ -94,19 +94,15 @@ def _link_inertia(link) -> np.ndarray:
     return transform_inertia(origin, at_com)
 
 
-def build_tree(urdf, source: str = "<urdf>") -> UrdfTree:
-    """Build the rigid-body tree of a parsed URDF.
-
-    Args:
-        urdf: a ``yourdfpy.URDF`` (or its ``.robot``).
-        source: a name for messages (the file path).
+def _link_graph(robot, links: dict, source: str) -> tuple[dict, str, dict]:
+    """The URDF's link graph: ``(child_of, root, children)``, with ``child_of`` link name ->
+    the joint whose child it is, ``root`` the one link without a parent joint, and ``children``
+    link name -> its child joints sorted by joint name.
 
     Raises:
-        DescriptionError: no single root, a link with two parents, an unsupported joint type,
-            or a mimic of a missing, fixed or circular joint.
+        DescriptionError: a link with two parents, a joint naming a missing link, or not
+            exactly one root.
     """
-    robot = getattr(urdf, "robot", urdf)
-    links = {link.name: link for link in robot.links}
     joints = list(robot.joints)
     child_of = {}
     for joint in joints:
@@ -121,72 +117,156 @@ def build_tree(urdf, source: str = "<urdf>") -> UrdfTree:
     if len(roots) != 1:
         raise DescriptionError(f"{source}: expected one root link, found {len(roots)}: {roots}")
     root = roots[0]
-    children = {name: [] for name in links}
+    children: dict[str, list] = {name: [] for name in links}
     for joint in joints:
         children[joint.parent].append(joint)
     for kids in children.values():
         kids.sort(key=lambda j: j.name)
+    return child_of, root, children
 
-    names, joint_names, parents, homes, screws, inertias, types = [], [], [], [], [], [], []
-    limits = {}
-    attachments: dict[str, tuple[int, np.ndarray]] = {root: (-1, np.eye(4))}
+
+def _depth_first(root: str, children: dict) -> list[str]:
+    """The link names in depth-first order from ``root``, the children of each link in order
+    of joint name."""
     stack = [root]
     order = []  # links in depth-first order, children by joint name
     while stack:
         link_name = stack.pop()
         order.append(link_name)
         stack.extend(j.child for j in reversed(children[link_name]))
+    return order
+
+
+@dataclass
+class _Bodies:
+    """The bodies collected by :func:`_collect_bodies`, one entry per movable joint in tree order.
+
+    Attributes:
+        names: the body (child link) names.
+        joint_names: the movable joints' names.
+        parents: each body's parent body index (-1 the world).
+        homes: each body frame's pose in its parent body frame at q = 0, 4 x 4 [m].
+        screws: the screw axes in the body frames, (angular, linear), unit.
+        inertias: the spatial inertias in the body frames, 6 x 6 [kg, kg m, kg m^2].
+        types: ``"revolute"`` or ``"prismatic"``.
+        limits: joint name -> (lower, upper) [rad] / [m].
+    """
+
+    names: list[str]
+    joint_names: list[str]
+    parents: list[int]
+    homes: list[np.ndarray]
+    screws: list[np.ndarray]
+    inertias: list[np.ndarray]
+    types: list[str]
+    limits: dict[str, tuple[float, float]]
+
+
+def _joint_axis(joint, source: str) -> np.ndarray:
+    """The joint's unit axis (3,) in its child link frame (URDF default x).
+
+    Raises:
+        DescriptionError: a zero or non-finite axis.
+    """
+    axis = np.array([1.0, 0.0, 0.0]) if joint.axis is None else np.asarray(joint.axis, dtype=float)
+    norm = np.linalg.norm(axis)
+    if not np.isfinite(norm) or norm == 0.0:
+        raise DescriptionError(f"{source}: joint {joint.name!r} has the axis {axis.tolist()}")
+    return axis / norm
+
+
+def _joint_limits(joint) -> tuple[float, float]:
+    """The joint's (lower, upper) limits [rad] / [m]; (-pi, pi) for a continuous joint or one
+    without both limits."""
+    limit = joint.limit
+    if joint.type == "continuous" or limit is None or limit.lower is None or limit.upper is None:
+        return (-math.pi, math.pi)
+    return (float(limit.lower), float(limit.upper))
+
+
+def _add_body(bodies: _Bodies, joint, link, body: int, child_in_body: np.ndarray, source: str) -> int:
+    """Append the body started by the movable ``joint`` (child ``link``, parent body ``body``,
+    home pose ``child_in_body``) and return its index.
+
+    Raises:
+        DescriptionError: an unsupported joint type or a bad axis.
+    """
+    kind = joint.type
+    if kind not in _MOVABLE:
+        raise DescriptionError(f"{source}: joint {joint.name!r} has type {kind!r}; "
+                               f"supported types: {', '.join(_MOVABLE + ('fixed',))}")
+    axis = _joint_axis(joint, source)
+    index = len(bodies.names)
+    bodies.names.append(link.name)
+    bodies.joint_names.append(joint.name)
+    bodies.parents.append(body)
+    bodies.homes.append(child_in_body)
+    revolute = kind in ("revolute", "continuous")
+    bodies.screws.append(np.concatenate([axis, np.zeros(3)]) if revolute else np.concatenate([np.zeros(3), axis]))
+    bodies.inertias.append(_link_inertia(link))
+    bodies.types.append("revolute" if revolute else "prismatic")
+    bodies.limits[joint.name] = _joint_limits(joint)
+    return index
+
+
+def _collect_bodies(order: list[str], child_of: dict, links: dict, root: str,
+                    source: str) -> tuple[_Bodies, dict[str, tuple[int, np.ndarray]]]:
+    """Walk the links in ``order`` (the root first): each movable joint starts a body, each
+    fixed joint merges its child link (and inertia) into its parent's body. Returns the bodies
+    and the attachments (link name -> (body index, link pose in the body frame)).
+
+    Raises:
+        DescriptionError: an unsupported joint type, a bad axis, or no movable joint.
+    """
+    bodies = _Bodies(names=[], joint_names=[], parents=[], homes=[], screws=[], inertias=[], types=[], limits={})
+    attachments: dict[str, tuple[int, np.ndarray]] = {root: (-1, np.eye(4))}
     for link_name in order[1:]:
         joint = child_of[link_name]
         body, link_in_body = attachments[joint.parent]
         origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
         child_in_body = link_in_body @ origin
-        kind = joint.type
-        if kind == "fixed":
+        if joint.type == "fixed":
             attachments[link_name] = (body, child_in_body)
             if body >= 0:
-                inertias[body] = inertias[body] + transform_inertia(child_in_body, _link_inertia(links[link_name]))
+                bodies.inertias[body] = bodies.inertias[body] + transform_inertia(
+                    child_in_body, _link_inertia(links[link_name]))
             continue
-        if kind not in _MOVABLE:
-            raise DescriptionError(f"{source}: joint {joint.name!r} has type {kind!r}; "
-                                   f"supported types: {', '.join(_MOVABLE + ('fixed',))}")
-        axis = np.array([1.0, 0.0, 0.0]) if joint.axis is None else np.asarray(joint.axis, dtype=float)
-        norm = np.linalg.norm(axis)
-        if not np.isfinite(norm) or norm == 0.0:
-            raise DescriptionError(f"{source}: joint {joint.name!r} has the axis {axis.tolist()}")
-        axis = axis / norm
-        index = len(names)
-        names.append(link_name)
-        joint_names.append(joint.name)
-        parents.append(body)
-        homes.append(child_in_body)
-        revolute = kind in ("revolute", "continuous")
-        screws.append(np.concatenate([axis, np.zeros(3)]) if revolute else np.concatenate([np.zeros(3), axis]))
-        inertias.append(_link_inertia(links[link_name]))
-        types.append("revolute" if revolute else "prismatic")
+        index = _add_body(bodies, joint, links[link_name], body, child_in_body, source)
         attachments[link_name] = (index, np.eye(4))
-        limit = joint.limit
-        if kind == "continuous" or limit is None or limit.lower is None or limit.upper is None:
-            limits[joint.name] = (-math.pi, math.pi)
-        else:
-            limits[joint.name] = (float(limit.lower), float(limit.upper))
-    if not names:
+    if not bodies.names:
         raise DescriptionError(f"{source}: the URDF has no movable joint")
+    return bodies, attachments
 
+
+def build_tree(urdf, source: str = "<urdf>") -> UrdfTree:
+    """Build the rigid-body tree of a parsed URDF.
+
+    Args:
+        urdf: a ``yourdfpy.URDF`` (or its ``.robot``).
+        source: a name for messages (the file path).
+
+    Raises:
+        DescriptionError: no single root, a link with two parents, an unsupported joint type,
+            or a mimic of a missing, fixed or circular joint.
+    """
+    robot = getattr(urdf, "robot", urdf)
+    links = {link.name: link for link in robot.links}
+    child_of, root, children = _link_graph(robot, links, source)
+    bodies, attachments = _collect_bodies(_depth_first(root, children), child_of, links, root, source)
     tree = RigidBodyTree(
-        names=tuple(names),
-        joint_names=tuple(joint_names),
-        parents=np.array(parents, dtype=int),
-        home_in_parent=np.array(homes),
-        screws=np.array(screws),
-        inertias=np.array(inertias),
+        names=tuple(bodies.names),
+        joint_names=tuple(bodies.joint_names),
+        parents=np.array(bodies.parents, dtype=int),
+        home_in_parent=np.array(bodies.homes),
+        screws=np.array(bodies.screws),
+        inertias=np.array(bodies.inertias),
     )
-    coupling = _coupling({j.name: j for j in joints}, tuple(joint_names), source)
-    lower = np.array([limits[name][0] for name in coupling.joint_names])
-    upper = np.array([limits[name][1] for name in coupling.joint_names])
+    coupling = _coupling({j.name: j for j in robot.joints}, tuple(bodies.joint_names), source)
+    lower = np.array([bodies.limits[name][0] for name in coupling.joint_names])
+    upper = np.array([bodies.limits[name][1] for name in coupling.joint_names])
     logger.debug("%s: %d bodies, %d actuated joints", source, tree.size, len(coupling.joint_names))
     return UrdfTree(tree=tree, coupling=coupling, attachments=attachments, lower_limits=lower,
-                    upper_limits=upper, joint_types=tuple(types), root_link=root, source=source)
+                    upper_limits=upper, joint_types=tuple(bodies.types), root_link=root, source=source)
 
 
 def _coupling(joints: dict, full_names: tuple[str, ...], source: str) -> MimicMap:
