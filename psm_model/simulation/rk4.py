@@ -195,6 +195,61 @@ def actuation_feedforward(model: RobotModel, actuation: ActuationModel, times: n
                                                                      np.asarray(v_s, dtype=float), z, along)
 
 
+def _stage_acceleration(forward_dynamics, stage_effort: np.ndarray, kp: np.ndarray | None, kd: np.ndarray | None,
+                        pd_reference: np.ndarray | None):
+    """The acceleration at Runge-Kutta stage ``j``: ``acceleration(qk, vk, j, zk=None)`` [rad/s^2; m/s^2].
+
+    The plant's ``forward_dynamics`` under the feedforward ``stage_effort[j]`` (with the Dahl
+    states ``zk`` when given), plus, when ``kp`` is not None, the computed-torque PD
+    acceleration ``pd_reference[j] - kp qk - kd vk``. A failure of the forward dynamics
+    (M(q) not positive definite, an overflow) raises :class:`Diverged`.
+    """
+    closed = kp is not None
+
+    def acceleration(qk, vk, j, zk=None):
+        try:
+            a = forward_dynamics(qk, vk, stage_effort[j]) if zk is None else forward_dynamics(qk, vk, stage_effort[j], zk)
+        except InvalidValueError as why:  # M(q) not positive definite, or an overflow
+            raise Diverged(str(why)) from None
+        if closed:
+            a = a + pd_reference[j] - kp * qk - kd * vk
+        return a
+
+    return acceleration
+
+
+def _rk4_step(acceleration, q: np.ndarray, v: np.ndarray, h: float, j: int) -> tuple[np.ndarray, np.ndarray]:
+    """One Runge-Kutta 4 step of length ``h`` [s] of the rigid plant from (q, v), its stages
+    at the stage indices ``j``, ``j + 1``, ``j + 1``, ``j + 2``; returns the next (q, v)."""
+    half = 0.5 * h
+    k1 = acceleration(q, v, j)
+    q2, v2 = q + half * v, v + half * k1
+    k2 = acceleration(q2, v2, j + 1)
+    q3, v3 = q + half * v2, v + half * k2
+    k3 = acceleration(q3, v3, j + 1)
+    q4, v4 = q + h * v3, v + h * k3
+    k4 = acceleration(q4, v4, j + 2)
+    sixth = h / 6.0
+    return q + sixth * (v + 2.0 * (v2 + v3) + v4), v + sixth * (k1 + 2.0 * (k2 + k3) + k4)
+
+
+def _rk4_dahl_step(acceleration, dahl_rate, q: np.ndarray, v: np.ndarray, z: np.ndarray, h: float,
+                   j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One Runge-Kutta 4 step of length ``h`` [s] of the plant with Dahl states from (q, v, z),
+    ``z`` integrated with ``dahl_rate(v, z)``; returns the next (q, v, z)."""
+    half = 0.5 * h
+    k1, l1 = acceleration(q, v, j, z), dahl_rate(v, z)
+    q2, v2, z2 = q + half * v, v + half * k1, z + half * l1
+    k2, l2 = acceleration(q2, v2, j + 1, z2), dahl_rate(v2, z2)
+    q3, v3, z3 = q + half * v2, v + half * k2, z + half * l2
+    k3, l3 = acceleration(q3, v3, j + 1, z3), dahl_rate(v3, z3)
+    q4, v4, z4 = q + h * v3, v + h * k3, z + h * l3
+    k4, l4 = acceleration(q4, v4, j + 2, z4), dahl_rate(v4, z4)
+    z = z + (h / 6.0) * (l1 + 2.0 * (l2 + l3) + l4)
+    sixth = h / 6.0
+    return q + sixth * (v + 2.0 * (v2 + v3) + v4), v + sixth * (k1 + 2.0 * (k2 + k3) + k4), z
+
+
 def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0,
               stage_q=None, stage_v=None, kp=None, kd=None,
               progress=None, actuation: ActuationModel | None = None) -> tuple[np.ndarray, np.ndarray, float | None]:
@@ -223,8 +278,8 @@ def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0
     q = np.array(q0, dtype=float)
     v = np.array(v0, dtype=float)
     q_out[0], v_out[0] = q, v
-    closed = kp is not None
-    if closed:
+    pd_reference = None
+    if kp is not None:
         kp = np.asarray(kp, dtype=float)
         kd = np.asarray(kd, dtype=float)
         # The PD acceleration Kp (q_r - q) + Kd (v_r - v) = pd_reference[j] - (Kp q + Kd v).
@@ -235,47 +290,21 @@ def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0
     # The Dahl states: None for the rigid plant (its arithmetic is untouched).
     z = plant.form.initial_dahl(v) if plant is not None and plant.has_dahl else None
     dahl_rate = plant.form.dahl_rate if plant is not None else (lambda vk, zk: zk)
-
-    def acceleration(qk, vk, j, zk=None):
-        try:
-            a = forward_dynamics(qk, vk, stage_effort[j]) if zk is None else forward_dynamics(qk, vk, stage_effort[j], zk)
-        except InvalidValueError as why:  # M(q) not positive definite, or an overflow
-            raise Diverged(str(why)) from None
-        if closed:
-            a = a + pd_reference[j] - kp * qk - kd * vk
-        return a
+    acceleration = _stage_acceleration(forward_dynamics, stage_effort, kp, kd, pd_reference)
 
     report_every = max(1, (count - 1) // 100)
     for i in range(count - 1):
         if progress is not None and i % report_every == 0:
             progress(i / (count - 1))
         h = times[i + 1] - times[i]
-        half = 0.5 * h
-        j = 2 * i
         try:
             if z is None:
-                k1 = acceleration(q, v, j)
-                q2, v2 = q + half * v, v + half * k1
-                k2 = acceleration(q2, v2, j + 1)
-                q3, v3 = q + half * v2, v + half * k2
-                k3 = acceleration(q3, v3, j + 1)
-                q4, v4 = q + h * v3, v + h * k3
-                k4 = acceleration(q4, v4, j + 2)
+                q, v = _rk4_step(acceleration, q, v, h, 2 * i)
             else:
-                k1, l1 = acceleration(q, v, j, z), dahl_rate(v, z)
-                q2, v2, z2 = q + half * v, v + half * k1, z + half * l1
-                k2, l2 = acceleration(q2, v2, j + 1, z2), dahl_rate(v2, z2)
-                q3, v3, z3 = q + half * v2, v + half * k2, z + half * l2
-                k3, l3 = acceleration(q3, v3, j + 1, z3), dahl_rate(v3, z3)
-                q4, v4, z4 = q + h * v3, v + h * k3, z + h * l3
-                k4, l4 = acceleration(q4, v4, j + 2, z4), dahl_rate(v4, z4)
-                z = z + (h / 6.0) * (l1 + 2.0 * (l2 + l3) + l4)
+                q, v, z = _rk4_dahl_step(acceleration, dahl_rate, q, v, z, h, 2 * i)
         except Diverged as why:
             logger.warning("simulation diverged at t = %.6g s: %s", times[i + 1], why)
             return q_out[: i + 1], v_out[: i + 1], float(times[i + 1])
-        sixth = h / 6.0
-        q = q + sixth * (v + 2.0 * (v2 + v3) + v4)
-        v = v + sixth * (k1 + 2.0 * (k2 + k3) + k4)
         size = max(abs(q).max(), abs(v).max())
         if not size <= DIVERGENCE_BOUND:  # also catches NaN
             logger.warning("simulation diverged at t = %.6g s: |state| = %g", times[i + 1], size)
