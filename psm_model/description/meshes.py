@@ -379,6 +379,74 @@ def _to_text(root: ET.Element) -> str:
     return '<?xml version="1.0" ?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
+def _usable(result: MeshedUrdf, mesh: str) -> bool:
+    """Whether ``mesh`` can be used from ``result.source``; if not, its problem is recorded in
+    ``result.missing`` (the first one kept)."""
+    problem = result.source.problem(mesh)
+    if problem is not None:
+        result.missing.setdefault(mesh, problem)
+        return False
+    return True
+
+
+def _replace_link_visuals(links: dict, prefix: str, result: MeshedUrdf, instrument: bool, classic: bool) -> None:
+    """Replace the visuals of each link of :data:`LINK_MESHES` present in ``links`` (the
+    instrument's links when ``instrument``, the arm's when ``classic``) by its dVRK mesh, when
+    the mesh is usable; the meshes used are appended to ``result.used``."""
+    for name, visual in LINK_MESHES.items():
+        link = links.get(prefix + name)
+        wanted = instrument if name in INSTRUMENT_LINKS else classic
+        if link is None or not wanted or not _usable(result, visual.mesh):
+            continue
+        for old in link.findall("visual"):
+            link.remove(old)
+        link.append(_mesh_visual(visual, result.source))
+        result.used.append(visual.mesh)
+
+
+def _joint_parent(root: ET.Element, joint_name: str) -> str | None:
+    """The parent link of the (last) joint named ``joint_name`` that has a parent, or None."""
+    joint_parent = None
+    for joint in root.findall("joint"):
+        element = joint.find("parent")
+        if joint.get("name") == joint_name and element is not None:
+            joint_parent = element.get("link")
+    return joint_parent
+
+
+def _add_jaw_half(root: ET.Element, half: JawHalf, prefix: str, result: MeshedUrdf) -> None:
+    """Add one jaw half: its link with its mesh visual and its revolute joint on
+    :data:`JAW_PARENT`, mimicking the jaw with the half's multiplier (limits +-
+    :data:`_JAW_HALF_LIMIT` [rad])."""
+    link = ET.SubElement(root, "link", name=prefix + half.link)
+    link.append(_mesh_visual(half.visual, result.source))
+    joint = ET.SubElement(root, "joint", name=prefix + half.joint, type="revolute")
+    ET.SubElement(joint, "parent", link=prefix + JAW_PARENT)
+    ET.SubElement(joint, "child", link=prefix + half.link)
+    ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 0")
+    ET.SubElement(joint, "axis", xyz="0 0 1")
+    ET.SubElement(joint, "limit", lower=_number(-_JAW_HALF_LIMIT), upper=_number(_JAW_HALF_LIMIT),
+                  effort="1000", velocity="0.4")
+    ET.SubElement(joint, "mimic", joint=prefix + JAW_JOINT, multiplier=_number(half.multiplier), offset="0")
+    result.used.append(half.visual.mesh)
+
+
+def _add_jaw_halves(root: ET.Element, links: dict, joints: set, prefix: str, result: MeshedUrdf,
+                    instrument: bool) -> None:
+    """Replace the jaw link's visuals by the two jaw halves (:data:`JAW_HALVES`) when they fit:
+    an instrument with meshes, the jaw joint on :data:`JAW_PARENT`, a jaw link, no half
+    already present, and both halves' meshes usable (each missing one recorded)."""
+    jaw_link = links.get(prefix + JAW_LINK)
+    halves_fit = (instrument and _joint_parent(root, prefix + JAW_JOINT) == prefix + JAW_PARENT
+                  and jaw_link is not None
+                  and not any(prefix + h.link in links or prefix + h.joint in joints for h in JAW_HALVES))
+    if jaw_link is not None and halves_fit and all([_usable(result, h.visual.mesh) for h in JAW_HALVES]):  # noqa: C419 - report both
+        for old in jaw_link.findall("visual"):
+            jaw_link.remove(old)
+        for half in JAW_HALVES:
+            _add_jaw_half(root, half, prefix, result)
+
+
 def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document: str = "<urdf>",
                  tool: str | None = None, arm: str | None = None) -> MeshedUrdf:
     """Replace psm-model's primitive visuals by the dVRK meshes and add the two jaw halves.
@@ -404,53 +472,14 @@ def apply_meshes(urdf_text: str, source: MeshSource, prefix: str = "", document:
     links = {link.get("name"): link for link in root.findall("link")}
     joints = {joint.get("name") for joint in root.findall("joint")}
     result = MeshedUrdf(text="", source=source)
-
-    def usable(mesh: str) -> bool:
-        problem = source.problem(mesh)
-        if problem is not None:
-            result.missing.setdefault(mesh, problem)
-            return False
-        return True
-
     instrument = tool is None or str(tool) in INSTRUMENT_MESH_TOOLS
     classic = arm is None or arm == CLASSIC_ARM
     if not instrument:
         logger.info("%s: instrument %s has no dVRK meshes here; its links keep their primitives", document, tool)
     if not classic:
         logger.info("%s: the %s arm has no dVRK meshes here; its links keep their primitives", document, arm)
-    for name, visual in LINK_MESHES.items():
-        link = links.get(prefix + name)
-        wanted = instrument if name in INSTRUMENT_LINKS else classic
-        if link is None or not wanted or not usable(visual.mesh):
-            continue
-        for old in link.findall("visual"):
-            link.remove(old)
-        link.append(_mesh_visual(visual, source))
-        result.used.append(visual.mesh)
-
-    parent, jaw, jaw_link = prefix + JAW_PARENT, prefix + JAW_JOINT, links.get(prefix + JAW_LINK)
-    jaw_parent = None
-    for joint in root.findall("joint"):
-        element = joint.find("parent")
-        if joint.get("name") == jaw and element is not None:
-            jaw_parent = element.get("link")
-    halves_fit = (instrument and jaw_parent == parent and jaw_link is not None
-                  and not any(prefix + h.link in links or prefix + h.joint in joints for h in JAW_HALVES))
-    if jaw_link is not None and halves_fit and all([usable(h.visual.mesh) for h in JAW_HALVES]):  # noqa: C419 - report both
-        for old in jaw_link.findall("visual"):
-            jaw_link.remove(old)
-        for half in JAW_HALVES:
-            link = ET.SubElement(root, "link", name=prefix + half.link)
-            link.append(_mesh_visual(half.visual, source))
-            joint = ET.SubElement(root, "joint", name=prefix + half.joint, type="revolute")
-            ET.SubElement(joint, "parent", link=parent)
-            ET.SubElement(joint, "child", link=prefix + half.link)
-            ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 0")
-            ET.SubElement(joint, "axis", xyz="0 0 1")
-            ET.SubElement(joint, "limit", lower=_number(-_JAW_HALF_LIMIT), upper=_number(_JAW_HALF_LIMIT),
-                          effort="1000", velocity="0.4")
-            ET.SubElement(joint, "mimic", joint=jaw, multiplier=_number(half.multiplier), offset="0")
-            result.used.append(half.visual.mesh)
+    _replace_link_visuals(links, prefix, result, instrument, classic)
+    _add_jaw_halves(root, links, joints, prefix, result, instrument)
     result.text = _to_text(root)
     message = result.missing_message()
     if message is not None:
