@@ -90,6 +90,95 @@ def _name_limit(folder: str) -> int:
         return 255
 
 
+def _lstat_output(path, text: str, option: str | None) -> os.stat_result | None:
+    """``os.lstat`` of the output path ``text``, or None when nothing is there.
+
+    Raises:
+        OSError: (see :func:`_refuse`) a link loop, a name or path too long, a part of the
+            path that is not a folder, or another failure of ``lstat``.
+    """
+    try:
+        return os.lstat(text)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise _refuse(path, option, "a symbolic link loop", errno.ELOOP) from None
+        if exc.errno == errno.ENAMETOOLONG:
+            encoded = os.fsencode(os.path.basename(text))
+            parent = os.path.dirname(text) or "."
+            limit = _name_limit(parent) if os.path.isdir(parent) else 255
+            reason = (f"the file name is {len(encoded)} bytes long, more than the {limit} the file system allows"
+                      if len(encoded) > limit else "the path is too long for the file system")
+            raise _refuse(path, option, reason, errno.ENAMETOOLONG) from None
+        if exc.errno == errno.ENOTDIR:
+            raise _refuse(path, option, "a part of the path is not a folder", errno.ENOTDIR) from None
+        raise _refuse(path, option, exc.strerror or str(exc)) from None
+
+
+def _follow_link(path, text: str, option: str | None,
+                 link: os.stat_result | None) -> tuple[os.stat_result | None, str]:
+    """``(info, target)``: the status of what ``text`` names and the path to write; through a
+    symbolic link (``link`` its ``lstat``), the linked file's status and its real path.
+
+    Raises:
+        OSError: (see :func:`_refuse`) a link loop or a link to a missing file.
+    """
+    if link is None or not stat.S_ISLNK(link.st_mode):
+        return link, text
+    try:
+        info = os.stat(text)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise _refuse(path, option, "a symbolic link loop", errno.ELOOP) from None
+        raise _refuse(path, option, "a symbolic link to a missing file", errno.ENOENT) from None
+    return info, os.path.realpath(text)
+
+
+def _is_stream(path, option: str | None, info: os.stat_result, target: str) -> bool:
+    """Whether the existing output ``target`` (status ``info``) is a character device or FIFO
+    (written in place); False for a writable regular file.
+
+    Raises:
+        OSError: (see :func:`_refuse`) a directory, socket, block device or read-only file.
+    """
+    mode = info.st_mode
+    if stat.S_ISDIR(mode):
+        raise _refuse(path, option, "is a directory", errno.EISDIR)
+    if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+        return True
+    if not stat.S_ISREG(mode):
+        kind = "a socket" if stat.S_ISSOCK(mode) else "a block device" if stat.S_ISBLK(mode) else "not a file"
+        raise _refuse(path, option, f"{kind}, not a regular file (only files, FIFOs and character devices "
+                                    "are written)")
+    if not (stat.S_IMODE(mode) & 0o222) or not os.access(target, os.W_OK):
+        raise _refuse(path, option, "the file is read-only (no write permission); remove it or make it "
+                                    "writable first", errno.EACCES)
+    return False
+
+
+def _check_new_file(path, option: str | None, target: str) -> None:
+    """Check that the file ``target`` can be created or replaced through a rename: its folder
+    exists, is a folder and is writable, and its name fits the file system (in bytes).
+
+    Raises:
+        OSError: (see :func:`_refuse`) a missing, non-folder or unwritable folder, or a name
+            too long.
+    """
+    folder = os.path.dirname(target) or "."
+    name = os.path.basename(target)
+    if not os.path.exists(folder):
+        raise _refuse(path, option, f"no such folder {display_path(folder)!r}", errno.ENOENT)
+    if not os.path.isdir(folder):
+        raise _refuse(path, option, f"{display_path(folder)!r} is not a folder", errno.ENOTDIR)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise _refuse(path, option, f"folder {display_path(folder)!r} is not writable", errno.EACCES)
+    limit = _name_limit(folder)
+    if len(os.fsencode(name)) > limit:
+        raise _refuse(path, option, f"the file name is {len(os.fsencode(name))} bytes long, more than the "
+                                    f"{limit} the file system allows", errno.ENAMETOOLONG)
+
+
 def output_target(path: str | os.PathLike, option: str | None = None) -> tuple[str, str]:
     """Classify an output path under the policy of the module docstring.
 
@@ -108,64 +197,14 @@ def output_target(path: str | os.PathLike, option: str | None = None) -> tuple[s
             missing or unwritable folder, or a name longer than the file system allows.
     """
     text = os.fsdecode(path)
-    info: os.stat_result | None
     if text.endswith(("/", os.sep)) or os.path.basename(text) in ("", ".", ".."):
         # "-o out/" names a folder: never a file called "out", nor the file "afile" of "afile/"
         raise _refuse(path, option, "the name ends with a slash: a folder, not a file name (give a file in it)",
                       errno.EISDIR)
-    try:
-        link = os.lstat(text)
-    except FileNotFoundError:
-        link = None
-    except OSError as exc:
-        if exc.errno == errno.ELOOP:
-            raise _refuse(path, option, "a symbolic link loop", errno.ELOOP) from None
-        if exc.errno == errno.ENAMETOOLONG:
-            encoded = os.fsencode(os.path.basename(text))
-            parent = os.path.dirname(text) or "."
-            limit = _name_limit(parent) if os.path.isdir(parent) else 255
-            reason = (f"the file name is {len(encoded)} bytes long, more than the {limit} the file system allows"
-                      if len(encoded) > limit else "the path is too long for the file system")
-            raise _refuse(path, option, reason, errno.ENAMETOOLONG) from None
-        if exc.errno == errno.ENOTDIR:
-            raise _refuse(path, option, "a part of the path is not a folder", errno.ENOTDIR) from None
-        raise _refuse(path, option, exc.strerror or str(exc)) from None
-    if link is not None and stat.S_ISLNK(link.st_mode):
-        try:
-            info = os.stat(text)
-        except OSError as exc:
-            if exc.errno == errno.ELOOP:
-                raise _refuse(path, option, "a symbolic link loop", errno.ELOOP) from None
-            raise _refuse(path, option, "a symbolic link to a missing file", errno.ENOENT) from None
-        target = os.path.realpath(text)
-    else:
-        info = link
-        target = text
-    if info is not None:
-        mode = info.st_mode
-        if stat.S_ISDIR(mode):
-            raise _refuse(path, option, "is a directory", errno.EISDIR)
-        if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
-            return "stream", target
-        if not stat.S_ISREG(mode):
-            kind = "a socket" if stat.S_ISSOCK(mode) else "a block device" if stat.S_ISBLK(mode) else "not a file"
-            raise _refuse(path, option, f"{kind}, not a regular file (only files, FIFOs and character devices "
-                                        "are written)")
-        if not (stat.S_IMODE(mode) & 0o222) or not os.access(target, os.W_OK):
-            raise _refuse(path, option, "the file is read-only (no write permission); remove it or make it "
-                                        "writable first", errno.EACCES)
-    folder = os.path.dirname(target) or "."
-    name = os.path.basename(target)
-    if not os.path.exists(folder):
-        raise _refuse(path, option, f"no such folder {display_path(folder)!r}", errno.ENOENT)
-    if not os.path.isdir(folder):
-        raise _refuse(path, option, f"{display_path(folder)!r} is not a folder", errno.ENOTDIR)
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise _refuse(path, option, f"folder {display_path(folder)!r} is not writable", errno.EACCES)
-    limit = _name_limit(folder)
-    if len(os.fsencode(name)) > limit:
-        raise _refuse(path, option, f"the file name is {len(os.fsencode(name))} bytes long, more than the "
-                                    f"{limit} the file system allows", errno.ENAMETOOLONG)
+    info, target = _follow_link(path, text, option, _lstat_output(path, text, option))
+    if info is not None and _is_stream(path, option, info, target):
+        return "stream", target
+    _check_new_file(path, option, target)
     return "file", target
 
 
