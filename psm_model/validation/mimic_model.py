@@ -33,10 +33,67 @@ FRAMES = ("tool_tip_link", "wrist_yaw_link", "insertion_link", "yaw_link")
 FD_STEP = 1e-6
 
 
-def _mimic(ctx: Context) -> dict:
-    """Every figure of this section from one pass over seeded random states."""
+def _sample_dynamics(psm, ref: ReducedReference, q, v, a, err: dict) -> None:
+    """Fold one state's dynamics differences into ``err``: rnea, M, C and kinetic energy against
+    the reduced reference; ``g = rnea(q, 0, 0)``, ``h = rnea(q, v, 0)``; forward dynamics
+    against rnea both ways (and against the reference's rnea). Units SI (N m, N, kg m^2, J)."""
+    zero = np.zeros(psm.nq)
+    err["rnea"] = max(err["rnea"], worst_difference(psm.rnea(q, v, a), ref.rnea(q, v, a)))
+    err["M"] = max(err["M"], worst_difference(psm.mass_matrix(q), ref.mass_matrix(q)))
+    err["C"] = max(err["C"], worst_difference(psm.coriolis_matrix(q, v), ref.coriolis_matrix(q, v)))
+    err["ke"] = max(err["ke"], worst_relative_one(psm.kinetic_energy(q, v), ref.kinetic_energy(q, v)))
+    err["g_h"] = max(err["g_h"], worst_difference(psm.gravity_torque(q), psm.rnea(q, zero, zero)),
+                     worst_difference(psm.nonlinear_effects(q, v), psm.rnea(q, v, zero)))
+    tau = psm.rnea(q, v, a)
+    err["fd"] = max(err["fd"], worst_relative_one(psm.forward_dynamics(q, v, tau), a))
+    a_fd = psm.forward_dynamics(q, v, tau + 1.0)
+    err["fd_tau"] = max(err["fd_tau"], worst_difference(psm.rnea(q, v, a_fd), tau + 1.0))
+    err["fd_ref"] = max(err["fd_ref"], worst_difference(ref.rnea(q, v, a_fd), tau + 1.0))
+
+
+def _sample_identities(psm, ref: ReducedReference, q, v, err: dict) -> None:
+    """Fold one state's Jacobians (against the reference, every frame and reference) and the
+    identities ``dM/dt - 2 C`` skew and ``M e_i = rnea(q, 0, e_i) - g`` into ``err``."""
     import pinocchio as pin
 
+    nq = psm.nq
+    zero = np.zeros(nq)
+    for frame in FRAMES:
+        for reference in JACOBIAN_REFERENCES:
+            err["J"] = max(err["J"], worst_difference(
+                psm.frame_jacobian(q, frame, reference),
+                ref.frame_jacobian(q, frame, getattr(pin.ReferenceFrame, reference))))
+    M_dot = (psm.mass_matrix(q + FD_STEP * v) - psm.mass_matrix(q - FD_STEP * v)) / (2 * FD_STEP)
+    N = M_dot - 2 * psm.coriolis_matrix(q, v)
+    err["skew"] = max(err["skew"], worst_difference(N, -N.T))
+    g = psm.gravity_torque(q)
+    columns = np.array([psm.rnea(q, zero, e) - g for e in np.eye(nq)]).T
+    err["columns"] = max(err["columns"], worst_difference(psm.mass_matrix(q), columns))
+
+
+def _sample_differences(psm, q, v, err: dict) -> None:
+    """Fold one state's finite-difference checks into ``err``: the ``LOCAL_WORLD_ALIGNED``
+    Jacobian against central differences of FK (step :data:`FD_STEP`), and ``dJ/dt`` against
+    central differences of J along v, for every frame of :data:`FRAMES`."""
+    nq = psm.nq
+    for frame in FRAMES:  # J from central differences of FK, dJ/dt from those of J
+        numeric = np.zeros((6, nq))
+        for i, e in enumerate(np.eye(nq)):
+            plus = psm.forward_kinematics(q + FD_STEP * e, frame)
+            minus = psm.forward_kinematics(q - FD_STEP * e, frame)
+            numeric[:3, i] = (plus[:3, 3] - minus[:3, 3]) / (2 * FD_STEP)
+            numeric[3:, i] = log_rotation(plus[:3, :3] @ minus[:3, :3].T) / (2 * FD_STEP)
+        err["J_fd"] = max(err["J_fd"], worst_difference(
+            psm.frame_jacobian(q, frame, "LOCAL_WORLD_ALIGNED"), numeric))
+        for reference in JACOBIAN_REFERENCES:
+            dJ = (psm.frame_jacobian(q + FD_STEP * v, frame, reference)
+                  - psm.frame_jacobian(q - FD_STEP * v, frame, reference)) / (2 * FD_STEP)
+            err["dJ_fd"] = max(err["dJ_fd"], worst_difference(
+                psm.frame_jacobian_time_variation(q, v, frame, reference), dJ))
+
+
+def _mimic(ctx: Context) -> dict:
+    """Every figure of this section from one pass over seeded random states."""
     rng = ctx.rng("mimic")
     n = ctx.samples
     few = max(3, n // 20)
@@ -46,51 +103,15 @@ def _mimic(ctx: Context) -> dict:
     for model in ("full", "simplified"):
         psm = ctx.psm(model)
         nq = psm.nq
-        zero = np.zeros(nq)
         ref = ReducedReference(psm.urdf_path, psm.joint_names, psm.gravity)
         q = psm.random_configuration(rng, n)
         v = rng.normal(scale=1.0, size=(n, nq))
         a = rng.normal(scale=2.0, size=(n, nq))
         for k in range(n):
-            err["rnea"] = max(err["rnea"], worst_difference(psm.rnea(q[k], v[k], a[k]), ref.rnea(q[k], v[k], a[k])))
-            err["M"] = max(err["M"], worst_difference(psm.mass_matrix(q[k]), ref.mass_matrix(q[k])))
-            err["C"] = max(err["C"], worst_difference(psm.coriolis_matrix(q[k], v[k]),
-                                                      ref.coriolis_matrix(q[k], v[k])))
-            err["ke"] = max(err["ke"], worst_relative_one(psm.kinetic_energy(q[k], v[k]),
-                                                          ref.kinetic_energy(q[k], v[k])))
-            err["g_h"] = max(err["g_h"], worst_difference(psm.gravity_torque(q[k]), psm.rnea(q[k], zero, zero)),
-                             worst_difference(psm.nonlinear_effects(q[k], v[k]), psm.rnea(q[k], v[k], zero)))
-            tau = psm.rnea(q[k], v[k], a[k])
-            err["fd"] = max(err["fd"], worst_relative_one(psm.forward_dynamics(q[k], v[k], tau), a[k]))
-            a_fd = psm.forward_dynamics(q[k], v[k], tau + 1.0)
-            err["fd_tau"] = max(err["fd_tau"], worst_difference(psm.rnea(q[k], v[k], a_fd), tau + 1.0))
-            err["fd_ref"] = max(err["fd_ref"], worst_difference(ref.rnea(q[k], v[k], a_fd), tau + 1.0))
+            _sample_dynamics(psm, ref, q[k], v[k], a[k], err)
         for k in range(few):
-            for frame in FRAMES:
-                for reference in JACOBIAN_REFERENCES:
-                    err["J"] = max(err["J"], worst_difference(
-                        psm.frame_jacobian(q[k], frame, reference),
-                        ref.frame_jacobian(q[k], frame, getattr(pin.ReferenceFrame, reference))))
-            M_dot = (psm.mass_matrix(q[k] + FD_STEP * v[k]) - psm.mass_matrix(q[k] - FD_STEP * v[k])) / (2 * FD_STEP)
-            N = M_dot - 2 * psm.coriolis_matrix(q[k], v[k])
-            err["skew"] = max(err["skew"], worst_difference(N, -N.T))
-            g = psm.gravity_torque(q[k])
-            columns = np.array([psm.rnea(q[k], zero, e) - g for e in np.eye(nq)]).T
-            err["columns"] = max(err["columns"], worst_difference(psm.mass_matrix(q[k]), columns))
-            for frame in FRAMES:  # J from central differences of FK, dJ/dt from those of J
-                numeric = np.zeros((6, nq))
-                for i, e in enumerate(np.eye(nq)):
-                    plus = psm.forward_kinematics(q[k] + FD_STEP * e, frame)
-                    minus = psm.forward_kinematics(q[k] - FD_STEP * e, frame)
-                    numeric[:3, i] = (plus[:3, 3] - minus[:3, 3]) / (2 * FD_STEP)
-                    numeric[3:, i] = log_rotation(plus[:3, :3] @ minus[:3, :3].T) / (2 * FD_STEP)
-                err["J_fd"] = max(err["J_fd"], worst_difference(
-                    psm.frame_jacobian(q[k], frame, "LOCAL_WORLD_ALIGNED"), numeric))
-                for reference in JACOBIAN_REFERENCES:
-                    dJ = (psm.frame_jacobian(q[k] + FD_STEP * v[k], frame, reference)
-                          - psm.frame_jacobian(q[k] - FD_STEP * v[k], frame, reference)) / (2 * FD_STEP)
-                    err["dJ_fd"] = max(err["dJ_fd"], worst_difference(
-                        psm.frame_jacobian_time_variation(q[k], v[k], frame, reference), dJ))
+            _sample_identities(psm, ref, q[k], v[k], err)
+            _sample_differences(psm, q[k], v[k], err)
         if model == "full":
             _full_only(psm, ref, q[:few], v[:few], a[:few], err)
     return err
