@@ -11,6 +11,9 @@ from psm_model.errors import DimensionError, InvalidValueError
 _FLOAT = np.dtype(float)  # a singleton: builtin dtypes compare by identity
 _ZEROS: dict[int, np.ndarray] = {}
 _isfinite = math.isfinite
+_sum = sum
+#: Vectors up to this size are checked by the cheap tests (a dot product, a sum of floats).
+_SMALL = 64
 _ndarray = np.ndarray
 
 
@@ -22,7 +25,7 @@ def _all_finite(flat: np.ndarray) -> bool:
     of ``np.isfinite(x).all()``. Large ones by ``np.isfinite``, which starts no BLAS threads
     (a long dot product would wake OpenBLAS workers, which stall ``rneaInParallel``).
     """
-    if flat.size > 64:
+    if flat.size > _SMALL:
         return bool(np.isfinite(flat).all())
     zeros = _ZEROS.get(flat.size)
     if zeros is None:
@@ -38,10 +41,11 @@ def is_sample(value, size: int) -> bool:
     """
     if type(value) is not _ndarray or value.shape != (size,) or value.dtype is not _FLOAT:
         return False
-    zeros = _ZEROS.get(size)
-    if zeros is None:
+    if size > _SMALL:
         return _all_finite(value)
-    return _isfinite(value.dot(zeros))
+    # The sum of finite floats is finite unless it overflows; an overflow (entries near 1e308)
+    # only sends the sample to the checked path, which accepts it. Cheaper than a dot product.
+    return _isfinite(_sum(value.tolist()))
 
 
 def as_batches(size: int, *values_and_names) -> tuple[list[np.ndarray], bool]:
@@ -71,8 +75,11 @@ def finite_result(values: np.ndarray, what: str) -> np.ndarray:
         InvalidValueError: an entry overflowed (the inputs were finite but too large to be
             physical, e.g. velocities of 1e308).
     """
-    zeros = _ZEROS.get(values.size) if values.ndim == 1 else None
-    if _isfinite(values.dot(zeros)) if zeros is not None else _all_finite(values.ravel()):
+    if values.ndim == 1 and values.size <= _SMALL:
+        # the cheap sum first (see is_sample); an overflowing sum of finite entries is rechecked
+        if _isfinite(_sum(values.tolist())) or bool(np.isfinite(values).all()):
+            return values
+    elif _all_finite(values.ravel()):
         return values
     bad = tuple(int(i) for i in np.argwhere(~np.isfinite(values))[0])
     where = f" (sample {bad[0]})" if values.ndim > 1 else ""

@@ -239,7 +239,10 @@ class PsmModel(RobotModelBase):
         Returns:
             (4, 4), or (N, 4, 4) for a batch.
         """
-        fid = self.frame_id(frame)
+        try:  # a name asked before: its cached id (frame_id checks and caches the others)
+            fid = self._frame_ids[frame]
+        except (KeyError, TypeError):
+            fid = self.frame_id(frame)
         model, data = self.model, self.data
         if is_sample(q, self._nq):
             pin.forwardKinematics(model, data, q)
@@ -270,8 +273,12 @@ class PsmModel(RobotModelBase):
             frame: a frame name.
             reference: ``"LOCAL"``, ``"WORLD"`` or ``"LOCAL_WORLD_ALIGNED"``.
         """
-        ref = self._reference(reference)
-        fid = self.frame_id(frame)
+        try:  # known names first (the checked lookups raise for the others)
+            ref = REFERENCE_FRAMES[reference]
+            fid = self._frame_ids[frame]
+        except (KeyError, TypeError):
+            ref = self._reference(reference)
+            fid = self.frame_id(frame)
         model, data = self.model, self.data
         if is_sample(q, self._nq):
             return pin.computeFrameJacobian(model, data, q, fid, ref)
