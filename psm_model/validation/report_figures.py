@@ -71,11 +71,16 @@ def _equal_3d(axes, points: np.ndarray) -> None:
 
 def figure_crown(crown: dict, full, simplified) -> bytes:
     """Figs. 6, 7a, 7b and 8 for the default crown."""
-    from psm_model.constants import ARM_JOINTS
-
-    path, iterative, cold = crown["path"], crown["iterative"], crown["cold"]
     figure = _figure(13.5, 8.4)
     grid = figure.add_gridspec(2, 3)
+    _crown_paths(figure, grid, crown, full, simplified)
+    _crown_convergence(figure, grid, crown)
+    return _png(figure)
+
+
+def _crown_paths(figure, grid, crown: dict, full, simplified) -> None:
+    """The top row: Fig. 6 (the target crown about the RCM) and Figs. 7a, 7b (both models' arms and tips) [m]."""
+    path, iterative = crown["path"], crown["iterative"]
     target = path.position
     axes = figure.add_subplot(grid[0, 0], projection="3d")
     axes.plot(*target.T, color="C0", lw=1.5)
@@ -103,6 +108,12 @@ def figure_crown(crown: dict, full, simplified) -> bytes:
         axes.set_title(label, fontsize="medium")
         axes.legend(fontsize="x-small", loc="upper left")
 
+
+def _crown_convergence(figure, grid, crown: dict) -> None:
+    """The bottom row: Fig. 8 (pose error over iterations), the final residual per sample [m], the joints."""
+    from psm_model.constants import ARM_JOINTS
+
+    path, iterative, cold = crown["path"], crown["iterative"], crown["cold"]
     floor = 1e-18
     axes = figure.add_subplot(grid[1, 0])
     for k, trace in enumerate(cold.history):
@@ -142,7 +153,6 @@ def figure_crown(crown: dict, full, simplified) -> bytes:
     axes.set_title("joints: iterative (colour), closed form (dashed)", fontsize="medium")
     axes.legend(fontsize="x-small", ncol=2)
     axes.grid(alpha=0.3)
-    return _png(figure)
 
 
 def figure_report_crown(report: dict, full) -> bytes:

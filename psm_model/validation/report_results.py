@@ -9,6 +9,8 @@ Lengths [m], angles [rad], efforts [N m; N for insertion], masses [kg], inertias
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 #: The computed-torque tip error bound the project asserts [m].
@@ -132,7 +134,8 @@ def dynamics(full, simplified) -> dict:
     poe = PoeModel.from_urdf(full.urdf_path, gravity=full.gravity)
     paths = {}
     for name in ("crown", "circle", "line"):
-        path = trajectory.PATHS[name]()
+        make: Any = trajectory.PATHS[name]
+        path = make()
         joints = ik.solve_path(full, path).raise_for_status().configurations()
         profile = effort_profile(full, path.t, joints)
         reference = JointReference(path.t, joints, profile.velocity, profile.acceleration)
@@ -166,7 +169,7 @@ def pitch_gravity_by_body(psm, q) -> dict:
     tree = psm.full_model
     matrix = psm.mimic_map.matrix
     q_full = matrix @ q + psm.mimic_map.offset
-    bodies = {}
+    bodies: dict[int, str] = {}
     for frame in tree.frames:  # the first body frame of each joint is its link (later ones are fixed children)
         if frame.type == pin.FrameType.BODY:
             bodies.setdefault(frame.parentJoint, frame.name)

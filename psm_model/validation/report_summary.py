@@ -22,7 +22,7 @@ def _first_exceeding(result, distance: float):
 
 def _runs(rows) -> list[list[int]]:
     """Consecutive runs of indices as [first, last] pairs."""
-    runs = []
+    runs: list[list[int]] = []
     for r in rows:
         if runs and r == runs[-1][1] + 1:
             runs[-1][1] = int(r)
@@ -98,7 +98,8 @@ def efforts_and_simulation_summary(dyn) -> tuple[dict, dict]:
     """(efforts [N m; N], simulation metrics) per path, the gravity at home and the weightless line."""
     from psm_model.constants import PSM_JOINTS
 
-    efforts, simulation = {"units": "N m; N for insertion"}, {}
+    efforts: dict[str, object] = {"units": "N m; N for insertion"}
+    simulation: dict[str, object] = {}
     joints = list(PSM_JOINTS)
     for name, entry in dyn["paths"].items():
         profile = entry["profile"]
