@@ -198,7 +198,7 @@ def output_target(path: str | os.PathLike, option: str | None = None) -> tuple[s
             missing or unwritable folder, or a name longer than the file system allows.
     """
     text = os.fsdecode(path)
-    if text.endswith(("/", os.sep)) or os.path.basename(text) in ("", ".", ".."):
+    if text.endswith(("/", os.sep)) or (os.path.basename(text) in (".", "..") and text not in (".", "..")):
         # "-o out/" names a folder: never a file called "out", nor the file "afile" of "afile/"
         raise _refuse(path, option, "the name ends with a slash: a folder, not a file name (give a file in it)",
                       errno.EISDIR)

@@ -3,7 +3,7 @@
 
 Usage::
 
-    python scripts/bench_identify.py [--reference DIR]
+    python scripts/bench_identify.py [--reference DIR] [--check]
 
 Times, as process CPU time (``time.process_time``, all threads) after the imports and one
 untimed model load:
@@ -38,16 +38,26 @@ def _reference(given: Path | None) -> Path:
     return ROOT.parent / "shared" / "reference"
 
 
-def main(argv=None) -> int:
+#: The CPU targets [s]: the default fit of the 30 s log, and the actuation refit.
+TARGETS = {"fit": 10.0, "refit": 3.0}
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bench_identify.py", description=__doc__.splitlines()[0])
     parser.add_argument("--reference", type=Path, metavar="DIR", help="the shared reference folder")
-    args = parser.parse_args(argv)
+    parser.add_argument("--check", action="store_true",
+                        help="exit 1 when a time misses its target (CPU time on this machine: informative, not a test)")
+    return parser
+
+
+def main(argv=None) -> int:
+    args = get_argument_parser().parse_args(argv)
     logs = _reference(args.reference) / "dvrk_logs"
     train, drift = logs / "wpi_psm_excitation1_2018.csv", logs / "wpi_psm_excitation1_2019.csv"
     if not train.is_file() or not drift.is_file():
         print(f"bench_identify.py: the dVRK logs are not in {logs}", file=sys.stderr)
         return 2
-    from psm_model import load_model
+    from psm_model.backends import load_model
     from psm_model.description.params import load_parameter_set
     from psm_model.identification import identify, read_log
     from psm_model.identification.refit import refit
@@ -57,14 +67,18 @@ def main(argv=None) -> int:
     log_2018, log_2019 = read_log(train), read_log(drift)
     start = time.process_time()
     identify([log_2018])
-    fit_cpu = time.process_time() - start
+    times = {"fit": time.process_time() - start}
     head = time_split(log_2019, 10.0 / ((len(log_2019) - 400) / log_2019.sample_rate))[0]
     base = load_parameter_set("wpi2018")
     start = time.process_time()
     refit(base, [head])
-    refit_cpu = time.process_time() - start
-    print(f"default fit of the 30 s 2018 log: {fit_cpu:.2f} s CPU (target < 10 s)")
-    print(f"actuation refit on 10 s of the 2019 log: {refit_cpu:.2f} s CPU (target < 3 s)")
+    times["refit"] = time.process_time() - start
+    print(f"default fit of the 30 s 2018 log: {times['fit']:.2f} s CPU (target < {TARGETS['fit']:g} s)")
+    print(f"actuation refit on 10 s of the 2019 log: {times['refit']:.2f} s CPU (target < {TARGETS['refit']:g} s)")
+    missed = [name for name, seconds in times.items() if seconds >= TARGETS[name]]
+    if args.check and missed:
+        print(f"bench_identify.py: over target: {', '.join(missed)}", file=sys.stderr)
+        return 1
     return 0
 
 

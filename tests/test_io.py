@@ -25,11 +25,20 @@ def test_byte_order_mark_is_accepted(tmp_path):
 
 
 def test_missing_column_shows_the_header_read(tmp_path):
+    path = tmp_path / "spaces.csv"
+    path.write_text("t x y z\n0 0 0 -0.1\n")
+    with pytest.raises(InputFileError) as caught:
+        read_table(path, ("t", "x", "y", "z"))
+    assert str(caught.value) == f"{path}:1: missing column 't'; required: t,x,y,z; read header ['t x y z']"
+
+
+def test_a_semicolon_file_is_named_as_such(tmp_path):
     path = tmp_path / "semicolons.csv"
     path.write_text("t;x;y;z\n0;0;0;-0.1\n")
     with pytest.raises(InputFileError) as caught:
         read_table(path, ("t", "x", "y", "z"))
-    assert str(caught.value) == f"{path}:1: missing column 't'; required: t,x,y,z; read header ['t;x;y;z']"
+    assert str(caught.value) == (f"{path}:1: the columns are separated by semicolons; psm-model reads comma-separated "
+                                 "files (convert it, e.g. tr ';' ',' < in > out.csv)")
 
 
 @pytest.mark.parametrize("cell", ["1_0", "0.1_5", "1e1_0"])

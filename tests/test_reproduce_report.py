@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT
-from helpers import assert_close, assert_progress_only
+from helpers import assert_close, assert_progress_only, messages
 from psm_model.constants import PSM_JOINTS
 from psm_model.validation.dh_table import TIP_HOME_POSITION, TIP_HOME_ROTATION, dh_tip
 
@@ -246,7 +246,7 @@ def test_check_accepts_a_fresh_run_and_names_a_changed_number(run, tmp_path):
     done = subprocess.run([sys.executable, str(script), "--check", "--out", str(stale)], capture_output=True,
                           text=True, timeout=600)
     assert done.returncode == 1 and done.stdout == "", done
-    assert done.stderr.count("\n") == 1 and "summary.efforts.line.peak.pitch" in done.stderr, done.stderr
+    assert messages(done.stderr).count("\n") == 1 and "summary.efforts.line.peak.pitch" in done.stderr, done.stderr
     assert sorted(p.name for p in stale.iterdir()) == ["summary.json", "tables.md"]  # nothing written
     # rounding-level figures in tables.md may move; its words may not
     (stale / "summary.json").write_text((out / "summary.json").read_text())

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from psm_model.cli._common import readable_params
+from psm_model.cli._common import readable_params, warn
 from psm_model.constants import DEFAULT_GRAVITY
 from psm_model.description.params import ParameterSet, load_parameter_set
 from psm_model.description.variant import Variant
@@ -31,10 +31,13 @@ def model_default_from_set(parser: argparse.ArgumentParser) -> None:
 
 
 def choose_model(requested: str | None, parameter_set: ParameterSet) -> str:
-    """The variant: ``requested`` if given (Variant.make warns when the set was identified for
-    another), else the set's own, else :data:`FALLBACK_MODEL`."""
-    # the warning for another variant is the library's (psm_model.description.variant.Variant.make)
-    return requested or parameter_set.identified_for or FALLBACK_MODEL
+    """The variant: ``requested`` if given (warning when the set was identified for another),
+    else the set's own, else :data:`FALLBACK_MODEL`."""
+    model = requested or parameter_set.identified_for or FALLBACK_MODEL
+    if parameter_set.identified_for not in (None, model):
+        warn(f"the parameter set {parameter_set.name!r} was identified for the {parameter_set.identified_for} "
+             f"variant; with --model {model} its efforts are not the identified arm's")
+    return model
 
 
 def say_parameter_set(program: str, parameter_set: ParameterSet, model: str) -> None:

@@ -77,7 +77,7 @@ def output_path(text: str) -> Path:
     ``Path("out/")`` drops the slash, so the name would be written as a file ``out`` (or replace
     the file ``afile`` of ``afile/``): refused here, while the slash is still there.
     """
-    if text.endswith(("/", os.sep)) or os.path.basename(text) in (".", ".."):
+    if text.endswith(("/", os.sep)) or (os.path.basename(text) in (".", "..") and text not in (".", "..")):
         raise argparse.ArgumentTypeError(f"{shorten(text, 80)} names a folder, not a file (give a file name in it)")
     return Path(text)
 
@@ -89,6 +89,6 @@ def tool_part(text: str) -> str:
 
         close = difflib.get_close_matches(text, TOOLS, n=3, cutoff=0.6)
         hint = f"did you mean {' or '.join(close)}? " if close else ""
-        raise argparse.ArgumentTypeError(f"unknown tool {shorten(text, 40)}; {hint}valid choices (psm-urdf --list-tools): "
-                                         f"{', '.join(TOOLS)}")
+        raise argparse.ArgumentTypeError(f"unknown tool {shorten(text, 40)}; {hint}valid choices: {', '.join(TOOLS)} "
+                                         "(psm-urdf --list-tools)")
     return text

@@ -112,7 +112,7 @@ class Variant:
 
         ``model`` None (the default) takes the variant the parameter set was identified for
         (``wpi2018``: simplified), else :data:`~psm_model.constants.DEFAULT_MODEL`; a model other
-        than the set's is logged as a warning.
+        than the set's is logged (the commands warn).
 
         ``mounting_pitch`` [rad], when given, sets the gravity as the dVRK controller does
         (:func:`psm_model.description.mounting.mounting_gravity`), in place of ``gravity``.
@@ -139,8 +139,8 @@ class Variant:
         if model is None:  # the variant the set was identified for, else the default
             model = parameter_set.identified_for or DEFAULT_MODEL
         elif parameter_set.identified_for not in (None, model):
-            logger.warning("the parameter set %r was identified for the %s variant; with model %s its efforts are "
-                           "not the identified arm's", parameter_set.name, parameter_set.identified_for, model)
+            logger.info("the parameter set %r was identified for the %s variant; with model %s its efforts are "
+                        "not the identified arm's", parameter_set.name, parameter_set.identified_for, model)
         return cls(model=model, tool=part, prefix=prefix, params=parameter_set.path, arm=arm, gravity=vector,
                    parameter_set=parameter_set)
 

@@ -280,7 +280,7 @@ def test_a_fifo_reader_that_goes_away_is_one_line(tmp_path, capsys):
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
 
 
-@pytest.mark.parametrize("name", ["new_folder/", "afile/", "afile/.", "..", "."])
+@pytest.mark.parametrize("name", ["new_folder/", "afile/", "afile/.", "afile/.."])
 def test_an_output_that_names_a_folder_is_refused_before_any_work(tmp_path, capsys, monkeypatch, name):
     """``-o out/`` never becomes a file ``out``, nor replaces the file ``afile`` of ``afile/``."""
     monkeypatch.chdir(tmp_path)

@@ -264,7 +264,7 @@ def test_package_uris_load_in_yourdfpy_through_a_package_map(mesh_folder, tmp_pa
     monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
     out = tmp_path / "psm.urdf"
     with caplog.at_level(logging.WARNING):
-        assert psm_urdf(["--meshes", "package", "-o", str(out)]) == 0
+        assert psm_urdf(["--meshes", "package", "--model", "full", "--params", "rbe501", "-o", str(out)]) == 0
     assert not [r for r in caplog.records if r.levelno >= logging.WARNING], "the package's meshes were not found"
     text = out.read_text()
     filenames = [m.get("filename") for m in ET.fromstring(text).iter("mesh")]
@@ -277,7 +277,7 @@ def test_package_uris_load_in_yourdfpy_through_a_package_map(mesh_folder, tmp_pa
 
     by_package = yourdfpy.URDF.load(str(out), filename_handler=package_map, build_scene_graph=True)
     direct = tmp_path / "direct.urdf"
-    assert psm_urdf(["--meshes", str(mesh_folder), "-o", str(direct)]) == 0
+    assert psm_urdf(["--meshes", str(mesh_folder), "--model", "full", "--params", "rbe501", "-o", str(direct)]) == 0
     by_file = yourdfpy.URDF.load(str(direct), build_scene_graph=True)
     assert len(by_package.scene.geometry) == len(by_file.scene.geometry) >= len(all_meshes())
     vertices = sum(len(g.vertices) for g in by_package.scene.geometry.values())

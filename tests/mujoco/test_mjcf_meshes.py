@@ -63,7 +63,7 @@ def meshes():
 def mesh_file(meshes, tmp_path_factory):
     """The MJCF written by ``psm-mjcf --meshes DIR -o FILE``."""
     out = tmp_path_factory.mktemp("mjcf") / "psm_meshes.xml"
-    assert psm_mjcf(["--meshes", str(meshes), "-o", str(out)]) == 0
+    assert psm_mjcf(["--meshes", str(meshes), "--model", "full", "--params", "rbe501", "-o", str(out)]) == 0
     return out
 
 
