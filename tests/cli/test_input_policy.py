@@ -248,12 +248,12 @@ def test_overflowing_derived_rates_name_the_line_of_the_sample_to_blame(tmp_path
     t = np.linspace(0, 1, 5)
     q = np.zeros((5, 7))
     v = np.zeros((5, 7))
-    v[3, 1] = 1e308  # given velocities: the accelerations derived from them overflow near line 5
+    v[3, 1] = 1e308  # a given velocity no PSM reaches: refused at its own line, before any rate is derived
     write_csv(rates, ["t", *PSM_JOINTS, *[f"{j}_vel" for j in PSM_JOINTS]], np.column_stack([t, q, v]))
     assert psm_id([str(rates), "-o", str(tmp_path / "tau.csv")]) == 2
     line = _one_line(capsys.readouterr().err)
-    assert line.startswith(f"psm-id: error: {rates}:5: the acceleration of pitch derived by the spline is not "
-                           "finite: the velocity 1e+308"), line
+    assert line == f"psm-id: error: {rates}:5: the velocity of pitch is 1e+308, beyond 1000 (rad or m per second): " \
+                   "not a PSM's motion", line
     assert sorted(os.listdir(tmp_path)) == ["j.csv", "rates.csv"]
 
 
