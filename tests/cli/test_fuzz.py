@@ -5,7 +5,8 @@ Each case starts from a valid input (a joints CSV, a targets CSV or the rbe501 p
 breaks it with one or two mutations that always make it invalid (a cell that is not a finite
 number, a short or long row, bytes that are not UTF-8, a missing, unknown or duplicate column,
 time running backwards, no data, garbage; for YAML also a broken syntax, an alias bomb, deep
-nesting, a non-text or duplicate key, a missing link, an unphysical inertia), and runs a
+nesting, a non-text, duplicate or misspelt key, a control character, a missing link, an
+unphysical inertia), and runs a
 command on it in-process. Every case must exit 2 with one line on stderr, no traceback,
 nothing on stdout, and no file created or changed in its folder.
 
@@ -214,8 +215,25 @@ def yaml_unphysical(text, rng):
     return text.replace("ixx: 0.002458", str(rng.choice(["ixx: -1.0", "ixx: 0.0", "ixx: 100.0"])), 1)
 
 
+def yaml_misspelt_key(text, rng):
+    """A top-level or provenance key misspelt (``linkz``, ``actuations``, ``identification.modle``)."""
+    choice = str(rng.choice(["linkz", "Links", "actuations", "identification", "sorce"]))
+    if choice == "identification":
+        return text + "identification: {modle: simplified}\n"
+    if choice in ("linkz", "Links"):
+        return text.replace("links:", f"{choice}:", 1)
+    return text + f"{choice}: {{}}\n"
+
+
+def yaml_control_character(text, rng):
+    k = int(rng.integers(0, len(text)))
+    characters = ["\x00", "\x07", "\x1b", "\x7f", "\x0b"]  # indexed: numpy's choice would drop a NUL
+    return text[:k] + characters[int(rng.integers(0, len(characters)))] + text[k:]
+
+
 YAML_MUTATIONS = [yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, yaml_syntax, yaml_non_text_key,
-                  yaml_duplicate_key, yaml_deep, yaml_top_level, yaml_unphysical]
+                  yaml_duplicate_key, yaml_deep, yaml_top_level, yaml_unphysical, yaml_misspelt_key,
+                  yaml_control_character]
 
 
 # --------------------------------------------------------------------------- the commands
