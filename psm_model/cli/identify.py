@@ -44,8 +44,17 @@ PROGRAM = "psm-identify"
 
 
 def _name(text: str) -> str:
-    if not text or any(c.isspace() or c in "/\\:'\"" for c in text):
-        raise argparse.ArgumentTypeError(f"a set name must be a single word without slashes or quotes: {text!r}")
+    if not text or len(text) > 100 or not text.isprintable() or any(c.isspace() or c in "/\\:'\"" for c in text):
+        raise argparse.ArgumentTypeError(f"a set name must be a single word of at most 100 characters without "
+                                         f"slashes or quotes: {text[:60]!r}")
+    return text
+
+
+def _source(text: str) -> str:
+    """argparse type of ``--source``: one printable line of at most 500 characters, checked before the fit."""
+    if not text.isprintable() or len(text) > 500:
+        raise argparse.ArgumentTypeError("must be one printable line of at most 500 characters "
+                                         f"(got {len(text):,} characters)")
     return text
 
 
@@ -80,7 +89,7 @@ def _add_fit_parser(commands) -> None:
                         help="physically consistent fit: a semidefinite program (default)")
     method.add_argument("--unconstrained", dest="consistent", action="store_false",
                         help="weighted least squares only (the set is written only if it is physical)")
-    fit.add_argument("--source", metavar="TEXT",
+    fit.add_argument("--source", type=_source, metavar="TEXT",
                      help="where the logs come from (the arm, who recorded them), stored in the set's source field")
     fit.add_argument("--name", type=_name, metavar="NAME", help="the set's name (default: the output file's stem)")
     fit.add_argument("--ridge", type=positive_float, default=None, metavar="LAMBDA",

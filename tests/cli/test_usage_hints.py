@@ -79,3 +79,15 @@ def test_a_file_after_meshes_is_not_taken_for_the_folder(joints, program):
     done = subprocess.run([str(BIN / program), "--meshes", str(joints)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
     assert "is a file, not a meshes folder; put the file before the option" in done.stderr, done.stderr
+
+
+@pytest.mark.parametrize("option, value", [("--source", "a\x07b"), ("--source", "x" * 600), ("--name", "x" * 300),
+                                           ("--name", "two words")])
+def test_identify_fit_refuses_bad_labels_before_reading_anything(tmp_path, capsys, option, value):
+    from psm_model.cli.identify import main as psm_identify
+
+    with pytest.raises(SystemExit) as raised:  # a usage error: the log (which does not exist) is never read
+        psm_identify(["fit", str(tmp_path / "missing.csv"), "-o", str(tmp_path / "set.yaml"), option, value])
+    assert raised.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"argument {option}" in err and len(err) < 300, err
