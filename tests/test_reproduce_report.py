@@ -57,6 +57,7 @@ def summary(run):
     return json.loads((out / "summary.json").read_text())
 
 
+@pytest.mark.slow  # about a minute or more on 2 cores: pytest -m 'not slow' skips it
 def test_runs_quietly_and_writes_every_file(run):
     completed, out = run
     assert completed.returncode == 0, completed.stderr
@@ -230,6 +231,7 @@ def test_bad_output_folder_is_one_line_and_exit_2(repo_root, tmp_path):
     assert blocker.read_text() == "x"
 
 
+@pytest.mark.slow  # about a minute or more on 2 cores: pytest -m 'not slow' skips it
 def test_check_accepts_a_fresh_run_and_names_a_changed_number(run, tmp_path):
     completed, out = run
     script = REPO_ROOT / "scripts" / "reproduce_report.py"

@@ -36,6 +36,7 @@ def fitted(tmp_path_factory):
     return folder, log, other, out
 
 
+@pytest.mark.slow  # about a minute or more on 2 cores: pytest -m 'not slow' skips it
 def test_fit_writes_a_loadable_consistent_set_and_check_agrees(fitted, capsys):
     folder, log, other, out = fitted
     report, plot = folder / "r.json", folder / "p.png"

@@ -94,6 +94,7 @@ def test_held_out_tail_of_the_training_log_beats_wang_et_al(metric):
     assert np.all(table.relative < 0.9 * wang), table.format()
 
 
+@pytest.mark.slow  # about a minute or more on 2 cores: pytest -m 'not slow' skips it
 def test_regenerating_wpi2018_from_the_shared_log_gives_the_shipped_set():
     """The command the set came from (docs/identification.md, ``--split 0.6``), through the library."""
     train, drift = _logs()

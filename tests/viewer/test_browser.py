@@ -55,6 +55,7 @@ def pictures(tmp_path_factory, full_psm):
     }
 
 
+@pytest.mark.slow  # about a minute or more on 2 cores: pytest -m 'not slow' skips it
 def test_the_arm_is_in_view(pictures):
     empty, start = pictures["empty"], pictures["start"]
     assert start.shape == (WINDOW[1], WINDOW[0], 3)
@@ -101,6 +102,7 @@ def mesh_pictures(tmp_path_factory, full_psm):
     }
 
 
+@pytest.mark.slow  # about a minute or more on 2 cores: pytest -m 'not slow' skips it
 def test_the_mesh_arm_is_in_view_and_framed(mesh_pictures):
     empty, start = mesh_pictures["empty"], mesh_pictures["start"]
     changed = _changed(start, empty)
