@@ -13,6 +13,7 @@ import logging
 import math
 import os
 import xml.etree.ElementTree as ET
+import re
 from pathlib import Path
 
 from psm_model.description.urdf_xml import parse_urdf
@@ -54,6 +55,10 @@ def rewrite_continuous_mimics(urdf_text: str, source: str = "<string>") -> tuple
     return ET.tostring(root, encoding="unicode"), changed
 
 
+#: What only an unexpanded xacro holds: its namespace, its elements or a ``${...}`` expression.
+_XACRO = re.compile(r"xmlns:xacro=|<xacro:|\$\{")
+
+
 def load_urdf_text_for_pinocchio(path: str | os.PathLike) -> str:
     """Read a URDF file and apply :func:`rewrite_continuous_mimics`.
 
@@ -65,5 +70,8 @@ def load_urdf_text_for_pinocchio(path: str | os.PathLike) -> str:
         text = path.read_text()
     except OSError as exc:
         raise DescriptionError(f"{path}: cannot read: {exc.strerror}") from None
+    if _XACRO.search(text):  # urdfdom would print a screen of errors on the unexpanded ${...}
+        raise DescriptionError(f"{path}: a xacro file, not a URDF: render it first (psm-urdf -o psm.urdf for "
+                               "psm-model's, or: xacro FILE > psm.urdf)")
     rewritten, _ = rewrite_continuous_mimics(text, str(path))
     return rewritten

@@ -91,3 +91,12 @@ def test_identify_fit_refuses_bad_labels_before_reading_anything(tmp_path, capsy
     assert raised.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"argument {option}" in err and len(err) < 300, err
+
+
+def test_a_xacro_given_as_a_urdf_is_one_line_without_urdfdom_errors(joints, tmp_path):
+    from psm_model.description import urdf_directory
+
+    done = subprocess.run([str(BIN / "psm-view"), str(joints), "--urdf", str(urdf_directory() / "psm.urdf.xacro"),
+                           "--html", str(tmp_path / "v.html")], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+    assert "a xacro file, not a URDF: render it first" in done.stderr and not (tmp_path / "v.html").exists()
