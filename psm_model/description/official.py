@@ -57,6 +57,8 @@ def rewrite_continuous_mimics(urdf_text: str, source: str = "<string>") -> tuple
 
 #: What only an unexpanded xacro holds: its namespace, its elements or a ``${...}`` expression.
 _XACRO = re.compile(r"xmlns:xacro=|<xacro:|\$\{")
+#: An XML comment (a rendered URDF's comments may quote the xacro's ``${...}``).
+_COMMENT = re.compile(r"<!--.*?-->", re.S)
 
 
 def load_urdf_text_for_pinocchio(path: str | os.PathLike) -> str:
@@ -70,7 +72,7 @@ def load_urdf_text_for_pinocchio(path: str | os.PathLike) -> str:
         text = path.read_text()
     except OSError as exc:
         raise DescriptionError(f"{path}: cannot read: {exc.strerror}") from None
-    if _XACRO.search(text):  # urdfdom would print a screen of errors on the unexpanded ${...}
+    if _XACRO.search(_COMMENT.sub("", text)):  # urdfdom would print a screen of errors on an unexpanded ${...}
         raise DescriptionError(f"{path}: a xacro file, not a URDF: render it first (psm-urdf -o psm.urdf for "
                                "psm-model's, or: xacro FILE > psm.urdf)")
     rewritten, _ = rewrite_continuous_mimics(text, str(path))
