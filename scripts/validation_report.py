@@ -38,6 +38,9 @@ from psm_model.io import write_text_atomically
 
 PROGRAM = "validation_report.py"
 DOCUMENT = Path(__file__).resolve().parents[1] / "docs" / "validation.md"
+#: The optional references beside the repository that holds this script (an installed
+#: psm_model's own folder says nothing about where the checkout is).
+REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference"
 
 
 def get_argument_parser() -> ArgumentParser:
@@ -75,7 +78,8 @@ def main(argv=None) -> int:
         except ValueError as exc:
             parser.error(f"--write {args.write}: {exc}")
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(levelname)s: %(message)s")
-    context = validation.Context(args.samples, args.seed, args.reference)
+    reference = args.reference if args.reference is not None else REFERENCE  # beside this checkout, not the install
+    context = validation.Context(args.samples, args.seed, reference)
     progress = Progress(PROGRAM)
     started = time.perf_counter()
     results = []
@@ -83,6 +87,9 @@ def main(argv=None) -> int:
         progress.update(f"{k + 1}/{len(selected)} {item.id}")
         results.append(item.run(context))
     progress.close()
+    skipped = [result for result in results if result.skipped]
+    if skipped:  # said, not silent: the page would otherwise lose rows unnoticed
+        print(f"{PROGRAM}: {len(skipped)} checks skipped ({skipped[0].skipped}; give --reference DIR)", file=sys.stderr)
     command = f"python scripts/validation_report.py --samples {args.samples} --seed {args.seed}" + (
         f" --only '{args.only}'" if args.only != "*" else "")
     header = (f"Command: `{command}`, {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.machine()} "
