@@ -42,6 +42,10 @@ TOLERANCE_RANGE = (1e-15, 1e-3)
 #: The largest --max-iterations (per attempt; a sample gets at most 1 + restarts attempts).
 MAX_ITERATIONS = 10_000
 
+#: The most iterative-IK iterations a run may be allowed: samples x --max-iterations x (1 + restarts)
+#: (at about 20 us an iteration, some 17 minutes); larger bounds are refused before any work.
+MAX_WORK = 50_000_000
+
 #: --frame choices and the link each names.
 FRAMES = {"tip": TIP_FRAME, "cp": CP_FRAME}
 
@@ -148,6 +152,18 @@ def _check_jaw(psm, jaw: float | None) -> None:
             raise DimensionError(f"--jaw {jaw:g} is outside the jaw limits {lower:g} .. {upper:g} rad")
 
 
+def _check_work(args, mode: str, samples: int) -> None:
+    """Refuse an iterative run whose iteration bound (the documented worst case) is past MAX_WORK."""
+    from psm_model.errors import InvalidValueError
+
+    iterative = args.method == "iterative" or (args.method is None and mode == "position")
+    bound = samples * args.max_iterations * (1 + IterativeOptions().restarts)
+    if iterative and bound > MAX_WORK:
+        raise InvalidValueError(f"{samples:,} samples at --max-iterations {args.max_iterations:,} allow up to "
+                                f"{bound:,} iterations (about {bound * 20e-6 / 3600:.2g} h), more than the "
+                                f"{MAX_WORK:,} psm-ik accepts: give fewer samples or a lower --max-iterations")
+
+
 def _solve(psm, targets, args, mode: str, frame: str, samples: int):
     """The IK along the targets, with progress on stderr for long paths; returns the result and the
     solver's wall time [s]."""
@@ -252,6 +268,7 @@ def main(argv=None) -> int:
     psm = load_model(args.model, tool=args.tool, arm=args.arm)
     frame = FRAMES[args.frame]
     _check_jaw(psm, args.jaw)
+    _check_work(args, mode, len(position))
 
     result, elapsed = _solve(psm, targets, args, mode, frame, len(position))
     _refuse_unreachable(result, targets, t, len(position))

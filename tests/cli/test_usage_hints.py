@@ -100,3 +100,16 @@ def test_a_xacro_given_as_a_urdf_is_one_line_without_urdfdom_errors(joints, tmp_
                            "--html", str(tmp_path / "v.html")], capture_output=True, text=True, timeout=120)
     assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
     assert "a xacro file, not a URDF: render it first" in done.stderr and not (tmp_path / "v.html").exists()
+
+
+def test_an_iterative_ik_run_bounded_by_hours_is_refused_before_any_work(tmp_path, capsys):
+    from psm_model.cli.ik import MAX_WORK
+    from psm_model.cli.ik import main as psm_ik
+
+    out = tmp_path / "q.csv"
+    assert psm_ik(["circle", "--position-only", "--samples", "100000", "--max-iterations", "10000", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"more than the {MAX_WORK:,} psm-ik accepts" in err and "h)" in err, err
+    assert not out.exists()
+    # the closed form does not iterate: the same bound does not apply to it
+    assert psm_ik(["circle", "--samples", "2000", "--max-iterations", "10000", "-o", str(out)]) == 0
