@@ -1,5 +1,6 @@
 """A seeded, time-bounded fuzz test: malformed CSV and YAML inputs to every command
-(psm-id, psm-ik, psm-urdf, psm-mjcf, psm-view --html, psm-identify check).
+(psm-id, psm-ik, psm-urdf, psm-mjcf, psm-view --html, psm-identify check and export, psm-log,
+psm-wrench estimate).
 
 Each case starts from a valid input (a joints CSV, a targets CSV or the rbe501 parameter set),
 breaks it with one or two mutations that always make it invalid (a cell that is not a finite
@@ -26,9 +27,11 @@ import yaml
 from psm_model.cli.id import main as psm_id
 from psm_model.cli.identify import main as psm_identify
 from psm_model.cli.ik import main as psm_ik
+from psm_model.cli.log import main as psm_log
 from psm_model.cli.mjcf import main as psm_mjcf
 from psm_model.cli.urdf import main as psm_urdf
 from psm_model.cli.view import main as psm_view
+from psm_model.cli.wrench import main as psm_wrench
 from psm_model.description import urdf_directory
 from psm_model.constants import PSM_JOINTS
 from psm_model.io import format_rows
@@ -281,6 +284,13 @@ def _commands(folder, rng):
     data, names = _case_yaml(rng)
     cases.append(("psm-identify check --params", psm_identify, ["check", "p.yaml", "good.csv"], "p.yaml", data,
                   names + [("good.csv", _log_csv(rng))]))
+    data, names = _case_csv("joints", rng)
+    cases.append(("psm-log", psm_log, ["in.csv", "-o", "out.csv"], "in.csv", data, names))
+    data, names = _case_csv("log", rng)
+    cases.append(("psm-wrench estimate", psm_wrench, ["estimate", "in.csv", "-o", "w.csv"], "in.csv", data, names))
+    data, names = _case_yaml(rng)
+    cases.append(("psm-identify export", psm_identify, ["export", "p.yaml", "--saw-gc", "-o", "gc.json"], "p.yaml",
+                  data, names))
     data, names = _case_csv("targets", rng)
     cases.append(("psm-view --targets", psm_view, ["good.csv", "--targets", "in.csv", "--html", "a.html"], "in.csv",
                   data, names + [("good.csv", _joints_csv(rng))]))
