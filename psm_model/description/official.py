@@ -55,8 +55,9 @@ def rewrite_continuous_mimics(urdf_text: str, source: str = "<string>") -> tuple
     return ET.tostring(root, encoding="unicode"), changed
 
 
-#: What only an unexpanded xacro holds: its namespace, its elements or a ``${...}`` expression.
-_XACRO = re.compile(r"xmlns:xacro=|<xacro:|\$\{")
+#: What only an unexpanded xacro holds: its elements or a ``${...}`` expression (a rendered URDF may keep
+#: the xacro namespace on its root, and quote ``${...}`` in comments).
+_XACRO = re.compile(r"<xacro:|\$\{")
 #: An XML comment (a rendered URDF's comments may quote the xacro's ``${...}``).
 _COMMENT = re.compile(r"<!--.*?-->", re.S)
 
