@@ -22,32 +22,21 @@ from psm_model.cli._mounting import gravity_options
 from psm_model.cli._common import (output_path, ArgumentParser, OutputSet, Progress, add_model_options, add_verbosity,
                                    bounded_int, check_outputs, check_stdout, configure_logging, finite_float,
                                    first_non_finite, limits_warning, max_threads, non_negative_float,
-                                   positive_float, readable_params, report_errors, warn)
+                                   positive_float, report_errors, warn)
 from psm_model.constants import ARM_JOINTS, DEFAULT_GRAVITY, PSM_JOINTS
 from psm_model.derivatives import JointReference, complete_rates
-from psm_model.description.params import load_parameter_set
 from psm_model.errors import InputFileError, InvalidValueError
 from psm_model.inverse_dynamics import effort_profile
 from psm_model.io import format_rows
 from psm_model.cli._recording_options import add_recording_options, load_trajectory, recording_options
 from psm_model.backends.registry import mujoco_available
 from psm_model.backends import BACKENDS, load_model
-from psm_model.description.variant import Variant
 from psm_model.simulation import (COMPUTED_TORQUE_LAW, DEFAULT_KD, DEFAULT_KP, DEFAULT_MAX_STEP, ENGINES, MAX_STEPS,
                                 simulate_tracking, step_count, step_grid)
-from psm_model.cli._params import choose_model, say_parameter_set
+from psm_model.cli._params import model_default_from_set, say_parameter_set, variant_from_args
 
 PROGRAM = "psm-id"
 
-
-
-def _model_default_from_set(parser: argparse.ArgumentParser) -> None:
-    """--model defaults to the variant the parameter set was identified for, else full."""
-    for action in parser._actions:
-        if "--model" in action.option_strings:
-            action.default = None
-            action.help = action.help.replace("(default: full)", "(default: the variant the parameter set was "
-                                              "identified for, else full)")
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -70,7 +59,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="pinocchio: pin.rneaInParallel on the mimic model; poe: the hand-written batched "
                              "Newton-Euler (default: pinocchio)")
     add_model_options(parser)
-    _model_default_from_set(parser)
+    model_default_from_set(parser)
     gravity_options(parser).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                         metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
     parser.add_argument("--gravity-only", action="store_true",
@@ -220,15 +209,13 @@ def _load_models(args: argparse.Namespace):
 
     Sets ``args.model`` (the variant chosen for the set) and ``args.actuation_included``.
     """
-    with readable_params(args.params) as params:  # a pipe is read once, into a private copy
-        parameter_set = load_parameter_set(params, model=args.model or "full", tool=args.tool, arm=args.arm)
-        args.model = choose_model(args.model, parameter_set)
-        actuation = None if args.rigid_only else parameter_set.actuation
-        args.actuation_included = actuation is not None
-        variant = Variant.make(args.model, args.tool, params=parameter_set, arm=args.arm, gravity=args.gravity)
-        psm = load_model(variant)  # the parameter file is not read again
-        psm.threads = args.threads
-        model = psm if args.backend == "pinocchio" else load_model(variant, backend=args.backend)
+    variant = variant_from_args(args)  # the set read once (a --params pipe too), its variant chosen
+    parameter_set = variant.resolved_parameter_set()
+    actuation = None if args.rigid_only else parameter_set.actuation
+    args.actuation_included = actuation is not None
+    psm = load_model(variant)  # the parameter file is not read again
+    psm.threads = args.threads
+    model = psm if args.backend == "pinocchio" else load_model(variant, backend=args.backend)
     return parameter_set, actuation, psm, model
 
 
