@@ -65,6 +65,9 @@ PARAMETER_LINKS = (
     "wrist_yaw_link",
     "jaw_link",
 )
+#: The full model's parallelogram bodies, which share ``pitch_link``'s parameters (the xacro's
+#: rule: each carries a fixed fraction of its mass, its centre of mass where ``pitch_link``'s is).
+PARALLELOGRAM_BODIES = ("back_bar_link", "front_bar_link", "bottom_bar_link", "top_bar_link", "carrier_link")
 
 _INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 

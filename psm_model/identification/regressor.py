@@ -32,15 +32,13 @@ import pinocchio as pin
 
 from psm_model._arrays import as_batch
 from psm_model.actuation import ActuationModel, axis_gravity
-from psm_model.description.params import PARAMETER_LINKS, ParameterSet
+from psm_model.description.params import PARALLELOGRAM_BODIES, PARAMETER_LINKS, ParameterSet
 from psm_model.errors import DescriptionError
 
 logger = logging.getLogger(__name__)
 
 #: Names of the ten standard parameters of one link, in Pinocchio's order.
 INERTIAL_NAMES = ("m", "mcx", "mcy", "mcz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz")
-#: The bodies of the full model that share ``pitch_link``'s parameters.
-PARALLELOGRAM_BODIES = ("back_bar_link", "front_bar_link", "bottom_bar_link", "top_bar_link", "carrier_link")
 
 
 def _skew(x: np.ndarray) -> np.ndarray:
