@@ -58,7 +58,7 @@ def main(argv=None) -> int:
         print(f"bench_identify.py: the dVRK logs are not in {logs}", file=sys.stderr)
         return 2
     from psm_model.backends import load_model
-    from psm_model.description.params import load_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
     from psm_model.identification import identify, read_log
     from psm_model.identification.refit import refit
     from psm_model.identification.split import time_split

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from psm_model.cli import ArgumentParser, figure_png
-from psm_model.description.params import load_parameter_set
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.identification import (
     WANG_2019,
     check_parameter_set,

@@ -35,14 +35,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 
 
 #: The arrows back up that are allowed, each with its reason (keep this short).
-EXCEPTIONS = {
-    # a controller gravity file becomes a parameter set only by reducing its 7 DH rows onto the
-    # variant's links, which takes the model's kinematics and the identification's regressor
-    ("psm_model.description.saw_params", "psm_model.identification.regressor"),
-    ("psm_model.description.saw_params", "psm_model.backends.pinocchio"),
-    # and the parameter-set loader hands such a file to that reduction (a lazy import, one way)
-    ("psm_model.description.params", "psm_model.description.saw_params"),
-}
+EXCEPTIONS: set[tuple[str, str]] = set()
 
 
 def _modules() -> dict[str, Path]:

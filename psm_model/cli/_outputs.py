@@ -114,9 +114,13 @@ def readable_params(value):
     import tempfile
 
     from psm_model.description import params as parameter_sets
+    from psm_model.description import saw_gc
 
     payload, label = parameter_sets.read_input_bytes(text, "a parameter set", parameter_sets.MAX_PARAMS_BYTES)
-    parameter_sets.parse_parameter_set(payload, text, label)
+    if saw_gc.looks_like_gravity_file(text, payload):  # checked here, reduced once the variant is known
+        saw_gc.parse_gravity_file(payload, label, text)
+    else:
+        parameter_sets.parse_yaml_parameter_set(payload, text, label)
     with tempfile.TemporaryDirectory(prefix="psm-model-params-") as folder:
         copy = os.path.join(folder, "params.yaml")
         with open(copy, "wb") as handle:

@@ -13,7 +13,8 @@ import sys
 
 from psm_model.cli._common import readable_params, warn
 from psm_model.constants import DEFAULT_GRAVITY
-from psm_model.description.params import ParameterSet, load_parameter_set
+from psm_model.description.params import ParameterSet
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.description.variant import Variant
 
 #: The variant of a set identified for none.

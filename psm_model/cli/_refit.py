@@ -61,7 +61,7 @@ def _fraction(log, seconds: float) -> float:
 
 def run_refit(args: argparse.Namespace) -> int:
     """Run ``psm-identify refit``; returns the exit code."""
-    from psm_model.description.params import load_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
     from psm_model.identification import read_log
     from psm_model.identification.export import parameter_set_text
     from psm_model.identification.metric import preprocess

@@ -42,7 +42,7 @@ def add_export_parser(commands) -> argparse.ArgumentParser:
 def run_export(args, program: str) -> int:
     """Run ``psm-identify export``; returns the exit code."""
     from psm_model.backends import load_model
-    from psm_model.description.params import load_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
     from psm_model.identification.saw_export import export_gravity_file
 
     params_file = Path(args.params) if Path(args.params).is_file() else None

@@ -91,7 +91,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
 
 
 def _load(args):
-    from psm_model.description.params import load_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
     from psm_model.backends import load_model
 
     with readable_params(args.params) as params:

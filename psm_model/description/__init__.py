@@ -15,9 +15,9 @@ from psm_model.description.params import (
     PARAMETER_LINKS,
     ParameterSet,
     available_parameter_sets,
-    load_parameter_set,
     resolve_parameter_set,
 )
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.description.render import render_urdf, urdf_path
 from psm_model.description.variant import ARMS, MODELS, TOOLS, Variant, as_variant
 from psm_model.description.resources import urdf_directory

@@ -423,15 +423,11 @@ def _parse_link(label: str, link: str, entry: object, where: str) -> LinkInertia
     return LinkInertial(mass=mass, com=com, inertia=matrix)
 
 
-def load_parameter_set(name_or_path: str | os.PathLike | None = None, *, model: str = "full",
-                       tool: str = "400006", arm: str = "classic") -> ParameterSet:
-    """Read and validate a parameter set.
+def load_yaml_parameter_set(name_or_path: str | os.PathLike | None = None) -> ParameterSet:
+    """Read and validate a YAML parameter set (a shipped name or a file).
 
-    Args:
-        name_or_path: see :func:`resolve_parameter_set`; also a dVRK controller gravity file
-            (``.json``, :mod:`psm_model.description.saw_gc`).
-        model, tool, arm: the variant a gravity file is reduced to
-            (:mod:`psm_model.description.saw_params`); a YAML set does not depend on them.
+    A dVRK controller gravity file is not read here: it becomes a set only for a variant
+    (:func:`psm_model.description.parameter_files.load_parameter_set` reads either).
 
     Raises:
         InvalidChoiceError: an unknown name.
@@ -443,27 +439,19 @@ def load_parameter_set(name_or_path: str | os.PathLike | None = None, *, model: 
         payload, label = read_input_bytes(path, "a parameter set", MAX_PARAMS_BYTES)
     except PsmModelError as exc:
         raise ParameterSetError(str(exc)) from None
-    return parse_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
+    return parse_yaml_parameter_set(payload, path, label)
 
 
-def parse_parameter_set(payload: bytes, path: str | os.PathLike, label: str | None = None, *, model: str = "full",
-                        tool: str = "400006", arm: str = "classic") -> ParameterSet:
-    """Validate a parameter set from the bytes of its file (see :func:`load_parameter_set`).
+def parse_yaml_parameter_set(payload: bytes, path: str | os.PathLike, label: str | None = None) -> ParameterSet:
+    """Validate a YAML parameter set from the bytes of its file (see :func:`load_yaml_parameter_set`).
 
     Args:
-        payload: the YAML file's (or controller gravity file's) bytes.
+        payload: the YAML file's bytes.
         path: the file they were read from (recorded in the result).
         label: the file as named in messages (default: ``path``, escaped).
-        model, tool, arm: see :func:`load_parameter_set`.
     """
     path = Path(path)
     label = display_path(path) if label is None else label
-    from psm_model.description import saw_gc
-
-    if saw_gc.looks_like_gravity_file(path, payload):
-        from psm_model.description.saw_params import gravity_parameter_set
-
-        return gravity_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
     data = parse_parameter_yaml(payload, label)
     if not isinstance(data, dict):
         raise ParameterSetError(f"{label}: expected a mapping with a 'links' mapping")

@@ -10,7 +10,7 @@ an entry that does not match it (truncated, edited) is logged, removed and rende
 used.
 
 Nothing the caller gives is evaluated by xacro: the parameter file is read once and validated
-(:func:`psm_model.description.params.load_parameter_set`), and xacro reads those validated
+(:func:`psm_model.description.parameter_files.load_parameter_set`), and xacro reads those validated
 values from a private copy, never the caller's path (in which ``$(...)`` would be expanded);
 the name prefix is put into the rendered URDF afterwards, verbatim (xacro would turn ``1e5``
 into ``100000.0`` and ``true`` into ``True``).
@@ -20,19 +20,16 @@ from __future__ import annotations
 
 import hashlib
 import logging
-import os
-import tempfile
 from importlib import metadata
 from pathlib import Path
 from xml.sax.saxutils import escape
 
-from psm_model._files import display_path
 from psm_model.description import cache
-from psm_model.description.instruments import CATALOGUE_FILE, catalogue_extract
+from psm_model.description.instruments import CATALOGUE_FILE
 from psm_model.description.resources import MAIN_XACRO, urdf_directory
+from psm_model.description.xacro_run import run_xacro
 from psm_model.description.variant import ARMS, MODELS, PREFIX_TOKEN, TOOLS, Variant, as_variant  # noqa: F401
 from psm_model.description.params import ParameterSet
-from psm_model.errors import DescriptionError
 
 
 logger = logging.getLogger(__name__)
@@ -79,30 +76,9 @@ def _friction_yaml(parameter_set: ParameterSet) -> str:
 
 def _render(variant: Variant) -> str:
     """The URDF text of ``variant``: xacro on the packaged sources with the validated parameter
-    set (a private copy), then the prefix put in verbatim."""
-    import xacro  # heavy import, only when a render is needed
-
-    source = urdf_directory() / MAIN_XACRO
-    # xacro expands $(...) in the path it is given: use a temporary folder whose path has no '$'.
-    configured = cache.configured_folder()
-    bases = [b for b in (tempfile.gettempdir(), "/tmp", os.fspath(configured.parent) if configured else "")
-             if b and "$" not in b and os.path.isdir(b)]
-    if not bases:
-        raise DescriptionError(f"the temporary folder {display_path(tempfile.gettempdir())!r} holds '$', which "
-                               "xacro would expand: set TMPDIR to a folder without it")
-    with tempfile.TemporaryDirectory(prefix="psm-model-", dir=bases[0]) as folder:
-        copy = Path(folder) / "params.yaml"
-        parameter_set = variant.resolved_parameter_set()
-        copy.write_text(parameter_set.to_yaml() + _friction_yaml(parameter_set), encoding="utf-8")
-        # The xacro's optional "instruments" argument: a catalogue holding only this variant's
-        # entry (the same numbers; xacro's YAML loader takes ~0.5 s on the whole catalogue).
-        extract = Path(folder) / CATALOGUE_FILE
-        extract.write_text(catalogue_extract(variant.tool), encoding="utf-8")
-        try:
-            document = xacro.process_file(str(source), mappings={**variant.mappings(copy), "instruments": str(extract)})
-        except Exception as exc:  # xacro raises many types; report them as one
-            raise DescriptionError(f"{source}: xacro failed: {str(exc).splitlines()[0]}") from None
-    text = document.toprettyxml(indent="  ")
+    set (:func:`~psm_model.description.xacro_run.run_xacro`), then the prefix put in verbatim."""
+    parameter_set = variant.resolved_parameter_set()
+    text = run_xacro(variant.mappings(), parameter_set.to_yaml() + _friction_yaml(parameter_set))
     if variant.prefix:
         text = text.replace(PREFIX_TOKEN, escape(variant.prefix, {'"': "&quot;"}))
     return text

@@ -4,8 +4,9 @@ Gravity efforts depend on a body only through its mass and its first moment (mas
 centre of mass). The controller's bodies ride on its rows (yaw; three parallelogram bars;
 the insertion stage), psm-model's on its links; for a given variant (model, tool, arm) the
 first moments of ``yaw_link``, ``pitch_link`` and ``insertion_link`` are solved (linear least
-squares on the gravity regressor, samples at three independent gravity directions, so the
-match holds at every mounting pitch) so that psm-model's yaw, pitch and insertion gravity
+squares on the variant's URDF statics, :mod:`psm_model.description.urdf_statics`, no dynamics
+backend; samples at three independent gravity directions, so the match holds at every mounting
+pitch) so that psm-model's yaw, pitch and insertion gravity
 efforts equal the controller's. That is exact (to rounding) when the file's joint axes are
 psm-model's; a file whose rounded angles tilt an axis (the shipped ``PSM_Si_physical.json``:
 its three pitch angles sum to -3e-6 rad, not 0) leaves a residual, which is logged.
@@ -29,9 +30,12 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.description.params import PARAMETER_LINKS, LinkInertial, ParameterSet, load_parameter_set
-from psm_model.description.saw_gc import GravityFile, parse_gravity_file, row_efforts
-from psm_model.errors import ParameterSetError
+from psm_model.description.params import (PARALLELOGRAM_BODIES, PARAMETER_LINKS, LinkInertial, ParameterSet,
+                                          load_yaml_parameter_set)
+from psm_model.description.saw_gc import EFFORT_MAP, ROW_DRIVE, GravityFile, parse_gravity_file, row_efforts
+from psm_model.description.urdf_statics import StaticChain, holding_efforts, link_poses, parse_chain
+from psm_model.description.xacro_run import run_xacro
+from psm_model.errors import DescriptionError, ParameterSetError
 
 logger = logging.getLogger(__name__)
 
@@ -44,15 +48,18 @@ EXACT = 1e-9
 #: Arm configurations sampled for the reduction (each at three gravity directions).
 SAMPLES = 12
 _FREE_LINKS = ("yaw_link", "pitch_link", "insertion_link")
+#: The arm's joints, whose gravity efforts the controller computes.
+ARM_JOINTS = ("yaw", "pitch", "insertion")
 
 
-def _sample_configurations(psm, count: int, seed: int = 0) -> np.ndarray:
-    """``count`` seeded arm configurations inside the limits, instrument joints at 0."""
+def _sample_configurations(chain: StaticChain, count: int, seed: int = 0) -> dict[str, np.ndarray]:
+    """``count`` seeded values of yaw, pitch, insertion inside their URDF limits (the instrument's at 0)."""
     rng = np.random.default_rng(seed)
-    lower, upper = np.asarray(psm.lower_limits, dtype=float), np.asarray(psm.upper_limits, dtype=float)
-    q = np.zeros((count, psm.nq))
-    q[:, :3] = lower[:3] + rng.random((count, 3)) * (upper[:3] - lower[:3])
-    return q
+    limits = {joint.name: joint.limits for joint in chain.joints if joint.name in ARM_JOINTS}
+    missing = [name for name in ARM_JOINTS if limits.get(name) is None]
+    if missing:
+        raise DescriptionError(f"the arm's URDF gives no limits for {', '.join(missing)}")
+    return {name: low + rng.random(count) * (high - low) for name, (low, high) in limits.items()}
 
 
 def _masses(gc: GravityFile) -> dict[str, float]:
@@ -70,42 +77,76 @@ def _masses(gc: GravityFile) -> dict[str, float]:
             "insertion_link": rows[6].mass - instrument}
 
 
-def _controller_targets(gc: GravityFile, q: np.ndarray, gravities: np.ndarray) -> np.ndarray:
-    """The controller's (yaw, pitch, insertion) efforts, (len(gravities) * N, 3)."""
-    from psm_model.description.saw_gc import EFFORT_MAP, ROW_DRIVE
-
-    qr = q[:, :3] @ ROW_DRIVE.T
-    return np.concatenate([row_efforts(gc, qr, -g) @ EFFORT_MAP.T for g in gravities])
+def _controller_targets(gc: GravityFile, q: dict[str, np.ndarray], accelerations: np.ndarray) -> np.ndarray:
+    """The controller's (yaw, pitch, insertion) efforts, (len(accelerations) * N, 3)."""
+    qr = np.stack([q[name] for name in ARM_JOINTS], axis=-1) @ ROW_DRIVE.T
+    return np.concatenate([row_efforts(gc, qr, a) @ EFFORT_MAP.T for a in accelerations])
 
 
-def reduce_first_moments(gc: GravityFile, psm, masses: dict[str, float]) -> tuple[dict[str, np.ndarray], float]:
-    """The centres of mass [m, link frames] of :data:`_FREE_LINKS` that make ``psm``'s gravity
+def link_bodies(chain: StaticChain) -> dict[str, list[tuple[str, float, np.ndarray]]]:
+    """Which URDF links carry each parameter-set link: ``set link -> [(URDF link, fraction,
+    offset)]``, the body's first moment being ``fraction * (h - m * offset)`` for the set link's
+    mass ``m`` and first moment ``h`` (the xacro's rule: a parallelogram body carries a fixed
+    fraction of ``pitch_link``, its centre of mass where ``pitch_link``'s is, in the axes of the
+    bar that turns with pitch, from ``yaw_link``'s origin, at zero pitch); a link of its own
+    has fraction 1 and offset 0.
+
+    Raises:
+        DescriptionError: a URDF link with mass that no set link describes.
+    """
+    bodies: dict[str, list[tuple[str, float, np.ndarray]]] = {link: [] for link in PARAMETER_LINKS}
+    bars = [link for link in PARALLELOGRAM_BODIES if chain.inertials.get(link, (0.0,))[0] > 0.0]
+    for link, (mass, _) in chain.inertials.items():
+        if link in PARAMETER_LINKS:
+            bodies[link].append((link, 1.0, np.zeros(3)))
+        elif mass > 0.0 and link not in bars:
+            raise DescriptionError(f"link {link!r} has mass but no parameter-set link")
+    if bars:
+        poses = link_poses(chain, {}, 1)
+        reference = next(link for link in PARALLELOGRAM_BODIES if link in bars)  # turns with pitch
+        axes, origin = poses[reference][0, :3, :3], poses["yaw_link"][0, :3, 3]
+        total = sum(chain.inertials[link][0] for link in bars)
+        for link in bars:
+            offset = axes.T @ (poses[link][0, :3, 3] - origin)
+            bodies["pitch_link"].append((link, chain.inertials[link][0] / total, offset))
+    return bodies
+
+
+def _loads(bodies, masses: dict[str, float], moments: dict[str, np.ndarray]) -> dict[str, tuple[float, np.ndarray]]:
+    """URDF link -> (mass, first moment) for the set links' masses and first moments."""
+    loads = {}
+    for link, carriers in bodies.items():
+        for body, fraction, offset in carriers:
+            loads[body] = (fraction * masses[link], fraction * (moments[link] - masses[link] * offset))
+    return loads
+
+
+def reduce_first_moments(gc: GravityFile, chain: StaticChain, masses: dict[str, float]) -> tuple[dict[str, np.ndarray], float]:
+    """The centres of mass [m, link frames] of :data:`_FREE_LINKS` that make the variant's gravity
     efforts on yaw, pitch, insertion the controller's, and the largest residual [N m, N].
 
     Args:
         gc: the gravity file.
-        psm: a :class:`psm_model.backends.pinocchio.PsmModel` of the variant (its inertials are not used).
+        chain: the variant's URDF statics (:func:`psm_model.description.urdf_statics.parse_chain`).
         masses: kg for every link of :data:`PARAMETER_LINKS`.
     """
-    from psm_model.identification.regressor import Regressor
+    q = _sample_configurations(chain, SAMPLES)
+    poses = link_poses(chain, q, SAMPLES)
+    accelerations = -9.81 * np.eye(3)  # three independent gravity directions: every mounting pitch
+    bodies = link_bodies(chain)
+    zero = {link: np.zeros(3) for link in PARAMETER_LINKS}
 
-    q = _sample_configurations(psm, SAMPLES)
-    gravities = 9.81 * np.eye(3)
-    regressor = Regressor(psm)
-    saved = psm.gravity
-    try:
-        blocks = []
-        for g in gravities:
-            psm.gravity = g
-            blocks.append(regressor.rigid(q, np.zeros_like(q), np.zeros_like(q))[:, :3, :])
-    finally:
-        psm.gravity = saved
-    Y = np.concatenate(blocks)  # (3N, 3, 70)
-    mass_columns = [10 * PARAMETER_LINKS.index(link) for link in PARAMETER_LINKS]
-    fixed = Y[..., mass_columns] @ np.array([masses[link] for link in PARAMETER_LINKS])
-    moment_columns = [10 * PARAMETER_LINKS.index(link) + k for link in _FREE_LINKS for k in (1, 2, 3)]
-    A = Y[..., moment_columns].reshape(-1, len(moment_columns))
-    b = (_controller_targets(gc, q, gravities) - fixed).reshape(-1)
+    def efforts(loads):
+        return np.concatenate([holding_efforts(chain, poses, a, loads, ARM_JOINTS) for a in accelerations])
+
+    fixed = efforts(_loads(bodies, masses, zero))
+    columns = []
+    for link in _FREE_LINKS:
+        for k in range(3):
+            unit = dict(zero, **{link: np.eye(3)[k]})
+            columns.append((efforts(_loads(bodies, dict.fromkeys(masses, 0.0), unit))).reshape(-1))
+    A = np.stack(columns, axis=-1)
+    b = (_controller_targets(gc, q, accelerations) - fixed).reshape(-1)
     x, *_ = np.linalg.lstsq(A, b, rcond=None)
     residual = float(np.max(np.abs(A @ x - b)))
     moments = x.reshape(len(_FREE_LINKS), 3)
@@ -125,22 +166,20 @@ def gravity_parameter_set(payload: bytes, path: str | Path, label: str, *, model
 
 @lru_cache(maxsize=32)
 def _reduced(payload: bytes, path: str, label: str, model: str, tool: str, arm: str) -> ParameterSet:
-    from psm_model.backends.pinocchio import PsmModel
-
     gc = parse_gravity_file(payload, label, path)
     masses = dict.fromkeys(PARAMETER_LINKS, INSTRUMENT_MASS) | _masses(gc)
-    psm = PsmModel.from_variant(model=model, tool=tool, params="rbe501", arm=arm)
-    centres, residual = reduce_first_moments(gc, psm, masses)
+    shapes = load_yaml_parameter_set("rbe501")
+    urdf = run_xacro({"model": model, "tool": tool, "arm": arm, "prefix": ""}, shapes.to_yaml())
+    centres, residual = reduce_first_moments(gc, parse_chain(urdf, f"the {model} {arm} arm"), masses)
     if residual > EXACT:
         logger.warning("%s: psm-model's %s %s arm reproduces the controller's gravity efforts to %.2g N m only: "
                        "the file's rounded angles tilt its joint axes off psm-model's", label, model, arm, residual)
     else:
         logger.info("%s: reduced to the %s %s arm; gravity efforts agree to %.2g N m", label, model, arm, residual)
-    shapes = load_parameter_set("rbe501").links
     links = {}
     for link in PARAMETER_LINKS:
         if link in centres:
-            inertia = shapes[link].inertia * (masses[link] / shapes[link].mass)
+            inertia = shapes.links[link].inertia * (masses[link] / shapes.links[link].mass)
             links[link] = LinkInertial(mass=masses[link], com=centres[link], inertia=inertia)
         else:
             links[link] = LinkInertial(mass=INSTRUMENT_MASS, com=np.zeros(3), inertia=INSTRUMENT_INERTIA * np.eye(3))

@@ -20,7 +20,8 @@ from psm_model._files import display_path
 from psm_model.constants import DEFAULT_ARM, DEFAULT_GRAVITY, DEFAULT_MODEL, DEFAULT_TOOL, MAX_GRAVITY
 from psm_model.description.instruments import available_instruments, get_instrument
 from psm_model.description.mounting import mounting_gravity
-from psm_model.description.params import ParameterSet, load_parameter_set
+from psm_model.description.params import ParameterSet
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.errors import DimensionError, InvalidChoiceError, InvalidValueError
 
 logger = logging.getLogger(__name__)

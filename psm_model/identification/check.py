@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from psm_model.description.params import ParameterSet, load_parameter_set
+from psm_model.description.params import ParameterSet
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.constants import DEFAULT_TOOL
 from psm_model.identification.logs import JointLog
 from psm_model.identification.metric import (

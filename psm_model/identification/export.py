@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from psm_model._files import write_text_atomically
-from psm_model.description.params import PARAMETER_LINKS, parse_parameter_set
+from psm_model.description.params import PARAMETER_LINKS, parse_yaml_parameter_set
 from psm_model.errors import PsmModelError
 from psm_model.identification.estimate import IdentificationError
 from psm_model.identification.regressor import (
@@ -123,7 +123,7 @@ def parameter_set_text(document: dict, path: str | os.PathLike = "<set>") -> str
                          tool=document["identification"]["tool"])
     text += yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=110)
     try:
-        parse_parameter_set(text.encode("utf-8"), path)
+        parse_yaml_parameter_set(text.encode("utf-8"), path)
     except PsmModelError as exc:  # a set we write must load
         raise IdentificationError(f"{path}: the identified set does not load: {exc}") from None
     return text

@@ -23,7 +23,7 @@ import numpy as np
 
 from psm_model.actuation import ActuationModel, wrist_coupling
 from psm_model.constants import DEFAULT_TOOL
-from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
+from psm_model.description.params import PARAMETER_LINKS, load_yaml_parameter_set
 from psm_model.errors import InvalidValueError
 from psm_model.identification.base import BaseParameters, base_parameters
 from psm_model.identification.estimate import (
@@ -92,7 +92,7 @@ def prior_parameters() -> np.ndarray:
     """theta_0 of the 70 inertial parameters (see the module docstring): per link the prior
     mass, the centre of its :data:`ELLIPSOIDS` entry as centre of mass, and rbe501's rotational
     inertia scaled by the mass ratio."""
-    shapes = load_parameter_set("rbe501")
+    shapes = load_yaml_parameter_set("rbe501")
     blocks = []
     for link in PARAMETER_LINKS:
         ratio = PRIOR_MASS[link] / shapes.links[link].mass

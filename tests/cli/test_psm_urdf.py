@@ -167,7 +167,8 @@ def test_an_invalid_prefix_is_called_invalid(prefix, tmp_path, capsys):
     ("params.yaml/x.urdf", "is not a folder"), ("-", "leave -o out to write to stdout"),
 ])
 def test_bad_output_paths_are_refused(output, fragment, tmp_path, capsys, monkeypatch):
-    from psm_model.description.params import available_parameter_sets, load_parameter_set
+    from psm_model.description.params import available_parameter_sets
+    from psm_model.description.parameter_files import load_parameter_set
 
     monkeypatch.chdir(tmp_path)
     shipped = load_parameter_set(available_parameter_sets()[0]).path

@@ -289,7 +289,8 @@ def test_a_valid_custom_set_changes_the_dynamics(tmp_path, rng):
 def test_a_misspelt_key_is_refused_naming_its_line_and_the_key_meant(tmp_path, misspelt, meant, section):
     import yaml
 
-    from psm_model.description.params import load_parameter_set, resolve_parameter_set
+    from psm_model.description.params import resolve_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
 
     document = yaml.safe_load(resolve_parameter_set("wpi2018").read_text())
     target = document if section is None else document[section]
@@ -307,7 +308,7 @@ def test_a_misspelt_key_is_refused_naming_its_line_and_the_key_meant(tmp_path, m
 
 @pytest.mark.parametrize("character", ["\x00", "\x07", "\x1b", "\x7f"])
 def test_a_control_character_is_one_line_naming_its_place(tmp_path, character):
-    from psm_model.description.params import load_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
 
     path = tmp_path / "set.yaml"
     path.write_text(f"name: ok\nlinks:\n  yaw_link: a{character}b\n", encoding="utf-8")

@@ -122,7 +122,7 @@ def test_dahl_terms_need_the_times():
 
 def test_a_counterbalance_of_the_inserted_mass_cancels_the_insertion_gravity(rng):
     from psm_model import load_model
-    from psm_model.description.params import load_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
 
     psm = load_model("full", params="rbe501")
     links = load_parameter_set("rbe501").links

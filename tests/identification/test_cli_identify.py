@@ -15,7 +15,7 @@ from psm_model import load_model
 from psm_model.cli.id import main as psm_id
 from psm_model.cli.identify import get_argument_parser, main
 from psm_model.constants import PSM_JOINTS
-from psm_model.description.params import load_parameter_set
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.identification import check_parameter_set, read_log
 from psm_model.io import read_table
 

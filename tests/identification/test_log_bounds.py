@@ -31,7 +31,8 @@ def test_large_but_physical_efforts_pass():
 
 
 def test_an_integer_past_any_float_in_an_actuation_section_is_one_line(tmp_path):
-    from psm_model.description.params import load_parameter_set, resolve_parameter_set
+    from psm_model.description.params import resolve_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
 
     text = resolve_parameter_set("wpi2018").read_text()
     text = re.sub(r"(coulomb: )[-0-9.e]+", r"\g<1>" + "9" * 400, text, count=1)

@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from psm_model import load_model
-from psm_model.description.params import load_parameter_set
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.errors import ParameterSetError
 
 

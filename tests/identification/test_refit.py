@@ -14,7 +14,7 @@ from identification.synthetic_arm import PERIOD, RATE, make_arm, write_true_set
 from identification.synthetic_arm import excitation as _excitation
 from identification.synthetic_arm import true_efforts as _true_efforts
 from psm_model.cli.identify import main
-from psm_model.description.params import load_parameter_set
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.identification import WANG_2019, ProcessedLog, check_parameter_set, read_log
 from psm_model.identification.metric import METRIC_ROWS, to_metric_space
 from psm_model.identification.pipelines import PIPELINES

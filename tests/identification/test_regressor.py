@@ -7,7 +7,7 @@ import pytest
 from helpers import assert_close
 
 from psm_model.actuation import ActuationModel
-from psm_model.description.params import load_parameter_set
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.identification.base import base_parameters
 from psm_model.identification.regressor import (
     Regressor,

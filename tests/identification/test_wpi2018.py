@@ -14,7 +14,8 @@ import yaml
 from helpers import assert_close
 
 from psm_model import load_model
-from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
+from psm_model.description.params import PARAMETER_LINKS
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.identification import (
     WANG_2019,
     check_parameter_set,

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from psm_model.description.params import load_parameter_set
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.description.saw_gc import controller_efforts, read_gravity_file
 from psm_model.errors import ParameterSetError
 from tests.helpers import assert_close

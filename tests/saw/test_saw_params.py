@@ -13,7 +13,7 @@ import pytest
 import psm_model
 from psm_model.description import saw_params
 from psm_model.description.mounting import mounting_gravity
-from psm_model.description.params import load_parameter_set
+from psm_model.description.parameter_files import load_parameter_set
 from psm_model.errors import ParameterSetError
 from tests.helpers import assert_close
 from tests.saw import reference

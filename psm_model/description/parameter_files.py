@@ -1,0 +1,60 @@
+"""A parameter file of either kind, read for a variant: our YAML sets or the dVRK controller's
+gravity files.
+
+A YAML set (:mod:`psm_model.description.params`) stands alone; a controller gravity file
+(:mod:`psm_model.description.saw_gc`) holds the controller's own 7-row chain, and becomes a set
+only for a variant, by reducing its bodies onto the variant's links
+(:mod:`psm_model.description.saw_params`). This module tells them apart and hands each to its
+reader, so every ``--params`` and ``load_model(params=...)`` takes both.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from psm_model._files import display_path, read_input_bytes
+from psm_model.constants import DEFAULT_ARM, DEFAULT_MODEL, DEFAULT_TOOL
+from psm_model.description import saw_gc
+from psm_model.description.params import (MAX_PARAMS_BYTES, ParameterSet, parse_yaml_parameter_set,
+                                          resolve_parameter_set)
+from psm_model.description.saw_params import gravity_parameter_set
+from psm_model.errors import ParameterSetError, PsmModelError
+
+
+def load_parameter_set(name_or_path: str | os.PathLike | None = None, *, model: str = DEFAULT_MODEL,
+                       tool: str = DEFAULT_TOOL, arm: str = DEFAULT_ARM) -> ParameterSet:
+    """Read and validate a parameter set.
+
+    Args:
+        name_or_path: a shipped set's name, a YAML file, or a dVRK controller gravity file
+            (``.json``); None for the default set (:func:`~psm_model.description.params.resolve_parameter_set`).
+        model, tool, arm: the variant a gravity file is reduced to; a YAML set does not depend on them.
+
+    Raises:
+        InvalidChoiceError: an unknown name.
+        ParameterSetError: an unreadable file or one that fails validation; the message names
+            the file and the link (or row).
+    """
+    path = resolve_parameter_set(name_or_path)
+    try:
+        payload, label = read_input_bytes(path, "a parameter set", MAX_PARAMS_BYTES)
+    except PsmModelError as exc:
+        raise ParameterSetError(str(exc)) from None
+    return parse_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
+
+
+def parse_parameter_set(payload: bytes, path: str | os.PathLike, label: str | None = None, *,
+                        model: str = DEFAULT_MODEL, tool: str = DEFAULT_TOOL, arm: str = DEFAULT_ARM) -> ParameterSet:
+    """A parameter set from the bytes of its file (see :func:`load_parameter_set`).
+
+    Args:
+        payload: the file's bytes.
+        path: the file they were read from (recorded in the result).
+        label: the file as named in messages (default: ``path``, escaped).
+    """
+    path = Path(path)
+    label = display_path(path) if label is None else label
+    if saw_gc.looks_like_gravity_file(path, payload):
+        return gravity_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
+    return parse_yaml_parameter_set(payload, path, label)
