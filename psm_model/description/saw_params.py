@@ -30,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from psm_model.description.params import (PARALLELOGRAM_BODIES, PARAMETER_LINKS, LinkInertial, ParameterSet,
-                                          load_yaml_parameter_set)
+from psm_model.description.link_bodies import link_bodies
+from psm_model.description.params import PARAMETER_LINKS, LinkInertial, ParameterSet, load_yaml_parameter_set
 from psm_model.description.saw_gc import EFFORT_MAP, ROW_DRIVE, GravityFile, parse_gravity_file, row_efforts
 from psm_model.description.urdf_statics import StaticChain, holding_efforts, link_poses, parse_chain
 from psm_model.description.xacro_run import run_xacro
@@ -55,11 +55,11 @@ ARM_JOINTS = ("yaw", "pitch", "insertion")
 def _sample_configurations(chain: StaticChain, count: int, seed: int = 0) -> dict[str, np.ndarray]:
     """``count`` seeded values of yaw, pitch, insertion inside their URDF limits (the instrument's at 0)."""
     rng = np.random.default_rng(seed)
-    limits = {joint.name: joint.limits for joint in chain.joints if joint.name in ARM_JOINTS}
-    missing = [name for name in ARM_JOINTS if limits.get(name) is None]
+    limits = {joint.name: joint.limits for joint in chain.joints if joint.limits is not None}
+    missing = [name for name in ARM_JOINTS if name not in limits]
     if missing:
         raise DescriptionError(f"the arm's URDF gives no limits for {', '.join(missing)}")
-    return {name: low + rng.random(count) * (high - low) for name, (low, high) in limits.items()}
+    return {name: limits[name][0] + rng.random(count) * (limits[name][1] - limits[name][0]) for name in ARM_JOINTS}
 
 
 def _masses(gc: GravityFile) -> dict[str, float]:
@@ -81,35 +81,6 @@ def _controller_targets(gc: GravityFile, q: dict[str, np.ndarray], accelerations
     """The controller's (yaw, pitch, insertion) efforts, (len(accelerations) * N, 3)."""
     qr = np.stack([q[name] for name in ARM_JOINTS], axis=-1) @ ROW_DRIVE.T
     return np.concatenate([row_efforts(gc, qr, a) @ EFFORT_MAP.T for a in accelerations])
-
-
-def link_bodies(chain: StaticChain) -> dict[str, list[tuple[str, float, np.ndarray]]]:
-    """Which URDF links carry each parameter-set link: ``set link -> [(URDF link, fraction,
-    offset)]``, the body's first moment being ``fraction * (h - m * offset)`` for the set link's
-    mass ``m`` and first moment ``h`` (the xacro's rule: a parallelogram body carries a fixed
-    fraction of ``pitch_link``, its centre of mass where ``pitch_link``'s is, in the axes of the
-    bar that turns with pitch, from ``yaw_link``'s origin, at zero pitch); a link of its own
-    has fraction 1 and offset 0.
-
-    Raises:
-        DescriptionError: a URDF link with mass that no set link describes.
-    """
-    bodies: dict[str, list[tuple[str, float, np.ndarray]]] = {link: [] for link in PARAMETER_LINKS}
-    bars = [link for link in PARALLELOGRAM_BODIES if chain.inertials.get(link, (0.0,))[0] > 0.0]
-    for link, (mass, _) in chain.inertials.items():
-        if link in PARAMETER_LINKS:
-            bodies[link].append((link, 1.0, np.zeros(3)))
-        elif mass > 0.0 and link not in bars:
-            raise DescriptionError(f"link {link!r} has mass but no parameter-set link")
-    if bars:
-        poses = link_poses(chain, {}, 1)
-        reference = next(link for link in PARALLELOGRAM_BODIES if link in bars)  # turns with pitch
-        axes, origin = poses[reference][0, :3, :3], poses["yaw_link"][0, :3, 3]
-        total = sum(chain.inertials[link][0] for link in bars)
-        for link in bars:
-            offset = axes.T @ (poses[link][0, :3, 3] - origin)
-            bodies["pitch_link"].append((link, chain.inertials[link][0] / total, offset))
-    return bodies
 
 
 def _loads(bodies, masses: dict[str, float], moments: dict[str, np.ndarray]) -> dict[str, tuple[float, np.ndarray]]:

@@ -32,7 +32,9 @@ import pinocchio as pin
 
 from psm_model._arrays import as_batch
 from psm_model.actuation import ActuationModel, axis_gravity
-from psm_model.description.params import PARALLELOGRAM_BODIES, PARAMETER_LINKS, ParameterSet
+from psm_model.description.link_bodies import link_bodies
+from psm_model.description.params import PARAMETER_LINKS, ParameterSet
+from psm_model.description.urdf_statics import parse_chain
 from psm_model.errors import DescriptionError
 
 logger = logging.getLogger(__name__)
@@ -151,43 +153,27 @@ class Regressor:
         return inertial + self.actuation.labels
 
     def _map_bodies(self) -> np.ndarray:
-        """T: (10 * n_bodies, 70) from link parameters to the full tree's body parameters."""
+        """T: (10 * n_bodies, 70) from link parameters to the full tree's body parameters
+        (:func:`psm_model.description.link_bodies.link_bodies`, the xacro's rule)."""
         full = self.psm.full_model
-        data = full.createData()
-        prefix = self.psm.prefix
-        n_bodies = full.njoints - 1
-        body_link: dict[int, str] = {}
+        carriers = link_bodies(parse_chain(self.psm.urdf_text, self.psm.source), self.psm.prefix)
+        joint_of = {}
         for frame in full.frames:
-            if frame.type != pin.FrameType.BODY or frame.parentJoint == 0:
-                continue
-            name = frame.name[len(prefix):] if prefix and frame.name.startswith(prefix) else frame.name
-            if name in PARAMETER_LINKS or name in PARALLELOGRAM_BODIES:
-                if not np.allclose(frame.placement.homogeneous, np.eye(4), atol=1e-12):
-                    raise DescriptionError(f"link {frame.name!r} is not at its joint frame; unsupported")
-                body_link[frame.parentJoint] = name
-        T = np.zeros((10 * n_bodies, self.n_inertial))
-        pgm = [j for j, name in body_link.items() if name in PARALLELOGRAM_BODIES]
-        if pgm:
-            pin.forwardKinematics(full, data, self.psm.mimic_map.full_configuration(np.zeros(self.psm.nq)))
-            yaw = data.oMi[full.getJointId(prefix + "yaw")]
-            back = next(j for j in pgm if body_link[j] == "back_bar_link")
-            rotation = (yaw.inverse() * data.oMi[back]).rotation  # pitch-frame axes in yaw_link
-            total = sum(full.inertias[j].mass for j in pgm)
+            if frame.type == pin.FrameType.BODY and frame.parentJoint != 0:
+                joint_of[frame.name] = (frame.parentJoint, frame.placement)
+        T = np.zeros((10 * (full.njoints - 1), self.n_inertial))
+        for column, link in enumerate(PARAMETER_LINKS):
+            for body, fraction, offset in carriers[link]:
+                if body not in joint_of:
+                    raise DescriptionError(f"link {body!r} is not a body of the model's tree; unsupported")
+                joint, placement = joint_of[body]
+                if not np.allclose(placement.homogeneous, np.eye(4), atol=1e-12):
+                    raise DescriptionError(f"link {body!r} is not at its joint frame; unsupported")
+                rows = slice(10 * (joint - 1), 10 * joint)
+                T[rows, 10 * column:10 * column + 10] = fraction * shift_matrix(-offset)
         for joint in range(1, full.njoints):
-            name = body_link.get(joint)
-            rows = slice(10 * (joint - 1), 10 * joint)
-            if name is None:
-                if full.inertias[joint].mass > 0:
-                    raise DescriptionError(f"body of joint {full.names[joint]!r} has mass but no parameter-set link")
-                continue
-            if name in PARAMETER_LINKS:
-                column = PARAMETER_LINKS.index(name)
-                T[rows, 10 * column:10 * column + 10] = np.eye(10)
-                continue
-            column = PARAMETER_LINKS.index("pitch_link")
-            origin = rotation.T @ (yaw.inverse() * data.oMi[joint]).translation  # in the pitch frame
-            fraction = full.inertias[joint].mass / total
-            T[rows, 10 * column:10 * column + 10] = fraction * shift_matrix(-origin)
+            if full.inertias[joint].mass > 0 and not T[10 * (joint - 1)].any():
+                raise DescriptionError(f"body of joint {full.names[joint]!r} has mass but no parameter-set link")
         return T
 
     def rigid(self, q, v, a) -> np.ndarray:
