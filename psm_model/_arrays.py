@@ -68,6 +68,22 @@ def as_batches(size: int, *values_and_names) -> tuple[list[np.ndarray], bool]:
     return batches, singles[0]
 
 
+def is_float_vector(value, size: int) -> bool:
+    """Whether ``value`` is a float64 ndarray of shape (size,), its entries unchecked.
+
+    For the fast paths whose result is checked instead (:func:`finite_vector`): a NaN or
+    infinite input makes every effort that depends on it non-finite (IEEE arithmetic carries
+    it through each product, ``0 * nan`` included), so such a result sends the call to the
+    checked path, which names the offending input.
+    """
+    return type(value) is _ndarray and value.shape == (size,) and value.dtype is _FLOAT
+
+
+def finite_vector(values: np.ndarray) -> bool:
+    """Whether a short 1-D float array is all finite (its float sum, rechecked when it overflows)."""
+    return _isfinite(_sum(values.tolist())) or bool(np.isfinite(values).all())
+
+
 def finite_result(values: np.ndarray, what: str) -> np.ndarray:
     """Return ``values`` after checking that every entry is finite.
 

@@ -303,3 +303,19 @@ def test_root_mean_square_matches_the_definition_and_does_not_overflow(rng):
     assert_close(root_mean_square(np.array([3e200, -4e200])), 2.5e200 * np.sqrt(2.0), rtol=1e-15, atol=0,
                  what="rms of huge values")
     assert_close(root_mean_square(np.zeros((5, 2))), [0.0, 0.0], atol=0, what="rms of zeros")
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+def test_a_non_finite_entry_anywhere_is_refused_by_the_fast_paths(full_psm, value):
+    """rnea, gravity and nonlinear effects check their result, not their inputs, on one sample:
+    every entry of q, v and a must still be refused, by name, whichever joint it is."""
+    q0 = full_psm.random_configuration(np.random.default_rng(3))
+    zero = np.zeros(full_psm.nv)
+    calls = [(full_psm.rnea, 3), (full_psm.gravity_torque, 1), (full_psm.nonlinear_effects, 2)]
+    for call, arity in calls:
+        for which in range(arity):
+            for joint in range(full_psm.nv):
+                args = [q0.copy(), zero.copy(), zero.copy()][:arity]
+                args[which][joint] = value
+                with pytest.raises(InvalidValueError, match=rf"^{'qva'[which]} has non-finite entries"):
+                    call(*args)

@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
-from psm_model._arrays import as_batch, as_batches, as_vector, finite_result, is_sample
+from psm_model._arrays import as_batch, as_batches, as_vector, finite_result, finite_vector, is_float_vector, is_sample
 from psm_model.constants import DEFAULT_GRAVITY, TIP_FRAME
 from psm_model.description.official import load_urdf_text_for_pinocchio
 from psm_model.description.render import variant_urdf
@@ -348,8 +348,10 @@ class PsmModel(RobotModelBase):
             InvalidValueError: the efforts overflow (rates too large to be physical).
         """
         n = self._nv
-        if is_sample(q, n) and is_sample(v, n) and is_sample(a, n):
-            return finite_result(pin.rnea(self.model, self.data, q, v, a).copy(), "rnea efforts")
+        if is_float_vector(q, n) and is_float_vector(v, n) and is_float_vector(a, n):
+            tau = pin.rnea(self.model, self.data, q, v, a)
+            if finite_vector(tau):  # else a non-finite input, or an overflow: the checked path says which
+                return tau.copy()
         (qb, vb, ab), single = as_batches(n, (q, "q"), (v, "v"), (a, "a"))
         if single or self._threads == 1:
             out = np.empty((len(qb), n))
@@ -394,8 +396,10 @@ class PsmModel(RobotModelBase):
 
     def gravity_torque(self, q) -> np.ndarray:
         """Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv)."""
-        if is_sample(q, self._nq):
-            return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+        if is_float_vector(q, self._nq):
+            tau = pin.computeGeneralizedGravity(self.model, self.data, q)
+            if finite_vector(tau):  # else a non-finite q: the checked path names it
+                return tau.copy()
         batch, single = as_batch(q, self.nq, "q")
         out = np.array([pin.computeGeneralizedGravity(self.model, self.data, qk) for qk in batch])
         out = out.reshape(len(batch), self.nv)
@@ -404,8 +408,10 @@ class PsmModel(RobotModelBase):
     def nonlinear_effects(self, q, v) -> np.ndarray:
         """h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv)."""
         n = self._nv
-        if is_sample(q, n) and is_sample(v, n):
-            return finite_result(pin.nonLinearEffects(self.model, self.data, q, v).copy(), "nonlinear effects")
+        if is_float_vector(q, n) and is_float_vector(v, n):
+            h = pin.nonLinearEffects(self.model, self.data, q, v)
+            if finite_vector(h):  # else a non-finite input, or an overflow: the checked path says which
+                return h.copy()
         (qb, vb), single = as_batches(n, (q, "q"), (v, "v"))
         out = np.array([pin.nonLinearEffects(self.model, self.data, qk, vk) for qk, vk in zip(qb, vb)])
         out = finite_result(out.reshape(len(qb), n), "nonlinear effects")
