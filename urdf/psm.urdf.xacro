@@ -195,8 +195,8 @@
     <xacro:property name="insertion_xyz" value="0 ${L_rcc} 0"/>
   </xacro:unless>
 
-  <!-- ===================== pitch: full parallelogram ===================== -->
-  <xacro:if value="${full}">
+  <!-- ===================== pitch: full parallelogram (Classic) ===================== -->
+  <xacro:if value="${full and arm == 'classic'}">
     <!-- weights of the link-2 split, and the pitch_link centre of mass seen from each body -->
     <xacro:property name="len_sum" value="${len_back_bar + len_front_bar + len_bottom_bar + len_top_bar + len_carrier}"/>
     <xacro:property name="p2" value="${inertials['pitch_link']}"/>
@@ -259,6 +259,61 @@
     <xacro:property name="insertion_parent" value="carrier_link"/>
     <!-- the DH insertion origin (0, L_rcc, 0) in the pitch frame, seen from the carrier at B -->
     <xacro:property name="insertion_xyz" value="${-pgm_B_x} ${L_rcc - pgm_B_y} ${-pgm_B_z}"/>
+  </xacro:if>
+
+  <!-- ===================== pitch: full parallelogram (Si) ===================== -->
+  <!--
+    The PSM Si's chain of PSM_Si_physical.json ([SIGC], psm_dimensions.xacro): pitch turns the
+    first bar about its pivot P1; the second bar (mimic x -1) keeps its orientation; the third
+    (mimic x +1), which carries the instrument, turns with pitch. Every bar frame has the DH
+    pitch frame's axes at zero pitch. The chain closes EXACTLY on the Si's DH frames: the pivot
+    is derived, P1 = -(vertex 3 - vertex 2) in the pitch frame (the parallelogram's fourth vertex
+    is the RCM), and the third bar turns by exactly pitch (the file's rounded angles are not
+    used for it), so the insertion frame is the DH one for every pitch, to floating-point
+    rounding. Each bar carries the fraction si_barK_mass / sum of pitch_link's mass and rotational
+    inertia, its centre of mass where pitch_link's would be at zero pitch (the Classic bars' rule).
+  -->
+  <xacro:if value="${full and arm == 'si'}">
+    <xacro:property name="p2" value="${inertials['pitch_link']}"/>
+    <xacro:property name="si_mass_sum" value="${si_bar1_mass + si_bar2_mass + si_bar3_mass}"/>
+    <!-- bar vectors in the pitch frame at zero pitch: the file's row frames have the pitch
+         frame's axes turned by pi about z, hence the minus signs -->
+    <xacro:property name="si_a" value="${[-si_bar1_length * cos(si_bar1_theta), -si_bar1_length * sin(si_bar1_theta), 0.0]}"/>
+    <xacro:property name="si_b" value="${[-si_bar2_length * cos(si_bar1_theta + si_bar2_theta), -si_bar2_length * sin(si_bar1_theta + si_bar2_theta), 0.0]}"/>
+    <!-- bar origins in the pitch frame at zero pitch: P1 = -b, vertex 2 = P1 + a, vertex 3 = a -->
+    <xacro:property name="o1" value="${[-si_b[0], -si_b[1], 0.0]}"/>
+    <xacro:property name="o2" value="${[si_a[0] - si_b[0], si_a[1] - si_b[1], 0.0]}"/>
+    <xacro:property name="o3" value="${si_a}"/>
+
+    <!-- the actuated pitch joint turns the first bar about P1 (in yaw_link: R_p (x, y, z) = (y, z, x)) -->
+    <xacro:revolute name="pitch" parent="yaw_link" child="pitch1_bar_link"
+                    xyz="${o1[1]} ${o1[2]} ${o1[0]}" rpy="${-pi/2} ${-pi/2} 0"
+                    lower="${pitch_lower}" upper="${pitch_upper}"/>
+    <link name="${prefix}pitch1_bar_link">
+      <xacro:inertial_from entry="${p2}" scale="${si_bar1_mass / si_mass_sum}"
+                           dx="${-o1[0]}" dy="${-o1[1]}" dz="${-o1[2]}"/>
+      <xacro:rod x0="0" y0="0" z0="0" x1="${si_a[0]}" y1="${si_a[1]}" z1="0" r="0.014" colour="back_orange"/>
+    </link>
+
+    <xacro:pgm_joint name="pitch2_bar" parent="pitch1_bar_link" child="pitch2_bar_link"
+                     xyz="${si_a[0]} ${si_a[1]} 0" multiplier="-1"/>
+    <link name="${prefix}pitch2_bar_link">
+      <xacro:inertial_from entry="${p2}" scale="${si_bar2_mass / si_mass_sum}"
+                           dx="${-o2[0]}" dy="${-o2[1]}" dz="${-o2[2]}"/>
+      <xacro:rod x0="0" y0="0" z0="0" x1="${si_b[0]}" y1="${si_b[1]}" z1="0" r="0.012" colour="bottom_green"/>
+    </link>
+
+    <xacro:pgm_joint name="pitch3_bar" parent="pitch2_bar_link" child="pitch3_bar_link"
+                     xyz="${si_b[0]} ${si_b[1]} 0" multiplier="1"/>
+    <link name="${prefix}pitch3_bar_link">
+      <xacro:inertial_from entry="${p2}" scale="${si_bar3_mass / si_mass_sum}"
+                           dx="${-o3[0]}" dy="${-o3[1]}" dz="${-o3[2]}"/>
+      <!-- the third bar runs from vertex 3 to the instrument's insertion stage -->
+      <xacro:rod x0="0" y0="0" z0="0" x1="${-o3[0]}" y1="${L_rcc - o3[1]}" z1="0" r="0.010" colour="carrier_purple"/>
+    </link>
+    <xacro:property name="insertion_parent" value="pitch3_bar_link"/>
+    <!-- the DH insertion origin (0, L_rcc, 0) in the pitch frame, seen from vertex 3 -->
+    <xacro:property name="insertion_xyz" value="${-o3[0]} ${L_rcc - o3[1]} 0"/>
   </xacro:if>
 
   <!-- ===================== insertion and instrument ===================== -->

@@ -73,6 +73,27 @@
   <xacro:property name="len_top_bar" value="0.52"/>
   <xacro:property name="len_carrier" value="0.43"/>
 
+  <!--
+    [SIGC] the PSM Si's parallelogram, from its gravity model: sawIntuitiveResearchKit
+    share/kinematic/PSM_Si_physical.json (modified-DH rows pitch1, pitch2, pitch3 driven by
+    +q2, -q2, +q2). In the row frames, with the pitch1 pivot at the origin and q = 0, the
+    vertices are 1 (0, 0), 2 = 1 + si_bar1_length (cos t1, sin t1) and
+    3 = 2 + si_bar2_length (cos (t1 + t2), sin (t1 + t2)), t1 = si_bar1_theta,
+    t2 = si_bar2_theta. The file's other figures are not used: its pivot offset
+    (A = -0.0712, 0.2913) does not put the insertion axis through the RCM (it misses it by
+    0.630 m along the yaw axis, a shift gravity does not see), and its third angle 0.207187
+    (the three sum to -3e-6 rad, not 0) would tilt the insertion axis; psm.urdf.xacro derives
+    the pivot from the closure instead (docs/model.md).
+    The bar masses (kg) give the fixed fractions of pitch_link's mass each bar carries.
+  -->
+  <xacro:property name="si_bar1_theta" value="-2.04193"/>
+  <xacro:property name="si_bar1_length" value="0.203130"/>
+  <xacro:property name="si_bar2_theta" value="1.83474"/>
+  <xacro:property name="si_bar2_length" value="0.346122"/>
+  <xacro:property name="si_bar1_mass" value="1.005"/>
+  <xacro:property name="si_bar2_mass" value="2.060"/>
+  <xacro:property name="si_bar3_mass" value="2.041"/>
+
   <!-- visual sizes (m): presentation only -->
   <xacro:property name="shaft_radius" value="0.0042"/>
   <xacro:property name="bar_width" value="0.03"/>

@@ -66,8 +66,10 @@ PARAMETER_LINKS = (
     "jaw_link",
 )
 #: The full model's parallelogram bodies, which share ``pitch_link``'s parameters (the xacro's
-#: rule: each carries a fixed fraction of its mass, its centre of mass where ``pitch_link``'s is).
-PARALLELOGRAM_BODIES = ("back_bar_link", "front_bar_link", "bottom_bar_link", "top_bar_link", "carrier_link")
+#: rule: each carries a fixed fraction of its mass, its centre of mass where ``pitch_link``'s is);
+#: the Classic's five bars, then the PSM Si's three (``model:=full arm:=si``).
+PARALLELOGRAM_BODIES = ("back_bar_link", "front_bar_link", "bottom_bar_link", "top_bar_link", "carrier_link",
+                        "pitch1_bar_link", "pitch2_bar_link", "pitch3_bar_link")
 
 _INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 
