@@ -162,7 +162,7 @@ def _row_inertias(psm, parameter_set: ParameterSet, gc: GravityFile) -> dict[int
     """The set's yaw, pitch and insertion link inertias in the frames of rows 0, 2, 6."""
     q0 = np.zeros(psm.nq)
     frames = row_frames(gc, np.zeros((1, 7)))[0]
-    pitch_frame = "back_bar_link" if "back_bar_link" in psm.link_names else "pitch_link"
+    pitch_frame = next(name for name in ("back_bar_link", "pitch1_bar_link", "pitch_link") if name in psm.link_names)
     out = {}
     for k, link, frame in ((0, "yaw_link", "yaw_link"), (2, "pitch_link", pitch_frame),
                            (6, "insertion_link", "insertion_link")):

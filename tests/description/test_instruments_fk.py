@@ -139,7 +139,7 @@ def test_snake_wrists_are_mimic_joints(part):
 def test_si_physical_parameter_set():
     """si-physical: the Si arm's masses of PSM_Si_physical.json (facts file: yaw 0.994 kg, the
     pitch bars 1.005 + 2.060 + 2.041 kg, insertion 0.637 kg), the instrument's links as rbe501;
-    loaded on the Si arm, the full model's parallelogram bodies carry the bars' 5.106 kg."""
+    loaded on the Si arm, the full model's three bars carry the bars' 5.106 kg."""
     from psm_model import load_parameter_set
 
     si, rbe501 = load_parameter_set("si-physical"), load_parameter_set("rbe501")
@@ -149,7 +149,7 @@ def test_si_physical_parameter_set():
     for name in ("roll_link", "wrist_pitch_link", "wrist_yaw_link", "jaw_link"):
         assert masses[name] == rbe501.links[name].mass
     heavy = _model_with_params("full", "420006", "si", "si-physical")
-    bodies = ("back_bar_link", "front_bar_link", "bottom_bar_link", "top_bar_link", "carrier_link")
+    bodies = ("pitch1_bar_link", "pitch2_bar_link", "pitch3_bar_link")  # the Si's bars
     joints = [heavy.model.frames[heavy.frame_id(body)].parentJoint for body in bodies]
     assert_close(sum(heavy.model.inertias[j].mass for j in joints), 5.106, atol=1e-12,
                  what="parallelogram bodies' mass")

@@ -352,8 +352,10 @@ def test_the_si_arm_and_a_snake_wrist_keep_their_primitives(psm_loader, mesh_fol
 
     si = apply_meshes(render_urdf(arm="si", params="rbe501"), MeshSource(mesh_folder), tool="400006", arm="si")
     links = {link.get("name"): link for link in ET.fromstring(si.text).findall("link")}
-    for name in set(LINK_MESHES) - INSTRUMENT_LINKS:
+    for name in (set(LINK_MESHES) - INSTRUMENT_LINKS) & set(links):
         assert links[name].find("visual/geometry/mesh") is None, name
+    for name in ("pitch1_bar_link", "pitch2_bar_link", "pitch3_bar_link"):  # the Si's bars: no Classic mesh
+        assert links[name].find("visual/geometry/mesh") is None and links[name].find("visual/geometry/cylinder") is not None
     assert links["roll_link"].find("visual/geometry/mesh") is not None
     assert {h.link for h in JAW_HALVES} <= set(links)
     # a jaw that hangs on another link than wrist_yaw_link gets no halves (they would be misplaced)

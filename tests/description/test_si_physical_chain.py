@@ -29,10 +29,11 @@ SI_BARS = ("pitch1_bar_link", "pitch2_bar_link", "pitch3_bar_link")
 #: Every frame the simplified Si model shares with the full one (the DH frames and the tip).
 SHARED_FRAMES = ("yaw_link", "insertion_link", "roll_link", "wrist_pitch_link", "wrist_yaw_link", "jaw_link",
                  "tool_cp_link", "tool_tip_link")
-#: Largest |si-saw - controller| on yaw, pitch, insertion [N m, N], measured 1.9e-5 on 1,000
-#: configurations: the file's rounded angles (pitch angles summing to -3e-6 rad, 1.570796327 for
-#: pi/2) tilt its axes off the exactly closed chain; 0.637 kg * 9.81 * 3e-6 rad alone is 1.9e-5 N.
-ROUNDING = 2.5e-5
+#: Largest |si-saw - controller| on yaw [N m], pitch [N m], insertion [N], measured 2.5e-6,
+#: 2.6e-6, 1.9e-5 on 1,000 configurations at the three mounting pitches: the file's rounded angles
+#: (pitch angles summing to -3e-6 rad, 1.570796327 for pi/2) tilt its axes off the exactly closed
+#: chain; 0.637 kg * 9.81 m/s^2 * 3e-6 rad alone is 1.9e-5 N on insertion.
+ROUNDING = np.array([3e-6, 3e-6, 2.2e-5])
 
 
 def _samples(psm, count: int, seed: int) -> np.ndarray:
@@ -82,13 +83,14 @@ def test_the_loop_closes_through_the_rcm(si_full):
                  what="second bar orientation")
     # the four vertices: P1, vertex 2, vertex 3 and the RCM are a parallelogram at every pitch
     side = bars["pitch2_bar_link"][:, :3, 3] - bars["pitch1_bar_link"][:, :3, 3]
-    assert_close(bars["pitch3_bar_link"][:, :3, 3], side, atol=1e-15, what="vertex 3 = vertex 2 - P1")
+    assert_close(bars["pitch3_bar_link"][:, :3, 3], side, atol=1e-15, what="vertex 3 (from the RCM) = vertex 2 - P1")
 
 
 def test_the_chain_is_the_files_moved_along_the_yaw_axis(si_full):
     # the bars' vertex-to-vertex vectors are the file's rows (its lengths and first two angles),
-    # to 3e-10 m: the file's 1.570796327 for pi/2 (3.4e-10 rad off) turns its frames; the file's pivot sits 0.630 m along the yaw axis from psm-model's and 1.0e-6 m across it
-    # (its -0.0712 m, rounded), its third row turned by its angle sum -3e-6 rad
+    # to 3e-10 m: the file's 1.570796327 for pi/2 (3.4e-10 rad off) turns its frames; the file's
+    # pivot sits 0.630 m along the yaw axis from psm-model's and 1.0e-6 m across it (its
+    # -0.0712 m, rounded), its third row turned by its angle sum -3e-6 rad
     gc = read_gravity_file(saw_file("PSM_Si_physical.json"))
     q = _samples(si_full, 200, seed=23)
     rows = row_frames(gc, q[:, :3] @ np.array([[1, 0, 0], [0, 0, 0], [0, 1, 0], [0, -1, 0], [0, 1, 0],
@@ -118,8 +120,8 @@ def test_si_saw_gravity_is_the_controllers(pitch):
     assert_close(ours, controller_efforts(gc, q, pitch), atol=ROUNDING, what="si-saw vs saw_gc")
     independent = reference.arm_gradient(reference.read_rows(path), q) @ reference.base_acceleration(pitch)
     assert_close(ours, independent, atol=ROUNDING, what="si-saw vs the test's reference")
-    worst = np.abs(ours - independent).max()
-    assert worst > 1e-6, f"the file's rounding is gone ({worst:.3g}): tighten ROUNDING"
+    worst = np.abs(ours - independent).max(axis=0)
+    assert np.all(worst > ROUNDING / 4), f"the file's rounding is gone ({worst}): tighten ROUNDING"
 
 
 def test_si_saw_instrument_joints_move_little():
@@ -173,7 +175,27 @@ def test_derivation_reproduces_the_shipped_set_and_closes_without_the_rounding(t
     for link, centre in centres.items():
         assert_close(links[link].com, centre, atol=1e-12, what=f"{link} com vs the derivation")
         assert_close(links[link].mass, masses[link], atol=1e-15, what=f"{link} mass")
-    assert 1e-6 < residual < ROUNDING, residual
-    # with the file's rounding repaired (tests/saw/support.closed_copy), the same derivation is exact
+    assert 1e-6 < residual < ROUNDING.max(), residual
+    # with the file's rounding repaired (tests/saw/support.closed_copy), the same derivation is
+    # exact: measured 9e-15 N m
     _, _, closed = derive(read_gravity_file(closed_copy(saw_file("PSM_Si_physical.json"), tmp_path)))
-    assert closed < 1e-9, f"closed file residual {closed:.3g} N m"
+    assert closed < 1e-12, f"closed file residual {closed:.3g} N m"
+
+
+def test_the_bars_follow_the_xacros_rule():
+    # each bar: the fraction (file bar mass / 5.106) of pitch_link's mass and inertia, its centre
+    # of mass where pitch_link's is at zero joints, its axes pitch_link's there (what the
+    # identification regressor assumes of PARALLELOGRAM_BODIES)
+    full = psm_model.load_model("full", arm="si", params="si-saw")
+    simplified = psm_model.load_model("simplified", arm="si", params="si-saw")
+    entry = load_parameter_set("si-saw").links["pitch_link"]
+    pitch = np.asarray(simplified.forward_kinematics(np.zeros(7), "pitch_link"))
+    centre = pitch[:3, :3] @ entry.com + pitch[:3, 3]
+    fractions = np.array([1.005, 2.060, 2.041]) / 5.106
+    for bar, joint, fraction in zip(SI_BARS, ("pitch", "pitch2_bar", "pitch3_bar"), fractions):
+        pose = np.asarray(full.forward_kinematics(np.zeros(7), bar))
+        inertia = full.full_model.inertias[full.full_model.getJointId(joint)]
+        assert_close(pose[:3, :3], pitch[:3, :3], atol=1e-15, what=f"{bar} axes at zero")
+        assert_close(pose[:3, :3] @ inertia.lever + pose[:3, 3], centre, atol=1e-15, what=f"{bar} centre of mass")
+        assert_close(inertia.mass, fraction * entry.mass, atol=1e-12, what=f"{bar} mass")
+        assert_close(inertia.inertia, fraction * entry.inertia, atol=1e-15, what=f"{bar} rotational inertia")

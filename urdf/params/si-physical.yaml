@@ -2,7 +2,8 @@
 # sawIntuitiveResearchKit share/kinematic/PSM_Si_physical.json (the Si arm's gravity
 # compensation), figures as given in ../shared/reference/dvrk_psm_facts.md:
 #   yaw 0.994 kg; pitch bars 1.005 / 2.060 / 2.041 kg (summed here: pitch_link 5.106 kg, which
-#   the full model splits over its parallelogram bodies by bar length); insertion 0.637 kg.
+#   the Si full model splits over its three bars as the file does); insertion 0.637 kg.
+# For the controller's centres of mass as well, use si-saw.
 # ESTIMATED, not from that file:
 #   - every inertia: the rbe501 set's tensor of the link scaled by (this mass / rbe501 mass);
 #     PSM_Si_physical.json gives no inertias;
