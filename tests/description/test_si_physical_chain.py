@@ -19,6 +19,7 @@ import pytest
 import psm_model
 from conftest import REPO_ROOT
 from helpers import assert_close
+from psm_model.backends.registry import available_backends
 from psm_model.description.params import PARALLELOGRAM_BODIES, load_parameter_set
 from psm_model.description.saw_gc import controller_efforts, read_gravity_file, row_frames
 from psm_model.description.variant import Variant
@@ -150,13 +151,16 @@ def test_si_saw_set_is_the_files_masses():
     assert_close([masses[bar] for bar in SI_BARS], [row.mass for row in gc.rows[2:5]], atol=1e-12, what="bar masses")
 
 
-def test_poe_backend_agrees_on_the_si_chain():
-    pytest.importorskip("psm_model.backends.poe.model")
+@pytest.mark.parametrize("backend", ["poe", "mujoco"])
+def test_other_backends_agree_on_the_si_chain(backend):
+    # the hand-written POE module and MuJoCo (mimics as equality constraints) read the same URDF
+    if backend not in available_backends():
+        pytest.skip(f"backend {backend} not installed")
     variant = Variant.make(model="full", arm="si", params="si-saw", mounting_pitch=-math.pi / 4)
-    pin_model, poe_model = psm_model.load_model(variant), psm_model.load_model(variant, backend="poe")
+    pin_model, other = psm_model.load_model(variant), psm_model.load_model(variant, backend=backend)
     q = _samples(pin_model, 200, seed=26)
-    assert_close(poe_model.gravity_torque(q), pin_model.gravity_torque(q), atol=1e-10, what="POE vs Pinocchio gravity")
-    assert_close(poe_model.forward_kinematics(q), pin_model.forward_kinematics(q), atol=1e-12, what="POE vs Pinocchio tip")
+    assert_close(other.gravity_torque(q), pin_model.gravity_torque(q), atol=1e-12, what=f"{backend} vs Pinocchio gravity")
+    assert_close(other.forward_kinematics(q), pin_model.forward_kinematics(q), atol=1e-12, what=f"{backend} vs Pinocchio tip")
 
 
 def _derivation():
