@@ -12,17 +12,18 @@ controller's efforts (:func:`psm_model.description.saw_gc.controller_efforts`).
 Gravity efforts depend on a body only through its mass and first moment. The masses are the
 file's: yaw_link row 1's, pitch_link the sum of rows 3-5 (the three bars, which carry their
 file masses as the xacro's fixed fractions), insertion_link row 7's less the instrument's four
-nominal 1 g links (centred on their link origins). Two centre-of-mass components gravity
-cannot tell apart from others are set from the file: insertion_link's (row 7's body, the
-file's chain moved along the yaw axis onto psm-model's, less the instrument's first moment:
-along the insertion axis gravity cannot see it, across it it would trade with pitch_link's),
-pitch_link's along the pitch axis (0: the file's bars lie in the plane of the parallelogram)
-and yaw_link's along the yaw axis (0: it does not act). The other four [m, link frames] are the linear least-squares
-solution that makes the model's gravity efforts the controller's over seeded configurations at
-three independent gravity directions (so at any mounting pitch). The bars' rule (one centre of mass for all
-three) cannot place the translating second bar's first moment, which is fixed in yaw_link:
-yaw_link's centre of mass takes it, which is why it is not row 1's. Rotational inertias: the
-rbe501 set's, scaled by mass (the file has none).
+nominal 1 g links (centred on their link origins). The centre-of-mass components that gravity
+cannot tell apart from others are set from the file: insertion_link's whole centre of mass
+(row 7's body, the file's chain moved along the yaw axis onto psm-model's, less the
+instrument's first moment: along the insertion axis gravity cannot see it, across it it would
+trade with pitch_link's), pitch_link's along the pitch axis (0: the file's bars lie in the
+plane of the parallelogram) and yaw_link's along the yaw axis (0: it does not act). The other
+four (yaw_link's and pitch_link's x and y [m, link frames]) are the linear least-squares
+solution that makes the model's gravity efforts the controller's over seeded configurations
+at three independent gravity directions (so at any mounting pitch). The bars' rule (one
+centre of mass for all three) cannot place the translating second bar's first moment, which
+is fixed in yaw_link: yaw_link's centre of mass takes it, which is why it is not row 1's.
+Rotational inertias: the rbe501 set's, scaled by mass (the file has none).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 # sawIntuitiveResearchKit share/kinematic/PSM_Si_physical.json, carried onto psm-model's PSM Si
 # FULL model (model:=full arm:=si, tool 400006): its yaw, pitch and insertion gravity efforts
 # are the controller's at any mounting pitch, to 2e-5 N m / N (the file's rounded angles tilt
-# its joint axes by up to 3.6e-6 rad off psm-model's exactly closed chain; docs/controller.md).
+# its insertion axis by 3e-6 rad off psm-model's exactly closed chain; docs/controller.md).
 # Derived by scripts/derive_si_saw.py PATH/TO/PSM_Si_physical.json (its docstring says how).
 #
 # FROM THE FILE (its figures: yaw 0.994 kg, bars 1.005 / 2.060 / 2.041 kg, insertion 0.637 kg,
