@@ -29,12 +29,14 @@ Rotational inertias: the rbe501 set's, scaled by mass (the file has none).
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
 from psm_model.backends.pinocchio import PsmModel
 from psm_model.description.mounting import mounting_gravity
 from psm_model.description.params import PARAMETER_LINKS, LinkInertial, ParameterSet, load_parameter_set
+from psm_model.errors import PsmModelError
 from psm_model.description.saw_gc import GravityFile, controller_efforts, read_gravity_file, row_frames
 
 INSTRUMENT_MASS = 1e-3
@@ -117,7 +119,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("gravity_file")
     args = parser.parse_args()
-    masses, centres, residual = derive(read_gravity_file(args.gravity_file))
+    try:
+        gc = read_gravity_file(args.gravity_file)
+    except PsmModelError as exc:
+        print(f"derive_si_saw: {exc}", file=sys.stderr)
+        return 1
+    masses, centres, residual = derive(gc)
     for link in FREE:
         print(f"{link}: mass {masses[link]!r} com [{', '.join(repr(float(c)) for c in centres[link])}]")
     print(f"largest residual {residual:.3g} N m / N")
