@@ -35,7 +35,7 @@ import numpy as np
 
 from psm_model.backends.pinocchio import PsmModel
 from psm_model.description.mounting import mounting_gravity
-from psm_model.description.params import PARAMETER_LINKS, LinkInertial, ParameterSet, load_parameter_set
+from psm_model.description.params import PARAMETER_LINKS, LinkInertial, ParameterSet, load_yaml_parameter_set
 from psm_model.errors import PsmModelError
 from psm_model.description.saw_gc import GravityFile, controller_efforts, read_gravity_file, row_frames
 
@@ -46,7 +46,7 @@ PITCHES = (0.0, np.pi / 2, -np.pi / 4)
 
 
 def _set(masses: dict[str, float], centres: dict[str, np.ndarray]) -> ParameterSet:
-    shapes = load_parameter_set("rbe501")
+    shapes = load_yaml_parameter_set("rbe501")
     links = {}
     for link in PARAMETER_LINKS:
         if link in FREE:

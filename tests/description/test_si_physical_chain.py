@@ -20,7 +20,8 @@ import psm_model
 from conftest import REPO_ROOT
 from helpers import assert_close
 from psm_model.backends.registry import available_backends
-from psm_model.description.params import PARALLELOGRAM_BODIES, load_parameter_set
+from psm_model.description.parameter_files import load_parameter_set
+from psm_model.description.params import PARALLELOGRAM_BODIES
 from psm_model.description.saw_gc import controller_efforts, read_gravity_file, row_frames
 from psm_model.description.variant import Variant
 from tests.saw import reference

@@ -49,7 +49,9 @@ def test_set_links_carried_by_their_bodies_give_the_sets_efforts(model, arm, pre
     poses = link_poses(chain, {name: q[:, k] for k, name in enumerate(psm.joint_names)}, len(q))
     efforts = holding_efforts(chain, poses, -np.asarray(psm.gravity), loads, psm.joint_names)
     assert_close(efforts, psm.gravity_torque(q), atol=1e-12, rtol=0.0)
-    assert sum(len(c) for c in carriers.values()) == (len(PARAMETER_LINKS) + 4 if model == "full" else len(PARAMETER_LINKS))
+    bars = {"classic": 5, "si": 3}[arm] if model == "full" else 0  # the Classic's five bars, the Si's three
+    assert len(carriers["pitch_link"]) == max(bars, 1)
+    assert sum(len(c) for c in carriers.values()) == len(PARAMETER_LINKS) - 1 + max(bars, 1)
 
 
 def test_a_mimic_chain_is_followed_and_a_loop_refused():
