@@ -16,9 +16,14 @@ from psm_model.cli._common import finite_float
 class _MountingPitch(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         from psm_model.description.mounting import mounting_gravity
+        from psm_model.errors import InvalidValueError
 
+        try:
+            gravity = mounting_gravity(values)
+        except InvalidValueError as exc:
+            raise argparse.ArgumentError(self, str(exc)) from None
         namespace.mounting_pitch = values
-        namespace.gravity = [float(g) for g in mounting_gravity(values)]
+        namespace.gravity = [float(g) for g in gravity]
 
 
 def gravity_options(parser: argparse.ArgumentParser):

@@ -52,6 +52,9 @@ def test_psm_identify_takes_the_pitch():
 @pytest.mark.parametrize("argv, fragment", [
     (["--mounting-pitch", "0.1", "--gravity", "0", "0", "-9.81"], "not allowed with argument"),
     (["--mounting-pitch", "inf"], "not finite"),
+    (["--mounting-pitch", "-45"], "if -45 is in degrees, give -0.785398"),
+    (["--mounting-pitch=1e300"], "beyond a half turn"),
+    (["--mounting-pitch", "3.1416"], "beyond a half turn"),
 ])
 def test_bad_mounting_pitch(argv, fragment, tmp_path, capsys):
     output = tmp_path / "psm.xml"
@@ -60,3 +63,13 @@ def test_bad_mounting_pitch(argv, fragment, tmp_path, capsys):
     err = capsys.readouterr().err
     assert exit_.value.code == 2 and fragment in err and not output.exists()
     assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("pitch", [-45, 90.0, 1e300, -3.1416])
+def test_the_library_refuses_a_pitch_beyond_a_half_turn(pitch):
+    from psm_model import load_model
+    from psm_model.errors import InvalidValueError
+
+    with pytest.raises(InvalidValueError, match="beyond a half turn"):
+        load_model("simplified", mounting_pitch=pitch)
+    assert load_model("simplified", mounting_pitch=-math.pi).gravity[2] == pytest.approx(9.81)
