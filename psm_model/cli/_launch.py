@@ -12,7 +12,7 @@ import importlib
 import os
 import sys
 
-from psm_model.cli._signals import guard_standard_streams, stop_message, stop_on_signals
+from psm_model.cli._signals import CLOSED_AT_START, guard_standard_streams, stop_message, stop_on_signals
 
 
 def launch(program: str, module: str, argv: list[str] | None = None) -> int:
@@ -23,9 +23,14 @@ def launch(program: str, module: str, argv: list[str] | None = None) -> int:
         module: the module that holds ``main`` (``"psm_model.cli.id"``).
         argv: the arguments (default ``sys.argv[1:]``).
     Returns:
-        ``main``'s exit code; 130 on SIGINT and 128 + N on signal N before ``main`` took over.
+        ``main``'s exit code; 130 on SIGINT and 128 + N on signal N before ``main`` took over;
+        2 when started with stdout closed (every command writes its results or data there).
     """
     guard_standard_streams()
+    if 1 in CLOSED_AT_START:  # refused before any work: what the command prints would be lost
+        print(f"{program}: error: <stdout>: stdout is closed: {program} writes its results there; give -o FILE "
+              "where it takes one, or redirect it (> FILE, > /dev/null)", file=sys.stderr)
+        return 2
     try:
         with stop_on_signals():
             main = importlib.import_module(module).main

@@ -8,10 +8,12 @@ parses, loads and writes (atomically, nothing on error).
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from psm_model._files import OutputSet, display_path
 from psm_model.cli._common import output_path, add_verbosity, check_outputs, finite_float, readable_params
+from psm_model.cli._outputs import write_stdout
 from psm_model.description.render import ARMS, MODELS, TOOLS
 
 
@@ -56,9 +58,9 @@ def run_export(args, program: str) -> int:
     result = export_gravity_file(psm, parameter_set, args.output.name, args.mounting_pitch, description)
     with OutputSet() as outputs:
         outputs.add(args.output, result.text.encode("utf-8"), "-o")
+        write_stdout(result.configuration + "\n")  # the lines to paste; a stdout that fails commits nothing
         outputs.commit()
-    print(result.configuration)
     print(f"{program}: wrote {display_path(args.output)}: the controller's yaw, pitch, insertion gravity efforts "
           f"equal psm-model's to {result.residual:.1e} N m (instrument joints at 0; moved: "
-          f"{result.instrument_residual:.1e} N m)")
+          f"{result.instrument_residual:.1e} N m)", file=sys.stderr)
     return 0

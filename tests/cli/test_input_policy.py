@@ -310,8 +310,8 @@ def test_a_closed_stdout_is_refused_before_the_work(tmp_path):
     run = subprocess.run(["sh", "-c", 'exec "$0" "$@" >&-', script, str(path)], capture_output=False,
                          stderr=subprocess.PIPE, text=True, timeout=120)
     assert run.returncode == 2
-    assert _one_line(run.stderr) == ("psm-id: error: <stdout>: stdout is closed: nowhere to write the efforts CSV; "
-                                     "give -o FILE")
+    assert _one_line(run.stderr) == ("psm-id: error: <stdout>: stdout is closed: psm-id writes its results there; "
+                                     "give -o FILE where it takes one, or redirect it (> FILE, > /dev/null)")
     assert sorted(os.listdir(tmp_path)) == ["j.csv"]
 
 

@@ -50,6 +50,16 @@ def test_with_stdout_closed_the_command_refuses_before_any_work(joints, tmp_path
     assert done.stderr.count("\n") == 1 and "stdout is closed" in done.stderr, done.stderr
 
 
+@pytest.mark.parametrize("command", ["psm-urdf --list-tools", "psm-log --help", "psm-wrench --help",
+                                     "psm-identify export wpi2018", "psm-ik crown", "psm-mjcf", "psm-view --help"])
+def test_every_command_refuses_a_closed_stdout_before_any_work(command, tmp_path):
+    program, *rest = command.split()
+    done = _sh(f"{shlex.quote(str(BIN / program))} {' '.join(rest)} >&-", tmp_path)
+    assert done.returncode == 2, done
+    assert done.stderr.count("\n") == 1 and f"{program}: error: <stdout>: stdout is closed" in done.stderr, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == [], list(tmp_path.iterdir())
+
+
 @pytest.mark.parametrize("arguments", ["--help", "--list-tools"])
 def test_a_full_disk_on_stdout_is_an_error(arguments, tmp_path):
     done = _sh(f"{shlex.quote(str(BIN / 'psm-urdf'))} {arguments} > /dev/full", tmp_path)
