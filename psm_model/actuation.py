@@ -286,7 +286,30 @@ class ActuationModel:
         return None
 
     # ------------------------------------------------------------------ evaluation
-    def regressor(self, q, v, a, gravity_along_axis=None, t=None) -> np.ndarray:
+    def dahl_states(self, v, t) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The Dahl states (:func:`dahl_state`) along a trajectory: of the joints with a joint-side
+        Dahl term (N, k), in term order, and of the three wrist motors (N, 3); None for either
+        the model does not have.
+
+        Args:
+            v: joint rates (N, nq) [rad/s; m/s]; t: the sample times [s] (N,).
+        """
+        vb, _ = as_batch(v, len(self.joint_names), "v")
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        terms = self.terms
+        dahl = [t_.name for t_ in terms if t_.term == "dahl" and t_.side == "joint"]
+        z = None
+        if dahl:
+            index = [self.joint_names.index(j) for j in dahl]
+            z = dahl_state(t, vb[:, index], [self.dahl_shape[j] for j in dahl])
+        wrist = self._wrist_index
+        z_motor = None
+        if wrist is not None and any(t_.term == "dahl" and t_.side == "motor" for t_ in terms):
+            v_motor = vb[:, wrist] @ np.linalg.inv(self.coupling).T
+            z_motor = dahl_state(t, v_motor, [self.dahl_shape[j] for j in WRIST_JOINTS])
+        return z, z_motor
+
+    def regressor(self, q, v, a, gravity_along_axis=None, t=None, dahl=None) -> np.ndarray:
         """Columns of the actuation efforts: ``effort = regressor @ vector``.
 
         Args:
@@ -295,6 +318,8 @@ class ActuationModel:
                 (:func:`axis_gravity`); None gives the counterbalance column zeros.
             t: the sample times [s] (N,) of the trajectory, for the Dahl state; None gives the
                 Dahl columns zeros.
+            dahl: instead of ``t``, these samples' rows of :meth:`dahl_states` of the whole
+                trajectory (so that a trajectory can be taken in pieces).
         Returns:
             (N, nq, n_terms), or (nq, n_terms) for unbatched input; joint-space efforts.
         """
@@ -312,19 +337,15 @@ class ActuationModel:
             v_motor = vb[:, wrist] @ inverse.T
             a_motor = ab[:, wrist] @ inverse.T
             to_joint = inverse.T  # tau_wrist = A^-T tau_motor
-            if t is not None and any(t_.term == "dahl" and t_.side == "motor" for t_ in terms):
-                z_motor = dahl_state(np.atleast_1d(np.asarray(t, dtype=float)), v_motor,
-                                     [self.dahl_shape[j] for j in WRIST_JOINTS])
-        dahl = [t_.name for t_ in terms if t_.term == "dahl" and t_.side == "joint"]
-        if dahl and t is not None:
-            index = [self.joint_names.index(j) for j in dahl]
-            z = dahl_state(np.atleast_1d(np.asarray(t, dtype=float)), vb[:, index],
-                           [self.dahl_shape[j] for j in dahl])
+        if dahl is None and t is not None:
+            dahl = self.dahl_states(vb, t)
+        z, z_motor = (None, None) if dahl is None else dahl
+        joint_dahl = [t_.name for t_ in terms if t_.term == "dahl" and t_.side == "joint"]
         for column, term in enumerate(terms):
             if term.term == "dahl":
-                if t is not None and term.side == "joint":
-                    out[:, self.joint_names.index(term.name), column] = z[:, dahl.index(term.name)]
-                elif t is not None:
+                if z is not None and term.side == "joint":
+                    out[:, self.joint_names.index(term.name), column] = z[:, joint_dahl.index(term.name)]
+                elif z_motor is not None and term.side == "motor":
                     m = WRIST_JOINTS.index(term.name)
                     out[:, wrist, column] = z_motor[:, m][:, None] * to_joint[:, m][None, :]
                 continue

@@ -26,6 +26,7 @@ from psm_model.constants import DEFAULT_TOOL
 from psm_model.description.params import PARAMETER_LINKS, load_parameter_set
 from psm_model.errors import InvalidValueError
 from psm_model.identification.base import BaseParameters, base_parameters
+from psm_model.identification.chunked import compress, predictions
 from psm_model.identification.estimate import (
     DEFAULT_ITERATIONS,
     DEFAULT_RIDGE,
@@ -38,6 +39,7 @@ from psm_model.identification.estimate import (
 )
 from psm_model.identification.logs import JointLog
 from psm_model.identification.metric import (
+    METRIC_ROWS,
     MetricTable,
     ProcessedLog,
     evaluate,
@@ -144,33 +146,15 @@ class Identification:
         return self.estimate.theta
 
     def predict(self, processed: ProcessedLog) -> np.ndarray:
-        """Predicted joint efforts (N, 7) along a preprocessed log, through the regressor."""
-        return self.regressor.matrix(processed.q, processed.velocity, processed.acceleration, processed.t) @ self.theta
+        """Predicted joint efforts (N, 7) [N m; N] along a preprocessed log, through the regressor
+        (computed in chunks of samples: :func:`psm_model.identification.chunked.predictions`)."""
+        return predictions([(self.regressor, self.theta)], processed)[0]
 
     def evaluate(self, log: JointLog | ProcessedLog) -> MetricTable:
         """The metric of this fit on a log (raw logs are preprocessed first)."""
         processed = preprocess(log) if isinstance(log, JointLog) else log
         return evaluate(processed.effort, self.predict(processed), self.actuation.coupling, name=processed.name,
                         metric=processed.pipeline)
-
-
-def _rigid_columns(regressor: Regressor, p: ProcessedLog, cache: dict | None) -> np.ndarray:
-    """The rigid-body columns of a log, from ``cache`` (log id -> columns) when there (they do
-    not depend on the actuation structure, so the smoothing selection computes them once)."""
-    if cache is not None and id(p) in cache:
-        return cache[id(p)]
-    rigid = regressor.rigid(p.q, p.velocity, p.acceleration)
-    if cache is not None:
-        cache[id(p)] = rigid
-    return rigid
-
-
-def _stack(regressor: Regressor, processed: list[ProcessedLog], P: np.ndarray, cache: dict | None = None):
-    A = np.concatenate([np.einsum("ij,njk->nik", P, regressor.matrix(p.q, p.velocity, p.acceleration, p.t,
-                                                                    rigid=_rigid_columns(regressor, p, cache)))
-                        for p in processed])
-    b = np.concatenate([p.effort @ P.T for p in processed])
-    return A, b
 
 
 #: Multiples of :data:`psm_model.actuation.DEFAULT_SMOOTHING` tried by :func:`select_smoothing`.
@@ -180,13 +164,17 @@ SPLIT_FRACTION = 0.6
 
 
 def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_TOOL, factors=SMOOTHING_FACTORS,
-                     fraction: float = SPLIT_FRACTION, progress=None, **options) -> dict[str, float]:
+                     fraction: float = SPLIT_FRACTION, progress=None, consistent: bool = True,
+                     ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, gravity=None,
+                     dahl_shape: dict | None = None) -> dict[str, float]:
     """Choose each joint's Coulomb smoothing by validation on a time split of the training logs.
 
     For each factor f, every joint's smoothing is f times its default; the model is fitted on
     the first ``fraction`` of every log and evaluated on the rest; each joint takes the factor
     with the smallest relative error of its metric row (the wrist joints that of their motor:
     wrist_pitch - motor 1, wrist_yaw - motor 2, jaw - motor 3). Only the training logs are used.
+    Every factor's data come from one chunked pass over the heads and its predictions from one
+    over the tails (:mod:`psm_model.identification.chunked`; the rigid-body columns shared).
 
     Returns:
         joint -> smoothing [rad/s; m/s for insertion].
@@ -196,14 +184,24 @@ def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_T
     say = progress or (lambda text: None)
     heads = [p.select(slice(0, int(fraction * len(p)))) for p in processed]
     tails = [p.select(slice(int(fraction * len(p)), len(p))) for p in processed]
-    errors = []
-    cache: dict = {}  # the heads' rigid columns, shared by every factor (heads stay referenced)
-    for k, factor in enumerate(factors):
-        say(f"choosing the friction smoothing: {k + 1}/{len(factors)}")
-        smoothing = {j: e * factor for j, e in DEFAULT_SMOOTHING.items()}
-        fit = identify(heads, model=model, tool=tool, smoothing=smoothing, rigid_cache=cache, **options)
-        errors.append(np.mean([fit.evaluate(tail).relative for tail in tails], axis=0))
-    best = np.argmin(np.array(errors), axis=0)
+    psm = _structure_model(model, tool, gravity)
+    regressors = [Regressor(psm, _actuation_model(psm, tool, {j: e * f for j, e in DEFAULT_SMOOTHING.items()},
+                                                  dahl_shape)) for f in factors]
+    coupling = regressors[0].actuation.coupling
+    data = compress(regressors, heads, metric_matrix(coupling, psm.joint_names),
+                    progress=lambda text: say(f"choosing the friction smoothing: {text}"))
+    cache: dict = {}  # the base states' rigid columns, shared by every factor
+    fits = []
+    for k, (regressor, compressed) in enumerate(zip(regressors, data)):
+        say(f"choosing the friction smoothing: fit {k + 1}/{len(factors)}")
+        base = _base_of(regressor, psm, cache)
+        fits.append((regressor, _estimates(regressor, base, compressed, heads, model, consistent, ridge,
+                                           iterations)[1].theta))
+    errors = np.zeros((len(fits), len(METRIC_ROWS)))
+    for tail in tails:
+        for k, predicted in enumerate(predictions(fits, tail)):
+            errors[k] += evaluate(tail.effort, predicted, coupling, name=tail.name, metric=tail.pipeline).relative
+    best = np.argmin(errors / len(tails), axis=0)
     joints = tuple(DEFAULT_SMOOTHING)  # metric rows are in this joint order (wrist joints = motors)
     chosen = {j: DEFAULT_SMOOTHING[j] * factors[best[i]] for i, j in enumerate(joints)}
     logger.info("smoothing chosen by time-split validation: %s", chosen)
@@ -254,14 +252,31 @@ def _base_of(regressor: Regressor, psm, rigid_cache: dict | None) -> BaseParamet
     return base_parameters(W, labels=regressor.labels)
 
 
-def _compressed_data(regressor: Regressor, processed, actuation: ActuationModel, psm,
-                     rigid_cache: dict | None) -> Compressed:
-    """The logs' stacked regressor rows and efforts in the motor metric, compressed."""
-    P = metric_matrix(actuation.coupling, psm.joint_names)
-    A, b = _stack(regressor, processed, P, rigid_cache)
-    data = Compressed.of(A, b)
-    del A
-    return data
+def _structure_model(model: str, tool: str, gravity):
+    """The variant's model with the ``rbe501`` set (the regressor needs its structure only: it is
+    linear in the parameters; named, so that a fit does not depend on the default set)."""
+    from psm_model.backends import load_model
+
+    kwargs = {} if gravity is None else {"gravity": gravity}
+    return load_model(model, tool=tool, params="rbe501", **kwargs)
+
+
+def _estimates(regressor: Regressor, base: BaseParameters, data: Compressed, processed, model: str,
+               consistent: bool, ridge: float, iterations: int, say=None) -> tuple[Estimate, Estimate]:
+    """The weighted least squares and the final estimate (the consistent fit's, or the same
+    least squares) of the logs' compressed data."""
+    say = say or (lambda text: None)
+    count = sum(len(p) for p in processed)
+    effort_rms = np.sqrt(sum(np.sum(np.asarray(p.effort) ** 2, axis=0) for p in processed) / count)
+    prior = np.concatenate([prior_parameters(), np.zeros(regressor.n_actuation)])
+    scale = parameter_scales(regressor.actuation, effort_rms)
+    say("weighted least squares")
+    wls = weighted_least_squares(data, base, prior, scale, iterations=iterations)
+    if not consistent:
+        return wls, wls
+    say("consistent fit (semidefinite program)")
+    return wls, consistent_fit(data, prior, scale, _bounds(regressor, regressor.actuation, model), wls.weights,
+                               ridge=ridge, base=base)
 
 
 def _bounds(regressor: Regressor, actuation: ActuationModel, model: str) -> Bounds:
@@ -296,18 +311,14 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
         progress: a callable taking a one-line status, or None.
         dahl_shape: joint -> Dahl shape [1/rad; 1/m] (defaults for joints not given).
-        rigid_cache: a dict in which the logs' rigid-body columns are kept for another call on
-            the same log objects, model and gravity (as :func:`select_smoothing` does).
+        rigid_cache: a dict in which the rigid-body columns of the base-parameter states are
+            kept for another call on the same model and gravity (the logs' regressor is taken in
+            chunks, :mod:`psm_model.identification.chunked`, and never held whole).
     Raises:
         IdentificationError: rank-deficient logs or a solver that did not reach its optimum.
     """
-    from psm_model.backends import load_model
-
     say = progress or (lambda text: None)
-    kwargs = {} if gravity is None else {"gravity": gravity}
-    # the regressor needs the variant's structure only (it is linear in the parameters): the
-    # report's set, named, so that a fit does not depend on the default set
-    psm = load_model(model, tool=tool, params="rbe501", **kwargs)
+    psm = _structure_model(model, tool, gravity)
     processed = [preprocess(log) if isinstance(log, JointLog) else log for log in logs]
     smoothing, selection = _chosen_smoothing(processed, smoothing, model=model, tool=tool, consistent=consistent,
                                              ridge=ridge, iterations=iterations, gravity=gravity, progress=progress,
@@ -317,17 +328,8 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
     say("base parameters")
     base = _base_of(regressor, psm, rigid_cache)
     say(f"regressor over {sum(len(p) for p in processed)} samples ({base.rank} base parameters)")
-    data = _compressed_data(regressor, processed, actuation, psm, rigid_cache)
-    effort_rms = np.sqrt(np.mean(np.concatenate([p.effort for p in processed]) ** 2, axis=0))
-    prior = np.concatenate([prior_parameters(), np.zeros(regressor.n_actuation)])
-    scale = parameter_scales(actuation, effort_rms)
-    say("weighted least squares")
-    wls = weighted_least_squares(data, base, prior, scale, iterations=iterations)
-    estimate = wls
-    if consistent:
-        say("consistent fit (semidefinite program)")
-        estimate = consistent_fit(data, prior, scale, _bounds(regressor, actuation, model), wls.weights, ridge=ridge,
-                                  base=base)
+    (data,) = compress([regressor], processed, metric_matrix(actuation.coupling, psm.joint_names), progress=say)
+    wls, estimate = _estimates(regressor, base, data, processed, model, consistent, ridge, iterations, say)
     fitted = actuation.with_vector(estimate.theta[regressor.n_inertial:])
     result = Identification(regressor=regressor, base=base, estimate=estimate, wls=wls, actuation=fitted,
                             logs=[p.name for p in processed],
