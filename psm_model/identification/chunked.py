@@ -14,7 +14,7 @@ terms, about 120: 7 kB a sample, 24 GB for an hour at 1 kHz). Nothing here holds
 Both take several regressors of one model at once (e.g. one per Coulomb smoothing tried):
 their rigid-body columns, the costly part, are computed once per chunk and shared. The Dahl
 friction states, which depend on the whole history, are integrated over each log first
-(N x 10 numbers) and sliced per chunk.
+(N x 10 numbers, once for regressors of the same Dahl shapes) and sliced per chunk.
 """
 
 from __future__ import annotations
@@ -94,7 +94,13 @@ def _check_one_model(regressors: Sequence[Regressor]) -> None:
 def _pieces(regressors: Sequence[Regressor], log: ProcessedLog, size: int):
     """Per chunk of ``log``: its slice and the whole regressor (m, 7, n) of each regressor,
     joint space, with the Dahl columns from the states of the whole log."""
-    states = [r.actuation.dahl_states(log.velocity, log.t) for r in regressors]
+    shared: dict = {}  # the Dahl states depend on the shapes and the coupling only (not the smoothing)
+    states = []
+    for r in regressors:
+        key = (tuple(sorted(r.actuation.dahl_shape.items())), r.actuation.coupling.tobytes())
+        if key not in shared:
+            shared[key] = r.actuation.dahl_states(log.velocity, log.t)
+        states.append(shared[key])
     needs_along = [any(t.term == "counterbalance" for t in r.actuation.terms) for r in regressors]
     psm = regressors[0].psm
     for index in chunks(len(log), size):
