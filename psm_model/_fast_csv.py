@@ -43,12 +43,13 @@ def plain_rows(payload: bytes, end: int, width: int, max_rows: int) -> np.ndarra
         payload = payload[len(_BOM):]
     if any(payload.find(mark, end + 1) >= 0 for mark in _SLOW_IN_ROWS):
         return None
-    body = memoryview(payload)[end + 1:]
     rows = payload.count(b"\n", end + 1) + (0 if payload.endswith(b"\n") else 1)
     if rows == 0 or rows > max_rows:
         return None
     try:
-        values = np.loadtxt(io.BytesIO(body), delimiter=",", dtype=float, ndmin=2, comments=None, encoding="ascii")
+        # BytesIO shares the bytes (a memoryview slice would be copied: the file's size once more)
+        values = np.loadtxt(io.BytesIO(payload), delimiter=",", dtype=float, ndmin=2, comments=None, encoding="ascii",
+                            skiprows=1)
     except ValueError:
         return None
     if values.shape != (rows, width) or not np.isfinite(values).all():

@@ -24,7 +24,8 @@ subprocess of its own, and the memory per hour of 1 kHz data (the slope between 
 and the largest). The logs are built in a temporary folder (removed after) from the 2018 log:
 its positions interpolated to 1 kHz and tiled forward and backward (continuous at the
 joins), its efforts those of the ``wpi2018`` set along them plus 2 % seeded noise, so that
-the fit is well posed at any length.
+the fit is well posed at any length. Below about 60,000 rows the peak is the fixed part
+(the imports, cvxpy's programs: about 350 MB) and the slope says little.
 """
 
 from __future__ import annotations
