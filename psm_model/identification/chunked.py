@@ -1,7 +1,7 @@
 """The fit's data taken in chunks of samples: memory bounded by the chunk, not the log.
 
-A log of N samples has a regressor of N x 7 x n numbers (n = 70 inertial + the actuation
-terms, about 120: 7 kB a sample, 24 GB for an hour at 1 kHz). Nothing here holds it whole:
+A log of N samples has a regressor of N x 7 x n numbers (n = 70 inertial + 55 actuation
+terms: 7 kB a sample, 25 GB for an hour at 1 kHz). Nothing here holds it whole:
 
 - :func:`compress` reduces the metric-space least-squares rows ``b ~ A theta`` of logs to their
   :class:`~psm_model.identification.estimate.Compressed` form by an updated QR: per metric row
