@@ -39,6 +39,12 @@ DEFAULT_ARM = "classic"
 #: The largest gravity magnitude a model accepts, [m/s^2] (100 g: anything larger is a typo).
 MAX_GRAVITY = 981.0
 
+#: The heaviest link (or controller row) a parameter file may give [kg]: the whole arm is ~15 kg.
+MAX_LINK_MASS = 100.0
+#: The largest centre-of-mass coordinate (or DH length) a parameter file may give [m]: the arm is
+#: under 1 m, so more is a file in millimetres.
+MAX_LINK_LENGTH = 2.0
+
 #: The parameter set every command and :func:`psm_model.load_model` use when none is named:
 #: the identified real arm (``urdf/params/wpi2018.yaml``, docs/identification.md). The
 #: report's guesses stay available by name, ``"rbe501"``.

@@ -35,6 +35,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
+import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -43,6 +44,7 @@ import yaml
 
 from psm_model._files import display_path, escape_text, read_input_bytes, shorten
 from psm_model.actuation import ActuationModel
+from psm_model.constants import MAX_LINK_LENGTH, MAX_LINK_MASS
 from psm_model.description.resources import urdf_directory
 from psm_model.errors import InvalidChoiceError, InvalidValueError, ParameterSetError, PsmModelError
 
@@ -161,6 +163,12 @@ class _Sequence(list):
     marks: list
 
 
+#: Plain scalars PyYAML (YAML 1.1) reads as numbers other than the decimal they show: base 60
+#: (``1:30`` is 90), octal (``010`` is 8), hexadecimal, binary, and digits grouped with ``_``.
+_YAML11_NUMBER = re.compile(r"^[-+]?(?:[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?|0[0-7_]+|0x[0-9a-fA-F_]+|0b[01_]+"
+                            r"|[0-9][0-9]*_[0-9_]*(?:\.[0-9_]*)?(?:[eE][-+][0-9]+)?|[0-9]*\.[0-9]*_[0-9_]*)$")
+
+
 class _BoundedLoader(yaml.SafeLoader):
     """PyYAML's safe loader with the bounds of the module docstring checked as each node is
     composed (before any object is built) and mappings that keep the places of their values."""
@@ -194,6 +202,10 @@ class _BoundedLoader(yaml.SafeLoader):
         if isinstance(event, yaml.ScalarEvent) and len(event.value) > MAX_YAML_SCALAR:
             raise self._refuse(event.start_mark, f"a value of {len(event.value):,} characters, more than "
                                                  f"{MAX_YAML_SCALAR:,}: {shorten(event.value, 30)}")
+        if isinstance(event, yaml.ScalarEvent) and event.style is None and _YAML11_NUMBER.match(event.value):
+            raise self._refuse(event.start_mark, f"{shorten(event.value, 30)} is a YAML 1.1 number (base 60, 8, 16 "
+                                                 "or 2, or with '_'), read as another value than it shows: write "
+                                                 "the plain decimal number")
         nested = isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent))
         if nested:
             self.depth += 1
@@ -394,12 +406,19 @@ def _parse_link(label: str, link: str, entry: object, where: str) -> LinkInertia
     mass = _number(_where(label, entry, "mass"), link, "mass", entry["mass"])
     if mass <= 0.0:
         raise ParameterSetError(f"{_where(label, entry, 'mass')}: link {link!r}: mass must be positive, got {mass!r}")
+    if mass > MAX_LINK_MASS:
+        raise ParameterSetError(f"{_where(label, entry, 'mass')}: link {link!r}: mass {mass:g} kg is more than "
+                                f"{MAX_LINK_MASS:g} kg (a mass in grams?)")
     com = entry["com"]
     if not isinstance(com, list) or len(com) != 3:
         shown = f"{len(com)} items" if isinstance(com, list) else _show(com)
         raise ParameterSetError(f"{_where(label, entry, 'com')}: link {link!r}: com must be a list of 3 numbers, "
                                 f"got {shown}")
     com = np.array([_number(_where(label, com, i), link, f"com[{i}]", c) for i, c in enumerate(com)])
+    far = int(np.argmax(np.abs(com)))
+    if abs(com[far]) > MAX_LINK_LENGTH:
+        raise ParameterSetError(f"{_where(label, entry['com'], far)}: link {link!r}: com[{far}] = {com[far]:g} m is "
+                                f"farther than {MAX_LINK_LENGTH:g} m from the link frame (millimetres?)")
     inertia = entry["inertia"]
     if not isinstance(inertia, dict) or set(inertia) != set(_INERTIA_KEYS):
         raise ParameterSetError(
@@ -411,6 +430,10 @@ def _parse_link(label: str, link: str, entry: object, where: str) -> LinkInertia
                                     for k in _INERTIA_KEYS)
     matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     moments = np.linalg.eigvalsh(matrix)
+    if moments[-1] > MAX_LINK_MASS * MAX_LINK_LENGTH ** 2:
+        raise ParameterSetError(f"{path}: link {link!r}: a principal moment of {moments[-1]:g} kg m^2 is more than "
+                                f"{MAX_LINK_MASS * MAX_LINK_LENGTH ** 2:g} kg m^2 ({MAX_LINK_MASS:g} kg at "
+                                f"{MAX_LINK_LENGTH:g} m: units?)")
     if moments[0] <= 0.0:
         raise ParameterSetError(
             f"{path}: link {link!r}: inertia is not positive definite (principal moments {moments.tolist()})"
@@ -477,6 +500,9 @@ def parse_yaml_parameter_set(payload: bytes, path: str | os.PathLike, label: str
     name = data.get("name", path.stem)
     if not isinstance(name, (str, int, float)) or isinstance(name, bool):
         raise ParameterSetError(f"{_where(label, data, 'name')}: name must be text, got {type(name).__name__}")
+    if any(unicodedata.category(c) in ("Cc", "Cf") for c in str(name)):  # YAML escapes ("\e") make them
+        raise ParameterSetError(f"{_where(label, data, 'name')}: name holds a control character: "
+                                f"{escape_text(shorten(str(name), 40))}")
     actuation = None
     if data.get("actuation") is not None:
         try:

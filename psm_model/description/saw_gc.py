@@ -34,15 +34,16 @@ from pathlib import Path
 import numpy as np
 
 from psm_model._files import display_path, read_input_bytes, shorten
+from psm_model.constants import MAX_LINK_LENGTH, MAX_LINK_MASS
 from psm_model.description.mounting import base_acceleration
 from psm_model.errors import ParameterSetError, PsmModelError
 
 #: Largest gravity file read [bytes] (the shipped one is 4 kB).
 MAX_GC_BYTES = 1024 * 1024
-#: Largest |A|, |D| or centre-of-mass coordinate accepted [m] (the arm is under 1 m).
-MAX_LENGTH = 2.0
-#: Largest row mass accepted [kg].
-MAX_MASS = 100.0
+#: Largest |A|, |D| or centre-of-mass coordinate accepted [m] (the arm is under 1 m; shared with the YAML sets).
+MAX_LENGTH = MAX_LINK_LENGTH
+#: Largest row mass accepted [kg] (shared with the YAML sets).
+MAX_MASS = MAX_LINK_MASS
 #: The row types the controller's mapping needs, in row order.
 ROW_TYPES = ("revolute", "revolute", "revolute", "revolute", "revolute", "prismatic", "prismatic")
 #: How the arm's (yaw, pitch, insertion) drive the rows: qr = ROW_DRIVE @ q.

@@ -314,3 +314,31 @@ def test_a_control_character_is_one_line_naming_its_place(tmp_path, character):
     path.write_text(f"name: ok\nlinks:\n  yaw_link: a{character}b\n", encoding="utf-8")
     with pytest.raises(ParameterSetError, match=rf"set.yaml:3:14: a control character \(U\+{ord(character):04X}\)"):
         load_parameter_set(path)
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ("mass: 5.0", "mass: 5000.0", "mass 5000 kg is more than 100 kg"),
+    ("com: [0.0, 0.0, 0.0]", "com: [0.0, 0.0, 215.9]", "com[2] = 215.9 m is farther than 2 m"),
+    ("ixx: 0.002458, iyy: 0.002458, izz: 0.00015", "ixx: 2458.0, iyy: 2458.0, izz: 150.0", "principal moment"),
+    ("mass: 5.0", "mass: 1:30", "'1:30' is a YAML 1.1 number"),
+    ("mass: 5.0", "mass: 010", "'010' is a YAML 1.1 number"),
+    ("mass: 5.0", "mass: 0x10", "'0x10' is a YAML 1.1 number"),
+    ("mass: 5.0", "mass: 1_000.0", "'1_000.0' is a YAML 1.1 number"),
+])
+def test_a_value_out_of_bounds_or_read_as_another_number_is_refused_at_its_line(tmp_path, old, new, fragment):
+    text = RBE501_YAML.read_text()
+    assert old in text
+    path = _write(tmp_path, text.replace(old, new, 1))
+    with pytest.raises(ParameterSetError) as error:
+        load_parameter_set(path)
+    message = str(error.value)
+    assert any(message.startswith(f"{path}:{line}:") for line in (22, 23, 24)), message  # the yaw_link lines
+    assert fragment in message and "\n" not in message, message
+
+
+def test_a_name_with_control_characters_is_refused_escaped(tmp_path):
+    text = RBE501_YAML.read_text()
+    path = _write(tmp_path, 'name: "rb\\e[31me\\x00501"\n' + text.replace("name:", "# name:", 1))
+    with pytest.raises(ParameterSetError, match="name holds a control character") as error:
+        load_parameter_set(path)
+    assert "\x1b" not in str(error.value) and "\x00" not in str(error.value)
