@@ -46,6 +46,8 @@ MAX_LENGTH = MAX_LINK_LENGTH
 MAX_MASS = MAX_LINK_MASS
 #: The row types the controller's mapping needs, in row order.
 ROW_TYPES = ("revolute", "revolute", "revolute", "revolute", "revolute", "prismatic", "prismatic")
+#: The rows' modes: the second is the passive "intermediate yaw" row the controller holds at 0.
+ROW_MODES = ("active", "passive", "active", "active", "active", "active", "active")
 #: How the arm's (yaw, pitch, insertion) drive the rows: qr = ROW_DRIVE @ q.
 ROW_DRIVE = np.array([[1, 0, 0], [0, 0, 0], [0, 1, 0], [0, -1, 0], [0, 1, 0], [0, 0, 0.5], [0, 0, 0.5]], dtype=float)
 #: How the row efforts give the arm's: (yaw, pitch, insertion) = EFFORT_MAP @ e.
@@ -176,6 +178,10 @@ def _parse_row(label: str, index: int, row: object) -> GravityRow:
     for key in (*_GEOMETRY, "type"):
         if key not in row:
             raise ParameterSetError(f"{where}: missing {key!r}")
+    mode = row.get("mode", ROW_MODES[index])
+    if mode != ROW_MODES[index]:
+        raise ParameterSetError(f"{where}: mode must be {ROW_MODES[index]!r} (the controller drives row 2 as a "
+                                f"passive row at 0, the others from the arm's joints), got {shorten(str(mode), 30)}")
     if row["type"] != ROW_TYPES[index]:
         raise ParameterSetError(f"{where}: type must be {ROW_TYPES[index]!r} (the controller drives rows 1-5 as "
                                 f"revolute, 6-7 as prismatic), got {shorten(str(row['type']), 30)}")
@@ -212,6 +218,13 @@ def parse_gravity_file(payload: bytes, label: str, path: str | os.PathLike | Non
     if not isinstance(dh, dict) or not isinstance(dh.get("joints"), list):
         raise ParameterSetError(f"{label}: not a gravity file: expected {{\"DH\": {{\"convention\": \"modified\", "
                                 "\"joints\": [...]}}")
+    unknown = sorted(set(data) - {"DH"})
+    if unknown:
+        raise ParameterSetError(f"{label}: unknown top-level key {shorten(unknown[0], 30)}; a gravity file holds "
+                                "only \"DH\"")
+    extra = sorted(set(dh) - {"convention", "joints"})
+    if extra:
+        raise ParameterSetError(f"{label}: unknown key DH.{shorten(extra[0], 30)}; valid: convention, joints")
     if dh.get("convention") != "modified":
         raise ParameterSetError(f"{label}: DH convention must be 'modified' (the controller's gravity model), got "
                                 f"{shorten(str(dh.get('convention')), 30)}")

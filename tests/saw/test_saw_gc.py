@@ -86,6 +86,13 @@ BAD_FILES = {
     "unknown key": (_edit(0, masse=1.0), "row 1 'yaw': unknown key 'masse'"),
     "standard DH": (lambda rows: {"DH": {"convention": "standard", "joints": rows}}, "DH convention must be 'modified'"),
     "not a gravity file": (lambda rows: {"joints": rows}, "not a gravity file"),
+    "unknown top-level key": (lambda rows: {"DH": {"convention": "modified", "joints": rows}, "DHH": 1},
+                              "unknown top-level key 'DHH'"),
+    "unknown DH key": (lambda rows: {"DH": {"convention": "modified", "joints": rows, "joint": []}},
+                       "unknown key DH.'joint'"),
+    "misspelt mode": (_edit(1, mode="pasive"), "row 2 'intermediate yaw': mode must be 'passive'"),
+    "active row 2": (_edit(1, mode="active"), "row 2 'intermediate yaw': mode must be 'passive'"),
+    "passive row 3": (_edit(2, mode="passive"), "row 3 'pitch1': mode must be 'active'"),
 }
 
 
