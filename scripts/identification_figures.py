@@ -72,8 +72,10 @@ def main(argv=None) -> int:
     args = get_argument_parser().parse_args(argv)
     train_path = args.logs / "wpi_psm_excitation1_2018.csv"
     drift_path = args.logs / "wpi_psm_excitation1_2019.csv"
-    if not train_path.is_file() or not drift_path.is_file():
-        print(f"identification_figures: the logs are not in {args.logs}", file=sys.stderr)
+    missing = [path.name for path in (train_path, drift_path) if not path.is_file()]
+    if missing:
+        print(f"{PROGRAM}: {' and '.join(missing)} not in {args.logs}: give the folder of the dVRK logs with "
+              "--logs DIR", file=sys.stderr)
         return 2
     train, drift = preprocess(read_log(train_path)), preprocess(read_log(drift_path))
     wang = np.array([WANG_2019[r] for r in METRIC_ROWS])

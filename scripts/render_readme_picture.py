@@ -59,11 +59,19 @@ def picture_size(text: str) -> tuple[int, int]:
     return int(match.group(1)), int(match.group(2))
 
 
+class MissingMeshes(Exception):
+    """The default meshes folder is absent and none was given."""
+
+
 def mesh_source(value: str | None) -> MeshSource | None:
     """The meshes to draw: ``none``, a folder, else ``$DVRK_MODEL_MESHES`` or the shared folder."""
     if value == "none":
         return None
     if value is None and not os.environ.get(ENV_VARIABLE):
+        if not SHARED_MESHES.is_dir():
+            raise MissingMeshes(f"no dVRK meshes: ${ENV_VARIABLE} is not set and {SHARED_MESHES} is absent; give "
+                                f"dvrk_model's meshes folder with --meshes DIR or {ENV_VARIABLE}=DIR "
+                                "(--meshes none draws the primitives)")
         value = str(SHARED_MESHES)
     return locate_meshes(value)
 
@@ -127,12 +135,16 @@ def render(browser: str, source: MeshSource | None, time: float, direction, widt
 def main(argv=None) -> int:
     parser = get_argument_parser()
     args = parser.parse_args(argv)
+    try:
+        source = mesh_source(args.meshes)
+    except MissingMeshes as exc:
+        print(f"{PROGRAM}: {exc}", file=sys.stderr)
+        return 2
     browser = next((found for found in map(shutil.which, BROWSERS) if found), None)
     if browser is None:
         parser.error("no chromium on PATH (Debian: apt-get install chromium)")
         return 2  # not reached: parser.error exits
     width, height = args.size
-    source = mesh_source(args.meshes)
     try:
         payload = render(browser, source, args.time, args.direction, width, height)
     except RuntimeError as exc:

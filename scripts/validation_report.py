@@ -51,7 +51,8 @@ def get_argument_parser() -> ArgumentParser:
     parser.add_argument("--only", default="*", metavar="PATTERN",
                         help="run only the checks whose id matches this shell pattern (default: all)")
     parser.add_argument("--reference", type=Path, metavar="DIR",
-                        help="folder of the optional references (default: ../shared/reference beside the repository)")
+                        help=f"folder of the optional references (default: {REFERENCE}, ../shared/reference beside the "
+                             "repository holding this script; absent: the rows that need it are skipped)")
     parser.add_argument("--write", type=Path, metavar="FILE", help="also write the report into FILE's report block")
     parser.add_argument("--check", nargs="?", const=DOCUMENT, type=Path, metavar="FILE",
                         help="measure nothing; check that FILE (default docs/validation.md) lists the checks")
