@@ -53,7 +53,7 @@ def _message(typestore, stamp_ns: int, names, position, velocity, effort):
 
 
 def write_bag(path: Path, fmt: str, stamps_ns, q, velocity, effort, dvrk: int = 2, jaw_stamps_ns=None,
-              extra_topics: bool = True, joint_state: bool = True) -> Path:
+              extra_topics: bool = True, joint_state: bool = True, arm: str = "PSM1") -> Path:
     """Write the joints as a bag; returns the path to give the commands (a file or a folder).
 
     Args:
@@ -62,6 +62,7 @@ def write_bag(path: Path, fmt: str, stamps_ns, q, velocity, effort, dvrk: int = 
         jaw_stamps_ns: the jaw messages' stamps (default: the arm's); the jaw is q[:, 6] there.
         extra_topics: also write a std_msgs/String topic (a bag holds more than joints).
         joint_state: False writes the joints as Float64MultiArray (a bag without JointState).
+        arm: the arm's name in the topics (``PSM1``, ``PSM2`` ...).
     """
     rosbags_or_skip()
     from rosbags.rosbag1 import Writer as Writer1
@@ -70,6 +71,7 @@ def write_bag(path: Path, fmt: str, stamps_ns, q, velocity, effort, dvrk: int = 
     from rosbags.typesys import Stores, get_typestore
 
     arm_topic, jaw_topic, arm_names, jaw_names = TOPICS[dvrk]
+    arm_topic, jaw_topic = arm_topic.replace("PSM1", arm), jaw_topic.replace("PSM1", arm)
     ros1 = fmt == "ros1"
     typestore = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
     serialize = typestore.serialize_ros1 if ros1 else typestore.serialize_cdr
