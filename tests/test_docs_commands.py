@@ -10,8 +10,9 @@ repository); bags written with rosbags from those logs; a copy of a shipped para
 ``PSM1.urdf``; and ``$HOME`` holds the reference dvrk_model meshes where the docs look for them.
 
 A command exits 0, or the code its comment names (``# exit 3``), and every file it names with
-``-o`` exists afterwards. A live ``psm-view`` (no ``--html``) must print its URL, and Ctrl-C
-(SIGINT) must then stop it with exit 130. Three kinds of line are the machine's setup this test runs inside and are
+``-o`` exists afterwards; a ``python -c`` line whose comment is a number prints that number. A
+live ``psm-view`` (no ``--html``) must print its URL, and Ctrl-C (SIGINT) must then stop it
+with exit 130. Three kinds of line are the machine's setup this test runs inside and are
 not run: ``python3 -m venv``, ``pip install`` and ``pytest``. A block that cannot run here (it
 opens a window or a live server, or needs ROS) is preceded by ``<!-- not run: REASON -->``, the
 python test's marker; a test keeps those few and explained. The pages whose commands take
@@ -40,8 +41,11 @@ _BLOCK = re.compile(r"^(?: *(<!-- not run: (.*?) -->)\n)?( *)```(bash|sh|console
 _SETUP = re.compile(r"^(python3 -m venv|pip install|pytest)\b")
 #: pages whose commands take minutes on 2 shared cores (identification fits, the excitation
 #: design, the scripts, simulations): run by the slow test
-SLOW_PAGES = ("README.md", "docs/cli.md", "docs/dynamics.md", "docs/identification.md", "docs/validation.md")
+SLOW_PAGES = ("README.md", "docs/cli.md", "docs/dynamics.md", "docs/identification.md", "docs/index.md",
+              "docs/validation.md", "docs/viewer.md")
 _EXIT = re.compile(r"#\s*exit (\d+)")
+#: ``python -c "..."   # 7``: the value the command prints
+_PRINTS = re.compile(r"^python -c .*#\s*(-?\d+)\s*$", flags=re.S)
 _TIMEOUT = 300
 
 
@@ -199,6 +203,9 @@ def test_shell_commands_run(page, tmp_path, capsys):
                              timeout=_TIMEOUT, stdin=subprocess.DEVNULL)
         assert run.returncode == expected, (f"{page}: `{command}` exited {run.returncode}, not {expected}:\n"
                                             f"{run.stdout[-2000:]}\n{run.stderr[-2000:]}")
+        printed = _PRINTS.match(command)
+        if printed:
+            assert run.stdout.strip() == printed.group(1), f"{page}: `{command}` printed {run.stdout!r}"
         for output in _outputs(command):
             assert (folder / output).exists(), f"{page}: `{command}` exited {expected} without writing {output}"
 
@@ -216,3 +223,5 @@ def test_the_commands_are_read_as_a_shell_reads_them():
     assert _logical_lines(source) == ["a -o x.csv    --flag 1   # exit 3", 'b "one\ntwo" && c']
     assert _outputs("psm-ik crown -o j.csv && psm-id j.csv --output 't.csv'  # -o no.csv") == ["j.csv", "t.csv"]
     assert int(_EXIT.search("psm-ik crown --preset report        # exit 3, naming").group(1)) == 3
+    assert _PRINTS.match("python -c \"print(m.nq)\"   # 7").group(1) == "7"
+    assert _PRINTS.match("psm-urdf -o p.urdf   # 7") is None
