@@ -103,8 +103,8 @@ def _log_columns(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 def _write_bags(folder: Path, log: Path) -> None:
-    """run.bag, run1.bag, run2.bag (ROS 1), run2_ros2_folder (sqlite3), run3.mcap and ros2_run_folder
-    (mcap, /PSM2, 70 s: the log forwards, backwards and forwards again)."""
+    """run.bag, run1.bag, run2.bag (ROS 1), run2_ros2_folder (sqlite3), run3.mcap (a lone mcap file) and
+    ros2_run_folder (mcap, /PSM2, 70 s: the log forwards, backwards and forwards again)."""
     pytest.importorskip("rosbags", reason="needs the 'bags' extra: pip install 'psm-model[bags]'")
     from recordings.bag_writer import EPOCH_NS, write_bag
 
@@ -114,7 +114,9 @@ def _write_bags(folder: Path, log: Path) -> None:
     for name in ("run", "run1", "run2"):
         write_bag(folder / name, "ros1", stamps, q, velocity, effort)
     write_bag(folder / "run2_ros2_folder", "sqlite3", stamps, q, velocity, effort)
-    shutil.move(write_bag(folder / "run3_bag", "mcap", stamps, q, velocity, effort), folder / "run3.mcap")
+    ros2_folder = write_bag(folder / "run3_bag", "mcap", stamps, q, velocity, effort)
+    shutil.move(next(ros2_folder.glob("*.mcap")), folder / "run3.mcap")  # the lone file, no metadata.yaml
+    shutil.rmtree(ros2_folder)
     long = np.concatenate([np.arange(len(t)), np.arange(len(t) - 2, 0, -1), np.arange(len(t) // 3)])
     sign = np.concatenate([np.ones(len(t)), -np.ones(len(t) - 2), np.ones(len(t) // 3)])[:, None]
     step = np.median(np.diff(t))
