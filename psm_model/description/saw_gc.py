@@ -218,7 +218,7 @@ def parse_gravity_file(payload: bytes, label: str, path: str | os.PathLike | Non
     if not isinstance(dh, dict) or not isinstance(dh.get("joints"), list):
         raise ParameterSetError(f"{label}: not a gravity file: expected {{\"DH\": {{\"convention\": \"modified\", "
                                 "\"joints\": [...]}}")
-    unknown = sorted(set(data) - {"DH"})
+    unknown = sorted(set(data) - {"DH"}) if isinstance(data, dict) else []
     if unknown:
         raise ParameterSetError(f"{label}: unknown top-level key {shorten(unknown[0], 30)}; a gravity file holds "
                                 "only \"DH\"")
