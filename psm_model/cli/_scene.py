@@ -10,9 +10,18 @@ from pathlib import Path
 from psm_model._files import OutputSet, display_path
 
 
+def _scene_folder(text: str) -> Path:
+    """A ``--scene`` folder: a path, not '' (which would be the working folder) nor '-' (no stream holds a folder)."""
+    if text.strip() == "":
+        raise argparse.ArgumentTypeError("an empty path (give a folder name; '.' for the working folder)")
+    if text == "-":
+        raise argparse.ArgumentTypeError("'-': a scene is a folder, it cannot go to stdout; give a folder name")
+    return Path(text)
+
+
 def add_scene_option(parser: argparse.ArgumentParser) -> None:
     """Add ``--scene DIR`` to ``psm-mjcf``."""
-    parser.add_argument("--scene", type=Path, metavar="DIR",
+    parser.add_argument("--scene", type=_scene_folder, metavar="DIR",
                         help="write a MuJoCo Menagerie-style folder instead: psm.xml, scene.xml (floor, lights, a "
                              "camera framing the arm, offscreen size), README.md (and the meshes' licence with "
                              "--meshes); DIR is created if missing (its parent must exist); needs mujoco")
@@ -51,4 +60,8 @@ def write_scene(args, psm_xml: str, meshes, program: str) -> int:
             args.scene.rmdir()
         raise
     print(f"{program}: wrote {display_path(args.scene)}: {', '.join(files)}", file=sys.stderr)
+    stale = sorted(entry.name for entry in args.scene.iterdir() if entry.name not in files)
+    if stale:  # an earlier scene's (e.g. the meshes' licence without --meshes now): named, not deleted
+        print(f"{program}: warning: {display_path(args.scene)} also holds {', '.join(stale[:5])}"
+              f"{' ...' if len(stale) > 5 else ''}, not written by this run", file=sys.stderr)
     return 0

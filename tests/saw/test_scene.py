@@ -76,12 +76,17 @@ def test_scene_with_meshes_carries_their_licence(tmp_path, capsys):
     capsys.readouterr()
     assert (folder / "LICENSE-meshes").read_bytes() == (meshes / "LICENSE").read_bytes()
     assert "LICENSE-meshes" in (folder / "README.md").read_text()
+    assert psm_mjcf(["--scene", str(folder)]) == 0  # again without meshes: the licence left is named
+    err = capsys.readouterr().err
+    assert "warning:" in err and "also holds LICENSE-meshes, not written by this run" in err, err
 
 
 @pytest.mark.parametrize("argv, fragment", [
     (["-o", "x.xml"], "leave -o out"),
     (["--scene", "missing/deeper"], "its parent folder does not exist"),
     (["--scene", "file.txt"], "exists and is not a folder"),
+    (["--scene", ""], "an empty path"),
+    (["--scene", "-"], "a scene is a folder"),
 ])
 def test_bad_scene_arguments(argv, fragment, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
