@@ -31,6 +31,10 @@ MAX_ENTRY_BYTES = 16 * 1024 * 1024
 #: The private folders of processes are named so; one older than this is a killed process's [s].
 PRIVATE_PREFIX = "psm-model-cache-"
 STALE_AFTER = 24 * 3600.0
+#: Temporary folders of one render or one copied parameter pipe: seconds-long, so stale after an hour
+#: (left only by a killed process).
+SHORT_LIVED_PREFIXES = ("psm-model-render-", "psm-model-params-")
+SHORT_STALE_AFTER = 3600.0
 
 _state: dict[str, object] = {"warned": False, "private": None}
 
@@ -64,24 +68,25 @@ def private_folder() -> Path:
     """This process's own folder (created on first use, removed at exit)."""
     folder = _state["private"]
     if folder is None:
-        _remove_stale_private_folders()
+        remove_stale_folders(tempfile.gettempdir(), PRIVATE_PREFIX, STALE_AFTER)
         folder = Path(tempfile.mkdtemp(prefix=PRIVATE_PREFIX))
         atexit.register(shutil.rmtree, folder, True)
         _state["private"] = folder
     return Path(str(folder))
 
 
-def _remove_stale_private_folders() -> None:
-    root = Path(tempfile.gettempdir())
+def remove_stale_folders(root: str | os.PathLike, prefix: str, age: float) -> None:
+    """Remove this user's folders ``root/prefix*`` not modified for ``age`` seconds (a killed
+    process's; never a folder of another user, never a symlink)."""
     now = time.time()
     try:
-        candidates = [p for p in root.iterdir() if p.name.startswith(PRIVATE_PREFIX)]
+        candidates = [p for p in Path(root).iterdir() if p.name.startswith(prefix)]
     except OSError:
         return
     for candidate in candidates:
         try:
             info = os.lstat(candidate)
-            if stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid() and now - info.st_mtime > STALE_AFTER:
+            if stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid() and now - info.st_mtime > age:
                 shutil.rmtree(candidate, ignore_errors=True)
         except OSError:
             continue

@@ -45,7 +45,10 @@ def run_xacro(arguments: dict[str, str], params_yaml: str) -> str:
     import xacro  # heavy import, only when a render is needed
 
     source = urdf_directory() / MAIN_XACRO
-    with tempfile.TemporaryDirectory(prefix="psm-model-", dir=_temporary_base()) as folder:
+    base = _temporary_base()
+    for prefix in cache.SHORT_LIVED_PREFIXES:  # what a killed render or pipe copy left behind
+        cache.remove_stale_folders(base, prefix, cache.SHORT_STALE_AFTER)
+    with tempfile.TemporaryDirectory(prefix="psm-model-render-", dir=base) as folder:
         copy = Path(folder) / "params.yaml"
         copy.write_text(params_yaml, encoding="utf-8")
         extract = Path(folder) / CATALOGUE_FILE

@@ -77,3 +77,22 @@ def test_a_damaged_entry_is_not_read_and_the_command_works(tmp_path, expected, d
     assert (tmp_path / "u.urdf").read_text() == expected
     if damage in ("folder", "truncated"):  # ours to repair: the next run finds a good entry again
         assert entry.is_file() and entry.read_text() == expected
+
+
+def test_a_killed_renders_folders_are_removed_by_a_later_render(tmp_path, expected):
+    """A render's or a pipe copy's temporary folder left by SIGKILL is removed once an hour old."""
+    stale_time = os.stat(tmp_path).st_mtime - 2 * 3600
+    (tmp_path / "tmp").mkdir()
+    left = {}
+    for name in ("psm-model-render-killed", "psm-model-params-killed", "psm-model-render-recent", "other-killed"):
+        folder = tmp_path / "tmp" / name
+        folder.mkdir()
+        (folder / "params.yaml").write_text("x")
+        left[name] = folder
+    for name in ("psm-model-render-killed", "psm-model-params-killed", "other-killed"):
+        os.utime(left[name], (stale_time, stale_time))
+    done = _run(tmp_path, {"PSM_MODEL_CACHE": str(tmp_path / "fresh-cache")})  # a miss: xacro runs
+    assert done.returncode == 0 and "warning" not in done.stderr, done.stderr
+    assert (tmp_path / "u.urdf").read_text() == expected
+    remaining = sorted(p.name for p in (tmp_path / "tmp").iterdir())
+    assert remaining == ["other-killed", "psm-model-render-recent"], remaining
