@@ -8,7 +8,11 @@ one warning per process, and the URDF is written to a private folder of this pro
 
 Entries are read only when they are regular files of at most :data:`MAX_ENTRY_BYTES` (a
 symbolic link to /dev/zero, a FIFO or a folder in the cache is no entry: the folder is removed,
-anything else left alone and rendered anew).
+anything else left alone and rendered anew), owned by this user and writable by no one else; a
+folder that others may write (without the sticky bit) or that is another user's is not used.
+An entry's content hash (:mod:`psm_model.description.render`) catches accidents (truncation, an
+edit); the cache is the user's own, so an entry the user rewrites and renames to its new hash is
+read as the user's choice, as any file of theirs would be.
 """
 
 from __future__ import annotations
@@ -55,7 +59,9 @@ def _usable(folder: Path) -> bool:
         info = os.stat(folder)
     except (OSError, ValueError):
         return False
-    return stat.S_ISDIR(info.st_mode) and os.access(folder, os.W_OK | os.X_OK)
+    others_write = info.st_mode & (stat.S_IWGRP | stat.S_IWOTH) and not info.st_mode & stat.S_ISVTX
+    return (stat.S_ISDIR(info.st_mode) and os.access(folder, os.W_OK | os.X_OK) and info.st_uid == os.getuid()
+            and not others_write)
 
 
 def _warn_once(why: str) -> None:
@@ -99,7 +105,7 @@ def cache_folder() -> Path:
         _warn_once("its path is not absolute; is the home folder or user known?")
         return private_folder()
     if not _usable(folder):
-        _warn_once(f"{folder} is not a writable folder")
+        _warn_once(f"{folder} is not a folder this user owns and alone may write")
         return private_folder()
     return folder
 
@@ -112,6 +118,9 @@ def read_entry(path: Path) -> str | None:
         return None
     if stat.S_ISDIR(info.st_mode):  # a folder where an entry belongs: ours to remove
         shutil.rmtree(path, ignore_errors=True)
+        return None
+    if info.st_uid != os.getuid() or info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        logger.warning("URDF cache entry %s is not this user's own file, or others may write it; not read", path)
         return None
     if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_ENTRY_BYTES:
         logger.warning("URDF cache entry %s is not a regular file of at most %d bytes; not read", path,

@@ -96,3 +96,17 @@ def test_a_killed_renders_folders_are_removed_by_a_later_render(tmp_path, expect
     assert (tmp_path / "u.urdf").read_text() == expected
     remaining = sorted(p.name for p in (tmp_path / "tmp").iterdir())
     assert remaining == ["other-killed", "psm-model-render-recent"], remaining
+
+
+def test_an_entry_or_folder_others_may_write_is_not_trusted(tmp_path, expected):
+    cache = tmp_path / "cache"
+    _check(_run(tmp_path, {"PSM_MODEL_CACHE": str(cache)}), tmp_path, expected, warned=False)
+    (entry,) = cache.glob("*.urdf")
+    os.chmod(entry, 0o666)
+    done = _run(tmp_path, {"PSM_MODEL_CACHE": str(cache)})
+    assert done.returncode == 0 and "others may write it; not read" in done.stderr, done.stderr
+    assert (tmp_path / "u.urdf").read_text() == expected
+    os.chmod(cache, 0o777)
+    done = _run(tmp_path, {"PSM_MODEL_CACHE": str(cache)})
+    assert done.returncode == 0 and "is not a folder this user owns and alone may write" in done.stderr, done.stderr
+    assert (tmp_path / "u.urdf").read_text() == expected
