@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -129,8 +130,38 @@ def _no_duplicates(pairs):
     return dict(pairs)
 
 
+#: The longest number accepted in a gravity file [characters] (the shipped ones have at most 12).
+MAX_NUMBER_CHARACTERS = 40
+
+
+class _RefusedToken(ValueError):
+    """A JSON token refused while decoding; ``token`` is looked up in the text for its line and column."""
+
+    def __init__(self, token: str, why: str):
+        super().__init__(why)
+        self.token = token
+
+
 def _refuse_constant(name: str):
-    raise ValueError(f"{name} is not a number the controller reads")
+    raise _RefusedToken(name, f"{name} is not a number the controller reads")
+
+
+def _bounded_number(kind):
+    def parse(text: str):
+        if len(text) > MAX_NUMBER_CHARACTERS:
+            raise _RefusedToken(text, f"a number of {len(text):,} characters (at most {MAX_NUMBER_CHARACTERS})")
+        return kind(text)
+    return parse
+
+
+def _where_token(label: str, text: str, token: str) -> str:
+    """``label:line:col`` of the first occurrence of ``token`` outside a string, else ``label``."""
+    for match in re.finditer(re.escape(token), text):
+        before = text[:match.start()]
+        if before.count('"') % 2 == 0:  # not inside a string (the files hold no escaped quotes)
+            line = before.count("\n") + 1
+            return f"{label}:{line}:{match.start() - before.rfind(chr(10))}"
+    return label
 
 
 def _decode(payload: bytes, label: str) -> object:
@@ -141,10 +172,19 @@ def _decode(payload: bytes, label: str) -> object:
     except UnicodeDecodeError as exc:
         raise ParameterSetError(f"{label}: not UTF-8 text (byte 0x{payload[exc.start]:02x} at offset {exc.start})") from None
     try:
-        return json.loads(strip_comments(text), object_pairs_hook=_no_duplicates, parse_constant=_refuse_constant)
+        text = strip_comments(text)
+    except ValueError as exc:
+        raise ParameterSetError(f"{label}: not a gravity file: {exc}") from None
+    try:
+        return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_refuse_constant,
+                          parse_int=_bounded_number(int), parse_float=_bounded_number(float))
     except json.JSONDecodeError as exc:
         raise ParameterSetError(f"{label}:{exc.lineno}:{exc.colno}: not valid JSON: {exc.msg}") from None
-    except (ValueError, RecursionError) as exc:
+    except _RefusedToken as exc:
+        raise ParameterSetError(f"{_where_token(label, text, exc.token)}: {exc}") from None
+    except RecursionError:
+        raise ParameterSetError(f"{label}: not a gravity file: JSON nested too deeply") from None
+    except ValueError as exc:
         raise ParameterSetError(f"{label}: not a gravity file: {exc}") from None
 
 

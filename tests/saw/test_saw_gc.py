@@ -77,7 +77,7 @@ BAD_FILES = {
     "millimetres": (_edit(2, A=291.3), "row 3 'pitch1': A = 291.3 is not a length in metres"),
     "degrees": (_edit(0, alpha=90.0), "row 1 'yaw': alpha = 90.0 is not an angle in radians"),
     "grams": (_edit(6, mass=637.0), "row 7 'insertion2': mass = 637.0 is not a mass in kilograms"),
-    "huge number": (_edit(0, alpha=10 ** 400), "row 1 'yaw': alpha = 1000"),
+    "huge number": (_edit(0, alpha=10 ** 400), ":8:14: a number of 401 characters"),
     "missing D": (_drop(4, "D"), "row 5 'pitch3': missing 'D'"),
     "mass without centre": (_drop(2, "cy"), "row 3 'pitch1': a row with mass 1.005 kg needs cx, cy, cz"),
     "text for a number": (_edit(3, theta="1.83"), "row 4 'pitch2': theta must be a number"),
@@ -111,8 +111,11 @@ def test_bad_files_give_one_line(case, tmp_path):
     ('{"DH": {"convention": "modified", "joints": [}', ":1:"),           # not JSON: line and column
     ('/* never closed\n{"DH": {}}', "never closed"),
     ('{"DH": {"convention": "modified", "convention": "modified"}}', "duplicate key"),
-    ('{"DH": {"convention": "modified", "joints": [NaN]}}', "NaN"),
+    ('{"DH": {"convention": "modified", "joints": [NaN]}}', ":1:46: NaN is not a number"),
+    ('{"DH": {"convention": "modified",\n "joints": [1' + "0" * 5000 + ']}}', ":2:13: a number of 5,001 characters"),
+    ('{"DH": {"convention": "modified",\n "joints": [-Infinity]}}', ":2:13: -Infinity is not a number"),
     ("[" * 100_000 + "]" * 100_000, "not a gravity file"),                # nested past any use
+    ('{"DH": ' + "[" * 100_000 + "]" * 100_000 + "}", "JSON nested too deeply"),
 ])
 def test_unreadable_files_give_one_line(text, fragment, tmp_path):
     path = tmp_path / "broken.json"
