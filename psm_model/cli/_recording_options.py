@@ -19,7 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from psm_model.constants import PSM_JOINTS
 from psm_model.errors import InputFileError
+from psm_model.recordings.bounds import check_joint_values
 from psm_model.recordings.joint_log import RecordedJoints
 from psm_model.recordings.own_csv import is_canonical
 from psm_model.recordings.reader import ReadOptions, container, read_recording
@@ -150,6 +152,8 @@ def load_trajectory(path, options: RecordingOptions):
         if note:
             logger.warning("%s: %s", trajectory.path, note)
             trajectory = replace(trajectory, t=(trajectory.t - trajectory.t[0]) * TIME_UNITS[unit])
+        check_joint_values(trajectory.path, {"position": trajectory.q, "velocity": trajectory.velocity,
+                                             "acceleration": trajectory.acceleration}, PSM_JOINTS, trajectory.lines)
         check_units(trajectory.q, trajectory.path)
         check_rates(trajectory.velocity, trajectory.acceleration, trajectory.path, trajectory.lines)
         return trajectory

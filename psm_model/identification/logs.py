@@ -19,6 +19,7 @@ import numpy as np
 from psm_model.constants import PSM_JOINTS
 from psm_model.errors import InputFileError
 from psm_model.io import check_increasing_time, read_table
+from psm_model.recordings.bounds import check_joint_values
 
 #: Fewest samples a log must have: the metric drops 200 at each end and filters the rest.
 MINIMUM_SAMPLES = 600
@@ -80,6 +81,7 @@ def check_log(log: JointLog, minimum: int = MINIMUM_SAMPLES) -> JointLog:
         bad = np.flatnonzero(~np.all(np.isfinite(np.reshape(values, (len(t), -1))), axis=1))
         if bad.size:
             raise InputFileError(where, None, f"{what} is not finite at sample {int(bad[0])}")
+    check_joint_values(where, {"position": log.q, "velocity": log.velocity}, PSM_JOINTS, None, "sample")
     too_large = np.flatnonzero(np.any(np.abs(np.asarray(log.effort, dtype=float)) > MAX_EFFORT, axis=1))
     if too_large.size:  # no PSM joint makes a kN m: a unit or a column mix-up, refused before the fit
         k = int(too_large[0])
@@ -122,4 +124,6 @@ def read_log(path: str | os.PathLike, minimum: int = MINIMUM_SAMPLES) -> JointLo
                              f"{SAMPLING_TOLERANCE:.0%}")
     log = JointLog(t=table.columns["t"], q=table.stack(PSM_JOINTS), effort=table.stack(EFFORT_COLUMNS),
                    velocity=table.stack(VELOCITY_COLUMNS) if has_velocity else None, path=table.path)
+    check_joint_values(table.path, {"position": log.q, "velocity": log.velocity, "effort": log.effort}, PSM_JOINTS,
+                       table.lines)
     return check_log(log, minimum)

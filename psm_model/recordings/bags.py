@@ -19,6 +19,7 @@ import numpy as np
 
 from psm_model import _files
 from psm_model.errors import InputFileError
+from psm_model.recordings.bounds import check_joint_values
 from psm_model.recordings.joint_log import RecordedJoints
 from psm_model.recordings.names import canonical_joints
 from psm_model.recordings.topics import JointStream, merge, select_topics
@@ -196,6 +197,7 @@ def _stream(path: Path, reader, connections, topic: str, origin: int, progress=N
     picked = {field: None if values is None else values[:count] for field, values in arrays.items()}
     position = picked["position"]
     assert position is not None
+    check_joint_values(path, picked, joints, None, "message", topic)
     return JointStream(topic=topic, stamps=t * 1e-9, joints=joints, position=position,
                        velocity=picked["velocity"], effort=picked["effort"])
 

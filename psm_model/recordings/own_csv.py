@@ -17,6 +17,7 @@ import numpy as np
 from psm_model.constants import ARM_JOINTS, PSM_JOINTS
 from psm_model.errors import InputFileError
 from psm_model.io import check_increasing_time, read_table
+from psm_model.recordings.bounds import check_joint_values
 from psm_model.recordings.joint_log import RecordedJoints
 from psm_model.recordings.names import canonical_joint
 from psm_model.recordings.timebase import TIME_UNITS, detect_time_unit
@@ -89,6 +90,7 @@ def read_own_csv(path: str | os.PathLike, time_unit: str | None = None, max_rows
             raise InputFileError(table.path, 1, f"{kind} columns must be given for every joint: none for {absent!r}")
         quantities[kind] = np.column_stack([table.columns[columns[(kind, j)]] if (kind, j) in columns
                                             else np.zeros(count) for j in PSM_JOINTS])
+    check_joint_values(table.path, quantities, PSM_JOINTS, table.lines)
     unit, note = detect_time_unit(table.columns[time_column], table.path, time_column, time_unit,
                                   seconds_declared=time_column == "t")
     raw = table.columns[time_column]

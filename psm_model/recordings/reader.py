@@ -17,6 +17,7 @@ from pathlib import Path
 
 from psm_model.errors import InputFileError
 from psm_model.recordings import bags
+from psm_model.recordings.bounds import check_joint_values
 from psm_model.recordings.dvrk_csv import looks_like_dvrk_csv, read_dvrk_csv
 from psm_model.recordings.joint_log import RecordedJoints
 from psm_model.recordings.own_csv import read_own_csv
@@ -114,6 +115,7 @@ def read_dvrk_recording(path: Path, options: ReadOptions) -> RecordedJoints:
             streams.append(None)
             continue
         section = sections[name]
+        check_joint_values(path, section.fields, section.joints, section.lines, "line", f"topic {name}")
         unit, note = detect_time_unit(section.stamps, path, f"{name}'s {section.time_column}",
                                       options.time_unit)
         if note and options.time_unit is None and unit != "ns":
