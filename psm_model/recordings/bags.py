@@ -19,6 +19,7 @@ import numpy as np
 
 from psm_model import _files
 from psm_model.errors import InputFileError
+from psm_model.recordings.bag_bounds import check_counts, check_ros1_records
 from psm_model.recordings.bounds import check_joint_values
 from psm_model.recordings.joint_log import RecordedJoints
 from psm_model.recordings.names import canonical_joints
@@ -30,6 +31,8 @@ JOINT_STATE = "sensor_msgs/msg/JointState"
 EXTRA_HINT = "reading ROS bags needs the rosbags package: pip install 'psm-model[bags]'"
 #: Largest bag read [bytes] (a byte limit like the CSVs'; --max-bytes raises it).
 MAX_BAG_BYTES = 8 * 1024 ** 3
+#: Messages a topic's buffers hold at first (they double as the messages come).
+_FIRST_ROWS = 4096
 
 
 @dataclass
@@ -102,8 +105,18 @@ def _open(path: Path, max_bytes: int | None) -> _Bag:
     size = _size(path)
     if size > limit:
         raise InputFileError(path, None, f"{size:,} bytes, larger than {limit:,}, the limit for a bag (--max-bytes)")
+    if path.suffix == ".bag" and path.is_file():
+        check_ros1_records(path)
     bag = _guard(path, _Bag, path)
     _guard(path, bag.reader.open)
+    counts: dict[str, int] = {}
+    for connection in bag.connections:
+        counts[connection.topic] = counts.get(connection.topic, 0) + int(connection.msgcount)
+    try:
+        check_counts(path, counts, size)
+    except InputFileError:
+        bag.close()
+        raise
     return bag
 
 
@@ -161,7 +174,7 @@ def _stream(path: Path, reader, connections, topic: str, origin: int, progress=N
     """Every message of a JointState topic as a stream (header stamps, receive time where zero),
     its times in seconds after ``origin`` [ns]; ``progress(text)`` is told every 10,000 messages."""
     capacity = sum(int(c.msgcount) for c in connections)
-    stamps = np.zeros(capacity, dtype=np.int64)
+    stamps = np.zeros(min(capacity, _FIRST_ROWS), dtype=np.int64)  # grown as read: the count is the bag's word
     arrays: dict[str, np.ndarray | None] = {}
     names: list[str] | None = None
     count = 0
@@ -170,12 +183,13 @@ def _stream(path: Path, reader, connections, topic: str, origin: int, progress=N
         if count == capacity:
             raise InputFileError(path, None, f"{topic}: more messages than the bag's index counts ({capacity:,})")
         stamp = int(message.header.stamp.sec) * 1_000_000_000 + int(message.header.stamp.nanosec)
+        if count == len(stamps):
+            stamps, arrays = _grown(stamps, arrays, capacity)
         stamps[count] = stamp if stamp else received
         if names is None:
             names = list(message.name)
             width = len(message.position)
-            arrays = {"position": np.zeros((capacity, width)), "velocity": np.zeros((capacity, width)),
-                      "effort": np.zeros((capacity, width))}
+            arrays = {name: np.zeros((len(stamps), width)) for name in ("position", "velocity", "effort")}
         for field, values in arrays.items():
             row = getattr(message, field)
             if values is None:
@@ -200,6 +214,20 @@ def _stream(path: Path, reader, connections, topic: str, origin: int, progress=N
     check_joint_values(path, picked, joints, None, "message", topic)
     return JointStream(topic=topic, stamps=t * 1e-9, joints=joints, position=position,
                        velocity=picked["velocity"], effort=picked["effort"])
+
+
+def _grown(stamps: np.ndarray, arrays: dict, capacity: int) -> tuple[np.ndarray, dict]:
+    """The stream's buffers with room for twice as many messages (at most ``capacity``)."""
+    rows = min(capacity, 2 * len(stamps))
+
+    def grow(values):
+        if values is None:
+            return None
+        out = np.zeros((rows,) + values.shape[1:], dtype=values.dtype)
+        out[:len(values)] = values
+        return out
+
+    return grow(stamps), {name: grow(values) for name, values in arrays.items()}
 
 
 def _default_names(topic: str, width: int) -> list[str]:

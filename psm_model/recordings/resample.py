@@ -25,6 +25,9 @@ logger = logging.getLogger(__name__)
 GAP_STEPS = 5.0
 #: Stamps within this fraction of the step from a uniform grid are used as they are.
 UNIFORM_TOLERANCE = 1e-6
+#: The fastest grid a recording is resampled onto [Hz]: the fastest plausible recording (20 kHz,
+#: :data:`psm_model.recordings.timebase.PLAUSIBLE_STEP`).
+MAX_RATE = 2e4
 #: Grid points per interpolation block (bounds the temporary memory).
 _BLOCK = 65536
 
@@ -133,10 +136,40 @@ def lagrange4(t: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray
     return out
 
 
+def grid_count(duration: float, rate: float) -> int:
+    """Points of the grid ``t0 + k / rate`` over ``duration`` [s] at ``rate`` [Hz]."""
+    return int(np.floor(duration * rate * (1 + 1e-12) + 1e-9)) + 1
+
+
+def check_grid(log: RecordedJoints, bounds: list[tuple[int, int]], rate: float, requested: bool) -> None:
+    """Refuse, before any work, a grid of more rows than :data:`psm_model.io.MAX_ROWS`, a
+    requested rate beyond :data:`MAX_RATE` [Hz], or a segment left with fewer than two samples.
+
+    Raises:
+        InputFileError: naming the rate, the duration and the rows it would make.
+    """
+    from psm_model.io import MAX_ROWS
+
+    if requested and rate > MAX_RATE:
+        raise InputFileError(log.path, None, f"--rate {rate:g} Hz is beyond {MAX_RATE:g} Hz, faster than any "
+                             "recording of the arm (its controller samples at 1 kHz at most)")
+    spans = [float(log.t[b - 1] - log.t[a]) for a, b in bounds if b - a >= 2]
+    rows = sum(grid_count(span, rate) for span in spans)
+    if rows > MAX_ROWS:
+        raise InputFileError(log.path, None, f"{rate:g} Hz over {sum(spans):.6g} s makes {rows:,} rows, more than "
+                             f"{MAX_ROWS:,}, the limit of a joints CSV: give a lower --rate or --start/--end")
+    short = [k for k, span in enumerate(spans) if grid_count(span, rate) < 2]
+    if short:
+        k = short[0]
+        raise InputFileError(log.path, None, f"{rate:g} Hz leaves fewer than 2 samples in "
+                             f"{'the recording' if len(spans) == 1 else f'segment {k + 1}'} ({spans[k]:.6g} s long): "
+                             f"give a --rate above {1 / spans[k]:.4g} Hz")
+
+
 def _on_grid(log: RecordedJoints, rate: float) -> RecordedJoints:
     """One segment's samples at ``t0 + k / rate``."""
     t = log.t
-    count = int(np.floor((t[-1] - t[0]) * rate * (1 + 1e-12) + 1e-9)) + 1
+    count = grid_count(t[-1] - t[0], rate)
     grid_offsets = np.arange(count) / rate
     steps = np.diff(t)
     if (len(t) == count and steps.size
@@ -182,7 +215,7 @@ def resample(log: RecordedJoints, rate: float | None = None, gaps: str = "split"
 
     Raises:
         InputFileError: a gap with ``gaps="refuse"`` (naming its time and length), fewer than
-            two samples.
+            two samples, a grid too large or too coarse (:func:`check_grid`).
     """
     if len(log) < 2:
         raise InputFileError(log.path, None, f"{len(log)} sample(s): a recording needs at least two")
@@ -192,7 +225,9 @@ def resample(log: RecordedJoints, rate: float | None = None, gaps: str = "split"
         start, length = report.gaps[0]
         raise InputFileError(log.path, None, f"a gap of {length:.4g} s ({length / report.step:.0f} steps) at "
                              f"t = {start:.6g} s; use --start/--end to take one side, or --gaps split")
+    requested = rate is not None
     rate = report.rate if rate is None else rate
+    check_grid(log, bounds, rate, requested)
     segments = [_on_grid(log.take(slice(a, b)), rate) for a, b in bounds if b - a >= 2]
     if not segments:
         raise InputFileError(log.path, None, "no two consecutive samples without a gap between them")
