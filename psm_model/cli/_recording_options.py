@@ -165,11 +165,14 @@ def load_trajectory(path, options: RecordingOptions):
                            path=Path(log.path), lines=log.lines)
 
 
-def load_logs(path, options: RecordingOptions, single: bool = False) -> list:
-    """The :class:`psm_model.identification.JointLog` segments of a recording, for ``psm-identify``.
+def load_logs(path, options: RecordingOptions, single: bool = False, minimum: int | None = None) -> list:
+    """The :class:`psm_model.identification.JointLog` segments of a recording, for ``psm-identify``
+    (and ``psm-wrench``).
 
     Args:
         single: refuse a recording of more than one segment (``psm-identify check``).
+        minimum: the fewest samples of a segment (None: the identification's
+            :data:`~psm_model.identification.logs.MINIMUM_SAMPLES`).
 
     Raises:
         InputFileError: no jaw or no efforts recorded, too few samples (every segment), a gap
@@ -177,6 +180,7 @@ def load_logs(path, options: RecordingOptions, single: bool = False) -> list:
     """
     from psm_model.identification.logs import MINIMUM_SAMPLES, JointLog, check_log
 
+    minimum = MINIMUM_SAMPLES if minimum is None else minimum
     parts, report = segments(path, options, uniform=True)
     first = parts[0]
     if not first.has_jaw:
@@ -189,9 +193,9 @@ def load_logs(path, options: RecordingOptions, single: bool = False) -> list:
     origin = first.t[0] if first.kind != "csv" else 0.0
     logs = [JointLog(t=p.t - origin, q=p.q, effort=p.effort if p.effort is not None else np.zeros_like(p.q),
                      velocity=p.velocity, path=Path(p.path)) for p in parts]
-    long_enough = [log for log in logs if len(log) >= MINIMUM_SAMPLES]
+    long_enough = [log for log in logs if len(log) >= minimum]
     if len(logs) > 1 and long_enough and len(long_enough) < len(logs):
         logger.warning("%s: %d of %d segments are shorter than %d samples: left out", path,
-                       len(logs) - len(long_enough), len(logs), MINIMUM_SAMPLES)
+                       len(logs) - len(long_enough), len(logs), minimum)
         logs = long_enough
-    return [check_log(log) for log in logs]
+    return [check_log(log, minimum) for log in logs]

@@ -7,7 +7,8 @@
 - ``psm-wrench calibrate REC -o bands.yaml``: contact bands from a free-space recording;
 - ``psm-wrench payload REC --link LINK --at X Y Z [--json FILE]``: a point mass's mass.
 
-REC: a joints CSV with ``t``, the seven joints and ``<joint>_effort`` columns (docs/wrench.md).
+REC: a joints CSV with ``t``, the seven joints and ``<joint>_effort`` columns (docs/wrench.md),
+or any recording ``psm-log`` reads (a ROS bag, a dVRK CSV export), with its options.
 Input errors give one line on stderr, exit 2, and write nothing.
 """
 
@@ -24,6 +25,7 @@ from psm_model._files import OutputSet, display_path, figure_png
 from psm_model.cli._common import (output_path, ArgumentParser, add_model_options, add_verbosity, check_outputs,
                                    configure_logging,
                                    finite_float, positive_float, readable_params, report_errors)
+from psm_model.cli._recording_options import add_recording_options, recording_options
 from psm_model.constants import DEFAULT_GRAVITY
 
 PROGRAM = "psm-wrench"
@@ -31,8 +33,10 @@ COLUMNS = ("t", "fx", "fy", "fz", "tx", "ty", "tz", "grip", "sigma_min", "observ
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("recording", type=Path, metavar="REC", help="recording: t, the joints, <joint>_effort columns")
+    parser.add_argument("recording", type=Path, metavar="REC", help="recording: a joints CSV (t, the joints, "
+                        "<joint>_effort columns), a ROS bag or a dVRK CSV export")
     add_model_options(parser)
+    add_recording_options(parser)
     for action in parser._actions:  # the identified set and its variant by default
         if "--params" in action.option_strings:
             action.default = "wpi2018"
@@ -158,11 +162,11 @@ def _estimate(args) -> int:
     from psm_model.errors import InputFileError
     from psm_model.io import format_rows
     from psm_model.wrench.mapping import DEFAULT_THRESHOLD
-    from psm_model.wrench.recording import read_recording
+    from psm_model.cli._wrench_input import read_wrench_recording
 
     check_outputs([("-o", args.output), ("--plot", args.plot)], [("the recording", args.recording),
                                                                ("the bands", args.bands)])
-    recording = read_recording(args.recording)
+    recording = read_wrench_recording(args.recording, recording_options(args))
     bands, correction = _read_bands(args.bands, args.frame, args.method) if args.bands is not None else (None, None)
     model, actuation = _load(args)
     if correction is not None:
@@ -207,10 +211,10 @@ def _calibrate(args) -> int:
 
     from psm_model._files import write_text_atomically
     from psm_model.wrench.estimator import calibrate
-    from psm_model.wrench.recording import read_recording
+    from psm_model.cli._wrench_input import read_wrench_recording
 
     check_outputs([("-o", args.output)], [("the recording", args.recording)])
-    recording = read_recording(args.recording)
+    recording = read_wrench_recording(args.recording, recording_options(args))
     model, actuation = _load(args)
     estimator = _estimator(args, model, actuation, recording.sample_rate)
     bands, correction = calibrate(estimator, recording.t, recording.q, recording.v, recording.effort,
@@ -227,10 +231,10 @@ def _calibrate(args) -> int:
 def _payload(args) -> int:
     from psm_model.identification.metric import preprocess
     from psm_model.wrench.payload import estimate_payload, fit_free_location
-    from psm_model.wrench.recording import read_recording
+    from psm_model.cli._wrench_input import read_wrench_recording
 
     check_outputs([("--json", args.json)], [("the recording", args.recording)])
-    recording = read_recording(args.recording, minimum=600)
+    recording = read_wrench_recording(args.recording, recording_options(args), minimum=600)
     model, actuation = _load(args)
     model.forward_kinematics(np.zeros(model.nq), frame=args.link)  # an unknown link: one line
     data = preprocess(recording.as_log())
