@@ -13,6 +13,8 @@ Input errors give one line on stderr, exit 2, and write nothing.
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
 from pathlib import Path
 
@@ -69,6 +71,19 @@ def _segment_paths(output: Path, count: int) -> list[Path]:
     return [output.with_name(f"{output.stem}-{k}{output.suffix}") for k in range(1, count + 1)]
 
 
+def stale_segments(output: Path, written: list[Path]) -> list[Path]:
+    """Files beside ``output`` that look like segments of it (``stem-K.suffix``, and ``output``
+    itself when the run writes segments) but are not among ``written``: an earlier run's."""
+    pattern = re.compile(rf"{re.escape(output.stem)}-([0-9]+){re.escape(output.suffix)}")
+    folder = output.parent
+    found = [(int(match.group(1)), folder / name) for name in os.listdir(folder)
+             if (match := pattern.fullmatch(name)) is not None]
+    stale = [path for _, path in sorted(found) if path not in written]
+    if output not in written and output.exists():
+        stale.insert(0, output)
+    return stale
+
+
 def _info(args, options) -> int:
     from psm_model.recordings.info import topic_lines
 
@@ -112,6 +127,7 @@ def main(argv=None) -> int:
     if len(paths) > 1:
         check_outputs([("-o", p) for p in paths], [("the recording", args.recording)])
     messages = sys.stderr if args.output is None else sys.stdout
+    stale = stale_segments(args.output, paths) if args.output is not None else []
     with OutputSet() as outputs:
         for k, part in enumerate(parts):
             text = joints_csv(part)
@@ -123,6 +139,10 @@ def main(argv=None) -> int:
     print(f"{PROGRAM}: {display_path(args.recording)}: {parts[0].source}; {report.describe()}", file=messages)
     if paths:
         print(f"{PROGRAM}: wrote {', '.join(display_path(p) for p in paths)}", file=messages)
+    if stale:
+        shown = ", ".join(display_path(p) for p in stale[:5]) + (f" and {len(stale) - 5} more" if len(stale) > 5 else "")
+        print(f"{PROGRAM}: warning: named like this run's segments but not written by it: {shown} (an earlier "
+              "run's? left as they are)", file=sys.stderr)
     return 0
 
 
