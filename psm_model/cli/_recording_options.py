@@ -151,6 +151,7 @@ def load_trajectory(path, options: RecordingOptions):
         unit, note = detect_time_unit(trajectory.t, trajectory.path, "t", None, seconds_declared=True)
         if note:
             logger.warning("%s: %s", trajectory.path, note)
+        if unit != "s":
             trajectory = replace(trajectory, t=(trajectory.t - trajectory.t[0]) * TIME_UNITS[unit])
         check_joint_values(trajectory.path, {"position": trajectory.q, "velocity": trajectory.velocity,
                                              "acceleration": trajectory.acceleration}, PSM_JOINTS, trajectory.lines)

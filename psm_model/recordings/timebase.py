@@ -7,7 +7,9 @@ interval in one unit, in two (the unit is ambiguous: refused, naming both and
 any step up to :data:`MAX_SECONDS_STEP` (and any step in a file of fewer than
 :data:`MIN_RECORDING_SAMPLES` samples) is read as seconds and only a larger one is detected,
 so a 1 Hz toy trajectory keeps working while ``rostopic echo -p``'s nanoseconds
-(steps of millions) are found.
+(steps of millions) are found; a file of that many samples read slower than :data:`MIN_RATE`
+(e.g. millisecond counters under ``t``: steps of 1 to 10) is read as seconds with a warning
+naming the unit that would make it a recording and ``--time-unit``.
 """
 
 from __future__ import annotations
@@ -27,6 +29,9 @@ MAX_SECONDS_STEP = 10.0
 #: psm-model's ``t`` column is seconds, whatever its steps, in a file of fewer samples (a
 #: hand-made trajectory, not a recording).
 MIN_RECORDING_SAMPLES = 100
+#: A declared-seconds column read slower than this [Hz] in a file of MIN_RECORDING_SAMPLES or
+#: more is read as seconds with a warning naming the unit it may be (e.g. milliseconds).
+MIN_RATE = 1.0
 
 
 def median_step(t: np.ndarray) -> float:
@@ -40,6 +45,17 @@ def plausible_units(step: float) -> list[str]:
     """The units in which a median step is a plausible recording interval."""
     low, high = PLAUSIBLE_STEP
     return [unit for unit, scale in TIME_UNITS.items() if low <= step * scale <= high]
+
+
+def slow_seconds_note(step: float, count: int, column: str) -> str | None:
+    """A warning for a declared-seconds column read slower than :data:`MIN_RATE` [Hz] in a
+    recording-sized file (milliseconds under a ``t`` header read as seconds), else None."""
+    if count < MIN_RECORDING_SAMPLES or step * MIN_RATE <= 1.0:
+        return None
+    hint = "".join(f"; if it is {UNIT_NAMES[u]} ({1.0 / (step * TIME_UNITS[u]):.4g} Hz), give --time-unit {u}"
+                   for u in plausible_units(step) if u != "s")
+    return (f"{column} read in seconds: its median step {step:g} s is {1.0 / step:.4g} Hz, slower than "
+            f"{MIN_RATE:g} Hz{hint or ' (--time-unit to choose)'}")
 
 
 def detect_time_unit(t: np.ndarray, where, column: str, declared: str | None = None,
@@ -63,7 +79,7 @@ def detect_time_unit(t: np.ndarray, where, column: str, declared: str | None = N
     if step <= 0:
         return "s", None
     if seconds_declared and (step <= MAX_SECONDS_STEP or len(t) < MIN_RECORDING_SAMPLES):
-        return "s", None
+        return "s", slow_seconds_note(step, len(t), column)
     units = plausible_units(step)
     if seconds_declared:
         units = [u for u in units if u != "s"]
