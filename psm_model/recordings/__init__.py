@@ -11,6 +11,8 @@ concern:
   choosing and merging topics;
 - :mod:`~psm_model.recordings.joint_log`: the uniform joint-log type
   :class:`~psm_model.recordings.joint_log.RecordedJoints`;
+- :mod:`~psm_model.recordings.bounds`: the physical bound every reader holds a log to;
+  :mod:`~psm_model.recordings.bag_bounds`: a bag's own lengths and counts against its size;
 - :mod:`~psm_model.recordings.timebase`: time units; :mod:`~psm_model.recordings.resample`:
   the uniform grid, jitter, drops and gaps; :mod:`~psm_model.recordings.units`: degrees and
   millimetres;

@@ -53,7 +53,7 @@ def check_ros1_records(path: Path) -> None:
                 position += 4 + length
                 if position > size:
                     raise corrupt(path, f"the record at byte {start:,} gives a {part} length of {length:,} bytes, "
-                                        f"beyond the file's {size:,}")
+                                        f"beyond the file's {size:,} (truncated?)")
 
 
 def check_counts(path, counts: dict[str, int], size: int) -> None:

@@ -1,6 +1,6 @@
 """The physical bound every joint log is held to, whoever reads it.
 
-No PSM joint reaches a position of :data:`MAX_POSITION` (rad, or m for insertion), a velocity of
+No PSM joint reaches a position of :data:`MAX_POSITION` (400 rad, or m for insertion), a velocity of
 :data:`MAX_VELOCITY` (rad/s; m/s) or an effort of :data:`MAX_EFFORT` (N m; N): the arm's joints
 stay within a few rad and 0.3 m, move at a few rad/s and its motors give a few N m and tens of
 N. A value beyond these, or not finite (NaN, inf), is a corrupt sample or a unit or column
@@ -17,11 +17,12 @@ from __future__ import annotations
 import numpy as np
 
 from psm_model.errors import InputFileError
+from psm_model.recordings.units import MAX_IN_UNITS
 
-#: The largest |position| of a joint log [rad; insertion m]: above any joint in degrees or the
-#: insertion in millimetres (:data:`psm_model.recordings.units.MAX_IN_UNITS`, 400), which are
-#: unit mistakes refused with their fix by :mod:`psm_model.recordings.units`.
-MAX_POSITION = 1e3
+#: The largest |position| of a joint log [rad; insertion m]: no joint of a PSM reaches it even in
+#: degrees or millimetres (:data:`psm_model.recordings.units.MAX_IN_UNITS`); below it, such unit
+#: mistakes are refused with their fix by :mod:`psm_model.recordings.units`.
+MAX_POSITION = MAX_IN_UNITS
 #: The largest |velocity| [rad/s; m/s].
 MAX_VELOCITY = 1e4
 #: The largest |effort| [N m; insertion N] (as :data:`psm_model.identification.logs.MAX_EFFORT`).
