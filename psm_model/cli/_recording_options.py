@@ -19,7 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from psm_model.constants import PSM_JOINTS
 from psm_model.errors import InputFileError
+from psm_model.recordings.bounds import check_joint_values
 from psm_model.recordings.joint_log import RecordedJoints
 from psm_model.recordings.own_csv import is_canonical
 from psm_model.recordings.reader import ReadOptions, container, read_recording
@@ -149,7 +151,10 @@ def load_trajectory(path, options: RecordingOptions):
         unit, note = detect_time_unit(trajectory.t, trajectory.path, "t", None, seconds_declared=True)
         if note:
             logger.warning("%s: %s", trajectory.path, note)
+        if unit != "s":
             trajectory = replace(trajectory, t=(trajectory.t - trajectory.t[0]) * TIME_UNITS[unit])
+        check_joint_values(trajectory.path, {"position": trajectory.q, "velocity": trajectory.velocity,
+                                             "acceleration": trajectory.acceleration}, PSM_JOINTS, trajectory.lines)
         check_units(trajectory.q, trajectory.path)
         check_rates(trajectory.velocity, trajectory.acceleration, trajectory.path, trajectory.lines)
         return trajectory
@@ -161,11 +166,14 @@ def load_trajectory(path, options: RecordingOptions):
                            path=Path(log.path), lines=log.lines)
 
 
-def load_logs(path, options: RecordingOptions, single: bool = False) -> list:
-    """The :class:`psm_model.identification.JointLog` segments of a recording, for ``psm-identify``.
+def load_logs(path, options: RecordingOptions, single: bool = False, minimum: int | None = None) -> list:
+    """The :class:`psm_model.identification.JointLog` segments of a recording, for ``psm-identify``
+    (and ``psm-wrench``).
 
     Args:
         single: refuse a recording of more than one segment (``psm-identify check``).
+        minimum: the fewest samples of a segment (None: the identification's
+            :data:`~psm_model.identification.logs.MINIMUM_SAMPLES`).
 
     Raises:
         InputFileError: no jaw or no efforts recorded, too few samples (every segment), a gap
@@ -173,6 +181,7 @@ def load_logs(path, options: RecordingOptions, single: bool = False) -> list:
     """
     from psm_model.identification.logs import MINIMUM_SAMPLES, JointLog, check_log
 
+    minimum = MINIMUM_SAMPLES if minimum is None else minimum
     parts, report = segments(path, options, uniform=True)
     first = parts[0]
     if not first.has_jaw:
@@ -185,9 +194,9 @@ def load_logs(path, options: RecordingOptions, single: bool = False) -> list:
     origin = first.t[0] if first.kind != "csv" else 0.0
     logs = [JointLog(t=p.t - origin, q=p.q, effort=p.effort if p.effort is not None else np.zeros_like(p.q),
                      velocity=p.velocity, path=Path(p.path)) for p in parts]
-    long_enough = [log for log in logs if len(log) >= MINIMUM_SAMPLES]
+    long_enough = [log for log in logs if len(log) >= minimum]
     if len(logs) > 1 and long_enough and len(long_enough) < len(logs):
         logger.warning("%s: %d of %d segments are shorter than %d samples: left out", path,
-                       len(logs) - len(long_enough), len(logs), MINIMUM_SAMPLES)
+                       len(logs) - len(long_enough), len(logs), minimum)
         logs = long_enough
-    return [check_log(log) for log in logs]
+    return [check_log(log, minimum) for log in logs]
