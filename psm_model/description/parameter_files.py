@@ -15,9 +15,8 @@ from pathlib import Path
 
 from psm_model._files import display_path, read_input_bytes
 from psm_model.constants import DEFAULT_ARM, DEFAULT_MODEL, DEFAULT_TOOL
-from psm_model.description import saw_gc
-from psm_model.description.params import (MAX_PARAMS_BYTES, ParameterSet, parse_yaml_parameter_set,
-                                          resolve_parameter_set)
+from psm_model.description import params, saw_gc
+from psm_model.description.params import ParameterSet, parse_yaml_parameter_set, resolve_parameter_set
 from psm_model.description.saw_params import gravity_parameter_set
 from psm_model.errors import ParameterSetError, PsmModelError
 
@@ -38,7 +37,7 @@ def load_parameter_set(name_or_path: str | os.PathLike | None = None, *, model: 
     """
     path = resolve_parameter_set(name_or_path)
     try:
-        payload, label = read_input_bytes(path, "a parameter set", MAX_PARAMS_BYTES)
+        payload, label = read_input_bytes(path, "a parameter set", params.MAX_PARAMS_BYTES)
     except PsmModelError as exc:
         raise ParameterSetError(str(exc)) from None
     return parse_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
