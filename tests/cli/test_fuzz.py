@@ -95,6 +95,14 @@ def csv_bad_cell(text, rng):
     return _join(rows)
 
 
+def csv_huge_value(text, rng):
+    """A cell past the physical bound of every joint log (a position or effort of 1e300, or 1e5)."""
+    rows = _rows(text)
+    r, c = int(rng.integers(1, len(rows))), int(rng.integers(1, len(rows[0])))
+    rows[r][c] = str(rng.choice(["1e300", "-1e300", "1e5"]))
+    return _join(rows)
+
+
 def csv_short_row(text, rng):
     rows = _rows(text)
     r = int(rng.integers(1, len(rows)))
@@ -152,7 +160,7 @@ def csv_wrong_separator(text, rng):
 
 TERMINAL = {csv_not_utf8, csv_no_data, csv_garbage, csv_wrong_separator}
 CSV_MUTATIONS = [csv_bad_cell, csv_short_row, csv_long_row, csv_not_utf8, csv_bad_header, csv_duplicate_column,
-                 csv_time_backwards, csv_no_data, csv_garbage, csv_wrong_separator]
+                 csv_time_backwards, csv_no_data, csv_garbage, csv_wrong_separator, csv_huge_value]
 
 
 # --------------------------------------------------------------------------- YAML mutations
@@ -234,7 +242,26 @@ def yaml_control_character(text, rng):
     return text[:k] + characters[int(rng.integers(0, len(characters)))] + text[k:]
 
 
-YAML_MUTATIONS = [yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, yaml_syntax, yaml_non_text_key,
+def yaml_out_of_bounds(text, rng):
+    """A value past the physical bounds a parameter file shares with the gravity files (grams, millimetres)."""
+    old, new = [("mass: 5.0", "mass: 5000.0"), ("com: [0.0, 0.0, 0.0]", "com: [0.0, 0.0, 215.9]"),
+                ("ixx: 0.002458, iyy: 0.002458, izz: 0.00015", "ixx: 2458.0, iyy: 2458.0, izz: 150.0")][
+        int(rng.integers(0, 3))]
+    return text.replace(old, new, 1)
+
+
+def yaml_yaml11_number(text, rng):
+    """A number YAML 1.1 reads as another value than it shows (base 60, octal, hexadecimal, grouped)."""
+    return text.replace("mass: 5.0", "mass: " + str(rng.choice(["1:30", "010", "0x10", "0b11", "1_000"])), 1)
+
+
+def yaml_escaped_control_name(text, rng):
+    """A name whose YAML escapes make control characters (they would reach the terminal)."""
+    escape = str(rng.choice(["\\e[31m", "\\x00", "\\a", "\\x1b]0;title\\x07"]))
+    return text.replace("name: rbe501", f'name: "rb{escape}501"', 1)
+
+
+YAML_MUTATIONS = [yaml_out_of_bounds, yaml_yaml11_number, yaml_escaped_control_name, yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, yaml_syntax, yaml_non_text_key,
                   yaml_duplicate_key, yaml_deep, yaml_top_level, yaml_unphysical, yaml_misspelt_key,
                   yaml_control_character]
 
@@ -242,7 +269,9 @@ YAML_MUTATIONS = [yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, 
 # --------------------------------------------------------------------------- the commands
 def _case_csv(kind, rng):
     text = {"joints": _joints_csv, "targets": _targets_csv, "log": _log_csv}[kind](rng)
-    chosen = [CSV_MUTATIONS[i] for i in rng.choice(len(CSV_MUTATIONS), size=int(rng.integers(1, 3)), replace=False)]
+    # a target 1e5 m away is a valid (unreachable) request, not a malformed file
+    pool = [m for m in CSV_MUTATIONS if not (kind == "targets" and m is csv_huge_value)]
+    chosen = [pool[i] for i in rng.choice(len(pool), size=int(rng.integers(1, 3)), replace=False)]
     if csv_short_row in chosen and csv_long_row in chosen:  # on one row they would cancel out
         chosen.remove(csv_long_row)
     chosen.sort(key=lambda m: m in TERMINAL)  # a mutation after which rows are gone comes last
@@ -349,13 +378,17 @@ def test_every_csv_mutation_is_refused_by_the_reader(tmp_path, mutation):
     from psm_model.errors import InputFileError
     from psm_model.io import read_joint_trajectory
 
+    from psm_model.recordings import read_recording
+
+    # the physical bounds are the recordings layer's (every command reads through it), the rest the parser's
+    read = read_recording if mutation is csv_huge_value else read_joint_trajectory
     rng = np.random.default_rng(SEED)
     for k in range(20):
         data = mutation(_joints_csv(rng), rng)
         path = tmp_path / f"in{k}.csv"
         path.write_bytes(data if isinstance(data, bytes) else data.encode("utf-8", "surrogateescape"))
         with pytest.raises(InputFileError):
-            read_joint_trajectory(path)
+            read(path)
 
 
 @pytest.mark.parametrize("mutation", YAML_MUTATIONS, ids=lambda m: m.__name__)
