@@ -261,7 +261,8 @@ def yaml_escaped_control_name(text, rng):
     return text.replace("name: rbe501", f'name: "rb{escape}501"', 1)
 
 
-YAML_MUTATIONS = [yaml_out_of_bounds, yaml_yaml11_number, yaml_escaped_control_name, yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, yaml_syntax, yaml_non_text_key,
+YAML_MUTATIONS = [yaml_out_of_bounds, yaml_yaml11_number, yaml_escaped_control_name,
+                  yaml_bad_number, yaml_missing_link, yaml_bomb, yaml_not_utf8, yaml_syntax, yaml_non_text_key,
                   yaml_duplicate_key, yaml_deep, yaml_top_level, yaml_unphysical, yaml_misspelt_key,
                   yaml_control_character]
 
