@@ -4,10 +4,11 @@ psm-wrench estimate).
 
 Each case starts from a valid input (a joints CSV, a targets CSV or the rbe501 parameter set),
 breaks it with one or two mutations that always make it invalid (a cell that is not a finite
-number, a short or long row, bytes that are not UTF-8, a missing, unknown or duplicate column,
-time running backwards, no data, garbage; for YAML also a broken syntax, an alias bomb, deep
-nesting, a non-text, duplicate or misspelt key, a control character, a missing link, an
-unphysical inertia), and runs a
+number, a value past the physical bounds, a short or long row, bytes that are not UTF-8, a
+missing, unknown or duplicate column, time running backwards, no data, garbage; for YAML also a
+broken syntax, an alias bomb, deep nesting, a non-text, duplicate or misspelt key, a control
+character (raw, or made by a YAML escape in the name), a missing link, an unphysical inertia, a
+mass or length past its bound, a YAML 1.1 number that reads as another value), and runs a
 command on it in-process. Every case must exit 2 with one line on stderr, no traceback,
 nothing on stdout, and no file created or changed in its folder.
 
