@@ -38,6 +38,11 @@ def bounded_float(low: float, high: float, unit: str = "", low_inclusive: bool =
     return parse
 
 
+def span(bounds: tuple[float, float], unit: str = "") -> str:
+    """The range ``(low, high)`` as a help text names it: ``"0.01 to 1000 1/s"``."""
+    return f"{bounds[0]:g} to {bounds[1]:g}{' ' + unit if unit else ''}"
+
+
 def bounded_int(low: int, high: int):
     """argparse type: an integer in ``[low, high]`` (digits only, at most 20 of them)."""
 

@@ -21,10 +21,9 @@ from psm_model.cli._common import (output_path,
     add_verbosity,
     bounded_int,
     check_outputs,
-    non_negative_float,
-    positive_float,
     tool_part,
 )
+from psm_model.cli._types import bounded_float, span
 from psm_model.constants import PSM_JOINTS
 from psm_model.description.render import ARMS, MODELS
 
@@ -37,7 +36,8 @@ CONDITION_DEFINITION = ("largest over smallest singular value of the stacked bas
 
 def add_excite_parser(commands) -> argparse.ArgumentParser:
     """Register the ``excite`` sub-command on ``psm-identify``'s sub-parsers."""
-    from psm_model.identification.excite import DEFAULT_ITERATIONS, DEFAULT_MIN_INSERTION
+    from psm_model.identification.excite import (BASE_FREQUENCY_RANGE, DEFAULT_ITERATIONS, DEFAULT_MIN_INSERTION,
+                                                 DURATION_RANGE, MAX_SAMPLES, MIN_INSERTION_RANGE, RATE_RANGE)
 
     excite = commands.add_parser("excite", help="design an excitation trajectory to record for fit",
                                  description="Design a periodic Fourier-series joint trajectory (zero mean velocity, "
@@ -52,16 +52,20 @@ def add_excite_parser(commands) -> argparse.ArgumentParser:
     excite.add_argument("--arm", choices=ARMS, default="classic", help="classic (default) or si: the limits")
     excite.add_argument("--tool", type=tool_part, default="400006", metavar="PART",
                         help="the instrument (its limits and wrist coupling; default: 400006)")
-    excite.add_argument("--duration", type=positive_float, default=20.0, metavar="S",
-                        help="length [s], a whole number of periods (default: 20)")
+    excite.add_argument("--duration", type=bounded_float(*DURATION_RANGE, " s"), default=20.0, metavar="S",
+                        help=f"length [s], {span(DURATION_RANGE, 's')}, a whole number of periods, at most "
+                             f"{MAX_SAMPLES:,} samples with --rate (default: 20)")
     excite.add_argument("--harmonics", type=bounded_int(1, 12), default=5, metavar="N",
                         help="harmonics per joint (default: 5)")
-    excite.add_argument("--base-frequency", type=positive_float, default=0.1, metavar="HZ",
-                        help="the series' base frequency [Hz]; the period is its inverse (default: 0.1)")
-    excite.add_argument("--rate", type=positive_float, default=200.0, metavar="HZ",
-                        help="sample rate of the CSV [Hz] (default: 200)")
-    excite.add_argument("--min-insertion", type=non_negative_float, default=DEFAULT_MIN_INSERTION, metavar="M",
-                        help=f"least insertion [m], past the cannula (default: {DEFAULT_MIN_INSERTION:g})")
+    excite.add_argument("--base-frequency", type=bounded_float(*BASE_FREQUENCY_RANGE, " Hz"), default=0.1,
+                        metavar="HZ", help=f"the series' base frequency [Hz], {span(BASE_FREQUENCY_RANGE, 'Hz')}; "
+                                           "the period is its inverse (default: 0.1)")
+    excite.add_argument("--rate", type=bounded_float(*RATE_RANGE, " Hz"), default=200.0, metavar="HZ",
+                        help=f"sample rate of the CSV [Hz], {span(RATE_RANGE, 'Hz')} (default: 200)")
+    excite.add_argument("--min-insertion", type=bounded_float(*MIN_INSERTION_RANGE, " m"),
+                        default=DEFAULT_MIN_INSERTION, metavar="M",
+                        help=f"least insertion [m], past the cannula, {span(MIN_INSERTION_RANGE, 'm')} "
+                             f"(default: {DEFAULT_MIN_INSERTION:g})")
     excite.add_argument("--seed", type=bounded_int(0, 2**32 - 1), default=0, metavar="N",
                         help="the optimiser's random start (default: 0)")
     excite.add_argument("--iterations", type=bounded_int(1, 1000), default=DEFAULT_ITERATIONS, metavar="N",

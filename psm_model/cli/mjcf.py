@@ -24,15 +24,18 @@ from psm_model.cli._common import (output_path, write_stdout,
     configure_logging,
     display_path,
     finite_float,
-    positive_float,
     report_errors,
 )
+from psm_model.cli._types import bounded_float, span
 from psm_model.cli._params import model_default_from_set, say_parameter_set, variant_from_args
 from psm_model.constants import DEFAULT_GRAVITY
 from psm_model.description.meshes import PACKAGE_OPTION, locate_meshes
 from psm_model.mjcf import DEFAULT_TIMESTEP, mjcf_text
 
 PROGRAM = "psm-mjcf"
+#: The shortest and longest --timestep [s]: below, a second of simulation is a million steps;
+#: above, the 1 kHz controller's loop and the arm's fastest modes are not resolved.
+TIMESTEP_RANGE = (1e-6, 0.1)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -50,9 +53,10 @@ def get_argument_parser() -> argparse.ArgumentParser:
                         help="prefix for every body, joint and site name, e.g. PSM1_ (default: none)")
     gravity_options(parser).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
                         metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
-    parser.add_argument("--timestep", type=positive_float, default=DEFAULT_TIMESTEP, metavar="S",
-                        help="simulation step written into <option> [s]; the parallelogram constraints' time "
-                             f"constant is twice it (default: {DEFAULT_TIMESTEP:g})")
+    parser.add_argument("--timestep", type=bounded_float(*TIMESTEP_RANGE, " s"), default=DEFAULT_TIMESTEP,
+                        metavar="S", help=f"simulation step written into <option> [s], {span(TIMESTEP_RANGE, 's')}; "
+                                          "the parallelogram constraints' time constant is twice it "
+                                          f"(default: {DEFAULT_TIMESTEP:g})")
     parser.add_argument("--meshes", nargs="?", const="", default=None, type=meshes_value, metavar="DIR",
                         help="visuals from the dVRK's own meshes (dvrk_model's meshes folder), converted and embedded "
                              "in the MJCF (one self-contained file); alone, the folder is $DVRK_MODEL_MESHES or a "

@@ -14,17 +14,22 @@ from pathlib import Path
 import numpy as np
 
 from psm_model.cli._meshes_option import meshes_value
-from psm_model.cli._common import (output_path, ArgumentParser, positive_float, add_model_options, add_verbosity, check_outputs,
+from psm_model.cli._common import (output_path, ArgumentParser, add_model_options, add_verbosity, check_outputs,
                                    check_input_file, configure_logging, display_path, first_non_finite,
                                    limits_warning, report_errors, warn)
 from psm_model.description.meshes import locate_meshes
 from psm_model.errors import DimensionError
 from psm_model.io import read_targets
+from psm_model.cli._types import bounded_float, span
 from psm_model.cli._recording_options import add_recording_options, load_trajectory, recording_options
 from psm_model.backends import load_model
 from psm_model.viewer.timeline import MAX_FRAMES, frame_count
 
 PROGRAM = "psm-view"
+#: The slowest and fastest --speed (x real time): a 10 s trajectory plays 1000 s to 0.1 s.
+SPEED_RANGE = (0.01, 100.0)
+#: The fewest and most --fps (frames or updates per second; a browser draws at most about 120).
+FPS_RANGE = (1.0, 240.0)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -52,11 +57,11 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--urdf", type=Path, metavar="FILE",
                         help="show this PSM URDF instead (e.g. dvrk_model's PSM1.urdf; its joints matched to the CSV's "
                              "by name; --model and --tool are then not used)")
-    parser.add_argument("--speed", type=positive_float, default=1.0, metavar="X",
-                        help="playback speed, 2 = twice real time (default: 1)")
+    parser.add_argument("--speed", type=bounded_float(*SPEED_RANGE), default=1.0, metavar="X",
+                        help=f"playback speed, 2 = twice real time, {span(SPEED_RANGE)} (default: 1)")
     parser.add_argument("--loop", action="store_true", help="repeat the playback (default: play once)")
-    parser.add_argument("--fps", type=positive_float, default=30.0, metavar="N",
-                        help="animation frames (HTML) or updates (live) per second (default: 30)")
+    parser.add_argument("--fps", type=bounded_float(*FPS_RANGE), default=30.0, metavar="N",
+                        help=f"animation frames (HTML) or updates (live) per second, {span(FPS_RANGE)} (default: 30)")
     parser.add_argument("--no-wait", action="store_true",
                         help="live: start playing at once instead of when a browser opens the page")
     add_recording_options(parser)

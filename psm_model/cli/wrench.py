@@ -23,8 +23,10 @@ import numpy as np
 from psm_model._files import OutputSet, display_path, figure_png
 from psm_model.cli._common import (output_path, ArgumentParser, add_model_options, add_verbosity, check_outputs,
                                    configure_logging,
-                                   finite_float, positive_float, readable_params, report_errors)
+                                   readable_params, report_errors)
+from psm_model.cli._types import bounded_float, span
 from psm_model.constants import DEFAULT_GRAVITY
+from psm_model.wrench.bounds import CUTOFF_RANGE, GAIN_RANGE, GRAVITY_LIMIT, POINT_LIMIT
 
 PROGRAM = "psm-wrench"
 COLUMNS = ("t", "fx", "fy", "fz", "tx", "ty", "tz", "grip", "sigma_min", "observable", "contact")
@@ -40,8 +42,10 @@ def _common(parser: argparse.ArgumentParser) -> None:
         if "--model" in action.option_strings:
             action.default = None
             action.help = action.help.replace("(default: full)", "(default: the set's identified variant, else full)")
-    parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
-                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    parser.add_argument("--gravity", nargs=3, type=bounded_float(-GRAVITY_LIMIT, GRAVITY_LIMIT, " m/s^2"),
+                        default=list(DEFAULT_GRAVITY), metavar=("GX", "GY", "GZ"),
+                        help=f"gravity in rcm_link [m/s^2], each {span((-GRAVITY_LIMIT, GRAVITY_LIMIT))} "
+                             "(default: 0 0 -9.81)")
     add_verbosity(parser)
 
 
@@ -65,10 +69,12 @@ def get_argument_parser() -> argparse.ArgumentParser:
         sub.add_argument("--frame", default=DEFAULT_FRAME, help=f"where the wrench acts (default: {DEFAULT_FRAME})")
         sub.add_argument("--method", choices=("observer", "residual"), default="observer",
                          help="observer: generalized momentum (default); residual: direct, causal low-pass")
-        sub.add_argument("--gain", type=positive_float, default=DEFAULT_GAIN, metavar="K",
-                         help=f"observer bandwidth [1/s] (default: {DEFAULT_GAIN:g})")
-        sub.add_argument("--cutoff", type=positive_float, default=DEFAULT_CUTOFF_HZ, metavar="HZ",
-                         help=f"residual low-pass cut-off [Hz] (default: {DEFAULT_CUTOFF_HZ:g})")
+        sub.add_argument("--gain", type=bounded_float(*GAIN_RANGE, " 1/s"), default=DEFAULT_GAIN, metavar="K",
+                         help=f"observer bandwidth [1/s], {span(GAIN_RANGE, '1/s')} and below pi x the "
+                              f"recording's rate (default: {DEFAULT_GAIN:g})")
+        sub.add_argument("--cutoff", type=bounded_float(*CUTOFF_RANGE, " Hz"), default=DEFAULT_CUTOFF_HZ,
+                         metavar="HZ", help=f"residual low-pass cut-off [Hz], {span(CUTOFF_RANGE, 'Hz')} and below "
+                                            f"half the recording's rate (default: {DEFAULT_CUTOFF_HZ:g})")
         if name == "estimate":
             sub.add_argument("-o", "--output", type=output_path, metavar="FILE", help="the wrench CSV (default: stdout)")
             sub.add_argument("--bands", type=Path, metavar="BANDS.yaml", help="contact bands (psm-wrench calibrate)")
@@ -84,8 +90,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
                               description="The mass of a point load on LINK at X Y Z (rcm_link, arm at q = 0, [m]).")
     _common(pay)
     pay.add_argument("--link", required=True, help="the link carrying the load (e.g. pitch_link)")
-    pay.add_argument("--at", nargs=3, type=finite_float, required=True, metavar=("X", "Y", "Z"),
-                     help="the load's point in rcm_link with the arm at q = 0 [m]")
+    pay.add_argument("--at", nargs=3, type=bounded_float(-POINT_LIMIT, POINT_LIMIT, " m"), required=True,
+                     metavar=("X", "Y", "Z"), help="the load's point in rcm_link with the arm at q = 0 [m], each "
+                                                   f"coordinate {span((-POINT_LIMIT, POINT_LIMIT), 'm')}")
     pay.add_argument("--json", type=output_path, metavar="FILE", help="write mass_kg, uncertainty_kg and the fit (JSON)")
     return parser
 

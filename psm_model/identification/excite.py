@@ -65,6 +65,15 @@ LIMIT_MARGIN = 0.1
 #: Default minimum insertion [m]: sawIntuitiveResearchKit's 45 mm past the RCM before Cartesian
 #: control, plus 5 mm.
 DEFAULT_MIN_INSERTION = 0.05
+#: The ranges of the design's options: duration [s], sample rate [Hz], base frequency [Hz] and
+#: minimum insertion [m] (the insertion stage's travel is under 0.3 m).
+DURATION_RANGE = (0.1, 3600.0)
+RATE_RANGE = (1.0, 10_000.0)
+BASE_FREQUENCY_RANGE = (1e-3, 10.0)
+MIN_INSERTION_RANGE = (0.0, 0.3)
+#: The most samples (``duration x rate + 1``) written: their conditioning holds the stacked base
+#: regressor, about 15 kB a sample (1.5 GB here); far below the CSV row limit (psm_model.io.MAX_ROWS).
+MAX_SAMPLES = 100_000
 #: Constraint grid of the optimiser: samples per period per harmonic (and at least 240).
 CONSTRAINT_SAMPLES = 48
 #: The optimiser's bounds are tightened by this fraction of each window (the grid's overshoot).
@@ -470,12 +479,19 @@ def check_design_options(duration: float, harmonics: int, base_frequency: float,
     """The number of periods in ``duration``; one-line errors for options that cannot work.
 
     Raises:
-        InvalidValueError: a duration that is not a whole number (>= 1) of periods, a highest
-            harmonic at or above half the rate, fewer than one harmonic.
+        InvalidValueError: a value outside its range (:data:`DURATION_RANGE`, ...), more than
+            :data:`MAX_SAMPLES` samples, a duration that is not a whole number (>= 1) of periods,
+            a highest harmonic at or above half the rate, fewer than one harmonic.
     """
-    for name, value in (("duration", duration), ("base frequency", base_frequency), ("rate", rate)):
-        if not math.isfinite(value) or value <= 0:
-            raise InvalidValueError(f"the {name} must be positive, got {value!r}")
+    for name, value, (low, high), unit in (("duration", duration, DURATION_RANGE, "s"),
+                                           ("base frequency", base_frequency, BASE_FREQUENCY_RANGE, "Hz"),
+                                           ("rate", rate, RATE_RANGE, "Hz")):
+        if not (math.isfinite(value) and low <= value <= high):
+            raise InvalidValueError(f"the {name} must lie in [{low:g}, {high:g}] {unit}, got {value!r}")
+    samples = int(round(duration * rate)) + 1
+    if samples > MAX_SAMPLES:
+        raise InvalidValueError(f"a duration of {duration:g} s at a rate of {rate:g} Hz is {samples:,} samples, more than the "
+                                f"{MAX_SAMPLES:,} allowed: shorten the duration or lower the rate")
     if harmonics < 1:
         raise InvalidValueError(f"at least one harmonic is needed, got {harmonics!r}")
     periods = duration * base_frequency

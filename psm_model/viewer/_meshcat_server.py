@@ -24,38 +24,48 @@ from meshcat.servers import zmqserver
 from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
 #: The host names a request may name (its Host header) and a websocket page may come from (its
-#: Origin): this machine only. Anything else is a page of another site reaching the server through
-#: the browser (DNS rebinding), refused with 403.
+#: Origin): this machine only, and on this server's own port. Anything else is a page of another
+#: site reaching the server through the browser (DNS rebinding), or of another local server (a
+#: page on 127.0.0.1:7001 while this one serves 7000), refused with 403.
 LOCAL_HOSTS = frozenset({"127.0.0.1", "localhost", "::1", "[::1]"})
 #: A websocket client that lets this much of the scene pile up unread [bytes] is dropped.
 MAX_UNREAD_BYTES = 64 * 1024 * 1024
 
 
-def is_local_host(host_header: str | None) -> bool:
-    """Whether a ``Host`` header (``name[:port]``) names this machine."""
+def is_local_host(host_header: str | None, port: int | None = None) -> bool:
+    """Whether a ``Host`` header (``name[:port]``) names this machine (on ``port``, if it names one)."""
     if not host_header:
         return False
     parsed = urlsplit(f"//{host_header}")
     try:
-        _ = parsed.port  # a malformed port is not local
+        named = parsed.port  # a malformed port is not local
     except ValueError:
+        return False
+    if port is not None and named is not None and named != port:
         return False
     return (parsed.hostname or "") in LOCAL_HOSTS
 
 
-def is_local_origin(origin: str | None) -> bool:
-    """Whether a websocket ``Origin`` (``http://name[:port]``) is a page served from this machine."""
+def is_local_origin(origin: str | None, port: int | None = None) -> bool:
+    """Whether a websocket ``Origin`` (``http://name[:port]``) is a page served from this machine,
+    by the server on ``port`` when given (an Origin without a port: 80 for http, 443 for https)."""
     if not origin:
         return False
     parsed = urlsplit(origin)
-    return parsed.scheme in ("http", "https") and (parsed.hostname or "") in LOCAL_HOSTS
+    try:
+        named = parsed.port
+    except ValueError:
+        return False
+    if parsed.scheme not in ("http", "https") or (parsed.hostname or "") not in LOCAL_HOSTS:
+        return False
+    return port is None or (named if named is not None else {"http": 80, "https": 443}[parsed.scheme]) == port
 
 
 class _LocalOnly:
     """Mixed into both handlers: a request whose Host is not this machine gets 403 and no data."""
 
     def prepare(self):
-        if not is_local_host(self.request.host):
+        if not is_local_host(self.request.host, self.application.settings.get("own_port")):
             raise tornado.web.HTTPError(403)
 
 
@@ -65,7 +75,7 @@ class LocalStaticHandler(_LocalOnly, zmqserver.StaticFileHandlerNoCache):
 
 class LocalWebSocketHandler(_LocalOnly, zmqserver.WebSocketHandler):
     def check_origin(self, origin: str) -> bool:
-        return is_local_origin(origin)
+        return is_local_origin(origin, self.application.settings.get("own_port"))
 
     def on_message(self, message):  # a page's message other than a captured image: ignored
         try:
@@ -76,6 +86,10 @@ class LocalWebSocketHandler(_LocalOnly, zmqserver.WebSocketHandler):
 
 class LocalBridge(ZMQWebSocketBridge):
     """meshcat's bridge on ``host`` only, refusing other sites, garbage and clients that never read."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.app.settings["own_port"] = self.fileserver_port  # the one port its pages come from
 
     def make_app(self):
         app = tornado.web.Application([

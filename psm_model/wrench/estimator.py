@@ -21,6 +21,7 @@ import numpy as np
 
 from psm_model.constants import ARM_JOINTS
 from psm_model.errors import InvalidChoiceError
+from psm_model.wrench.bounds import check_gain_rate
 from psm_model.wrench.contact import DEFAULT_DETECT, ContactBands, ContactDetector, detect_contact, learn_bands
 from psm_model.wrench.correction import FreeSpaceCorrection
 from psm_model.wrench.mapping import DEFAULT_FRAME, WrenchMapper
@@ -84,6 +85,7 @@ class WrenchEstimator:
         self.correction = correction
         self._detector = ContactDetector(bands) if bands is not None else None
         if method == "observer":
+            check_gain_rate(gain, sample_rate)
             self.joint: MomentumObserver | DirectResidual = MomentumObserver(self.plant, gain)
         else:
             self.joint = DirectResidual(self.plant, 1000.0 if sample_rate is None else sample_rate, cutoff)

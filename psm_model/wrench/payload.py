@@ -32,6 +32,7 @@ import numpy as np
 
 from psm_model.constants import ARM_JOINTS
 from psm_model.errors import InvalidValueError
+from psm_model.wrench.bounds import check_point, require_finite
 
 logger = logging.getLogger(__name__)
 
@@ -136,20 +137,22 @@ def estimate_payload(model, q, residual, link: str, point, v=None, t=None) -> Pa
         q: positions (N, nq); residual: measured less model efforts ``tau - tau_model`` (N, nq).
         v, t: rates (N, nq) and times (N,) [s] for the load's inertia, or None (gravity only).
     Raises:
-        InvalidValueError: fewer than 8 samples, or a point whose gravity effort is zero.
+        InvalidValueError: fewer than 8 samples, a point beyond the instrument's reach, a point
+            whose gravity effort is zero, or an estimate that is not finite.
     """
     q = np.asarray(q, dtype=float)
     residual = np.asarray(residual, dtype=float)
     if len(q) < 8:
         raise InvalidValueError(f"a payload fit needs at least 8 samples, got {len(q)}")
     arm = [list(model.joint_names).index(j) for j in ARM_JOINTS]
-    local = link_point(model, link, point)
+    local = link_point(model, link, check_point(point))
     y = point_mass_regressor(model, q, link, local, v, t)[:, arm]
     e = residual[:, arm]
     mass = _ratio(y, e)
     quarters = [_ratio(y[part], e[part]) for part in np.array_split(np.arange(len(q)), 4)]
     before = float(np.sqrt(np.mean(e * e)))
     after = float(np.sqrt(np.mean((e - mass * y) ** 2)))
+    require_finite("payload estimate", [mass, *quarters, before, after])
     logger.info("payload on %s: %.4f kg (quarters %s)", link, mass, quarters)
     return PayloadEstimate(mass, float(np.std(quarters, ddof=1) / 2.0), quarters, link, local.tolist(),
                            (before, after))
@@ -174,4 +177,5 @@ def fit_free_location(model, q, residual, link: str) -> FreeLocationFit:
         message = (f"{link} turns about the RCM: gravity sees mass x lever only, first moment "
                    f"{np.round(moment, 5).tolist()} kg m ({np.linalg.norm(moment):.4g} kg m); "
                    "give the point (--at) to get a mass")
+    require_finite("free-location fit", [*moment, 0.0 if mass is None else mass])
     return FreeLocationFit([float(x) for x in moment], mass, separable, message)

@@ -1,0 +1,71 @@
+"""The physical ranges of the wrench estimator's settings, and the check that an estimate is finite.
+
+The command-line options of ``psm-wrench`` are bounded by these ranges before any work; the
+library checks the same ranges (and the rate-dependent ones) where the settings are used, and
+refuses an estimate that is not finite instead of returning NaN or infinity.
+
+- observer gain K [1/s]: :data:`GAIN_RANGE`; also below ``pi * rate`` (its bandwidth
+  ``K / (2 pi)`` Hz below the Nyquist frequency): above it the observer is the raw numerical
+  derivative of the momentum, i.e. no filter at all;
+- residual cut-off [Hz]: :data:`CUTOFF_RANGE` (and below half the rate, in the residual);
+- a payload's point [m]: each coordinate within :data:`POINT_LIMIT` of the RCM (rcm_link,
+  arm at q = 0), the reach of the instrument;
+- gravity [m/s^2]: each component within :data:`GRAVITY_LIMIT` (100 g).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from psm_model.errors import InvalidValueError
+
+#: The observer bandwidth's range [1/s] (time constants 100 s to 1 ms).
+GAIN_RANGE = (0.01, 1000.0)
+#: The residual low-pass cut-off's range [Hz].
+CUTOFF_RANGE = (0.01, 1000.0)
+#: The largest |coordinate| of a payload's point [m] (rcm_link at q = 0).
+POINT_LIMIT = 2.0
+#: The largest |component| of gravity [m/s^2] (100 g).
+GRAVITY_LIMIT = 981.0
+
+
+def check_gain_rate(gain, sample_rate: float | None) -> None:
+    """Refuse an observer gain [1/s] whose bandwidth reaches the Nyquist frequency of ``sample_rate`` [Hz].
+
+    Raises:
+        InvalidValueError: a gain of ``pi * sample_rate`` or more (one line, naming both).
+    """
+    if sample_rate is None or not math.isfinite(sample_rate) or sample_rate <= 0:
+        return
+    largest = float(np.max(np.asarray(gain, dtype=float)))
+    if largest >= math.pi * sample_rate:
+        raise InvalidValueError(f"the observer gain {largest:g} 1/s must lie below pi x the sample rate "
+                                f"({math.pi * sample_rate:.4g} 1/s at {sample_rate:g} Hz): its bandwidth "
+                                "would pass the Nyquist frequency, no filtering at all")
+
+
+def check_point(point) -> np.ndarray:
+    """A payload's point (3,) [m], each coordinate finite and within :data:`POINT_LIMIT`.
+
+    Raises:
+        InvalidValueError: another shape, a non-finite or a farther coordinate.
+    """
+    values = np.asarray(point, dtype=float)
+    if values.shape != (3,) or not np.all(np.isfinite(values)) or np.any(np.abs(values) > POINT_LIMIT):
+        raise InvalidValueError(f"the payload's point must be 3 coordinates within +-{POINT_LIMIT:g} m of the RCM, "
+                                f"got {np.asarray(point).tolist()!r}"[:200])
+    return values
+
+
+def require_finite(what: str, values) -> None:
+    """Refuse a non-finite estimate with one line naming it.
+
+    Raises:
+        InvalidValueError: any NaN or infinity in ``values``.
+    """
+    array = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(array)):
+        raise InvalidValueError(f"the {what} is not finite (an effort, rate or setting beyond the model's range): "
+                                "not reported")
