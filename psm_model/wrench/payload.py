@@ -129,6 +129,7 @@ def _ratio(y: np.ndarray, e: np.ndarray) -> float:
     return float(np.sum(y * e) / denominator)
 
 
+@np.errstate(over="ignore", invalid="ignore")  # an overflow is refused whole, below
 def estimate_payload(model, q, residual, link: str, point, v=None, t=None) -> PayloadEstimate:
     """The point mass at ``point`` (rcm_link at q = 0, [m]) on ``link``.
 
@@ -158,6 +159,7 @@ def estimate_payload(model, q, residual, link: str, point, v=None, t=None) -> Pa
                            (before, after))
 
 
+@np.errstate(over="ignore", invalid="ignore")  # an overflow is refused whole, below
 def fit_free_location(model, q, residual, link: str) -> FreeLocationFit:
     """The least-squares (m, m c) on ``link`` with the point unknown (see the module docstring)."""
     arm = [list(model.joint_names).index(j) for j in ARM_JOINTS]

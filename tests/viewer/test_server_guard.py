@@ -106,3 +106,23 @@ def test_a_malformed_zeromq_request_gets_an_error_and_the_server_goes_on(server,
         socket.close()
     server.visualizer["/meshcat/box"].set_transform(np.eye(4))  # still answering the owner
     assert _get(_port(server), f"127.0.0.1:{_port(server)}") == 200
+
+
+@pytest.mark.parametrize("origin", ["http://127.0.0.1:{other}", "http://localhost:{other}", "http://[::1]:{other}",
+                                    "http://127.0.0.1", "https://localhost", "http://127.0.0.1:notaport"])
+def test_a_websocket_from_a_page_on_another_local_port_is_refused(server, origin):
+    port = _port(server)
+    with pytest.raises(tornado.httpclient.HTTPClientError, match="403"):
+        asyncio.run(_websocket(port, origin.format(other=port + 1)))
+
+
+@pytest.mark.parametrize("origin", ["http://localhost:{port}", "http://[::1]:{port}", "https://127.0.0.1:{port}"])
+def test_a_page_of_this_server_under_another_local_name_gets_the_scene(server, origin):
+    port = _port(server)
+    assert asyncio.run(_websocket(port, origin.format(port=port))) is not None
+
+
+def test_a_request_naming_another_local_port_is_refused(server):
+    port = _port(server)
+    assert _get(port, f"127.0.0.1:{port + 1}") == 403
+    assert _get(port, f"localhost:{port}") == 200
