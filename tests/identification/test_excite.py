@@ -234,9 +234,9 @@ def test_command_writes_the_csv_report_and_plot(tmp_path, capsys):
 @pytest.mark.parametrize("options, message", [
     (["--duration", "25"], "whole number of periods"),
     (["--harmonics", "0"], "--harmonics"),
-    (["--rate", "0.8"], "half the rate"),
+    (["--rate", "1"], "half the rate"),
     (["--base-frequency", "nan"], "not finite"),
-    (["--min-insertion", "-0.01"], "must not be negative"),
+    (["--min-insertion", "-0.01"], "must lie in [0, 0.3] m"),
     (["--min-insertion", "0.3"], "leaves no room"),
     (["--seed", "x"], "not an integer"),
     (["--tool", "nope"], "unknown tool"),

@@ -66,8 +66,8 @@ def _run(argv) -> int:
 @pytest.mark.parametrize("argv, fragment", [
     (["--model", "round"], "invalid choice: 'round'"),
     (["--gravity", "0", "nan", "1"], "not finite"),
-    (["--timestep", "0"], "must be positive"),
-    (["--timestep=-1e-3"], "must be positive"),
+    (["--timestep", "0"], "must lie in [1e-06, 0.1] s"),
+    (["--timestep=-1e-3"], "must lie in [1e-06, 0.1] s"),
     (["--prefix", "a b"], "invalid prefix"),
     (["--params", "no_such_set"], "parameter set 'no_such_set'"),
 ])

@@ -91,8 +91,9 @@ def test_frame_count_is_capped_before_any_work(joints_csv, tmp_path, capsys):
     from psm_model.viewer.timeline import MAX_FRAMES, animation_times, frame_count
 
     out = tmp_path / "many.html"
-    # 1.5 s at 1e5 fps: 150001 frames
-    assert main([str(joints_csv), "--html", str(out), "--fps", "100000"]) == 2
+    # 7.5 s at --speed 0.01 (750 s of playback) and 200 fps: 150001 frames
+    long_csv = write_joints(tmp_path / "long.csv", *sinusoidal_joints(duration=7.5, rate=2.0))
+    assert main([str(long_csv), "--html", str(out), "--fps", "200", "--speed", "0.01"]) == 2
     line = _one_error_line(capsys.readouterr().err)
     assert f"more than {MAX_FRAMES}: use a lower --fps" in line and "1.5e+05 animation frames" in line, line
     assert not out.exists()
