@@ -32,6 +32,8 @@ logger = logging.getLogger(__name__)
 #: Largest relative deviation of a psm-model CSV's intervals from their median that
 #: psm-identify takes as uniform without resampling (the identification's own tolerance).
 CSV_UNIFORM_TOLERANCE = 0.05
+#: The slowest and fastest --rate a recording is resampled at [Hz].
+RESAMPLE_RATE_RANGE = (0.1, 100_000.0)
 
 
 @dataclass
@@ -60,6 +62,7 @@ class RecordingOptions:
 def add_recording_options(parser: argparse.ArgumentParser) -> None:
     """Add the recording options to ``parser`` (one group, documented in docs/cli.md)."""
     from psm_model.cli._common import bounded_int, non_negative_float, positive_float  # noqa: F401
+    from psm_model.cli._types import bounded_float
 
     group = parser.add_argument_group("recordings (ROS bags, dVRK CSV exports; docs/identification.md)")
     group.add_argument("--topic", metavar="NAME", help="the arm's JointState topic (default: found, e.g. "
@@ -68,8 +71,9 @@ def add_recording_options(parser: argparse.ArgumentParser) -> None:
                        "found beside the arm topic)")
     group.add_argument("--time-unit", choices=tuple(TIME_UNITS), help="the unit of a CSV's time column (default: "
                        "detected from its steps; an ambiguous one is refused)")
-    group.add_argument("--rate", type=positive_float, metavar="HZ", help="resample onto a uniform grid at this rate "
-                       "(default: a recording's median rate; a plain joints CSV as it is)")
+    group.add_argument("--rate", type=bounded_float(*RESAMPLE_RATE_RANGE, " Hz"), metavar="HZ",
+                       help="resample onto a uniform grid at this rate, 0.1 to 100000 Hz, at most psm_model.io's "
+                            "MAX_ROWS samples (default: a recording's median rate; a plain joints CSV as it is)")
     group.add_argument("--start", type=non_negative_float, metavar="S", help="skip the first S seconds")
     group.add_argument("--end", type=non_negative_float, metavar="S", help="stop S seconds after the start of the "
                        "recording")
@@ -124,11 +128,24 @@ def segments(path, options: RecordingOptions, uniform: bool, progress=None) -> t
         dt = np.diff(log.t)
         if not uniform or (dt.size and np.all(np.abs(dt - report.step) <= CSV_UNIFORM_TOLERANCE * report.step)):
             return [log], report
+    _check_grid_size(path, log.t, options.rate)
     parts, report = resample(log, options.rate, options.gaps)
     if report.dropped or report.gaps:
         logger.warning("%s: %s; resampled%s", path, report.describe(),
                        f" into {len(parts)} segments" if len(parts) > 1 else "")
     return parts, report
+
+
+def _check_grid_size(path, t, rate: float | None) -> None:
+    """Refuse a --rate whose grid over the recording's span would exceed the row limit, before resampling."""
+    from psm_model.io import MAX_ROWS
+
+    if rate is None or len(t) < 2:
+        return
+    count = float(t[-1] - t[0]) * rate + 1
+    if count > MAX_ROWS:
+        raise InputFileError(path, None, f"--rate {rate:g} Hz over its {float(t[-1] - t[0]):g} s makes {count:.4g} "
+                             f"samples, more than {MAX_ROWS:,}: give a lower --rate or a shorter --start/--end")
 
 
 def one_segment(path, parts: list[RecordedJoints], report: Timing, what: str) -> RecordedJoints:

@@ -15,6 +15,7 @@ import pytest
 
 from helpers import assert_close
 from psm_model.cli import identify, mjcf, view, wrench
+from psm_model.cli._recording_options import RESAMPLE_RATE_RANGE
 from psm_model.cli.mjcf import TIMESTEP_RANGE
 from psm_model.cli.view import FPS_RANGE, SPEED_RANGE
 from psm_model.identification import excite
@@ -38,6 +39,7 @@ OPTIONS = [
      excite.MIN_INSERTION_RANGE),
     (view.main, view.get_argument_parser, ["j.csv", "--html", "v.html"], "--speed", 1, SPEED_RANGE),
     (view.main, view.get_argument_parser, ["j.csv", "--html", "v.html"], "--fps", 1, FPS_RANGE),
+    (view.main, view.get_argument_parser, ["j.csv", "--html", "v.html"], "--rate", 1, RESAMPLE_RATE_RANGE),
 ]
 IDS = [f"{row[2][0]}{row[3]}" for row in OPTIONS]
 
@@ -134,3 +136,29 @@ def test_a_model_at_either_timestep_bound_steps_finitely(tmp_path, capsys, times
         mujoco.mj_step(model, data)
     assert np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))
     assert np.max(np.abs(data.qpos)) < 10.0  # inside the joints' range, not diverging
+
+
+def _long_joints(path, seconds: float = 200.0):
+    from psm_model.constants import PSM_JOINTS
+    from psm_model.io import write_csv
+
+    t = np.linspace(0.0, seconds, 41)
+    q = np.zeros((len(t), 7))
+    q[:, 2] = 0.12
+    q[:, 0] = 0.2 * np.sin(0.05 * t)
+    write_csv(path, ["t", *PSM_JOINTS], np.column_stack([t, q]))
+    return path
+
+
+def test_a_resampling_rate_past_the_row_limit_is_refused_before_resampling(tmp_path, monkeypatch, capsys):
+    from psm_model.io import MAX_ROWS
+
+    monkeypatch.chdir(tmp_path)
+    _long_joints(tmp_path / "long.csv")
+    # 200 s at 1e5 Hz: 2e7 + 1 grid samples, twice the row limit; the rate itself is in range
+    assert view.main(["long.csv", "--rate", "100000", "--html", "v.html"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--rate 100000 Hz" in err and f"more than {MAX_ROWS:,}" in err, err
+    assert sorted(os.listdir(tmp_path)) == ["long.csv"]
+    assert view.main(["long.csv", "--rate", "2", "--fps", "1", "--speed", "10", "--html", "v.html"]) == 0
+    assert (tmp_path / "v.html").stat().st_size > 0
