@@ -23,12 +23,11 @@ from psm_model.cli._common import (output_path, write_stdout,
     check_stdout,
     configure_logging,
     display_path,
-    finite_float,
     report_errors,
 )
 from psm_model.cli._types import bounded_float, span
 from psm_model.cli._params import model_default_from_set, say_parameter_set, variant_from_args
-from psm_model.constants import DEFAULT_GRAVITY
+from psm_model.constants import DEFAULT_GRAVITY, MAX_GRAVITY
 from psm_model.description.meshes import PACKAGE_OPTION, locate_meshes
 from psm_model.mjcf import DEFAULT_TIMESTEP, mjcf_text
 
@@ -51,8 +50,10 @@ def get_argument_parser() -> argparse.ArgumentParser:
     model_default_from_set(parser)
     parser.add_argument("--prefix", default="", metavar="P",
                         help="prefix for every body, joint and site name, e.g. PSM1_ (default: none)")
-    gravity_options(parser).add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
-                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    gravity_options(parser).add_argument("--gravity", nargs=3, type=bounded_float(-MAX_GRAVITY, MAX_GRAVITY, " m/s^2"),
+                        default=list(DEFAULT_GRAVITY), metavar=("GX", "GY", "GZ"),
+                        help=f"gravity in rcm_link [m/s^2], each {span((-MAX_GRAVITY, MAX_GRAVITY))} and its norm "
+                             "at most that (default: 0 0 -9.81)")
     parser.add_argument("--timestep", type=bounded_float(*TIMESTEP_RANGE, " s"), default=DEFAULT_TIMESTEP,
                         metavar="S", help=f"simulation step written into <option> [s], {span(TIMESTEP_RANGE, 's')}; "
                                           "the parallelogram constraints' time constant is twice it "

@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from psm_model.constants import MAX_GRAVITY
 from psm_model.errors import InvalidValueError
 
 #: The observer bandwidth's range [1/s] (time constants 100 s to 1 ms).
@@ -27,8 +28,8 @@ GAIN_RANGE = (0.01, 1000.0)
 CUTOFF_RANGE = (0.01, 1000.0)
 #: The largest |coordinate| of a payload's point [m] (rcm_link at q = 0).
 POINT_LIMIT = 2.0
-#: The largest |component| of gravity [m/s^2] (100 g).
-GRAVITY_LIMIT = 981.0
+#: The largest |component| of gravity [m/s^2] (100 g, the models' own limit on its norm).
+GRAVITY_LIMIT = MAX_GRAVITY
 
 
 def check_gain_rate(gain, sample_rate: float | None) -> None:

@@ -31,6 +31,7 @@ OPTIONS = [
     (wrench.main, wrench.get_argument_parser, ["payload", "rec.csv", "--link", "pitch_link", "--json", "p.json"],
      "--at", 3, (-POINT_LIMIT, POINT_LIMIT)),
     (mjcf.main, mjcf.get_argument_parser, ["-o", "m.xml"], "--timestep", 1, TIMESTEP_RANGE),
+    (mjcf.main, mjcf.get_argument_parser, ["-o", "m.xml"], "--gravity", 3, (-GRAVITY_LIMIT, GRAVITY_LIMIT)),
     (identify.main, identify.get_argument_parser, ["excite", "-o", "e.csv"], "--duration", 1, excite.DURATION_RANGE),
     (identify.main, identify.get_argument_parser, ["excite", "-o", "e.csv"], "--rate", 1, excite.RATE_RANGE),
     (identify.main, identify.get_argument_parser, ["excite", "-o", "e.csv"], "--base-frequency", 1,
