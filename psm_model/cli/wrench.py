@@ -162,7 +162,7 @@ def _plot(series, title: str) -> bytes:
 
 
 def _estimate(args) -> int:
-    from psm_model.errors import InputFileError
+    from psm_model.errors import InputFileError, InvalidValueError
     from psm_model.io import format_rows
     from psm_model.wrench.mapping import DEFAULT_THRESHOLD
     from psm_model.wrench.recording import read_recording
@@ -176,8 +176,11 @@ def _estimate(args) -> int:
         unknown = [link for link in correction.links if link not in model.link_names]
         if unknown:
             raise InputFileError(display_path(args.bands), None, f"correction: the model has no link {unknown[0]!r}")
-    series = _estimator(args, model, actuation, recording.sample_rate, bands, correction).run(
-        recording.t, recording.q, recording.v, recording.effort)
+    try:
+        series = _estimator(args, model, actuation, recording.sample_rate, bands, correction).run(
+            recording.t, recording.q, recording.v, recording.effort)
+    except InvalidValueError as exc:  # a non-finite estimate: named with its recording
+        raise InputFileError(display_path(args.recording), None, str(exc)) from None
     contact = np.zeros(len(series.t)) if series.contact is None else series.contact.astype(float)
     table = np.column_stack([series.t, series.wrench, series.grip, series.sigma_min, series.observable, contact])
     bad = np.flatnonzero(~np.all(np.isfinite(table[:, [0, 1, 2, 3, 4, 5, 6, 8]]), axis=1))  # grip NaN: no jaw

@@ -70,3 +70,17 @@ def require_finite(what: str, values) -> None:
     if not np.all(np.isfinite(array)):
         raise InvalidValueError(f"the {what} is not finite (an effort, rate or setting beyond the model's range): "
                                 "not reported")
+
+
+def require_finite_series(t, wrench, sigma_min) -> None:
+    """Refuse a wrench series (N, 6) [N; N m] with sigma_min (N,) that is not finite, naming the
+    first sample's time t [s] (a grip without a jaw is NaN by design and not checked here).
+
+    Raises:
+        InvalidValueError: any NaN or infinity, one line.
+    """
+    bad = np.flatnonzero(~(np.all(np.isfinite(np.asarray(wrench, dtype=float)), axis=1)
+                           & np.isfinite(np.asarray(sigma_min, dtype=float))))
+    if bad.size:
+        raise InvalidValueError(f"the wrench estimate is not finite from t = {float(np.asarray(t)[bad[0]])!r} s "
+                                "(an effort or rate beyond the model's range)")

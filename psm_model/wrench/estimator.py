@@ -21,7 +21,7 @@ import numpy as np
 
 from psm_model.constants import ARM_JOINTS
 from psm_model.errors import InvalidChoiceError
-from psm_model.wrench.bounds import check_gain_rate
+from psm_model.wrench.bounds import check_gain_rate, require_finite_series
 from psm_model.wrench.contact import DEFAULT_DETECT, ContactBands, ContactDetector, detect_contact, learn_bands
 from psm_model.wrench.correction import FreeSpaceCorrection
 from psm_model.wrench.mapping import DEFAULT_FRAME, WrenchMapper
@@ -111,13 +111,18 @@ class WrenchEstimator:
                             contact)
 
     def run(self, t, q, v, tau) -> WrenchSeries:
-        """The estimates along a recording in one batch (from a fresh start)."""
+        """The estimates along a recording in one batch (from a fresh start).
+
+        Raises:
+            InvalidValueError: an estimate that is not finite (naming its first time).
+        """
         self.reset()
         residual = self.joint.run(t, q, v, tau)
         if self.correction is not None and len(residual):
             residual = residual - self.correction.correction(self.plant.model, q, v)
         mapped = self.mapper.map(np.asarray(q, dtype=float).reshape(len(residual), -1), residual)
         contact, wrench = None, mapped.wrench
+        require_finite_series(t, mapped.wrench, mapped.sigma_min)
         if self.bands is not None:
             contact, wrench = detect_contact(t, mapped.wrench, self.bands, mapped.observable)
         return WrenchSeries(np.asarray(t, dtype=float), wrench, mapped.grip, mapped.sigma_min,

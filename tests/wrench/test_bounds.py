@@ -4,6 +4,7 @@ no estimate that is not finite (NaN or infinity is refused with one line, never 
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -94,3 +95,21 @@ def test_the_real_log_with_a_point_at_the_reach_gives_a_finite_mass(short_log, t
     report = json.loads(out.read_text())  # allow_nan=False wrote it: finite by construction of the check
     assert math.isfinite(report["mass_kg"]) and math.isfinite(report["uncertainty_kg"])
     assert abs(report["mass_kg"]) < 0.05  # free space: no load (a few grams of model error, 2 m out)
+
+
+@pytest.mark.parametrize("bad", [np.inf, np.nan])
+def test_a_non_finite_wrench_series_is_refused_naming_its_first_time(arm, rng, bad):
+    """The model's own efforts along a seeded path, one effort made non-finite at sample k."""
+    t = np.arange(200) / 200.0
+    low, high = np.asarray(arm.lower_limits), np.asarray(arm.upper_limits)
+    q = low + (high - low) * (0.5 + 0.2 * np.sin(2 * np.pi * rng.uniform(0.2, 0.6, arm.nq) * t[:, None]))
+    v = np.gradient(q, t, axis=0)
+    tau = np.asarray(arm.rnea(q, v, np.gradient(v, t, axis=0)))
+    estimator = WrenchEstimator(arm, None, sample_rate=200.0)
+    series = estimator.run(t, q, v, tau)
+    assert np.all(np.isfinite(series.wrench))  # the same run without the bad value
+    k = int(rng.integers(20, 180))
+    tau[k, 1] = bad
+    with pytest.raises(InvalidValueError, match=re.escape(f"not finite from t = {float(t[k])!r} s")) as error:
+        estimator.run(t, q, v, tau)
+    assert "\n" not in str(error.value)
