@@ -25,7 +25,7 @@ from psm_model.recordings.bounds import check_joint_values
 from psm_model.recordings.joint_log import RecordedJoints
 from psm_model.recordings.own_csv import is_canonical
 from psm_model.recordings.reader import ReadOptions, container, read_recording
-from psm_model.recordings.resample import Timing, crop, resample, timing
+from psm_model.recordings.resample import MAX_RATE, Timing, crop, resample, timing
 from psm_model.recordings.timebase import TIME_UNITS, detect_time_unit
 from psm_model.recordings.units import check_rates, check_units, degrees_to_radians
 
@@ -34,6 +34,9 @@ logger = logging.getLogger(__name__)
 #: Largest relative deviation of a psm-model CSV's intervals from their median that
 #: psm-identify takes as uniform without resampling (the identification's own tolerance).
 CSV_UNIFORM_TOLERANCE = 0.05
+#: The slowest and fastest --rate a recording is resampled at [Hz] (the fastest the recordings'
+#: own bound, :data:`psm_model.recordings.resample.MAX_RATE`; the grid's size is checked there too).
+RESAMPLE_RATE_RANGE = (0.1, MAX_RATE)
 
 
 @dataclass
@@ -62,6 +65,7 @@ class RecordingOptions:
 def add_recording_options(parser: argparse.ArgumentParser) -> None:
     """Add the recording options to ``parser`` (one group, documented in docs/cli.md)."""
     from psm_model.cli._common import bounded_int, non_negative_float, positive_float  # noqa: F401
+    from psm_model.cli._types import bounded_float
 
     group = parser.add_argument_group("recordings (ROS bags, dVRK CSV exports; docs/identification.md)")
     group.add_argument("--topic", metavar="NAME", help="the arm's JointState topic (default: found, e.g. "
@@ -70,8 +74,9 @@ def add_recording_options(parser: argparse.ArgumentParser) -> None:
                        "found beside the arm topic)")
     group.add_argument("--time-unit", choices=tuple(TIME_UNITS), help="the unit of a CSV's time column (default: "
                        "detected from its steps; an ambiguous one is refused)")
-    group.add_argument("--rate", type=positive_float, metavar="HZ", help="resample onto a uniform grid at this rate "
-                       "(default: a recording's median rate; a plain joints CSV as it is)")
+    group.add_argument("--rate", type=bounded_float(*RESAMPLE_RATE_RANGE, " Hz"), metavar="HZ",
+                       help=f"resample onto a uniform grid at this rate, 0.1 to {MAX_RATE:g} Hz, at most psm_model.io's "
+                            "MAX_ROWS samples (default: a recording's median rate; a plain joints CSV as it is)")
     group.add_argument("--start", type=non_negative_float, metavar="S", help="skip the first S seconds")
     group.add_argument("--end", type=non_negative_float, metavar="S", help="stop S seconds after the start of the "
                        "recording")

@@ -24,9 +24,12 @@ import numpy as np
 from psm_model._files import OutputSet, display_path, figure_png
 from psm_model.cli._common import (output_path, ArgumentParser, add_model_options, add_verbosity, check_outputs,
                                    configure_logging,
-                                   finite_float, positive_float, readable_params, report_errors)
+                                   readable_params, report_errors)
+from psm_model.cli._mounting import gravity_options
 from psm_model.cli._recording_options import add_recording_options, recording_options
+from psm_model.cli._types import bounded_float, span
 from psm_model.constants import DEFAULT_GRAVITY
+from psm_model.wrench.bounds import CUTOFF_RANGE, GAIN_RANGE, GRAVITY_LIMIT, POINT_LIMIT
 
 PROGRAM = "psm-wrench"
 COLUMNS = ("t", "fx", "fy", "fz", "tx", "ty", "tz", "grip", "sigma_min", "observable", "contact")
@@ -44,8 +47,10 @@ def _common(parser: argparse.ArgumentParser) -> None:
         if "--model" in action.option_strings:
             action.default = None
             action.help = action.help.replace("(default: full)", "(default: the set's identified variant, else full)")
-    parser.add_argument("--gravity", nargs=3, type=finite_float, default=list(DEFAULT_GRAVITY),
-                        metavar=("GX", "GY", "GZ"), help="gravity in rcm_link [m/s^2] (default: 0 0 -9.81)")
+    gravity_options(parser).add_argument("--gravity", nargs=3, type=bounded_float(-GRAVITY_LIMIT, GRAVITY_LIMIT, " m/s^2"),
+                        default=list(DEFAULT_GRAVITY), metavar=("GX", "GY", "GZ"),
+                        help=f"gravity in rcm_link [m/s^2], each {span((-GRAVITY_LIMIT, GRAVITY_LIMIT))} "
+                             "(default: 0 0 -9.81)")
     add_verbosity(parser)
 
 
@@ -69,10 +74,12 @@ def get_argument_parser() -> argparse.ArgumentParser:
         sub.add_argument("--frame", default=DEFAULT_FRAME, help=f"where the wrench acts (default: {DEFAULT_FRAME})")
         sub.add_argument("--method", choices=("observer", "residual"), default="observer",
                          help="observer: generalized momentum (default); residual: direct, causal low-pass")
-        sub.add_argument("--gain", type=positive_float, default=DEFAULT_GAIN, metavar="K",
-                         help=f"observer bandwidth [1/s] (default: {DEFAULT_GAIN:g})")
-        sub.add_argument("--cutoff", type=positive_float, default=DEFAULT_CUTOFF_HZ, metavar="HZ",
-                         help=f"residual low-pass cut-off [Hz] (default: {DEFAULT_CUTOFF_HZ:g})")
+        sub.add_argument("--gain", type=bounded_float(*GAIN_RANGE, " 1/s"), default=DEFAULT_GAIN, metavar="K",
+                         help=f"observer bandwidth [1/s], {span(GAIN_RANGE, '1/s')} and below pi x the "
+                              f"recording's rate (default: {DEFAULT_GAIN:g})")
+        sub.add_argument("--cutoff", type=bounded_float(*CUTOFF_RANGE, " Hz"), default=DEFAULT_CUTOFF_HZ,
+                         metavar="HZ", help=f"residual low-pass cut-off [Hz], {span(CUTOFF_RANGE, 'Hz')} and below "
+                                            f"half the recording's rate (default: {DEFAULT_CUTOFF_HZ:g})")
         if name == "estimate":
             sub.add_argument("-o", "--output", type=output_path, metavar="FILE", help="the wrench CSV (default: stdout)")
             sub.add_argument("--bands", type=Path, metavar="BANDS.yaml", help="contact bands (psm-wrench calibrate)")
@@ -88,8 +95,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
                               description="The mass of a point load on LINK at X Y Z (rcm_link, arm at q = 0, [m]).")
     _common(pay)
     pay.add_argument("--link", required=True, help="the link carrying the load (e.g. pitch_link)")
-    pay.add_argument("--at", nargs=3, type=finite_float, required=True, metavar=("X", "Y", "Z"),
-                     help="the load's point in rcm_link with the arm at q = 0 [m]")
+    pay.add_argument("--at", nargs=3, type=bounded_float(-POINT_LIMIT, POINT_LIMIT, " m"), required=True,
+                     metavar=("X", "Y", "Z"), help="the load's point in rcm_link with the arm at q = 0 [m], each "
+                                                   f"coordinate {span((-POINT_LIMIT, POINT_LIMIT), 'm')}")
     pay.add_argument("--json", type=output_path, metavar="FILE", help="write mass_kg, uncertainty_kg and the fit (JSON)")
     return parser
 
@@ -159,7 +167,7 @@ def _plot(series, title: str) -> bytes:
 
 
 def _estimate(args) -> int:
-    from psm_model.errors import InputFileError
+    from psm_model.errors import InputFileError, InvalidValueError
     from psm_model.io import format_rows
     from psm_model.wrench.mapping import DEFAULT_THRESHOLD
     from psm_model.cli._wrench_input import read_wrench_recording
@@ -173,8 +181,11 @@ def _estimate(args) -> int:
         unknown = [link for link in correction.links if link not in model.link_names]
         if unknown:
             raise InputFileError(display_path(args.bands), None, f"correction: the model has no link {unknown[0]!r}")
-    series = _estimator(args, model, actuation, recording.sample_rate, bands, correction).run(
-        recording.t, recording.q, recording.v, recording.effort)
+    try:
+        series = _estimator(args, model, actuation, recording.sample_rate, bands, correction).run(
+            recording.t, recording.q, recording.v, recording.effort)
+    except InvalidValueError as exc:  # a non-finite estimate: named with its recording
+        raise InputFileError(display_path(args.recording), None, str(exc)) from None
     contact = np.zeros(len(series.t)) if series.contact is None else series.contact.astype(float)
     table = np.column_stack([series.t, series.wrench, series.grip, series.sigma_min, series.observable, contact])
     bad = np.flatnonzero(~np.all(np.isfinite(table[:, [0, 1, 2, 3, 4, 5, 6, 8]]), axis=1))  # grip NaN: no jaw

@@ -211,8 +211,10 @@ def test_a_rate_beyond_any_recording_or_the_row_limit_or_below_two_samples_is_re
     path = _csv(tmp_path / "run.csv", data)
     duration = float(data["t"][-1] - data["t"][0])
     out = tmp_path / "o.csv"
-    assert psm_log([str(path), "-o", str(out), "--rate", "1e9"]) == 2
-    assert "--rate 1e+09 Hz is beyond 20000 Hz" in _one_line(capsys.readouterr().err)
+    with pytest.raises(SystemExit) as refused:  # the option's own range (the library checks the same bound)
+        psm_log([str(path), "-o", str(out), "--rate", "1e9"])
+    assert refused.value.code == 2
+    assert "argument --rate: must lie in [0.1, 20000] Hz: '1e9'" in _one_line(capsys.readouterr().err)
     low = 0.5 / duration
     assert psm_log([str(path), "-o", str(out), "--rate", repr(low)]) == 2
     line = _one_line(capsys.readouterr().err)

@@ -83,7 +83,8 @@ def test_absurd_insertion_is_refused_without_numpy_warnings(tmp_path, capsys):
     out = tmp_path / "far.html"
     assert main([str(joints), "--html", str(out)]) == 2
     line = _one_error_line(capsys.readouterr().err)
-    assert f"{joints}:5: the tool-tip position of" in line and "not finite (in single precision" in line, line
+    # refused by the bound every joint log meets (psm_model.recordings.bounds), before the view's own check
+    assert f"{joints}:5: the position of insertion is 1e+300, beyond 400 rad or m" in line, line
     assert not out.exists()
 
 
@@ -91,8 +92,9 @@ def test_frame_count_is_capped_before_any_work(joints_csv, tmp_path, capsys):
     from psm_model.viewer.timeline import MAX_FRAMES, animation_times, frame_count
 
     out = tmp_path / "many.html"
-    # 1.5 s at 1e5 fps: 150001 frames
-    assert main([str(joints_csv), "--html", str(out), "--fps", "100000"]) == 2
+    # 7.5 s at --speed 0.01 (750 s of playback) and 200 fps: 150001 frames
+    long_csv = write_joints(tmp_path / "long.csv", *sinusoidal_joints(duration=7.5, rate=2.0))
+    assert main([str(long_csv), "--html", str(out), "--fps", "200", "--speed", "0.01"]) == 2
     line = _one_error_line(capsys.readouterr().err)
     assert f"more than {MAX_FRAMES}: use a lower --fps" in line and "1.5e+05 animation frames" in line, line
     assert not out.exists()

@@ -120,3 +120,28 @@ def test_bands_of_another_frame_are_refused(recording, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "learned with frame 'tool_tip_link'" in err[0], err
     assert not (tmp_path / "w.csv").exists()
+
+
+def test_the_mounting_pitch_is_the_controllers_gravity(tmp_path, capsys):
+    """An arm tilted by -0.6 rad, its efforts under that gravity: --mounting-pitch -0.6 sees no wrench
+    beyond the observer's lag (as --gravity with the same vector, byte for byte), upright gravity a large one."""
+    from psm_model.description.mounting import mounting_gravity
+
+    arm = psm_model.load_model("simplified", params="wpi2018", mounting_pitch=-0.6)
+    t = np.arange(600) / 200.0
+    q = np.array([0.1, 0.1, 0.13, 0.2, 0.1, -0.1, 0.4]) + 0.2 * np.sin(2 * np.pi * 0.4 * t[:, None])
+    v = 0.2 * 2 * np.pi * 0.4 * np.cos(2 * np.pi * 0.4 * t[:, None]) * np.ones(7)
+    a = -0.2 * (2 * np.pi * 0.4) ** 2 * np.sin(2 * np.pi * 0.4 * t[:, None]) * np.ones(7)
+    tau = np.asarray(arm.rnea(q, v, a)) + arm.variant.parameter_set.actuation.model_effort(arm, q, v, a, t)
+    path = _write(tmp_path / "tilted.csv", t, q, tau)
+    gravity = [repr(float(g)) for g in mounting_gravity(-0.6)]
+    runs = {"pitch": ["--mounting-pitch", "-0.6"], "gravity": ["--gravity", *gravity], "upright": []}
+    forces = {}
+    for name, options in runs.items():
+        assert main(["estimate", str(path), *options, "-o", str(tmp_path / f"{name}.csv")]) == 0
+        rows = np.genfromtxt(tmp_path / f"{name}.csv", delimiter=",", names=True)
+        forces[name] = np.abs(np.column_stack([rows["fx"], rows["fy"], rows["fz"]]))[100:].max()
+    capsys.readouterr()
+    assert (tmp_path / "pitch.csv").read_bytes() == (tmp_path / "gravity.csv").read_bytes()
+    # the observer's own lag leaves ~0.15 N on this motion; the wrong (upright) gravity ~11 N
+    assert forces["pitch"] < 0.5 and forces["upright"] > 20 * forces["pitch"], forces
