@@ -73,7 +73,7 @@ def _long_log(source: Path, rows: int, path: Path) -> None:
 
     from psm_model.backends import load_model
     from psm_model.constants import PSM_JOINTS
-    from psm_model.description.params import load_parameter_set
+    from psm_model.description.parameter_files import load_parameter_set
     from psm_model.identification import read_log
     from psm_model.identification.check import predict_efforts
     from psm_model.identification.logs import EFFORT_COLUMNS

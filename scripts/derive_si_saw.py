@@ -3,27 +3,12 @@
 
 Usage::
 
-    python scripts/derive_si_saw.py PATH/TO/PSM_Si_physical.json
+    python scripts/derive_si_saw.py PATH/TO/PSM_Si_physical.json [--check]
 
 Prints the three arm links' entries of the set for the PSM Si full model (``model:=full
 arm:=si``, tool 400006) and the largest yaw / pitch / insertion gravity residual against the
-controller's efforts (:func:`psm_model.description.saw_gc.controller_efforts`).
-
-Gravity efforts depend on a body only through its mass and first moment. The masses are the
-file's: yaw_link row 1's, pitch_link the sum of rows 3-5 (the three bars, which carry their
-file masses as the xacro's fixed fractions), insertion_link row 7's less the instrument's four
-nominal 1 g links (centred on their link origins). The centre-of-mass components that gravity
-cannot tell apart from others are set from the file: insertion_link's whole centre of mass
-(row 7's body, the file's chain moved along the yaw axis onto psm-model's, less the
-instrument's first moment: along the insertion axis gravity cannot see it, across it it would
-trade with pitch_link's), pitch_link's along the pitch axis (0: the file's bars lie in the
-plane of the parallelogram) and yaw_link's along the yaw axis (0: it does not act). The other
-four (yaw_link's and pitch_link's x and y [m, link frames]) are the linear least-squares
-solution that makes the model's gravity efforts the controller's over seeded configurations
-at three independent gravity directions (so at any mounting pitch). The bars' rule (one
-centre of mass for all three) cannot place the translating second bar's first moment, which
-is fixed in yaw_link: yaw_link's centre of mass takes it, which is why it is not row 1's.
-Rotational inertias: the rbe501 set's, scaled by mass (the file has none).
+controller's efforts; ``--check`` also compares them with the shipped set (exit 1 when they
+differ by more than 1e-9). The derivation is :func:`psm_model.identification.si_saw.derive`.
 """
 
 from __future__ import annotations
@@ -33,92 +18,21 @@ import sys
 
 import numpy as np
 
-from psm_model.backends.pinocchio import PsmModel
-from psm_model.description.mounting import mounting_gravity
-from psm_model.description.params import PARAMETER_LINKS, LinkInertial, ParameterSet, load_yaml_parameter_set
-from psm_model.errors import PsmModelError
-from psm_model.description.saw_gc import GravityFile, controller_efforts, read_gravity_file, row_frames
 
-INSTRUMENT_MASS = 1e-3
-INSTRUMENT_INERTIA = 4e-10
-FREE = ("yaw_link", "pitch_link", "insertion_link")
-PITCHES = (0.0, np.pi / 2, -np.pi / 4)
-
-
-def _set(masses: dict[str, float], centres: dict[str, np.ndarray]) -> ParameterSet:
-    shapes = load_yaml_parameter_set("rbe501")
-    links = {}
-    for link in PARAMETER_LINKS:
-        if link in FREE:
-            inertia = shapes.links[link].inertia * (masses[link] / shapes.links[link].mass)
-            links[link] = LinkInertial(mass=masses[link], com=np.asarray(centres[link], float), inertia=inertia)
-        else:
-            links[link] = LinkInertial(mass=INSTRUMENT_MASS, com=np.zeros(3), inertia=INSTRUMENT_INERTIA * np.eye(3))
-    return ParameterSet(name="si-saw", path=shapes.path, links=links)
-
-
-def _efforts(masses, centres, q) -> np.ndarray:
-    psm = PsmModel.from_variant(model="full", arm="si", params=_set(masses, centres))
-    out = []
-    for pitch in PITCHES:
-        psm.gravity = mounting_gravity(pitch)
-        out.append(psm.gravity_torque(q)[:, :3])
-    return np.concatenate(out).reshape(-1)
-
-
-def _insertion_centre(gc, psm, mass: float) -> np.ndarray:
-    """insertion_link's centre of mass [m, its frame]: row 7's body with the file's chain moved
-    along the yaw axis so that its pitch1 pivot is psm-model's, less the instrument links' first
-    moment (their origins at zero joints), over ``mass``."""
-    q0 = np.zeros(psm.nq)
-    frames = row_frames(gc, np.zeros((1, 7)))[0]
-    yaw = np.asarray(psm.forward_kinematics(q0, "yaw_link"))
-    pivot = np.asarray(psm.forward_kinematics(q0, "pitch1_bar_link"))[:3, 3]
-    axis = yaw[:3, 2]
-    shift = axis * (axis @ (pivot - frames[2, :3, 3]))
-    centre = frames[6, :3, 3] + frames[6, :3, :3] @ gc.rows[6].com + shift
-    insertion = np.asarray(psm.forward_kinematics(q0, "insertion_link"))
-    moment = gc.rows[6].mass * (insertion[:3, :3].T @ (centre - insertion[:3, 3]))
-    for link in PARAMETER_LINKS[3:]:
-        origin = np.asarray(psm.forward_kinematics(q0, link))[:3, 3]
-        moment -= INSTRUMENT_MASS * (insertion[:3, :3].T @ (origin - insertion[:3, 3]))
-    return moment / mass
-
-
-def derive(gc: GravityFile, samples: int = 40) -> tuple[dict[str, float], dict[str, np.ndarray], float]:
-    """The masses [kg] and centres of mass [m, link frames] of yaw_link, pitch_link and
-    insertion_link, and the largest yaw / pitch / insertion gravity residual [N m, N] on
-    ``samples`` seeded configurations (instrument joints 0) at the mounting pitches PITCHES."""
-    rows = gc.rows
-    masses = {"yaw_link": rows[0].mass, "pitch_link": rows[2].mass + rows[3].mass + rows[4].mass,
-              "insertion_link": rows[6].mass - 4 * INSTRUMENT_MASS}
-    rng = np.random.default_rng(0)
-    psm = PsmModel.from_variant(model="full", arm="si", params="rbe501")
-    lower, upper = np.asarray(psm.lower_limits), np.asarray(psm.upper_limits)
-    q = np.zeros((samples, psm.nq))
-    q[:, :3] = lower[:3] + rng.random((samples, 3)) * (upper[:3] - lower[:3])
-    fixed = {link: np.zeros(3) for link in FREE}
-    fixed["insertion_link"] = _insertion_centre(gc, psm, masses["insertion_link"])
-    base = _efforts(masses, fixed, q)
-    unknowns = [(link, k) for link in ("yaw_link", "pitch_link") for k in range(2)]
-    columns = []
-    for link, k in unknowns:
-        centres = {name: value.copy() for name, value in fixed.items()}
-        centres[link][k] += 1.0
-        columns.append(_efforts(masses, centres, q) - base)
-    target = np.concatenate([controller_efforts(gc, q, pitch) for pitch in PITCHES]).reshape(-1)
-    x, *_ = np.linalg.lstsq(np.stack(columns, axis=1), target - base, rcond=None)
-    centres = {name: value.copy() for name, value in fixed.items()}
-    for (link, k), value in zip(unknowns, x):
-        centres[link][k] += value
-    residual = float(np.abs(_efforts(masses, centres, q) - target).max())
-    return masses, centres, residual
-
-
-def main() -> int:
+def get_argument_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    parser.add_argument("gravity_file")
-    args = parser.parse_args()
+    parser.add_argument("gravity_file", help="the controller's PSM_Si_physical.json")
+    parser.add_argument("--check", action="store_true", help="compare with the shipped si-saw set (exit 1 if not)")
+    return parser
+
+
+def main(argv=None) -> int:
+    from psm_model.description.params import load_yaml_parameter_set
+    from psm_model.description.saw_gc import read_gravity_file
+    from psm_model.errors import PsmModelError
+    from psm_model.identification.si_saw import FREE, derive
+
+    args = get_argument_parser().parse_args(argv)
     try:
         gc = read_gravity_file(args.gravity_file)
     except PsmModelError as exc:
@@ -128,6 +42,12 @@ def main() -> int:
     for link in FREE:
         print(f"{link}: mass {masses[link]!r} com [{', '.join(repr(float(c)) for c in centres[link])}]")
     print(f"largest residual {residual:.3g} N m / N")
+    if args.check:
+        shipped = load_yaml_parameter_set("si-saw").links
+        worst = max(max(abs(shipped[link].mass - masses[link]), float(np.abs(shipped[link].com - centres[link]).max()))
+                    for link in FREE)
+        print(f"against the shipped si-saw: {worst:.3g}")
+        return 0 if worst <= 1e-9 else 1
     return 0
 
 

@@ -7,6 +7,9 @@ where it occurs, so a failing numerical test says what went wrong.
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import numpy as np
 
 __all__ = ["assert_close"]
@@ -73,3 +76,14 @@ def messages(stderr: str) -> str:
     """A command's stderr without its piped progress lines (``<program>: progress: ...``)."""
     return "".join(line for line in stderr.splitlines(keepends=True) if ": progress: " not in line
                    and not line.startswith("progress: "))
+
+
+_PYTHON_BLOCK = re.compile(r"^(?:(<!-- not run: (.*?) -->)\n)?( *)```python\n(.*?)^\3```", flags=re.S | re.M)
+
+
+def python_blocks(page) -> list[tuple[str | None, str]]:
+    """(the reason it is not run, or None; its source) of each fenced python block of a docs page;
+    a block is not run when the line before it is ``<!-- not run: REASON -->``."""
+    text = Path(page).read_text()
+    return [(match.group(2), re.sub(rf"^{match.group(3)}", "", match.group(4), flags=re.M))
+            for match in _PYTHON_BLOCK.finditer(text)]

@@ -215,7 +215,7 @@ def test_shell_commands_run(page, tmp_path, capsys):
 def test_the_blocks_not_run_are_few_and_say_why():
     skipped = [(page, reason) for page in PAGES for reason, _ in _blocks(page) if reason is not None]
     assert all(len(reason) > 20 for _, reason in skipped), skipped
-    assert len(skipped) <= 4, skipped
+    assert len(skipped) <= 5, skipped  # a window, ROS, the report rewrite, two half-hour benchmarks
     assert len(PAGES_WITH_COMMANDS) >= 10, PAGES_WITH_COMMANDS
 
 

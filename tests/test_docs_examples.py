@@ -8,22 +8,18 @@ block that cannot run here (it waits for a browser, or is a template) is precede
 
 from __future__ import annotations
 
-import re
 import shutil
 from pathlib import Path
 
 import pytest
 
+from helpers import python_blocks
+
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = ["README.md"] + sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").glob("*.md"))
-_BLOCK = re.compile(r"^(?:(<!-- not run: (.*?) -->)\n)?( *)```python\n(.*?)^\3```", flags=re.S | re.M)
-
-
 def _blocks(page: str) -> list[tuple[str | None, str]]:
     """(reason it is not run or None, source) of each python block of ``page``."""
-    text = (ROOT / page).read_text()
-    return [(match.group(2), re.sub(rf"^{match.group(3)}", "", match.group(4), flags=re.M))
-            for match in _BLOCK.finditer(text)]
+    return python_blocks(ROOT / page)
 
 
 PAGES_WITH_PYTHON = [page for page in PAGES if _blocks(page)]

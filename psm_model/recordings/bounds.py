@@ -17,18 +17,19 @@ from __future__ import annotations
 import numpy as np
 
 from psm_model.errors import InputFileError
-from psm_model.recordings.units import MAX_IN_UNITS
+from psm_model.recordings.units import MAX_ACCELERATION as UNITS_MAX_ACCELERATION
+from psm_model.recordings.units import MAX_IN_UNITS, MAX_RATE
 
 #: The largest |position| of a joint log [rad; insertion m]: no joint of a PSM reaches it even in
 #: degrees or millimetres (:data:`psm_model.recordings.units.MAX_IN_UNITS`); below it, such unit
 #: mistakes are refused with their fix by :mod:`psm_model.recordings.units`.
 MAX_POSITION = MAX_IN_UNITS
-#: The largest |velocity| [rad/s; m/s].
-MAX_VELOCITY = 1e4
+#: The largest |velocity| [rad/s; m/s]: the rates' own bound (:data:`psm_model.recordings.units.MAX_RATE`).
+MAX_VELOCITY = MAX_RATE
 #: The largest |effort| [N m; insertion N] (as :data:`psm_model.identification.logs.MAX_EFFORT`).
 MAX_EFFORT = 1e4
-#: The largest |acceleration| a log may give [rad/s^2; m/s^2] (psm-model's CSV only).
-MAX_ACCELERATION = 1e6
+#: The largest |acceleration| a log may give [rad/s^2; m/s^2] (psm-model's CSV only; the rates' own bound).
+MAX_ACCELERATION = UNITS_MAX_ACCELERATION
 #: The bound of each quantity a log may hold.
 BOUNDS = {"position": MAX_POSITION, "velocity": MAX_VELOCITY, "effort": MAX_EFFORT, "acceleration": MAX_ACCELERATION}
 UNITS = {"position": "rad or m", "velocity": "rad/s or m/s", "effort": "N m or N", "acceleration": "rad/s^2 or m/s^2"}

@@ -327,8 +327,8 @@ def test_non_finite_efforts_are_refused_naming_the_line_and_joint(tmp_path, caps
                       "0.1,0,0,1e300,0,0,0\n0.2,0,0,0.1,0,0,0\n")
     code, out, err = run(capsys, joints, "-o", tmp_path / "tau.csv", "--plot", tmp_path / "t.png")
     assert code == 2 and out == ""
-    line = _only_line(err)
-    assert f"{joints}:2: the effort of yaw at t = 0 s is not finite" in line, line
+    line = _only_line(err)  # the bound of every joint log, at the sample's own line
+    assert f"{joints}:3: the position of insertion is 1e+300, beyond 400 rad or m" in line, line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["far.csv"]
     # with the rates given, a velocity no PSM reaches is refused at its own line, before any effort
     joints.write_text("t,yaw,pitch,insertion,roll,wrist_pitch,wrist_yaw," + ",".join(
@@ -421,6 +421,6 @@ def test_console_script_absurd_input_is_one_line(tmp_path):
     done = subprocess.run([str(_script()), str(joints), "-o", str(tmp_path / "tau.csv")], capture_output=True,
                           text=True, timeout=300, check=False)
     assert done.returncode == 2 and done.stdout == ""
-    assert done.stderr == f"psm-id: error: {joints}:2: the effort of yaw at t = 0 s is not finite " \
-                          "(the input's joints or rates are too large)\n", done.stderr
+    assert done.stderr == f"psm-id: error: {joints}:3: the position of insertion is 1e+300, beyond 400 rad or m: " \
+                          "a corrupt sample or a unit mix-up\n", done.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["far.csv"]

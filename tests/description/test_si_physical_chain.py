@@ -10,14 +10,12 @@ semantics: the complex-step gradient of the potential), and the hand-written POE
 
 from __future__ import annotations
 
-import importlib.util
 import math
 
 import numpy as np
 import pytest
 
 import psm_model
-from conftest import REPO_ROOT
 from helpers import assert_close
 from psm_model.backends.registry import available_backends
 from psm_model.description.parameter_files import load_parameter_set
@@ -164,17 +162,9 @@ def test_other_backends_agree_on_the_si_chain(backend):
     assert_close(other.forward_kinematics(q), pin_model.forward_kinematics(q), atol=1e-12, what=f"{backend} vs Pinocchio tip")
 
 
-def _derivation():
-    spec = importlib.util.spec_from_file_location("derive_si_saw", REPO_ROOT / "scripts" / "derive_si_saw.py")
-    if spec is None or spec.loader is None:
-        pytest.skip("scripts/derive_si_saw.py not present (not a source checkout)")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_derivation_reproduces_the_shipped_set_and_closes_without_the_rounding(tmp_path):
-    derive = _derivation().derive
+    from psm_model.identification.si_saw import derive
+
     masses, centres, residual = derive(read_gravity_file(saw_file("PSM_Si_physical.json")))
     links = load_parameter_set("si-saw").links
     for link, centre in centres.items():

@@ -3,18 +3,20 @@ not in tests/test_docs_examples.py), and its figures name the settings the write
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
+from helpers import python_blocks
 from psm_model.mjcf import EQUALITY_SOLIMP, mjcf_text
 
 PAGE = Path(__file__).resolve().parents[2] / "docs" / "mujoco.md"
 
 
 def test_the_python_examples_run(mujoco, capsys):
-    blocks = re.findall(r"^```python\n(.*?)^```", PAGE.read_text(), flags=re.DOTALL | re.MULTILINE)
-    assert blocks
-    for number, source in enumerate(blocks, start=1):
+    blocks = python_blocks(PAGE)
+    assert sum(reason is None for reason, _ in blocks) >= 1
+    for number, (reason, source) in enumerate(blocks, start=1):
+        if reason is not None:  # the viewer window, mink (a compiled wheel outside the extras)
+            continue
         exec(compile(source, f"docs/mujoco.md (python block {number})", "exec"), {"__name__": f"example_{number}"})  # noqa: S102
     assert "pitch_front_bar" in capsys.readouterr().out
 
