@@ -22,7 +22,8 @@ file.
 
 Inputs. :func:`open_input` accepts a regular file, a FIFO or pipe (``<(cmd)``), or ``-`` for
 stdin, and refuses other files (``/dev/zero``, a directory, a socket); every read is bounded by
-a byte count, so no input can make a command read without end.
+a byte count, so no input can make a command read without end, and a named FIFO nobody opens for
+writing within :data:`FIFO_WAIT_S` is refused rather than waited for.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ from psm_model.errors import InputFileError
 #: Largest input file read by the commands (CSV trajectories) [bytes]: a 1-hour 1 kHz recording
 #: of every column fits; ``--max-bytes`` raises it.
 MAX_INPUT_BYTES = 2 * 1024 ** 3
-#: How long a FIFO output waits for a reader before it is refused [s].
+#: How long a FIFO output waits for a reader, and a FIFO input for a writer, before it is refused [s].
 FIFO_WAIT_S = 5.0
 #: Temporary files of outputs not yet committed (removed on any exception).
 _LIVE_TEMPORARIES: set[str] = set()
@@ -498,6 +499,64 @@ def check_input_file(path: str | os.PathLike, what: str = "an input file", limit
     return label
 
 
+class _Prefixed(io.RawIOBase):
+    """A raw stream that first delivers ``prefix`` (bytes read while probing it), then ``raw``'s."""
+
+    def __init__(self, prefix: bytes, raw):
+        self._prefix = prefix
+        self._raw = raw
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer) -> int:
+        if self._prefix:
+            count = min(len(buffer), len(self._prefix))
+            buffer[:count] = self._prefix[:count]
+            self._prefix = self._prefix[count:]
+            return count
+        return self._raw.readinto(buffer)
+
+    def close(self) -> None:
+        try:
+            self._raw.close()
+        finally:
+            super().close()
+
+
+def _open_named_fifo(text: str, label: str):
+    """A named FIFO opened for reading, refused when nobody opens it for writing within
+    :data:`FIFO_WAIT_S` (a plain open would wait for ever). A pipe (``<(cmd)``, stdin) always
+    has its writer, so only a FIFO in the file system is probed."""
+    handle = os.open(text, os.O_RDONLY | os.O_NONBLOCK)
+    deadline = time.monotonic() + FIFO_WAIT_S
+    while True:
+        try:
+            prefix = os.read(handle, 65536)
+        except BlockingIOError:  # a writer, nothing written yet
+            prefix = b""
+            break
+        except OSError as exc:
+            os.close(handle)
+            raise InputFileError(label, None, f"cannot read: {exc.strerror}") from None
+        if prefix:
+            break
+        if time.monotonic() > deadline:  # no writer yet (or one that wrote nothing and left)
+            os.close(handle)
+            raise InputFileError(label, None, f"a FIFO nobody writes to (waited {FIFO_WAIT_S:g} s)")
+        time.sleep(0.02)
+    flags = fcntl.fcntl(handle, fcntl.F_GETFL)
+    fcntl.fcntl(handle, fcntl.F_SETFL, flags & ~os.O_NONBLOCK)
+    return _Prefixed(prefix, open(handle, "rb", buffering=0))
+
+
+def _is_named_fifo(text: str) -> bool:
+    try:
+        return stat.S_ISFIFO(os.stat(text).st_mode) and stat.S_ISFIFO(os.lstat(os.path.realpath(text)).st_mode)
+    except OSError:
+        return False
+
+
 def open_input(path: str | os.PathLike, what: str = "an input file", limit: int | None = None):
     """Open an input for reading under the input policy, as a buffered binary stream.
 
@@ -525,7 +584,7 @@ def open_input(path: str | os.PathLike, what: str = "an input file", limit: int 
     else:
         label = check_input_file(text, what, limit)
         try:
-            raw = open(text, "rb", buffering=0)
+            raw = _open_named_fifo(text, label) if _is_named_fifo(text) else open(text, "rb", buffering=0)
         except OSError as exc:
             raise InputFileError(label, None, f"cannot read: {exc.strerror}") from None
     return io.BufferedReader(_BoundedReader(raw, limit, label, what)), label

@@ -195,3 +195,28 @@ def test_an_output_that_became_a_folder_before_the_commit_leaves_every_output_as
     assert raised.value.filename == str(second)
     assert first.read_text() == "old efforts\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plot.png", "tau.csv"]
+
+
+def test_a_named_fifo_nobody_writes_to_is_refused_and_one_with_a_writer_is_read(tmp_path, monkeypatch):
+    """A plain open of a FIFO with no writer would wait for ever: the input policy waits FIFO_WAIT_S."""
+    import threading
+
+    from psm_model import _files
+    from psm_model.errors import InputFileError
+
+    fifo = tmp_path / "in.csv"
+    os.mkfifo(fifo)
+    monkeypatch.setattr(_files, "FIFO_WAIT_S", 0.2)
+    with pytest.raises(InputFileError, match=r"in\.csv: a FIFO nobody writes to \(waited 0\.2 s\)"):
+        _files.read_input_bytes(fifo)
+    payload = b"t,yaw\n" + b"0,0\n" * 50_000  # more than a pipe's buffer: read past the probe's first bytes
+
+    def write():
+        with open(fifo, "wb") as handle:  # opens once the reader has (a FIFO's rendezvous)
+            handle.write(payload)
+
+    writer = threading.Thread(target=write)
+    writer.start()
+    data, label = _files.read_input_bytes(fifo)
+    writer.join(timeout=30)
+    assert data == payload and label == str(fifo)
