@@ -117,12 +117,15 @@ def readable_params(value):
     from psm_model.description import saw_gc
 
     payload, label = parameter_sets.read_input_bytes(text, "a parameter set", parameter_sets.MAX_PARAMS_BYTES)
-    if saw_gc.looks_like_gravity_file(text, payload):  # checked here, reduced once the variant is known
+    gravity_file = saw_gc.looks_like_gravity_file(text, payload)
+    if gravity_file:  # checked here, reduced once the variant is known
         saw_gc.parse_gravity_file(payload, label, text)
     else:
         parameter_sets.parse_yaml_parameter_set(payload, text, label)
+    # the copy is named after its source, so later messages that name it say where it came from
+    source = "stdin" if text == "/dev/stdin" else "".join(c if c.isalnum() or c in "-_" else "-" for c in text)
     with tempfile.TemporaryDirectory(prefix="psm-model-params-") as folder:
-        copy = os.path.join(folder, "params.yaml")
+        copy = os.path.join(folder, source.strip("-")[-60:] + (".json" if gravity_file else ".yaml"))
         with open(copy, "wb") as handle:
             handle.write(payload)
         yield copy
