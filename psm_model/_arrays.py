@@ -80,7 +80,8 @@ def is_float_vector(value, size: int) -> bool:
 
 
 def finite_vector(values: np.ndarray) -> bool:
-    """Whether a short 1-D float array is all finite (its float sum, rechecked when it overflows)."""
+    """Whether a short 1-D float array is all finite: the cheap float sum first (see
+    :func:`is_sample`), an overflowing sum of finite entries rechecked by ``np.isfinite``."""
     return _isfinite(_sum(values.tolist())) or bool(np.isfinite(values).all())
 
 
@@ -92,8 +93,7 @@ def finite_result(values: np.ndarray, what: str) -> np.ndarray:
             physical, e.g. velocities of 1e308).
     """
     if values.ndim == 1 and values.size <= _SMALL:
-        # the cheap sum first (see is_sample); an overflowing sum of finite entries is rechecked
-        if _isfinite(_sum(values.tolist())) or bool(np.isfinite(values).all()):
+        if finite_vector(values):
             return values
     elif _all_finite(values.ravel()):
         return values

@@ -116,7 +116,7 @@ def readable_params(value):
     from psm_model.description import params as parameter_sets
     from psm_model.description import saw_gc
 
-    payload, label = parameter_sets.read_input_bytes(text, "a parameter set", parameter_sets.MAX_PARAMS_BYTES)
+    _, payload, label = parameter_sets.read_parameter_file(text)
     gravity_file = saw_gc.looks_like_gravity_file(text, payload)
     if gravity_file:  # checked here, reduced once the variant is known
         saw_gc.parse_gravity_file(payload, label, text)

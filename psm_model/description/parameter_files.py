@@ -13,12 +13,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from psm_model._files import display_path, read_input_bytes
+from psm_model._files import display_path
 from psm_model.constants import DEFAULT_ARM, DEFAULT_MODEL, DEFAULT_TOOL
-from psm_model.description import params, saw_gc
-from psm_model.description.params import ParameterSet, parse_yaml_parameter_set, resolve_parameter_set
+from psm_model.description import saw_gc
+from psm_model.description.params import ParameterSet, parse_yaml_parameter_set, read_parameter_file
 from psm_model.description.saw_params import gravity_parameter_set
-from psm_model.errors import ParameterSetError, PsmModelError
 
 
 def load_parameter_set(name_or_path: str | os.PathLike | None = None, *, model: str = DEFAULT_MODEL,
@@ -35,11 +34,7 @@ def load_parameter_set(name_or_path: str | os.PathLike | None = None, *, model: 
         ParameterSetError: an unreadable file or one that fails validation; the message names
             the file and the link (or row).
     """
-    path = resolve_parameter_set(name_or_path)
-    try:
-        payload, label = read_input_bytes(path, "a parameter set", params.MAX_PARAMS_BYTES)
-    except PsmModelError as exc:
-        raise ParameterSetError(str(exc)) from None
+    path, payload, label = read_parameter_file(name_or_path)
     return parse_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
 
 

@@ -459,12 +459,24 @@ def load_yaml_parameter_set(name_or_path: str | os.PathLike | None = None) -> Pa
         ParameterSetError: an unreadable file or one that fails validation; the message names
             the file and the link.
     """
+    path, payload, label = read_parameter_file(name_or_path)
+    return parse_yaml_parameter_set(payload, path, label)
+
+
+def read_parameter_file(name_or_path: str | os.PathLike | None) -> tuple[Path, bytes, str]:
+    """The file a parameter-set name or path resolves to, its bytes (at most
+    :data:`MAX_PARAMS_BYTES`) and its label for messages.
+
+    Raises:
+        InvalidChoiceError: an unknown name.
+        ParameterSetError: a file that cannot be read under the input policy.
+    """
     path = resolve_parameter_set(name_or_path)
     try:
         payload, label = read_input_bytes(path, "a parameter set", MAX_PARAMS_BYTES)
     except PsmModelError as exc:
         raise ParameterSetError(str(exc)) from None
-    return parse_yaml_parameter_set(payload, path, label)
+    return path, payload, label
 
 
 def parse_yaml_parameter_set(payload: bytes, path: str | os.PathLike, label: str | None = None) -> ParameterSet:

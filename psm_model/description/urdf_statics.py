@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -50,12 +51,27 @@ class StaticChain:
     joints: tuple[StaticJoint, ...]
     inertials: dict[str, tuple[float, np.ndarray]]
 
+    @cached_property
+    def _parents(self) -> dict[str, StaticJoint]:
+        return {joint.child: joint for joint in self.joints}
+
+    @cached_property
+    def _drivers(self) -> dict[str, tuple[str, float, float]]:
+        return {joint.name: self._follow(joint.name) for joint in self.joints if joint.kind != "fixed"}
+
     def parent_joint(self, link: str) -> StaticJoint | None:
         """The joint whose child is ``link`` (None for the root)."""
-        return next((joint for joint in self.joints if joint.child == link), None)
+        return self._parents.get(link)
 
     def driver(self, name: str) -> tuple[str, float, float]:
-        """(independent joint, multiplier, offset) of movable joint ``name``, following chains of mimics."""
+        """(independent joint, multiplier, offset) of movable joint ``name``, following chains of mimics.
+
+        Raises:
+            DescriptionError: a chain of mimics (of any joint) that does not end at an independent joint.
+        """
+        return self._drivers[name]
+
+    def _follow(self, name: str) -> tuple[str, float, float]:
         by_name = {joint.name: joint for joint in self.joints}
         multiplier, offset, seen = 1.0, 0.0, {name}
         joint = by_name[name]

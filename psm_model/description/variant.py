@@ -155,16 +155,15 @@ class Variant:
             return self.parameter_set
         return load_parameter_set(self.params, model=self.model, tool=self.tool, arm=self.arm)
 
-    def mappings(self, params_copy: str | os.PathLike | None = None) -> dict[str, str]:
-        """The xacro ``name:=value`` arguments (the prefix as a placeholder word, see
-        :mod:`psm_model.description.render`; ``params`` the private copy of the validated set,
-        when given)."""
+    def mappings(self) -> dict[str, str]:
+        """The xacro ``name:=value`` arguments but the files (the prefix as a placeholder word, see
+        :mod:`psm_model.description.render`; ``params`` and ``instruments`` are the private copies
+        :func:`~psm_model.description.xacro_run.run_xacro` writes)."""
         return {
             "model": self.model,
             "tool": self.tool,
             "arm": self.arm,
             "prefix": PREFIX_TOKEN if self.prefix else "",
-            "params": os.fspath(params_copy) if params_copy is not None else "",
         }
 
 

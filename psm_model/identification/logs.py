@@ -19,7 +19,7 @@ import numpy as np
 from psm_model.constants import PSM_JOINTS
 from psm_model.errors import InputFileError
 from psm_model.io import check_increasing_time, read_table
-from psm_model.recordings.bounds import check_joint_values
+from psm_model.recordings.bounds import MAX_EFFORT, check_joint_values
 
 #: Fewest samples a log must have: the metric drops 200 at each end and filters the rest.
 MINIMUM_SAMPLES = 600
@@ -62,8 +62,6 @@ class JointLog:
         return len(self.t)
 
 
-#: The largest joint effort a log may hold [N m; N]: the PSM's motors give a few N m and tens of N.
-MAX_EFFORT = 1e4
 
 
 def check_log(log: JointLog, minimum: int = MINIMUM_SAMPLES) -> JointLog:
@@ -82,6 +80,7 @@ def check_log(log: JointLog, minimum: int = MINIMUM_SAMPLES) -> JointLog:
         if bad.size:
             raise InputFileError(where, None, f"{what} is not finite at sample {int(bad[0])}")
     check_joint_values(where, {"position": log.q, "velocity": log.velocity}, PSM_JOINTS, None, "sample")
+    # the effort bound of every joint log (recordings.bounds.MAX_EFFORT), said with the sample it is met at
     too_large = np.flatnonzero(np.any(np.abs(np.asarray(log.effort, dtype=float)) > MAX_EFFORT, axis=1))
     if too_large.size:  # no PSM joint makes a kN m: a unit or a column mix-up, refused before the fit
         k = int(too_large[0])

@@ -26,7 +26,7 @@ from psm_model.recordings.units import MAX_IN_UNITS, MAX_RATE
 MAX_POSITION = MAX_IN_UNITS
 #: The largest |velocity| [rad/s; m/s]: the rates' own bound (:data:`psm_model.recordings.units.MAX_RATE`).
 MAX_VELOCITY = MAX_RATE
-#: The largest |effort| [N m; insertion N] (as :data:`psm_model.identification.logs.MAX_EFFORT`).
+#: The largest |effort| [N m; insertion N]: the PSM's motors give a few N m and tens of N.
 MAX_EFFORT = 1e4
 #: The largest |acceleration| a log may give [rad/s^2; m/s^2] (psm-model's CSV only; the rates' own bound).
 MAX_ACCELERATION = UNITS_MAX_ACCELERATION
