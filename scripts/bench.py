@@ -65,8 +65,8 @@ from psm_model.cli import ArgumentParser, Progress
 from psm_model.io import write_text_atomically
 from psm_model.validation.benchmarks import (CHECK, CHECK_TOLERANCES, IK_LM_DEFAULT_TOLERANCE, IK_LM_TOLERANCE, QUICK,
                                             SEED, SINGLE_CALL_TARGET, SINGLE_CALLS, THREADS, Benchmark, Sizes, build,
-                                            failed_checks, ratios_and_targets, run_excite, run_interleaved,
-                                            run_scaling)
+                                            failed_checks, paired_ratios, ratios_and_targets, run_excite, run_interleaved,
+                                            run_scaling, single_call_ratio_key)
 from psm_model.validation.machine import machine_description
 
 PROGRAM = "bench.py"
@@ -96,16 +96,21 @@ def format_table(benchmarks: list[Benchmark], ratios: dict, targets: dict, check
     return "\n".join(lines)
 
 
-def format_single_calls(figures: dict) -> str:
-    """The single-call overheads: each call's time and its ratio to the bare Pinocchio call."""
+def format_single_calls(figures: dict, ratios: dict) -> str:
+    """The single-call overheads: each call's time and its ratio to the bare Pinocchio call
+    (of the medians, and the median of the rounds' ratios, which the target judges)."""
     lines = [f"single-call overheads (one sample, us per call; ratios to the bare pin call, "
-             f"target PsmModel <= {SINGLE_CALL_TARGET:g})",
-             f"  {'call':<16} {'bare pin':>9} {'PsmModel':>9} {'ratio':>7} {'PoeModel':>9} {'ratio':>7}"]
+             f"target PsmModel <= {SINGLE_CALL_TARGET:g} on the rounds' ratio)",
+             f"  {'call':<16} {'bare pin':>9} {'PsmModel':>9} {'ratio':>7} {'rounds':>7} {'PoeModel':>9} {'ratio':>7}"]
     for name, raw, wrapper, poe in SINGLE_CALLS:
         bare = figures[raw]
-        lines.append(f"  {name:<16} {bare:9.2f} {figures[wrapper]:9.2f} {figures[wrapper] / bare:7.2f}"
+        judged = ratios[single_call_ratio_key(wrapper, ratios)]
+        lines.append(f"  {name:<16} {bare:9.2f} {figures[wrapper]:9.2f} {figures[wrapper] / bare:7.2f} {judged:7.2f}"
                      f" {figures[poe]:9.2f} {figures[poe] / bare:7.2f}"
-                     + ("" if figures[wrapper] / bare <= SINGLE_CALL_TARGET else "  (above the target)"))
+                     + ("" if judged <= SINGLE_CALL_TARGET else "  (above the target)"))
+    se3 = figures["fk_pinocchio_se3_us"]
+    lines.append(f"  (the bare FK is timed to the 4 x 4 array PsmModel returns; to Pinocchio's SE3 alone it"
+                 f" takes {se3:.2f} us, and PsmModel is {figures['fk_pinocchio_us'] / se3:.2f} x that)")
     return "\n".join(lines)
 
 SCALING_COLUMNS = (
@@ -144,6 +149,7 @@ def json_document(benchmarks: list[Benchmark], ratios: dict, targets: dict, targ
     document.update({
         "quartiles_us": {bench.key: list(bench.spread) for bench in benchmarks},
         "minimum_us": {bench.key: bench.minimum for bench in benchmarks},
+        "rounds_us": {bench.key: bench.samples for bench in benchmarks},
         "ratios": ratios,
         "targets": targets,
         "targets_on_minima": {text: target["value"] for text, target in targets_on_minima.items()},
@@ -194,12 +200,12 @@ def main(argv=None) -> int:
     run_interleaved(benchmarks, sizes, progress)
     progress.close()
     figures = {bench.key: bench.median for bench in benchmarks}
-    ratios, targets = ratios_and_targets(figures)
+    ratios, targets = ratios_and_targets(figures, paired_ratios(benchmarks))
     _, targets_on_minima = ratios_and_targets({bench.key: bench.minimum for bench in benchmarks})
     mode = " (check)" if args.check else " (quick)" if args.quick else ""
     print(f"psm-model benchmarks on {machine['cpu']} ({machine['logical_cpus']} logical CPUs), "
           f"medians of {sizes.rounds} interleaved rounds{mode}")
-    print(format_single_calls(figures))
+    print(format_single_calls(figures, ratios))
     print()
     print(format_table(benchmarks, ratios, targets, checks))
     print("the same targets on the minima (the least loaded rounds): " + "; ".join(

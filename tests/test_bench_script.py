@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import statistics
 import subprocess
 import sys
 
@@ -24,8 +25,13 @@ from helpers import assert_progress_only
 SCRIPT = REPO_ROOT / "scripts" / "bench.py"
 #: The single calls of the overhead table, and the figures every run must write [us].
 CALLS = ("FK", "frame Jacobian", "RNEA", "mass matrix", "gravity")
+#: Each single call's PsmModel and bare figures, as the table's rows give them.
+PAIRS = tuple(zip(CALLS, ("fk_pinocchio_us", "jacobian_pinocchio_us", "rnea_pinocchio_us", "crba_pinocchio_us",
+                          "gravity_pinocchio_us"),
+                  ("fk_pinocchio_raw_us", "jacobian_pinocchio_raw_us", "rnea_pinocchio_raw_us", "crba_pinocchio_raw_us",
+                   "gravity_pinocchio_raw_us")))
 REQUIRED = (
-    "fk_pinocchio_us", "fk_poe_us", "fk_pinocchio_raw_us", "jacobian_pinocchio_us", "jacobian_poe_us",
+    "fk_pinocchio_us", "fk_poe_us", "fk_pinocchio_raw_us", "fk_pinocchio_se3_us", "jacobian_pinocchio_us", "jacobian_poe_us",
     "jacobian_pinocchio_raw_us", "rnea_pinocchio_us", "rne_poe_us", "rnea_pinocchio_raw_us", "crba_pinocchio_us",
     "mass_matrix_poe_us", "crba_pinocchio_raw_us", "gravity_pinocchio_us", "gravity_poe_us",
     "gravity_pinocchio_raw_us", "id_batch_pinocchio_us_per_sample", "id_batch_poe_us_per_sample",
@@ -65,11 +71,23 @@ def test_the_single_call_table_shows_each_ratio_to_the_bare_call(check_run):
         name = re.match(r"\s+(\D+?)\s+\d", line).group(1)
         rows[name] = [float(x) for x in re.findall(r"\d+\.\d+", line)]
     assert list(rows) == list(CALLS)
-    for bare, wrapper, ratio, poe, poe_ratio in rows.values():
+    for bare, wrapper, ratio, _, poe, poe_ratio in rows.values():
         assert ratio == pytest.approx(wrapper / bare, abs=0.01, rel=0.01)
         assert poe_ratio == pytest.approx(poe / bare, abs=0.01, rel=0.01)
+    # the rounds' ratio is the median of the per-round quotients, recomputed from the rounds kept,
+    # and it is the one each single-call target judges
+    rounds = document["rounds_us"]
+    for (call, wrapper, raw), row in zip(PAIRS, rows.values()):
+        assert len(rounds[wrapper]) == len(rounds[raw]) == document["settings"]["rounds"]
+        expected = statistics.median(w / b for w, b in zip(rounds[wrapper], rounds[raw]))
+        assert row[3] == pytest.approx(expected, abs=0.01, rel=0.01), call
+        key = f"{wrapper[:-3]}_wrapper_over_raw_paired"
+        assert document["ratios"][key] == pytest.approx(expected, rel=1e-12), call
+        target = next(t for text, t in document["targets"].items() if text.endswith(f"bare pin call: {call}"))
+        assert target["ratio"] == key and target["value"] == document["ratios"][key], (call, target)
     # the JSON's ratios are the quotients of the figures they name
     for key, a, b in (("fk_pinocchio_wrapper_over_raw", "fk_pinocchio_us", "fk_pinocchio_raw_us"),
+                      ("fk_pinocchio_wrapper_over_se3", "fk_pinocchio_us", "fk_pinocchio_se3_us"),
                       ("gravity_pinocchio_wrapper_over_raw", "gravity_pinocchio_us", "gravity_pinocchio_raw_us"),
                       ("rne_poe_over_raw", "rne_poe_us", "rnea_pinocchio_raw_us"),
                       ("id_batch_pinocchio_over_rnea_in_parallel", "id_batch_pinocchio_us_per_sample",

@@ -106,10 +106,10 @@ def test_one_batching_rule(model, rng):
 def test_results_do_not_alias_internal_buffers(model, rng):
     q, v, a = _states(model, rng, 2)
     first = [model.forward_kinematics(q[0]), model.frame_jacobian(q[0]), model.rnea(q[0], v[0], a[0]),
-             model.mass_matrix(q[0]), model.gravity_torque(q[0])]
+             model.mass_matrix(q[0]), model.gravity_torque(q[0]), model.nonlinear_effects(q[0], v[0])]
     kept = [x.copy() for x in first]
     model.forward_kinematics(q[1]), model.frame_jacobian(q[1]), model.rnea(q[1], v[1], a[1])
-    model.mass_matrix(q[1]), model.gravity_torque(q[1])
+    model.mass_matrix(q[1]), model.gravity_torque(q[1]), model.nonlinear_effects(q[1], v[1])
     for x, y in zip(first, kept):
         assert_close(x, y, atol=0, what="a result changed by a later call")
 

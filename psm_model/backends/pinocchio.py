@@ -45,6 +45,14 @@ logger = logging.getLogger(__name__)
 #: The most worker threads :attr:`PsmModel.threads` accepts.
 MAX_THREADS = 64
 
+#: The single-sample calls' Pinocchio functions, looked up once (the attribute lookups cost a
+#: tenth of a bare call).
+_forward_kinematics = pin.forwardKinematics
+_update_frame_placement = pin.updateFramePlacement
+_crba, _WORLD = pin.crba, pin.Convention.WORLD
+_frame_jacobian, _rnea = pin.computeFrameJacobian, pin.rnea
+_gravity, _nonlinear_effects = pin.computeGeneralizedGravity, pin.nonLinearEffects
+
 REFERENCE_FRAMES = {
     "LOCAL": pin.ReferenceFrame.LOCAL,
     "WORLD": pin.ReferenceFrame.WORLD,
@@ -245,8 +253,8 @@ class PsmModel(RobotModelBase):
             fid = self.frame_id(frame)
         model, data = self.model, self.data
         if is_sample(q, self._nq):
-            pin.forwardKinematics(model, data, q)
-            return pin.updateFramePlacement(model, data, fid).homogeneous
+            _forward_kinematics(model, data, q)
+            return _update_frame_placement(model, data, fid).homogeneous
         batch, single = as_batch(q, self.nq, "q")
         out = np.empty((len(batch), 4, 4))
         for k, qk in enumerate(batch):
@@ -281,7 +289,7 @@ class PsmModel(RobotModelBase):
             fid = self.frame_id(frame)
         model, data = self.model, self.data
         if is_sample(q, self._nq):
-            return pin.computeFrameJacobian(model, data, q, fid, ref)
+            return _frame_jacobian(model, data, q, fid, ref)
         batch, single = as_batch(q, self.nq, "q")
         out = np.empty((len(batch), 6, self.nv))
         for k, qk in enumerate(batch):
@@ -349,9 +357,9 @@ class PsmModel(RobotModelBase):
         """
         n = self._nv
         if is_float_vector(q, n) and is_float_vector(v, n) and is_float_vector(a, n):
-            tau = pin.rnea(self.model, self.data, q, v, a)
+            tau = _rnea(self.model, self.data, q, v, a)
             if finite_vector(tau):  # else a non-finite input, or an overflow: the checked path says which
-                return tau.copy()
+                return tau  # a new array: the binding copies (tested: results do not alias)
         (qb, vb, ab), single = as_batches(n, (q, "q"), (v, "v"), (a, "a"))
         if single or self._threads == 1:
             out = np.empty((len(qb), n))
@@ -374,11 +382,8 @@ class PsmModel(RobotModelBase):
         return cached[2]
 
     def _mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        M = pin.crba(self.model, self.data, q, pin.Convention.WORLD)  # a new array (the binding copies)
-        lower, upper = self._triangle_indices
-        flat = M.reshape(-1)  # a view: M is C-contiguous
-        flat[lower] = flat[upper]  # crba fills the upper triangle only
-        return M
+        # crba fills the upper triangle only: one gather mirrors it (symmetric by construction)
+        return _crba(self.model, self.data, q, _WORLD).take(self._symmetric_index)
 
     def mass_matrix(self, q) -> np.ndarray:
         """Joint-space inertia M(q), symmetric (CRBA with ``pin.Convention.WORLD``): (nv, nv) or (N, nv, nv)."""
@@ -389,17 +394,17 @@ class PsmModel(RobotModelBase):
         return out[0] if single else out
 
     @cached_property
-    def _triangle_indices(self) -> tuple[np.ndarray, np.ndarray]:
-        """Flat indices of the strict lower triangle of an nv x nv matrix and of their mirrors."""
-        rows, columns = np.tril_indices(self.nv, -1)
-        return rows * self.nv + columns, columns * self.nv + rows
+    def _symmetric_index(self) -> np.ndarray:
+        """(nv, nv) flat indices into an nv x nv matrix: entry (i, j) reads (min(i, j), max(i, j))."""
+        rows, columns = np.indices((self.nv, self.nv))
+        return np.minimum(rows, columns) * self.nv + np.maximum(rows, columns)
 
     def gravity_torque(self, q) -> np.ndarray:
         """Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv)."""
         if is_float_vector(q, self._nq):
-            tau = pin.computeGeneralizedGravity(self.model, self.data, q)
+            tau = _gravity(self.model, self.data, q)
             if finite_vector(tau):  # else a non-finite q: the checked path names it
-                return tau.copy()
+                return tau  # a new array, as in rnea
         batch, single = as_batch(q, self.nq, "q")
         out = np.array([pin.computeGeneralizedGravity(self.model, self.data, qk) for qk in batch])
         out = out.reshape(len(batch), self.nv)
@@ -409,9 +414,9 @@ class PsmModel(RobotModelBase):
         """h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv)."""
         n = self._nv
         if is_float_vector(q, n) and is_float_vector(v, n):
-            h = pin.nonLinearEffects(self.model, self.data, q, v)
+            h = _nonlinear_effects(self.model, self.data, q, v)
             if finite_vector(h):  # else a non-finite input, or an overflow: the checked path says which
-                return h.copy()
+                return h  # a new array, as in rnea
         (qb, vb), single = as_batches(n, (q, "q"), (v, "v"))
         out = np.array([pin.nonLinearEffects(self.model, self.data, qk, vk) for qk, vk in zip(qb, vb)])
         out = finite_result(out.reshape(len(qb), n), "nonlinear effects")

@@ -42,7 +42,9 @@ class Progress(Protocol):
     def close(self) -> None: ...
 
 
-#: The single calls compared: (name, bare Pinocchio key, PsmModel key, PoeModel key) [us].
+#: The single calls compared: (name, bare Pinocchio key, PsmModel key, PoeModel key) [us]. Each
+#: bare key times the bare Pinocchio calls that return what PsmModel returns (for FK the 4 x 4
+#: array, ``.homogeneous``; ``fk_pinocchio_se3_us`` times them without it).
 SINGLE_CALLS = (
     ("FK", "fk_pinocchio_raw_us", "fk_pinocchio_us", "fk_poe_us"),
     ("frame Jacobian", "jacobian_pinocchio_raw_us", "jacobian_pinocchio_us", "jacobian_poe_us"),
@@ -54,7 +56,7 @@ SINGLE_CALLS = (
 SINGLE_CALL_TARGET = 2.0
 
 #: Keys that every run writes (microseconds).
-REQUIRED_KEYS = tuple(key for _, *keys in SINGLE_CALLS for key in keys) + (
+REQUIRED_KEYS = tuple(key for _, *keys in SINGLE_CALLS for key in keys) + ("fk_pinocchio_se3_us",
     "id_batch_pinocchio_us_per_sample", "id_batch_poe_us_per_sample",
     "ik_closed_form_us_per_pose", "ik_closed_form_batch_us_per_pose", "ik_iterative_us_per_pose",
     "rnea_in_parallel_us_per_sample",
@@ -300,25 +302,29 @@ def single_call_benchmarks(psm, poe, q, v, a, checks: dict) -> list[Benchmark]:
         np.abs(np.triu(bare_mass) + np.triu(bare_mass, 1).T - psm.mass_matrix(q)).max(),
         np.abs(pin.computeGeneralizedGravity(model, data, q) - psm.gravity_torque(q)).max()))
 
+    # Each PsmModel call is measured right before its bare call (the pair shares the machine's
+    # load in every round: see paired_ratios), then the PoeModel's.
     return [
         Benchmark("fk_pinocchio_us", "FK, PsmModel (Pinocchio)", lambda: psm.forward_kinematics(q)),
-        Benchmark("fk_poe_us", "FK, PoeModel", lambda: poe.forward_kinematics(q)),
-        Benchmark("fk_pinocchio_raw_us", "FK, bare pin calls",
+        Benchmark("fk_pinocchio_raw_us", "FK, bare pin calls to the same 4 x 4 array",
+                  lambda: (pin.forwardKinematics(model, data, q), pin.updateFramePlacement(model, data, tip).homogeneous)),
+        Benchmark("fk_pinocchio_se3_us", "FK, bare pin calls to an SE3 (no array)",
                   lambda: (pin.forwardKinematics(model, data, q), pin.updateFramePlacement(model, data, tip))),
+        Benchmark("fk_poe_us", "FK, PoeModel", lambda: poe.forward_kinematics(q)),
         Benchmark("jacobian_pinocchio_us", "Jacobian, PsmModel", lambda: psm.frame_jacobian(q)),
-        Benchmark("jacobian_poe_us", "Jacobian, PoeModel", lambda: poe.frame_jacobian(q)),
         Benchmark("jacobian_pinocchio_raw_us", "Jacobian, bare pin call",
                   lambda: pin.computeFrameJacobian(model, data, q, tip, lwa)),
+        Benchmark("jacobian_poe_us", "Jacobian, PoeModel", lambda: poe.frame_jacobian(q)),
         Benchmark("rnea_pinocchio_us", "RNEA, PsmModel", lambda: psm.rnea(q, v, a)),
-        Benchmark("rne_poe_us", "RNE, PoeModel", lambda: poe.rnea(q, v, a)),
         Benchmark("rnea_pinocchio_raw_us", "RNEA, bare pin call", lambda: pin.rnea(model, data, q, v, a)),
+        Benchmark("rne_poe_us", "RNE, PoeModel", lambda: poe.rnea(q, v, a)),
         Benchmark("crba_pinocchio_us", "mass matrix, PsmModel (CRBA)", lambda: psm.mass_matrix(q)),
-        Benchmark("mass_matrix_poe_us", "mass matrix, PoeModel", lambda: poe.mass_matrix(q)),
         Benchmark("crba_pinocchio_raw_us", "CRBA, bare pin call", lambda: pin.crba(model, data, q, world)),
+        Benchmark("mass_matrix_poe_us", "mass matrix, PoeModel", lambda: poe.mass_matrix(q)),
         Benchmark("gravity_pinocchio_us", "gravity, PsmModel", lambda: psm.gravity_torque(q)),
-        Benchmark("gravity_poe_us", "gravity, PoeModel", lambda: poe.gravity_torque(q)),
         Benchmark("gravity_pinocchio_raw_us", "gravity, bare pin call",
                   lambda: pin.computeGeneralizedGravity(model, data, q)),
+        Benchmark("gravity_poe_us", "gravity, PoeModel", lambda: poe.gravity_torque(q)),
     ]
 
 
@@ -447,10 +453,30 @@ def wrench_benchmarks(rng) -> list:
                       lambda: estimator.run(t, q, v, tau), count, "sample")]
 
 
-def ratios_and_targets(figures: dict) -> tuple[dict, dict]:
-    """Ratios between figures, and the targets with whether each is met (None: not measured)."""
-    ratios = figure_ratios(figures)
+def ratios_and_targets(figures: dict, paired: dict | None = None) -> tuple[dict, dict]:
+    """Ratios between figures, and the targets with whether each is met (None: not measured).
+
+    ``paired`` (from :func:`paired_ratios`) joins the ratios, and the single-call targets judge
+    those where given.
+    """
+    ratios = figure_ratios(figures) | (paired or {})
     return ratios, targets_met(ratios)
+
+
+def paired_ratios(benchmarks: list[Benchmark]) -> dict:
+    """Each single call's PsmModel / bare ratio taken round by round, then the median [us / us].
+
+    The two are measured back to back in each round, so a load that slows one round slows
+    both: the median of the rounds' ratios is steadier on a shared machine than the ratio of
+    the two medians. Keys ``<call>_wrapper_over_raw_paired``; calls not timed are left out.
+    """
+    by_key = {bench.key: bench for bench in benchmarks}
+    ratios = {}
+    for _, raw, wrapper, _ in SINGLE_CALLS:
+        if raw in by_key and wrapper in by_key:
+            pairs = zip(by_key[wrapper].samples, by_key[raw].samples)
+            ratios[f"{wrapper[:-3]}_wrapper_over_raw_paired"] = statistics.median(w / b for w, b in pairs)
+    return ratios
 
 
 def figure_ratios(figures: dict) -> dict:
@@ -464,6 +490,7 @@ def figure_ratios(figures: dict) -> dict:
         "rne_poe_over_pinocchio": ratio("rne_poe_us", "rnea_pinocchio_us"),
         "mass_matrix_poe_over_pinocchio": ratio("mass_matrix_poe_us", "crba_pinocchio_us"),
         "fk_pinocchio_wrapper_over_raw": ratio("fk_pinocchio_us", "fk_pinocchio_raw_us"),
+        "fk_pinocchio_wrapper_over_se3": ratio("fk_pinocchio_us", "fk_pinocchio_se3_us"),
         "jacobian_pinocchio_wrapper_over_raw": ratio("jacobian_pinocchio_us", "jacobian_pinocchio_raw_us"),
         "rnea_pinocchio_wrapper_over_raw": ratio("rnea_pinocchio_us", "rnea_pinocchio_raw_us"),
         "crba_pinocchio_wrapper_over_raw": ratio("crba_pinocchio_us", "crba_pinocchio_raw_us"),
@@ -501,10 +528,16 @@ def figure_ratios(figures: dict) -> dict:
     return {k: v for k, v in ratios.items() if v is not None}
 
 
+def single_call_ratio_key(wrapper: str, ratios: dict) -> str:
+    """The ratio that judges a single call: the paired one where measured, else the medians'."""
+    paired = f"{wrapper[:-3]}_wrapper_over_raw_paired"
+    return paired if paired in ratios else f"{wrapper[:-3]}_wrapper_over_raw"
+
+
 def targets_met(ratios: dict) -> dict:
     """Each target (text -> ratio key, value, limit, met; met None where the ratio was not measured)."""
     specs = [(f"PsmModel single call <= {SINGLE_CALL_TARGET:g} x the bare pin call: {name}",
-              f"{wrapper[:-3]}_wrapper_over_raw", "<=", SINGLE_CALL_TARGET)
+              single_call_ratio_key(wrapper, ratios), "<=", SINGLE_CALL_TARGET)
              for name, _, wrapper, _ in SINGLE_CALLS]
     specs += [
         ("psm-id pinocchio <= 1.5 x rneaInParallel (2 threads) per sample",
