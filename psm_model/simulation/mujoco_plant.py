@@ -28,6 +28,7 @@ import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -170,6 +171,27 @@ def _set_initial_state(d, addresses: _Addresses, mimic_map, q0: np.ndarray, v0: 
     d.qvel[addresses.full_dof] = mimic_map.full_rate(v0)
 
 
+@dataclass(frozen=True)
+class _Control:
+    """What :func:`run` holds on the plant over each step (its arguments of the same names)."""
+
+    controller_model: Any
+    effort: np.ndarray
+    q_ref: np.ndarray
+    v_ref: np.ndarray
+    kp: Any
+    kd: Any
+    rotor_inertia: Any
+    applied: Any
+
+    def hold(self, d, at: _Addresses, motors, i: int, q: np.ndarray, v: np.ndarray, dt: float) -> None:
+        """Set the motors' efforts, and the applied extras, for the step of ``dt`` [s] from step point i at (q, v)."""
+        d.ctrl[motors] = _held_effort(self.controller_model, self.effort[i], q, v, self.q_ref[i], self.v_ref[i],
+                                      self.kp, self.kd, self.rotor_inertia)
+        if self.applied is not None:
+            d.qfrc_applied[at.dof] = self.applied.force(q, v, dt)
+
+
 def _held_effort(controller_model, effort: np.ndarray, q: np.ndarray, v: np.ndarray, q_ref: np.ndarray,
                  v_ref: np.ndarray, kp, kd, rotor_inertia) -> np.ndarray:
     """The effort held over one step [N m, N]: the feedforward, plus ``(M(q) + rotor_inertia)
@@ -226,6 +248,7 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
     motors = _motor_indices(plant)
     tip = _tip(plant, tip_frame)
     at = _addresses(plant)
+    control = _Control(controller_model, effort, q_ref, v_ref, kp, kd, rotor_inertia, applied)
     count = len(times)
     out = _Recorder(count, plant, d, at, tip)
     _set_initial_state(d, at, plant.mimic_map, q_ref[0], v_ref[0])
@@ -238,12 +261,8 @@ def run(plant: MujocoModel, controller_model, times: np.ndarray, q_ref: np.ndarr
             if progress is not None and i % report_every == 0:
                 progress(i / (count - 1))
             qpos, qvel = d.qpos.copy(), d.qvel.copy()  # the state at times[i]
-            q, v = qpos[at.actuated_qpos], qvel[at.dof]
-            d.ctrl[motors] = _held_effort(controller_model, effort[i], q, v, q_ref[i], v_ref[i], kp, kd,
-                                          rotor_inertia)
-            if applied is not None:
-                d.qfrc_applied[at.dof] = applied.force(q, v, times[i + 1] - times[i])
-            m.opt.timestep = times[i + 1] - times[i]
+            m.opt.timestep = dt = times[i + 1] - times[i]
+            control.hold(d, at, motors, i, qpos[at.actuated_qpos], qvel[at.dof], dt)
             mujoco.mj_step(m, d)  # mj_forward at times[i] (the tip pose recorded), then the step
             out.record(i, qpos, qvel)
             if _diverged(d, times[i + 1]):

@@ -250,6 +250,24 @@ def _rk4_dahl_step(acceleration, dahl_rate, q: np.ndarray, v: np.ndarray, z: np.
     return q + sixth * (v + 2.0 * (v2 + v3) + v4), v + sixth * (k1 + 2.0 * (k2 + k3) + k4), z
 
 
+def _stepper(model: RobotModel, stage_effort, stage_q, stage_v, kp, kd, actuation: ActuationModel | None, v0):
+    """The RK4 step ``step(q, v, z, h, j) -> (q, v, z)`` of :func:`integrate`'s plant, and the
+    initial Dahl states ``z`` (None for a plant without them, whose arithmetic is untouched)."""
+    pd_reference = None
+    if kp is not None:
+        kp = np.asarray(kp, dtype=float)
+        kd = np.asarray(kd, dtype=float)
+        # The PD acceleration Kp (q_r - q) + Kd (v_r - v) = pd_reference[j] - (Kp q + Kd v).
+        pd_reference = kp * np.asarray(stage_q) + kd * np.asarray(stage_v)
+    plant = None if actuation is None else ActuatedPlant(model, actuation)
+    forward_dynamics = model.forward_dynamics if plant is None else plant.acceleration
+    acceleration = _stage_acceleration(forward_dynamics, stage_effort, kp, kd, pd_reference)
+    if plant is None or not plant.has_dahl:
+        return (lambda q, v, z, h, j: (*_rk4_step(acceleration, q, v, h, j), None)), None
+    dahl_rate = plant.form.dahl_rate
+    return (lambda q, v, z, h, j: _rk4_dahl_step(acceleration, dahl_rate, q, v, z, h, j)), plant.form.initial_dahl(v0)
+
+
 def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0, v0,
               stage_q=None, stage_v=None, kp=None, kd=None,
               progress=None, actuation: ActuationModel | None = None) -> tuple[np.ndarray, np.ndarray, float | None]:
@@ -278,19 +296,7 @@ def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0
     q = np.array(q0, dtype=float)
     v = np.array(v0, dtype=float)
     q_out[0], v_out[0] = q, v
-    pd_reference = None
-    if kp is not None:
-        kp = np.asarray(kp, dtype=float)
-        kd = np.asarray(kd, dtype=float)
-        # The PD acceleration Kp (q_r - q) + Kd (v_r - v) = pd_reference[j] - (Kp q + Kd v).
-        pd_reference = kp * np.asarray(stage_q) + kd * np.asarray(stage_v)
-
-    plant = None if actuation is None else ActuatedPlant(model, actuation)
-    forward_dynamics = model.forward_dynamics if plant is None else plant.acceleration
-    # The Dahl states: None for the rigid plant (its arithmetic is untouched).
-    z = plant.form.initial_dahl(v) if plant is not None and plant.has_dahl else None
-    dahl_rate = plant.form.dahl_rate if plant is not None else (lambda vk, zk: zk)
-    acceleration = _stage_acceleration(forward_dynamics, stage_effort, kp, kd, pd_reference)
+    step, z = _stepper(model, stage_effort, stage_q, stage_v, kp, kd, actuation, v)
 
     report_every = max(1, (count - 1) // 100)
     for i in range(count - 1):
@@ -298,10 +304,7 @@ def integrate(model: RobotModel, times: np.ndarray, stage_effort: np.ndarray, q0
             progress(i / (count - 1))
         h = times[i + 1] - times[i]
         try:
-            if z is None:
-                q, v = _rk4_step(acceleration, q, v, h, 2 * i)
-            else:
-                q, v, z = _rk4_dahl_step(acceleration, dahl_rate, q, v, z, h, 2 * i)
+            q, v, z = step(q, v, z, h, 2 * i)
         except Diverged as why:
             logger.warning("simulation diverged at t = %.6g s: %s", times[i + 1], why)
             return q_out[: i + 1], v_out[: i + 1], float(times[i + 1])
