@@ -134,3 +134,34 @@ def test_the_checker_sees_an_arrow_back_up(tmp_path):
     tree = ast.parse(source)
     node = next(n for n in ast.walk(tree) if isinstance(n, ast.ImportFrom))
     assert _layer(node.module) > _layer("psm_model.errors")
+
+
+#: The longest a library function may run [lines, its docstring included], and the ones allowed
+#: beyond it, each with its reason (none today).
+MAX_FUNCTION_LINES = 60
+LONG_FUNCTIONS: dict[str, str] = {}
+
+
+def long_functions(package: Path) -> dict[str, int]:
+    """``path:line name`` -> length [lines] of every function or method in ``package`` over the limit."""
+    found = {}
+    for path in sorted(package.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                length = node.end_lineno - node.lineno + 1
+                if length > MAX_FUNCTION_LINES:
+                    found[f"{path.relative_to(package.parent)}:{node.lineno} {node.name}"] = length
+    return found
+
+
+def test_no_library_function_runs_over_the_limit():
+    over = {where: n for where, n in long_functions(PACKAGE).items() if where.split()[-1] not in LONG_FUNCTIONS}
+    assert not over, f"library functions over {MAX_FUNCTION_LINES} lines (split them into named steps): {over}"
+
+
+def test_the_length_check_sees_a_long_function(tmp_path):
+    package = tmp_path / "pkg"
+    package.mkdir()
+    body = "\n".join(f"    x{k} = {k}" for k in range(MAX_FUNCTION_LINES))
+    (package / "m.py").write_text(f"def short():\n    return 1\n\n\ndef long():\n{body}\n    return x0\n")
+    assert long_functions(package) == {"pkg/m.py:5 long": MAX_FUNCTION_LINES + 2}
