@@ -72,6 +72,12 @@ def assert_progress_only(stderr: str, prefix: str) -> None:
     assert "\r" not in stderr and "\033" not in stderr, "terminal control characters on a piped stderr"
 
 
+def one_line(err: str) -> str:
+    """A command's stderr that is one line and no traceback (asserted): that line."""
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    return err.rstrip("\n")
+
+
 def messages(stderr: str) -> str:
     """A command's stderr without its piped progress lines (``<program>: progress: ...``)."""
     return "".join(line for line in stderr.splitlines(keepends=True) if ": progress: " not in line

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import one_line
 
 from psm_model import io as psm_io
 from psm_model.cli._common import _CommandFormatter, report_errors
@@ -37,15 +38,10 @@ def _joints(path, samples=21):
     return path
 
 
-def _one_line(err: str) -> str:
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    return err.rstrip("\n")
-
-
 # --------------------------------------------------------------------------- what an input may be
 def test_a_character_device_input_is_refused_without_reading_it(tmp_path, capsys):
     assert psm_id(["/dev/zero", "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line == ("psm-id: error: /dev/zero: a character device, not a CSV file: give a file, a pipe or - "
                     "for stdin"), line
     assert os.listdir(tmp_path) == []
@@ -53,7 +49,7 @@ def test_a_character_device_input_is_refused_without_reading_it(tmp_path, capsys
 
 def test_a_directory_input_is_refused(tmp_path, capsys):
     assert psm_ik([str(tmp_path), "-o", str(tmp_path / "j.csv")]) == 2
-    assert "is a directory, not a CSV file" in _one_line(capsys.readouterr().err)
+    assert "is a directory, not a CSV file" in one_line(capsys.readouterr().err)
 
 
 def test_a_pipe_given_on_purpose_is_read(tmp_path, capsys):
@@ -114,7 +110,7 @@ def test_a_file_larger_than_the_byte_limit_is_refused_before_it_is_read(tmp_path
     size = path.stat().st_size
     monkeypatch.setattr("psm_model._files.MAX_INPUT_BYTES", size - 1)
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line == f"psm-id: error: {path}: {size:,} bytes, larger than {size - 1:,}, the limit for a CSV file"
 
 
@@ -149,7 +145,7 @@ def test_more_rows_than_the_cap_are_refused_at_the_first_extra_row(tmp_path, mon
     path = _joints(tmp_path / "j.csv", samples=21)
     monkeypatch.setattr(psm_io, "MAX_ROWS", 20)
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line == f"psm-id: error: {path}:22: more than 20 data rows, the limit for a CSV file", line
     monkeypatch.setattr(psm_io, "MAX_ROWS", 21)
     assert len(read_joint_trajectory(path).t) == 21
@@ -159,7 +155,7 @@ def test_a_header_of_many_columns_is_refused_in_one_short_line(tmp_path, capsys)
     path = tmp_path / "wide.csv"
     path.write_text(",".join(["t", *PSM_JOINTS] + [f"c{k}" for k in range(200_000)]) + "\n" + "0," * 200_007 + "0\n")
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line == f"psm-id: error: {path}:1: 200,008 columns in the header, more than 1,000", line
 
 
@@ -182,13 +178,13 @@ def test_a_huge_cell_or_header_is_not_echoed_whole(tmp_path, capsys):
     path = tmp_path / "huge.csv"
     path.write_text("t,x,y,z\n0,0.01,0.01,-0.1\n1," + cell + ",0.01,-0.1\n")
     assert psm_ik([str(path), "-o", str(tmp_path / "j.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line.startswith(f"psm-ik: error: {path}:3:3: column 'x': not a number: '9999") and len(line) < 400, line
     assert "(10,000,000 characters)" in line
     header = tmp_path / "header.csv"
     header.write_text("t" + "x" * 10_000_000 + ",y\n0,1\n")
     assert psm_ik([str(header), "-o", str(tmp_path / "j.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert "missing column 't'" in line and len(line) < 400, line
 
 
@@ -196,18 +192,18 @@ def test_a_non_utf8_csv_names_the_line_and_column(tmp_path, capsys):
     path = tmp_path / "latin.csv"
     path.write_bytes(b"t,x,y,z\n0,0.01,0.01,-0.1\n1,0.01,\xe90.01,-0.1\n")
     assert psm_ik([str(path), "-o", str(tmp_path / "j.csv")]) == 2
-    assert _one_line(capsys.readouterr().err) == f"psm-ik: error: {path}:3:8: not UTF-8 text (byte 0xe9)"
+    assert one_line(capsys.readouterr().err) == f"psm-ik: error: {path}:3:8: not UTF-8 text (byte 0xe9)"
 
 
 # --------------------------------------------------------------------------- messages
 def test_a_file_name_with_a_newline_or_escape_code_is_escaped(tmp_path, capsys):
     name = tmp_path / "evil\n\x1b[31mred.csv"
     assert psm_id([str(name), "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line == f"psm-id: error: {tmp_path}/evil\\n\\x1b[31mred.csv: no such file", line
     bad_output = tmp_path / "no\rfolder" / "x.csv"
     assert psm_id([str(_joints(tmp_path / "j.csv")), "-o", str(bad_output)]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert "no\\rfolder" in line and "\r" not in line, line
 
 
@@ -227,7 +223,7 @@ def test_summaries_escape_file_names_too(tmp_path, capsys):
 def test_a_non_utf8_file_name_is_escaped_not_a_crash(tmp_path, capsys):
     name = os.fsdecode(os.fsencode(str(tmp_path)) + b"/caf\xe9.csv")
     assert psm_id([name, "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line == f"psm-id: error: {tmp_path}/caf\\udce9.csv: no such file", line
 
 
@@ -239,14 +235,14 @@ def test_overflowing_derived_rates_name_the_line_of_the_sample_to_blame(tmp_path
     lines[7] = ",".join(cells)
     path.write_text("\n".join(lines) + "\n")
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)  # refused at its line by the bound of every joint log
+    line = one_line(capsys.readouterr().err)  # refused at its line by the bound of every joint log
     assert line == (f"psm-id: error: {path}:8: the position of pitch is 1e+307, beyond 400 rad or m: a corrupt "
                     "sample or a unit mix-up"), line
     cells[2] = "399"  # within the bound, yet a spline through it is still far beyond any PSM's motion
     lines[7] = ",".join(cells)
     path.write_text("\n".join(lines) + "\n")
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line.startswith(f"psm-id: error: {path}:") and "pitch" in line, line
     rates = tmp_path / "rates.csv"
     t = np.linspace(0, 1, 5)
@@ -255,7 +251,7 @@ def test_overflowing_derived_rates_name_the_line_of_the_sample_to_blame(tmp_path
     v[3, 1] = 1e308  # a given velocity no PSM reaches: refused at its own line, before any rate is derived
     write_csv(rates, ["t", *PSM_JOINTS, *[f"{j}_vel" for j in PSM_JOINTS]], np.column_stack([t, q, v]))
     assert psm_id([str(rates), "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line == f"psm-id: error: {rates}:5: the velocity of pitch is 1e+308, beyond 1000 rad/s or m/s: " \
                    "a corrupt sample or a unit mix-up", line
     assert sorted(os.listdir(tmp_path)) == ["j.csv", "rates.csv"]
@@ -270,7 +266,7 @@ def test_negative_numbers_with_an_exponent_are_values_not_options(tmp_path, caps
     with pytest.raises(SystemExit) as stop:
         psm_id([str(path), "--gravity", "0", "0", "-inf"])
     assert stop.value.code == 2
-    assert "argument --gravity: not finite: '-inf'" in _one_line(capsys.readouterr().err)
+    assert "argument --gravity: not finite: '-inf'" in one_line(capsys.readouterr().err)
 
 
 def test_threads_are_bounded_before_any_thread_starts(tmp_path, capsys):
@@ -278,12 +274,12 @@ def test_threads_are_bounded_before_any_thread_starts(tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
         psm_id([str(path), "--threads", "100000"])
     assert stop.value.code == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     limit = max(1, min(64, 4 * (os.cpu_count() or 1)))
     assert line.startswith(f"psm-id: error: argument --threads: must be an integer from 1 to {limit}: '100000'")
 
 
-def test_library_warnings_carry_the_command_name_on_one_line():
+def test_library_warnings_carry_the_command_name_onone_line():
     record = logging.LogRecord("psm_model.simulation", logging.WARNING, __file__, 1,
                                "simulation diverged at t = %g s:\n%s", (1.5, "state\x1b[0m too large"), None)
 
@@ -314,7 +310,7 @@ def test_a_closed_stdout_is_refused_before_the_work(tmp_path):
     run = subprocess.run(["sh", "-c", 'exec "$0" "$@" >&-', script, str(path)], capture_output=False,
                          stderr=subprocess.PIPE, text=True, timeout=120)
     assert run.returncode == 2
-    assert _one_line(run.stderr) == ("psm-id: error: <stdout>: stdout is closed: psm-id writes its results there; "
+    assert one_line(run.stderr) == ("psm-id: error: <stdout>: stdout is closed: psm-id writes its results there; "
                                      "give -o FILE where it takes one, or redirect it (> FILE, > /dev/null)")
     assert sorted(os.listdir(tmp_path)) == ["j.csv"]
 
@@ -324,12 +320,12 @@ def test_a_closed_stdout_in_process(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(sys, "stdout", None)
     for command, argv in ((psm_id, [str(path)]), (psm_ik, ["crown"])):
         assert command(argv) == 2
-        assert "stdout is closed" in _one_line(capsys.readouterr().err)
+        assert "stdout is closed" in one_line(capsys.readouterr().err)
 
 
 def test_psm_view_refuses_a_device_input(tmp_path, capsys):
     assert psm_view(["/dev/zero", "--html", str(tmp_path / "a.html")]) == 2
-    assert "a character device, not a CSV file" in _one_line(capsys.readouterr().err)
+    assert "a character device, not a CSV file" in one_line(capsys.readouterr().err)
     assert os.listdir(tmp_path) == []
 
 
@@ -339,7 +335,7 @@ def test_psm_view_refuses_a_urdf_that_is_not_a_regular_file(tmp_path, capsys):
     os.mkfifo(fifo)
     for urdf, kind in (("/dev/zero", "a character device"), (str(fifo), "a pipe"), (str(tmp_path), "")):
         assert psm_view([str(joints), "--urdf", urdf, "--html", str(tmp_path / "a.html")]) == 2
-        line = _one_line(capsys.readouterr().err)
+        line = one_line(capsys.readouterr().err)
         wanted = f"{kind}, not a URDF file: give a regular file" if kind else "is a directory, not a URDF file"
         assert line == f"psm-view: error: {urdf}: {wanted}", line
     assert sorted(os.listdir(tmp_path)) == ["j.csv", "psm.fifo"]

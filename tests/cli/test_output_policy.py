@@ -14,7 +14,7 @@ import threading
 
 import numpy as np
 import pytest
-from helpers import messages
+from helpers import messages, one_line
 
 from psm_model._files import OutputSet, output_target, write_bytes_atomically
 from psm_model.cli.id import main as psm_id
@@ -34,9 +34,7 @@ def _joints(path, samples=21):
 
 
 def _one_line(err: str) -> str:
-    err = messages(err)  # piped progress lines aside
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    return err.rstrip("\n")
+    return one_line(messages(err))  # piped progress lines aside
 
 
 def _snapshot(folder):

@@ -10,18 +10,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import assert_close
+from helpers import assert_close, one_line
 
 from psm_model.cli.id import main as psm_id
 from psm_model.cli.identify import main as psm_identify
 from psm_model.cli.log import main as psm_log
 from psm_model.identification import check_parameter_set
-from psm_model.io import read_table, write_csv
+from psm_model.io import read_table
 from psm_model.cli._recording_options import RecordingOptions, load_logs
 from recordings.bag_writer import EPOCH_NS, FORMATS, JOINTS, log_slice, rosbags_or_skip, write_bag
-
-HEADER = ["t", *JOINTS, *(f"{j}_vel" for j in JOINTS), *(f"{j}_effort" for j in JOINTS)]
-
+from recordings.log_files import HEADER, write_log_csv
 
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory):
@@ -29,17 +27,11 @@ def recording(tmp_path_factory):
     rosbags_or_skip()
     folder = tmp_path_factory.mktemp("bags")
     data = log_slice(4.0)
-    csv = write_csv(folder / "slice.csv", HEADER, np.column_stack([data["t"], data["q"], data["velocity"],
-                                                                    data["effort"]]))
+    csv = write_log_csv(folder / "slice.csv", data)
     stamps = EPOCH_NS + np.round(data["t"] * 1e9).astype(np.int64)
     bags = {fmt: write_bag(folder / f"slice_{fmt}", fmt, stamps, data["q"], data["velocity"], data["effort"])
             for fmt in FORMATS}
     return folder, data, csv, bags
-
-
-def _one_line(err: str) -> str:
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    return err.rstrip("\n")
 
 
 def _table(path: Path) -> np.ndarray:
@@ -147,7 +139,7 @@ def test_the_same_parameter_set_from_a_bag_and_from_its_csv(recording, tmp_path,
 
 
 # --------------------------------------------------------------------------- one clear line
-def test_a_truncated_or_corrupt_bag_is_one_line(recording, tmp_path, capsys):
+def test_a_truncated_or_corrupt_bag_isone_line(recording, tmp_path, capsys):
     _, _, _, bags = recording
     source = bags["ros1"].read_bytes()
     cases = {"truncated.bag": source[: len(source) // 2], "corrupt.bag": source[:4000] + bytes(range(256)) * 50,
@@ -159,7 +151,7 @@ def test_a_truncated_or_corrupt_bag_is_one_line(recording, tmp_path, capsys):
         path.write_bytes(payload)
         out = tmp_path / "out.csv"
         assert psm_log([str(path), "-o", str(out)]) == 2, name
-        line = _one_line(capsys.readouterr().err)
+        line = one_line(capsys.readouterr().err)
         assert line.startswith(f"psm-log: error: {path}: "), line
         assert not out.exists()
 
@@ -169,7 +161,7 @@ def test_a_bag_without_joint_states_lists_its_topics(recording, tmp_path, capsys
     stamps = EPOCH_NS + np.round(data["t"] * 1e9).astype(np.int64)
     bag = write_bag(tmp_path / "arrays", "mcap", stamps, data["q"], data["velocity"], data["effort"], joint_state=False)
     assert psm_log([str(bag), "-o", str(tmp_path / "o.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert "no JointState topic with a PSM's joints" in line and "/PSM1/measured_js (std_msgs/msg/Float64MultiArray)" \
         in line and "/rosout_agg (std_msgs/msg/String)" in line, line
 
@@ -177,10 +169,10 @@ def test_a_bag_without_joint_states_lists_its_topics(recording, tmp_path, capsys
 def test_a_wrong_topic_lists_the_topics(recording, tmp_path, capsys):
     _, _, _, bags = recording
     assert psm_log([str(bags["ros1"]), "-o", str(tmp_path / "o.csv"), "--topic", "/PSM2/measured_js"]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert "--topic /PSM2/measured_js is not in the recording; topics: /PSM1/jaw/measured_js" in line, line
     assert psm_log([str(bags["ros1"]), "--info", "--topic", "/rosout_agg"]) == 2
-    assert "--topic /rosout_agg is a std_msgs/msg/String, not a JointState" in _one_line(capsys.readouterr().err)
+    assert "--topic /rosout_agg is a std_msgs/msg/String, not a JointState" in one_line(capsys.readouterr().err)
     assert not (tmp_path / "o.csv").exists()
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import assert_close
+from helpers import assert_close, one_line
 
 from psm_model.cli.id import main as psm_id
 from psm_model.identification import check_parameter_set
@@ -14,26 +14,11 @@ from psm_model.io import _parse_table, read_joint_trajectory, read_table, write_
 from psm_model.recordings.names import canonical_joint
 from psm_model.cli._recording_options import RecordingOptions, load_logs
 from recordings.bag_writer import JOINTS, TOPICS, log_slice
-
-HEADER = ["t", *JOINTS, *(f"{j}_vel" for j in JOINTS), *(f"{j}_effort" for j in JOINTS)]
-
-
-def _one_line(err: str) -> str:
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    return err.rstrip("\n")
-
+from recordings.log_files import HEADER, write_dvrk_export, write_log_csv
 
 @pytest.fixture(scope="module")
 def data():
     return log_slice(4.0)
-
-
-def _write(path, data, t=None, names=None, q=None):
-    names = names or JOINTS
-    header = ["t", *names, *(f"{j}_vel" for j in names), *(f"{j}_effort" for j in names)]
-    t = data["t"] if t is None else t
-    q = data["q"] if q is None else q
-    return write_csv(path, header, np.column_stack([t, q, data["velocity"], data["effort"]]))
 
 
 def _tau(path):
@@ -42,8 +27,8 @@ def _tau(path):
 
 
 def test_ros_joint_names_give_the_same_efforts(data, tmp_path, capsys):
-    plain = _write(tmp_path / "plain.csv", data)
-    ros = _write(tmp_path / "ros.csv", data, names=[f"PSM1_outer_{j}" for j in JOINTS[:6]] + ["PSM1_jaw"])
+    plain = write_log_csv(tmp_path / "plain.csv", data)
+    ros = write_log_csv(tmp_path / "ros.csv", data, names=[f"PSM1_outer_{j}" for j in JOINTS[:6]] + ["PSM1_jaw"])
     assert psm_id([str(ros), "-o", str(tmp_path / "tau_ros.csv")]) == 0, capsys.readouterr().err
     assert psm_id([str(plain), "-o", str(tmp_path / "tau.csv")]) == 0
     assert_close(_tau(tmp_path / "tau_ros.csv"), _tau(tmp_path / "tau.csv"), atol=0, what="efforts, ROS names")
@@ -59,8 +44,8 @@ def test_the_documented_joint_names(name, expected):
 
 
 def test_a_nanosecond_t_is_read_as_nanoseconds_and_says_so(data, tmp_path, capsys, caplog):
-    seconds = _write(tmp_path / "s.csv", data)
-    ns = _write(tmp_path / "ns.csv", data, t=1.53e18 + np.round(data["t"] * 1e9))
+    seconds = write_log_csv(tmp_path / "s.csv", data)
+    ns = write_log_csv(tmp_path / "ns.csv", data, t=1.53e18 + np.round(data["t"] * 1e9))
     assert psm_id([str(ns), "-o", str(tmp_path / "tau_ns.csv")]) == 0
     assert f"{ns}: t read in nanoseconds: its median step 4.99" in caplog.text and "is 200 Hz" in caplog.text
     assert psm_id([str(seconds), "-o", str(tmp_path / "tau_s.csv")]) == 0
@@ -82,13 +67,13 @@ def test_degrees_are_refused_and_converted_with_degrees(data, tmp_path, capsys):
     q[:, revolute] = np.degrees(q[:, revolute])
     velocity = data["velocity"].copy()
     velocity[:, revolute] = np.degrees(velocity[:, revolute])
-    path = _write(tmp_path / "deg.csv", dict(data, velocity=velocity), q=q)
+    path = write_log_csv(tmp_path / "deg.csv", dict(data, velocity=velocity), q=q)
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert "look like degrees" in line and "give --degrees" in line, line
     assert not (tmp_path / "tau.csv").exists()
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv"), "--degrees"]) == 0
-    assert psm_id([str(_write(tmp_path / "rad.csv", data)), "-o", str(tmp_path / "tau_rad.csv")]) == 0
+    assert psm_id([str(write_log_csv(tmp_path / "rad.csv", data)), "-o", str(tmp_path / "tau_rad.csv")]) == 0
     assert_close(_tau(tmp_path / "tau.csv"), _tau(tmp_path / "tau_rad.csv"), atol=1e-9, rtol=1e-9,
                  what="efforts from degrees, converted")
 
@@ -100,15 +85,15 @@ def test_small_degrees_far_outside_the_ranges_are_refused(tmp_path, capsys):
     q[:, 2] = 0.1
     path = write_csv(tmp_path / "small.csv", ["t", *JOINTS], np.column_stack([t, q]))
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 2
-    assert "pitch lies 5 times beyond its range" in _one_line(capsys.readouterr().err)
+    assert "pitch lies 5 times beyond its range" in one_line(capsys.readouterr().err)
 
 
 def test_millimetres_are_refused(data, tmp_path, capsys):
     q = data["q"].copy()
     q[:, 2] *= 1000
-    path = _write(tmp_path / "mm.csv", data, q=q)
+    path = write_log_csv(tmp_path / "mm.csv", data, q=q)
     assert psm_log([str(path), "-o", str(tmp_path / "o.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert f"insertion reaches {q[:, 2].max():.4g} m, beyond 1 m" in line and "millimetres" in line, line
 
 
@@ -118,7 +103,7 @@ def test_ambiguous_time_unit_names_the_choices_and_time_unit_decides(data, tmp_p
     path = write_csv(tmp_path / "amb.csv", ["timestamp", *JOINTS],
                      np.column_stack([t, np.tile(data["q"][:1], (n, 1))]))
     assert psm_log([str(path), "-o", str(tmp_path / "o.csv")]) == 2
-    assert "give --time-unit ms|us" in _one_line(capsys.readouterr().err)
+    assert "give --time-unit ms|us" in one_line(capsys.readouterr().err)
     assert psm_log([str(path), "-o", str(tmp_path / "o.csv"), "--time-unit", "ms"]) == 0
     assert_close(_tau(tmp_path / "o.csv")[:, 0], np.arange(n) * 0.06, atol=1e-12, what="t in s")
 
@@ -126,40 +111,21 @@ def test_ambiguous_time_unit_names_the_choices_and_time_unit_decides(data, tmp_p
 def test_gaps_split_into_files_or_are_refused(data, tmp_path, capsys):
     t = data["t"].copy()
     t[400:] += 1.0  # a 1 s pause after 2 s
-    path = _write(tmp_path / "gap.csv", data, t=t)
+    path = write_log_csv(tmp_path / "gap.csv", data, t=t)
     out = tmp_path / "j.csv"
     assert psm_log([str(path), "-o", str(out)]) == 0, capsys.readouterr().err
     first, second = _tau(tmp_path / "j-1.csv"), _tau(tmp_path / "j-2.csv")
     assert len(first) == 400 and len(second) == 401 and not out.exists()
     assert_close(second[:, 1:8], data["q"][400:], atol=0, what="the second segment's positions")
     assert psm_log([str(path), "-o", str(tmp_path / "r.csv"), "--gaps", "refuse"]) == 2
-    assert "a gap of 1.005 s (201 steps) at t = 1.995 s" in _one_line(capsys.readouterr().err)
+    assert "a gap of 1.005 s (201 steps) at t = 1.995 s" in one_line(capsys.readouterr().err)
     assert psm_id([str(path), "--rate", "200", "-o", str(tmp_path / "tau.csv")]) == 2
-    assert "choose one with --start/--end" in _one_line(capsys.readouterr().err)
+    assert "choose one with --start/--end" in one_line(capsys.readouterr().err)
     assert psm_id([str(path), "--rate", "200", "--end", "1.9", "-o", str(tmp_path / "tau.csv")]) == 0
 
 
-def _dvrk_export(path, data, names=True, rostopic=False):
-    """A data_collection-style export: two topic sections, timestamp [ns], name.K, position.K ..."""
-    arm, jaw, arm_names, jaw_names = TOPICS[2]
-    stamps = 1_530_000_000_000_000_000 + np.round(data["t"] * 1e9).astype(np.int64)
-    lines = []
-    for topic, columns, labels in ((arm, slice(0, 6), arm_names), (jaw, slice(6, 7), jaw_names)):
-        width = columns.stop - columns.start
-        lines.append(f"# Topic: {topic}")
-        cells = ["timestamp"] + ([f"name.{k}" for k in range(width)] if names else [])
-        cells += [f"{kind}.{k}" for kind in ("position", "velocity", "effort") for k in range(width)]
-        lines.append(",".join(cells))
-        for k in range(len(stamps)):
-            row = [str(stamps[k])] + (labels if names else [])
-            row += ["%.17g" % v for kind in ("q", "velocity", "effort") for v in data[kind][k, columns]]
-            lines.append(",".join(row))
-    path.write_text("\n".join(lines) + "\n")
-    return path
-
-
 def test_a_dvrk_csv_export_gives_the_csv_it_came_from(data, tmp_path, capsys):
-    export = _dvrk_export(tmp_path / "export.csv", data)
+    export = write_dvrk_export(tmp_path / "export.csv", data)
     assert psm_log([str(export), "-o", str(tmp_path / "o.csv")]) == 0, capsys.readouterr().err
     assert "/PSM1/measured_js + /PSM1/jaw/measured_js" in capsys.readouterr().out
     table = read_table(tmp_path / "o.csv", ("t",), allow_extra=True)
@@ -169,9 +135,9 @@ def test_a_dvrk_csv_export_gives_the_csv_it_came_from(data, tmp_path, capsys):
 
 
 def test_a_wrong_topic_in_an_export_lists_the_topics(data, tmp_path, capsys):
-    export = _dvrk_export(tmp_path / "export.csv", data, names=False)
+    export = write_dvrk_export(tmp_path / "export.csv", data, names=False)
     assert psm_log([str(export), "--info", "--topic", "/PSM2/measured_js"]) == 2
-    assert "topics: /PSM1/jaw/measured_js" in _one_line(capsys.readouterr().err)
+    assert "topics: /PSM1/jaw/measured_js" in one_line(capsys.readouterr().err)
 
 
 # --------------------------------------------------------------------------- the fast parser
@@ -231,7 +197,7 @@ def test_a_gap_gives_identification_two_logs_and_check_refuses_it(tmp_path, caps
     data = log_slice(8.0)
     t = data["t"].copy()
     t[800:] += 2.0  # a 2 s pause after 4 s: two stretches of 800 and 801 samples
-    path = _write(tmp_path / "gap.csv", data, t=t)
+    path = write_log_csv(tmp_path / "gap.csv", data, t=t)
     first, second = load_logs(path, RecordingOptions())
     assert (len(first), len(second)) == (800, 801)
     assert_close(second.q, data["q"][800:], atol=0, what="the second log's positions")

@@ -7,11 +7,10 @@ import os
 import resource
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import assert_close
+from helpers import assert_close, one_line
 
 from psm_model.cli.id import main as psm_id
 from psm_model.cli.identify import main as psm_identify
@@ -19,28 +18,17 @@ from psm_model.cli.log import main as psm_log
 from psm_model.cli.wrench import main as psm_wrench
 from psm_model.errors import InputFileError
 from psm_model.identification.logs import JointLog, check_log, read_log
-from psm_model.io import MAX_ROWS, read_table, write_csv
+from psm_model.io import MAX_ROWS, read_table
 from psm_model.recordings.bounds import BOUNDS, first_out_of_bounds
 from recordings.bag_writer import EPOCH_NS, FORMATS, JOINTS, log_slice, rosbags_or_skip, write_bag
-from recordings.test_csv_recordings import _dvrk_export
+from recordings.log_files import write_dvrk_export, write_log_csv
 
-HEADER = ["t", *JOINTS, *(f"{j}_vel" for j in JOINTS), *(f"{j}_effort" for j in JOINTS)]
 KINDS = {"position": "q", "velocity": "velocity", "effort": "effort"}
-
-
-def _one_line(err: str) -> str:
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    return err.rstrip("\n")
 
 
 @pytest.fixture(scope="module")
 def data():
     return log_slice(4.0)
-
-
-def _csv(path: Path, data, t=None) -> Path:
-    t = data["t"] if t is None else t
-    return write_csv(path, HEADER, np.column_stack([t, data["q"], data["velocity"], data["effort"]]))
 
 
 def _spoiled(data, rng, quantity: str, value: float):
@@ -77,14 +65,14 @@ def test_first_out_of_bounds_equals_a_plain_loop(rng):
 
 @pytest.mark.parametrize("fmt", FORMATS)
 @pytest.mark.parametrize("quantity, value", [("position", np.nan), ("velocity", 1e300), ("effort", -np.inf)])
-def test_a_bag_with_a_value_no_psm_gives_is_one_line(data, tmp_path, rng, capsys, fmt, quantity, value):
+def test_a_bag_with_a_value_no_psm_gives_isone_line(data, tmp_path, rng, capsys, fmt, quantity, value):
     rosbags_or_skip()
     spoiled, row, joint = _spoiled(data, rng, quantity, value)
     stamps = EPOCH_NS + np.round(data["t"] * 1e9).astype(np.int64)
     bag = write_bag(tmp_path / "bad", fmt, stamps, spoiled["q"], spoiled["velocity"], spoiled["effort"])
     out = tmp_path / "o.csv"
     assert psm_log([str(bag), "-o", str(out)]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     topic = "/PSM1/jaw/measured_js" if joint == 6 else "/PSM1/measured_js"
     assert line.startswith(f"psm-log: error: {bag}: {topic}: message {row}: the {quantity} of {JOINTS[joint]} is "), line
     assert not out.exists()
@@ -93,7 +81,7 @@ def test_a_bag_with_a_value_no_psm_gives_is_one_line(data, tmp_path, rng, capsys
 @pytest.mark.parametrize("quantity, value", [("position", 1e300), ("velocity", -2e4), ("effort", 3e4)])
 def test_every_command_refuses_a_csv_value_no_psm_gives_naming_its_line(data, tmp_path, rng, capsys, quantity, value):
     spoiled, row, joint = _spoiled(data, rng, quantity, value)
-    path = _csv(tmp_path / "bad.csv", spoiled)
+    path = write_log_csv(tmp_path / "bad.csv", spoiled)
     line_number = row + 2  # the header is line 1
     commands = [(psm_log, [str(path), "-o", str(tmp_path / "o.csv")]),
                 (psm_identify, ["fit", str(path), "-o", str(tmp_path / "o.yaml")]),
@@ -103,7 +91,7 @@ def test_every_command_refuses_a_csv_value_no_psm_gives_naming_its_line(data, tm
         commands.pop()  # psm-id computes efforts: it reads none
     for main, argv in commands:
         assert main(argv) == 2, argv
-        line = _one_line(capsys.readouterr().err)
+        line = one_line(capsys.readouterr().err)
         assert f"{path}:{line_number}: the {quantity} of {JOINTS[joint]} is {value:.4g}, beyond" in line, line
     assert not [p for p in tmp_path.iterdir() if p.name != "bad.csv"]
     with pytest.raises(InputFileError, match=f"bad.csv:{line_number}: the {quantity} of {JOINTS[joint]}"):
@@ -115,9 +103,9 @@ def test_a_dvrk_export_with_a_value_no_psm_gives_names_its_line(data, tmp_path, 
     spoiled["q"][:, 6] = data["q"][:, 6]  # the arm's section: joints 0 .. 5
     joint = min(joint, 5)
     spoiled["q"][row, joint] = 1e300
-    export = _dvrk_export(tmp_path / "export.csv", spoiled)
+    export = write_dvrk_export(tmp_path / "export.csv", spoiled)
     assert psm_log([str(export), "-o", str(tmp_path / "o.csv")]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     # "# Topic:" on line 1, the header on line 2: data row k on line k + 3
     assert f"{export}:{row + 3}: topic /PSM1/measured_js: the position of {JOINTS[joint]} is 1e+300" in line, line
 
@@ -132,7 +120,7 @@ def test_an_in_memory_log_beyond_the_bound_names_its_sample(data, rng):
 def test_values_at_the_bound_are_read(data, tmp_path, capsys):
     spoiled = {k: v.copy() for k, v in data.items()}
     spoiled["velocity"][5, 3] = BOUNDS["velocity"]
-    path = _csv(tmp_path / "edge.csv", spoiled)
+    path = write_log_csv(tmp_path / "edge.csv", spoiled)
     assert psm_log([str(path), "-o", str(tmp_path / "o.csv")]) == 0, capsys.readouterr().err
     table = read_table(tmp_path / "o.csv", ("t",), allow_extra=True)
     assert_close(table.columns["roll_vel"], spoiled["velocity"][:, 3], atol=0, what="velocities as written")
@@ -160,7 +148,7 @@ def good_bags(tmp_path_factory):
             for fmt in ("ros1", "sqlite3")}
 
 
-def test_a_garbled_record_length_is_a_corrupt_bag_in_one_line(good_bags, tmp_path):
+def test_a_garbled_record_length_is_a_corrupt_bag_inone_line(good_bags, tmp_path):
     payload = bytearray(good_bags["ros1"].read_bytes())
     payload[4096:4200] = b"\xff" * 104
     bag = tmp_path / "garbled.bag"
@@ -168,7 +156,7 @@ def test_a_garbled_record_length_is_a_corrupt_bag_in_one_line(good_bags, tmp_pat
     for argv in ([str(bag)], [str(bag), "--info"]):
         result = _capped(argv)
         assert result.returncode == 2, result.stderr
-        line = _one_line(result.stderr)
+        line = one_line(result.stderr)
         assert line.startswith(f"psm-log: error: {bag}: corrupt bag: the record at byte ") and "beyond the file's " \
             f"{len(payload):,}" in line, line
 
@@ -186,7 +174,7 @@ def test_a_message_count_the_bag_cannot_hold_is_a_corrupt_bag(good_bags, tmp_pat
     for argv in ([str(folder), "--info"], [str(folder), "-o", str(tmp_path / "o.csv")]):
         result = _capped(argv)
         assert result.returncode == 2, result.stderr
-        line = _one_line(result.stderr)
+        line = one_line(result.stderr)
         assert line.startswith(f"psm-log: error: {folder}: corrupt bag: its index counts ") and \
             "99,999,999 of /PSM1/" in line and f"its {size:,} bytes" in line, line
     assert not (tmp_path / "o.csv").exists()
@@ -208,16 +196,16 @@ def test_a_bag_longer_than_the_first_buffers_reads_every_message(tmp_path, capsy
 
 
 def test_a_rate_beyond_any_recording_or_the_row_limit_or_below_two_samples_is_refused(data, tmp_path, capsys):
-    path = _csv(tmp_path / "run.csv", data)
+    path = write_log_csv(tmp_path / "run.csv", data)
     duration = float(data["t"][-1] - data["t"][0])
     out = tmp_path / "o.csv"
     with pytest.raises(SystemExit) as refused:  # the option's own range (the library checks the same bound)
         psm_log([str(path), "-o", str(out), "--rate", "1e9"])
     assert refused.value.code == 2
-    assert "argument --rate: must lie in [0.1, 20000] Hz: '1e9'" in _one_line(capsys.readouterr().err)
+    assert "argument --rate: must lie in [0.1, 20000] Hz: '1e9'" in one_line(capsys.readouterr().err)
     low = 0.5 / duration
     assert psm_log([str(path), "-o", str(out), "--rate", repr(low)]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert f"leaves fewer than 2 samples in the recording ({duration:.6g} s long)" in line, line
     assert not out.exists()
     assert psm_log([str(path), "-o", str(out), "--rate", repr(1.001 / duration)]) == 0, capsys.readouterr().err
@@ -225,7 +213,7 @@ def test_a_rate_beyond_any_recording_or_the_row_limit_or_below_two_samples_is_re
     # a long, sparse recording: 19 kHz over its span would pass the row limit
     sparse = {k: v[::4] for k, v in data.items()}
     t = np.arange(len(sparse["t"])) * 3.0  # 3 s steps, 600 s
-    long_path = _csv(tmp_path / "sparse.csv", sparse, t=t)
+    long_path = write_log_csv(tmp_path / "sparse.csv", sparse, t=t)
     rows = int(np.floor(t[-1] * 19000)) + 1
     assert rows > MAX_ROWS
     assert psm_log([str(long_path), "-o", str(tmp_path / "s.csv"), "--rate", "19000"]) == 2
@@ -247,8 +235,8 @@ def _with_gaps(data, starts):
 
 def test_segment_files_of_an_earlier_run_are_named_and_left(data, tmp_path, capsys):
     out = tmp_path / "seg.csv"
-    three = _csv(tmp_path / "three.csv", _with_gaps(data, [1.0, 2.5]))
-    two = _csv(tmp_path / "two.csv", _with_gaps(data, [1.0]))
+    three = write_log_csv(tmp_path / "three.csv", _with_gaps(data, [1.0, 2.5]))
+    two = write_log_csv(tmp_path / "two.csv", _with_gaps(data, [1.0]))
     assert psm_log([str(three), "-o", str(out)]) == 0
     assert sorted(p.name for p in tmp_path.glob("seg*")) == ["seg-1.csv", "seg-2.csv", "seg-3.csv"]
     capsys.readouterr()
@@ -266,8 +254,8 @@ def test_segment_files_of_an_earlier_run_are_named_and_left(data, tmp_path, caps
 
 
 def test_milliseconds_under_t_are_warned_about_and_time_unit_reads_them(data, tmp_path, caplog):
-    seconds = _csv(tmp_path / "s.csv", data)
-    ms = _csv(tmp_path / "ms.csv", data, t=np.round(data["t"] * 1000.0))
+    seconds = write_log_csv(tmp_path / "s.csv", data)
+    ms = write_log_csv(tmp_path / "ms.csv", data, t=np.round(data["t"] * 1000.0))
     assert psm_log([str(ms), "-o", str(tmp_path / "a.csv")]) == 0
     assert "t read in seconds: its median step 5 s is 0.2 Hz, slower than 1 Hz; if it is milliseconds (200 Hz), " \
            "give --time-unit ms" in caplog.text, caplog.text
@@ -281,12 +269,12 @@ def test_milliseconds_under_t_are_warned_about_and_time_unit_reads_them(data, tm
 
 
 def test_a_1_hz_trajectory_of_many_samples_reads_without_a_warning(data, tmp_path, caplog):
-    path = _csv(tmp_path / "slow.csv", {k: v[:150] for k, v in data.items()}, t=np.arange(150.0))
+    path = write_log_csv(tmp_path / "slow.csv", {k: v[:150] for k, v in data.items()}, t=np.arange(150.0))
     assert psm_log([str(path), "-o", str(tmp_path / "o.csv")]) == 0
     assert "slower than" not in caplog.text
     assert psm_id([str(path), "-o", str(tmp_path / "tau.csv")]) == 0
     assert "slower than" not in caplog.text
-    slower = _csv(tmp_path / "slower.csv", {k: v[:150] for k, v in data.items()}, t=np.arange(150.0) * 1.5)
+    slower = write_log_csv(tmp_path / "slower.csv", {k: v[:150] for k, v in data.items()}, t=np.arange(150.0) * 1.5)
     assert psm_id([str(slower), "-o", str(tmp_path / "tau2.csv")]) == 0  # read as seconds, warned
     assert "t read in seconds: its median step 1.5 s is 0.6667 Hz, slower than 1 Hz" in caplog.text
     assert_close(read_table(tmp_path / "tau2.csv", ("t",), allow_extra=True).columns["t"], np.arange(150.0) * 1.5,
@@ -300,7 +288,7 @@ def test_psm_wrench_on_a_bag_equals_psm_wrench_on_its_csv(data, tmp_path, capsys
     rosbags_or_skip()
     stamps = EPOCH_NS + np.round(data["t"] * 1e9).astype(np.int64)
     bag = write_bag(tmp_path / "run", "ros1", stamps, data["q"], data["velocity"], data["effort"])
-    csv = _csv(tmp_path / "run.csv", {**data, "t": data["t"] - data["t"][0]})
+    csv = write_log_csv(tmp_path / "run.csv", {**data, "t": data["t"] - data["t"][0]})
     assert psm_wrench(["estimate", str(bag), "-o", str(tmp_path / "bag.csv")]) == 0, capsys.readouterr().err
     assert psm_wrench(["estimate", str(csv), "-o", str(tmp_path / "csv.csv")]) == 0, capsys.readouterr().err
     from_bag, from_csv = (read_table(tmp_path / n, ("t",), allow_extra=True) for n in ("bag.csv", "csv.csv"))

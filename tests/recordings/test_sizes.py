@@ -9,10 +9,8 @@ from psm_model import _files
 from psm_model import io as psm_io
 from psm_model.cli.log import main as psm_log
 from psm_model.io import format_rows, read_joint_trajectory
-from recordings.bag_writer import JOINTS, log_slice
-
-HEADER = ["t", *JOINTS, *(f"{j}_vel" for j in JOINTS), *(f"{j}_effort" for j in JOINTS)]
-
+from recordings.bag_writer import log_slice
+from recordings.log_files import HEADER
 
 def test_the_bounds_admit_a_one_hour_1khz_recording_of_every_column():
     data = log_slice(1.0)
