@@ -23,6 +23,7 @@ import numpy as np
 
 from psm_model.description.urdf_xml import parse_urdf
 from psm_model.errors import DescriptionError
+from psm_model.lie import exp_rotation
 
 _MOVABLE = ("revolute", "continuous", "prismatic")
 
@@ -171,10 +172,7 @@ def _motion(joint: StaticJoint, q: np.ndarray) -> np.ndarray:
     if joint.kind == "prismatic":
         motion[:, :3, 3] = q[:, None] * joint.axis
     elif joint.kind != "fixed":
-        x, y, z = joint.axis
-        K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-        s, c = np.sin(q)[:, None, None], np.cos(q)[:, None, None]
-        motion[:, :3, :3] = np.eye(3) + s * K + (1.0 - c) * (K @ K)
+        motion[:, :3, :3] = exp_rotation(joint.axis, q)
     return motion
 
 
