@@ -35,12 +35,15 @@ MAX_ENTRY_BYTES = 16 * 1024 * 1024
 #: The private folders of processes are named so; one older than this is a killed process's [s].
 PRIVATE_PREFIX = "psm-model-cache-"
 STALE_AFTER = 24 * 3600.0
-#: Temporary folders of one render or one copied parameter pipe: seconds-long, so stale after an hour
-#: (left only by a killed process).
-SHORT_LIVED_PREFIXES = ("psm-model-render-", "psm-model-params-")
+#: Temporary folders of one render and of one copied parameter pipe: seconds-long, so stale after
+#: an hour (left only by a killed process).
+RENDER_PREFIX = "psm-model-render-"
+PARAMS_PREFIX = "psm-model-params-"
+SHORT_LIVED_PREFIXES = (RENDER_PREFIX, PARAMS_PREFIX)
 SHORT_STALE_AFTER = 3600.0
 
 _state: dict[str, object] = {"warned": False, "private": None}
+_swept: set[str] = set()  # the temporary folders whose short-lived leftovers this process removed
 
 
 def configured_folder() -> Path | None:
@@ -81,9 +84,16 @@ def private_folder() -> Path:
     return Path(str(folder))
 
 
-def remove_stale_folders(root: str | os.PathLike, prefix: str, age: float) -> None:
-    """Remove this user's folders ``root/prefix*`` not modified for ``age`` seconds (a killed
-    process's; never a folder of another user, never a symlink)."""
+def remove_short_lived_leftovers(root: str) -> None:
+    """Remove what killed renders and pipe copies left in ``root`` (once per process and folder)."""
+    if root not in _swept:
+        _swept.add(root)
+        remove_stale_folders(root, SHORT_LIVED_PREFIXES, SHORT_STALE_AFTER)
+
+
+def remove_stale_folders(root: str | os.PathLike, prefix: str | tuple[str, ...], age: float) -> None:
+    """Remove this user's folders ``root/prefix*`` (any of the prefixes) not modified for ``age``
+    seconds (a killed process's; never a folder of another user, never a symlink)."""
     now = time.time()
     try:
         candidates = [p for p in Path(root).iterdir() if p.name.startswith(prefix)]

@@ -11,9 +11,7 @@ reader, so every ``--params`` and ``load_model(params=...)`` takes both.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-from psm_model._files import display_path
 from psm_model.constants import DEFAULT_ARM, DEFAULT_MODEL, DEFAULT_TOOL
 from psm_model.description import saw_gc
 from psm_model.description.params import ParameterSet, parse_yaml_parameter_set, read_parameter_file
@@ -35,20 +33,6 @@ def load_parameter_set(name_or_path: str | os.PathLike | None = None, *, model: 
             the file and the link (or row).
     """
     path, payload, label = read_parameter_file(name_or_path)
-    return parse_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
-
-
-def parse_parameter_set(payload: bytes, path: str | os.PathLike, label: str | None = None, *,
-                        model: str = DEFAULT_MODEL, tool: str = DEFAULT_TOOL, arm: str = DEFAULT_ARM) -> ParameterSet:
-    """A parameter set from the bytes of its file (see :func:`load_parameter_set`).
-
-    Args:
-        payload: the file's bytes.
-        path: the file they were read from (recorded in the result).
-        label: the file as named in messages (default: ``path``, escaped).
-    """
-    path = Path(path)
-    label = display_path(path) if label is None else label
     if saw_gc.looks_like_gravity_file(path, payload):
         return gravity_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
     return parse_yaml_parameter_set(payload, path, label)

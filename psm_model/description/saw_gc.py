@@ -19,8 +19,9 @@ and keeps ``yaw = e0``, ``pitch = e2 - e3 + e4``, ``insertion = e6`` of the row 
 
 Every error is one line naming the file, the row (1-based, with its name) and the key. The
 file states no units, so values that cannot be metres, radians or kilograms (a length over
-:data:`MAX_LENGTH`, an angle over 2 pi, a mass over :data:`MAX_MASS`: a file in millimetres
-or degrees) are refused rather than read as such.
+:data:`~psm_model.constants.MAX_LINK_LENGTH`, an angle over 2 pi, a mass over
+:data:`~psm_model.constants.MAX_LINK_MASS`: a file in millimetres or degrees) are refused
+rather than read as such.
 """
 
 from __future__ import annotations
@@ -41,10 +42,6 @@ from psm_model.errors import ParameterSetError, PsmModelError
 
 #: Largest gravity file read [bytes] (the shipped one is 4 kB).
 MAX_GC_BYTES = 1024 * 1024
-#: Largest |A|, |D| or centre-of-mass coordinate accepted [m] (the arm is under 1 m; shared with the YAML sets).
-MAX_LENGTH = MAX_LINK_LENGTH
-#: Largest row mass accepted [kg] (shared with the YAML sets).
-MAX_MASS = MAX_LINK_MASS
 #: The row types the controller's mapping needs, in row order.
 ROW_TYPES = ("revolute", "revolute", "revolute", "revolute", "revolute", "prismatic", "prismatic")
 #: The rows' modes: the second is the passive "intermediate yaw" row the controller holds at 0.
@@ -226,18 +223,18 @@ def _parse_row(label: str, index: int, row: object) -> GravityRow:
         raise ParameterSetError(f"{where}: type must be {ROW_TYPES[index]!r} (the controller drives rows 1-5 as "
                                 f"revolute, 6-7 as prismatic), got {shorten(str(row['type']), 30)}")
     alpha, theta = (_value(where, row, k, 2 * math.pi + 1e-6, "an angle in radians") for k in ("alpha", "theta"))
-    a, d = (_value(where, row, k, MAX_LENGTH, "a length in metres") for k in ("A", "D"))
-    mass = _value(where, row, "mass", MAX_MASS, "a mass in kilograms") if "mass" in row else 0.0
+    a, d = (_value(where, row, k, MAX_LINK_LENGTH, "a length in metres") for k in ("A", "D"))
+    mass = _value(where, row, "mass", MAX_LINK_MASS, "a mass in kilograms") if "mass" in row else 0.0
     if mass < 0.0:
         raise ParameterSetError(f"{where}: mass must not be negative, got {row['mass']!r}")
     missing = [k for k in ("cx", "cy", "cz") if k not in row]
     if mass > 0.0 and missing:
         raise ParameterSetError(f"{where}: a row with mass {mass:g} kg needs cx, cy, cz; missing {missing[0]!r}")
-    com = np.array([_value(where, row, k, MAX_LENGTH, "a length in metres") if k in row else 0.0
+    com = np.array([_value(where, row, k, MAX_LINK_LENGTH, "a length in metres") if k in row else 0.0
                     for k in ("cx", "cy", "cz")])
     for key in _INERTIA:
         if key in row:
-            _value(where, row, key, MAX_MASS, "an inertia in kg m^2" if key.startswith("I") else "an axis component")
+            _value(where, row, key, MAX_LINK_MASS, "an inertia in kg m^2" if key.startswith("I") else "an axis component")
     return GravityRow(name=name, alpha=alpha, a=a, theta=theta, d=d, prismatic=ROW_TYPES[index] == "prismatic",
                       mass=mass, com=com)
 

@@ -46,9 +46,8 @@ def run_xacro(arguments: dict[str, str], params_yaml: str) -> str:
 
     source = urdf_directory() / MAIN_XACRO
     base = _temporary_base()
-    for prefix in cache.SHORT_LIVED_PREFIXES:  # what a killed render or pipe copy left behind
-        cache.remove_stale_folders(base, prefix, cache.SHORT_STALE_AFTER)
-    with tempfile.TemporaryDirectory(prefix="psm-model-render-", dir=base) as folder:
+    cache.remove_short_lived_leftovers(base)
+    with tempfile.TemporaryDirectory(prefix=cache.RENDER_PREFIX, dir=base) as folder:
         copy = Path(folder) / "params.yaml"
         copy.write_text(params_yaml, encoding="utf-8")
         extract = Path(folder) / CATALOGUE_FILE
