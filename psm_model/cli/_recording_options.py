@@ -161,11 +161,12 @@ def load_trajectory(path, options: RecordingOptions):
         check_joint_values(trajectory.path, {"position": trajectory.q, "velocity": trajectory.velocity,
                                              "acceleration": trajectory.acceleration}, PSM_JOINTS, trajectory.lines)
         check_units(trajectory.q, trajectory.path)
-        check_rates(trajectory.velocity, trajectory.acceleration, trajectory.path, trajectory.lines)
         return trajectory
     parts, report = segments(path, options, uniform=False)
     log = one_segment(path, parts, report, "this command")
     t = log.t - log.t[0] if log.kind != "csv" else log.t
+    # the readers held the recorded rates to the same bounds; resampling's four-point Lagrange
+    # can overshoot them (by up to 1/8 between two samples at the bound), so the grid is checked
     check_rates(log.velocity, log.acceleration, log.path, log.lines)
     return JointTrajectory(t=t, q=log.q, velocity=log.velocity, acceleration=log.acceleration, has_jaw=log.has_jaw,
                            path=Path(log.path), lines=log.lines)

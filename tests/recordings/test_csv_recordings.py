@@ -209,3 +209,21 @@ def test_a_gap_gives_identification_two_logs_and_check_refuses_it(tmp_path, caps
     assert psm_identify(["check", "wpi2018", str(path)]) == 2
     assert "psm-identify check takes one stretch of samples, and the recording has 2 (a gap of 2.005 s at t = 3.995 s)" \
         in capsys.readouterr().err
+
+
+def test_a_resampled_velocity_beyond_the_bound_is_refused(tmp_path):
+    """Every recorded velocity is within recordings.bounds.MAX_VELOCITY (1e3), but a four-point
+    Lagrange midpoint between two samples at 999 with zeros either side is 999 * 18 / 16 = 1124
+    (the weights -1/16, 9/16, 9/16, -1/16): the grid is checked after resampling."""
+    from psm_model.cli._recording_options import load_trajectory
+    from psm_model.errors import InputFileError
+
+    n = 40
+    t = np.arange(n) * 0.01
+    velocity = np.zeros((n, 7))
+    velocity[5:7, 0] = 999.0
+    path = write_csv(tmp_path / "fast.csv", HEADER, np.column_stack([t, np.zeros((n, 7)), velocity, np.zeros((n, 7))]))
+    recorded = load_trajectory(path, RecordingOptions(start=0.0))
+    assert_close(np.abs(recorded.velocity).max(), 999.0, atol=0, what="the recorded peak, kept as it is")
+    with pytest.raises(InputFileError, match=r"the velocity of yaw is 1\.12e\+03, beyond 1000"):
+        load_trajectory(path, RecordingOptions(rate=200.0))
