@@ -23,9 +23,9 @@ import numpy as np
 
 from psm_model._files import OutputSet, display_path, figure_png
 from psm_model.cli._common import (output_path, ArgumentParser, add_model_options, add_verbosity, check_outputs,
-                                   configure_logging,
-                                   readable_params, report_errors)
+                                   configure_logging, report_errors)
 from psm_model.cli._mounting import gravity_options
+from psm_model.cli._params import model_default_from_set, variant_from_args
 from psm_model.cli._recording_options import add_recording_options, recording_options
 from psm_model.cli._types import bounded_float, span
 from psm_model.constants import DEFAULT_GRAVITY
@@ -40,13 +40,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
                         "<joint>_effort columns), a ROS bag or a dVRK CSV export")
     add_model_options(parser)
     add_recording_options(parser)
-    for action in parser._actions:  # the identified set and its variant by default
-        if "--params" in action.option_strings:
-            action.default = "wpi2018"
-            action.help = action.help.replace("(default: rbe501)", "(default: wpi2018)")
-        if "--model" in action.option_strings:
-            action.default = None
-            action.help = action.help.replace("(default: full)", "(default: the set's identified variant, else full)")
+    model_default_from_set(parser)
     gravity_options(parser).add_argument("--gravity", nargs=3, type=bounded_float(-GRAVITY_LIMIT, GRAVITY_LIMIT, " m/s^2"),
                         default=list(DEFAULT_GRAVITY), metavar=("GX", "GY", "GZ"),
                         help=f"gravity in rcm_link [m/s^2], each {span((-GRAVITY_LIMIT, GRAVITY_LIMIT))} "
@@ -103,18 +97,12 @@ def get_argument_parser() -> argparse.ArgumentParser:
 
 
 def _load(args):
-    from psm_model.description.parameter_files import load_parameter_set
+    """The model of the options' variant (the set read once, its variant chosen as psm-id does)
+    and the set's actuation model (None when it has none)."""
     from psm_model.backends import load_model
 
-    with readable_params(args.params) as params:
-        parameter_set = load_parameter_set(params)
-        variant = args.model or parameter_set.identified_for or "full"
-        model = load_model(variant, tool=args.tool, params=params, gravity=args.gravity, arm=args.arm)
-    identified = parameter_set.identified_for
-    if identified not in (None, variant):
-        print(f"{PROGRAM}: warning: {parameter_set.name!r} was identified for the {identified} variant; with --model "
-              f"{variant} its efforts are not the identified arm's", file=sys.stderr)
-    return model, parameter_set.actuation
+    variant = variant_from_args(args)
+    return load_model(variant), variant.resolved_parameter_set().actuation
 
 
 def _estimator(args, model, actuation, rate, bands=None, correction=None):

@@ -145,3 +145,15 @@ def test_the_mounting_pitch_is_the_controllers_gravity(tmp_path, capsys):
     assert (tmp_path / "pitch.csv").read_bytes() == (tmp_path / "gravity.csv").read_bytes()
     # the observer's own lag leaves ~0.15 N on this motion; the wrong (upright) gravity ~11 N
     assert forces["pitch"] < 0.5 and forces["upright"] > 20 * forces["pitch"], forces
+
+
+def test_another_variant_than_the_sets_draws_the_shared_warning(recording, tmp_path, capsys):
+    """psm-wrench chooses the variant as psm-id does (cli._params.choose_model): the set's own
+    by default, silently; --model full with wpi2018 (identified for simplified) warns once."""
+    path, _ = recording
+    assert main(["estimate", str(path), "-o", str(tmp_path / "own.csv")]) == 0
+    assert "warning" not in capsys.readouterr().err
+    assert main(["estimate", str(path), "--model", "full", "-o", str(tmp_path / "full.csv")]) == 0
+    warnings = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
+    assert warnings == ["psm-wrench: warning: the parameter set 'wpi2018' was identified for the simplified variant; "
+                        "with --model full its efforts are not the identified arm's"], warnings
