@@ -176,10 +176,6 @@ def _estimate(args) -> int:
         raise InputFileError(display_path(args.recording), None, str(exc)) from None
     contact = np.zeros(len(series.t)) if series.contact is None else series.contact.astype(float)
     table = np.column_stack([series.t, series.wrench, series.grip, series.sigma_min, series.observable, contact])
-    bad = np.flatnonzero(~np.all(np.isfinite(table[:, [0, 1, 2, 3, 4, 5, 6, 8]]), axis=1))  # grip NaN: no jaw
-    if bad.size:
-        raise InputFileError(display_path(args.recording), None, f"the estimate is not finite from t = "
-                             f"{float(series.t[bad[0]])!r} s (an effort or rate beyond the model's range)")
     text = format_rows(COLUMNS, table)
     force = series.wrench[series.observable, :3]
     rms = np.sqrt(np.mean(force ** 2, axis=0)) if len(force) else np.zeros(3)
