@@ -172,14 +172,17 @@ def load_trajectory(path, options: RecordingOptions):
                            path=Path(log.path), lines=log.lines)
 
 
-def load_logs(path, options: RecordingOptions, single: bool = False, minimum: int | None = None) -> list:
+def load_logs(path, options: RecordingOptions, single: str | None = None, minimum: int | None = None,
+              needs: str = "identification") -> list:
     """The :class:`psm_model.identification.JointLog` segments of a recording, for ``psm-identify``
     (and ``psm-wrench``).
 
     Args:
-        single: refuse a recording of more than one segment (``psm-identify check``).
+        single: the command that takes one stretch only (e.g. ``"psm-identify check"``): a
+            recording of more than one segment is refused naming it (None: every segment).
         minimum: the fewest samples of a segment (None: the identification's
             :data:`~psm_model.identification.logs.MINIMUM_SAMPLES`).
+        needs: what needs the jaw and the efforts, named when they are missing.
 
     Raises:
         InputFileError: no jaw or no efforts recorded, too few samples (every segment), a gap
@@ -191,12 +194,12 @@ def load_logs(path, options: RecordingOptions, single: bool = False, minimum: in
     parts, report = segments(path, options, uniform=True)
     first = parts[0]
     if not first.has_jaw:
-        raise InputFileError(path, None, "missing column 'jaw': identification needs the jaw (for a bag: its jaw "
+        raise InputFileError(path, None, f"missing column 'jaw': {needs} needs the jaw (for a bag: its jaw "
                              "topic, --jaw-topic)")
     if first.effort is None:
-        raise InputFileError(path, None, "missing column 'yaw_effort': identification needs the measured efforts")
-    if single:
-        parts = [one_segment(path, parts, report, "psm-identify check")]
+        raise InputFileError(path, None, f"missing column 'yaw_effort': {needs} needs the measured efforts")
+    if single is not None:
+        parts = [one_segment(path, parts, report, single)]
     origin = first.t[0] if first.kind != "csv" else 0.0
     logs = [JointLog(t=p.t - origin, q=p.q, effort=p.effort if p.effort is not None else np.zeros_like(p.q),
                      velocity=p.velocity, path=Path(p.path)) for p in parts]

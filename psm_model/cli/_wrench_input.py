@@ -7,12 +7,8 @@ as before. Units: seconds, rad and m, N m and N, in PSM_JOINTS order.
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import numpy as np
-
 from psm_model.cli._recording_options import RecordingOptions, _plain_csv, load_logs
-from psm_model.wrench.recording import MINIMUM_SAMPLES, Recording, causal_rates, read_recording
+from psm_model.wrench.recording import MINIMUM_SAMPLES, Recording, read_recording
 
 
 def read_wrench_recording(path, options: RecordingOptions, minimum: int = MINIMUM_SAMPLES) -> Recording:
@@ -24,7 +20,5 @@ def read_wrench_recording(path, options: RecordingOptions, minimum: int = MINIMU
     """
     if options.default and _plain_csv(path):
         return read_recording(path, minimum)
-    (log,) = load_logs(path, options, single=True, minimum=minimum)
-    v = log.velocity if log.velocity is not None else causal_rates(log.t, log.q)
-    return Recording(np.asarray(log.t, dtype=float), np.asarray(log.q, dtype=float), np.asarray(v, dtype=float),
-                     np.asarray(log.effort, dtype=float), Path(path))
+    (log,) = load_logs(path, options, single="psm-wrench", minimum=minimum, needs="psm-wrench")
+    return Recording.from_log(log)

@@ -245,7 +245,7 @@ def _check(args) -> int:
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("--plot", args.plot), ("--preprocessed", args.preprocessed)],
                   [("the log", args.log), ("the parameter set", params_file)])
-    (log,) = load_logs(args.log, recording_options(args), single=True)
+    (log,) = load_logs(args.log, recording_options(args), single="psm-identify check")
     with readable_params(args.params) as params:  # a pipe is read once, into a private copy
         result = check_parameter_set(params, log, model=args.model, tool=args.tool, gravity=args.gravity,
                                      metric=args.metric)

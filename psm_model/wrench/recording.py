@@ -1,10 +1,14 @@
-"""Reading recordings for the wrench commands: the one entry point.
+"""The wrench commands' recording: joint samples with measured efforts.
 
-Today a recording is a joints CSV with ``t``, the seven joints and ``<joint>_effort`` columns
-(optionally ``<joint>_vel``), read as :func:`psm_model.identification.logs.read_log` reads the
-identification logs (uniform sampling, finite values, one error line naming the file). Rates
-come from the ``_vel`` columns when present, else from backward differences of the positions
-(causal).
+:meth:`Recording.from_log` makes one from an identification
+:class:`~psm_model.identification.logs.JointLog`, however it was read: rates from the log's
+velocities when it has them, else backward differences of the positions (causal,
+:func:`causal_rates`). :func:`read_recording` reads a psm-model joints CSV with ``t``, the seven
+joints and ``<joint>_effort`` columns (optionally ``<joint>_vel``) as
+:func:`psm_model.identification.logs.read_log` reads the identification logs (uniform sampling,
+finite values, one error line naming the file); ``psm-wrench`` reads every other recording
+(ROS bags, dVRK CSV exports) through :mod:`psm_model.recordings` and makes it one with
+:meth:`Recording.from_log` too.
 """
 
 from __future__ import annotations
@@ -44,6 +48,14 @@ class Recording:
     def __len__(self) -> int:
         return len(self.t)
 
+    @classmethod
+    def from_log(cls, log: JointLog) -> Recording:
+        """The samples of ``log`` (times [s], positions [rad; m], efforts [N m; N]); its rates
+        where it has them, else :func:`causal_rates`."""
+        v = log.velocity if log.velocity is not None else causal_rates(log.t, log.q)
+        return cls(np.asarray(log.t, dtype=float), np.asarray(log.q, dtype=float), np.asarray(v, dtype=float),
+                   np.asarray(log.effort, dtype=float), log.path)
+
     def as_log(self) -> JointLog:
         """The recording as an identification :class:`JointLog`."""
         return JointLog(t=self.t, q=self.q, effort=self.effort, velocity=self.v, path=self.path)
@@ -65,7 +77,4 @@ def read_recording(path: str | os.PathLike, minimum: int = MINIMUM_SAMPLES) -> R
         InputFileError: one line naming the file: no ``_effort`` columns, a bad cell, too few
             samples, non-uniform sampling.
     """
-    log = read_log(path, minimum=minimum)
-    v = log.velocity if log.velocity is not None else causal_rates(log.t, log.q)
-    return Recording(np.asarray(log.t, dtype=float), np.asarray(log.q, dtype=float), np.asarray(v, dtype=float),
-                     np.asarray(log.effort, dtype=float), log.path)
+    return Recording.from_log(read_log(path, minimum=minimum))

@@ -157,3 +157,28 @@ def test_another_variant_than_the_sets_draws_the_shared_warning(recording, tmp_p
     warnings = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
     assert warnings == ["psm-wrench: warning: the parameter set 'wpi2018' was identified for the simplified variant; "
                         "with --model full its efforts are not the identified arm's"], warnings
+
+
+@pytest.mark.parametrize("case, expected", [
+    ("gap", "psm-wrench takes one stretch of samples, and the recording has 2"),
+    ("no-jaw", "missing column 'jaw': psm-wrench needs the jaw"),
+])
+def test_a_recordings_refusal_names_psm_wrench(recording, tmp_path, capsys, case, expected):
+    """Read through the recordings (--start 0: not the plain-CSV path), a gap or a missing jaw
+    is refused naming psm-wrench, not psm-identify."""
+    path, _ = recording
+    rows = np.genfromtxt(path, delimiter=",", skip_header=1)
+    t, q, tau = rows[:, 0], rows[:, 1:8], rows[:, 8:15]
+    if case == "gap":
+        t = t + np.where(np.arange(len(t)) >= 700, 2.0, 0.0)  # a 2 s pause after 3.5 s
+        source = _write(tmp_path / "rec.csv", t, q, tau)
+    else:
+        header = ["t", *PSM_JOINTS[:6], *(f"{j}_effort" for j in PSM_JOINTS[:6])]
+        source = tmp_path / "rec.csv"
+        source.write_text(",".join(header) + "\n" + "\n".join(",".join(f"{x:.17g}" for x in row) for row in
+                                                               np.column_stack([t, q[:, :6], tau[:, :6]])) + "\n")
+    out = tmp_path / "w.csv"
+    assert main(["estimate", str(source), "--start", "0", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0] and "identif" not in err[0], err
+    assert not out.exists()
