@@ -13,20 +13,22 @@ import os
 import sys
 
 from psm_model._files import display_path, output_target
-from psm_model.cli._signals import CLOSED_AT_START
 from psm_model.errors import InputFileError
 
 
 def check_stdout(what: str) -> None:
     """Refuse, before any work, to write ``what`` to a closed stdout (``cmd >&-``).
 
+    A console script started with stdout closed is refused by its launcher already
+    (:func:`psm_model.cli._launch.launch`); this catches a ``sys.stdout`` that is missing or
+    closed otherwise (``python -m``, a caller in the same process).
+
     Raises:
         InputFileError: naming what would have gone there and how to write it to a file.
     """
     stream = sys.stdout
     try:
-        usable = (1 not in CLOSED_AT_START and stream is not None and not stream.closed
-                  and os.fstat(stream.fileno()) is not None)
+        usable = stream is not None and not stream.closed and os.fstat(stream.fileno()) is not None
     except io.UnsupportedOperation:  # a stdout without a descriptor (captured in tests): usable
         usable = True
     except (OSError, ValueError, AttributeError):

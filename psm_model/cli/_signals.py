@@ -73,8 +73,8 @@ def guard_standard_streams() -> None:
     give that number to the next file it opens (its output), and Python points a missing
     ``sys.stderr`` at nothing, so that ``print(..., file=sys.stderr)`` writes to stdout: messages
     end up inside the data. With /dev/null in place, messages to a closed stderr are dropped, and a
-    closed stdout is refused before any work (:data:`CLOSED_AT_START`, read by the commands'
-    stdout check).
+    closed stdout is refused before any work (:data:`CLOSED_AT_START`, read by the launcher,
+    :func:`psm_model.cli._launch.launch`, for every command).
     """
     for fd in (0, 1, 2):
         try:
