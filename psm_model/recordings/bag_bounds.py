@@ -20,8 +20,11 @@ from psm_model.errors import InputFileError
 
 #: The fewest bytes a stored message of any type takes in any bag format [bytes] (its time stamp).
 MIN_MESSAGE_BYTES = 8
+#: A ROS 1 bag's first bytes (its first line, less the newline); the containers are told by them
+#: (:func:`psm_model.recordings.reader.container`).
+ROS1_MAGIC = b"#ROSBAG V2.0"
 #: A ROS 1 bag's first line.
-ROS1_MAGIC_LINE = b"#ROSBAG V2.0\n"
+ROS1_MAGIC_LINE = ROS1_MAGIC + b"\n"
 
 
 def corrupt(path, text: str) -> InputFileError:

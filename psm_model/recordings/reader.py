@@ -17,6 +17,7 @@ from pathlib import Path
 
 from psm_model.errors import InputFileError
 from psm_model.recordings import bags
+from psm_model.recordings.bag_bounds import ROS1_MAGIC
 from psm_model.recordings.bounds import check_joint_values
 from psm_model.recordings.dvrk_csv import looks_like_dvrk_csv, read_dvrk_csv
 from psm_model.recordings.joint_log import RecordedJoints
@@ -24,7 +25,6 @@ from psm_model.recordings.own_csv import read_own_csv
 from psm_model.recordings.timebase import TIME_UNITS, detect_time_unit
 from psm_model.recordings.topics import JointStream, merge, select_topics
 
-ROS1_MAGIC = b"#ROSBAG V2.0"
 SQLITE_MAGIC = b"SQLite format 3\x00"
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BAG_SUFFIXES = {".bag": "ros1", ".db3": "ros2", ".mcap": "ros2"}
