@@ -28,8 +28,8 @@ from psm_model.cli._mounting import gravity_options
 from psm_model.cli._params import model_default_from_set, variant_from_args
 from psm_model.cli._recording_options import add_recording_options, recording_options
 from psm_model.cli._types import bounded_float, span
-from psm_model.constants import DEFAULT_GRAVITY
-from psm_model.wrench.bounds import CUTOFF_RANGE, GAIN_RANGE, GRAVITY_LIMIT, POINT_LIMIT
+from psm_model.constants import DEFAULT_GRAVITY, MAX_GRAVITY
+from psm_model.wrench.bounds import CUTOFF_RANGE, GAIN_RANGE, POINT_LIMIT
 
 PROGRAM = "psm-wrench"
 COLUMNS = ("t", "fx", "fy", "fz", "tx", "ty", "tz", "grip", "sigma_min", "observable", "contact")
@@ -41,9 +41,9 @@ def _common(parser: argparse.ArgumentParser) -> None:
     add_model_options(parser)
     add_recording_options(parser)
     model_default_from_set(parser)
-    gravity_options(parser).add_argument("--gravity", nargs=3, type=bounded_float(-GRAVITY_LIMIT, GRAVITY_LIMIT, " m/s^2"),
+    gravity_options(parser).add_argument("--gravity", nargs=3, type=bounded_float(-MAX_GRAVITY, MAX_GRAVITY, " m/s^2"),
                         default=list(DEFAULT_GRAVITY), metavar=("GX", "GY", "GZ"),
-                        help=f"gravity in rcm_link [m/s^2], each {span((-GRAVITY_LIMIT, GRAVITY_LIMIT))} "
+                        help=f"gravity in rcm_link [m/s^2], each {span((-MAX_GRAVITY, MAX_GRAVITY))} "
                              "(default: 0 0 -9.81)")
     add_verbosity(parser)
 

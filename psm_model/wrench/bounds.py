@@ -1,16 +1,20 @@
 """The physical ranges of the wrench estimator's settings, and the check that an estimate is finite.
 
-The command-line options of ``psm-wrench`` are bounded by these ranges before any work; the
-library checks the same ranges (and the rate-dependent ones) where the settings are used, and
-refuses an estimate that is not finite instead of returning NaN or infinity.
+The command-line options of ``psm-wrench`` are bounded by these ranges before any work
+(:data:`GAIN_RANGE`, :data:`CUTOFF_RANGE` are used there only; gravity by
+:data:`psm_model.constants.MAX_GRAVITY`, each component). The library checks what the
+settings must meet where they are used: a positive, finite observer gain below ``pi * rate``
+(:func:`check_gain_rate`), a cut-off below half the rate (in the residual), a payload's point
+(:func:`check_point`), gravity's norm (the model's variant); and it refuses an estimate that is
+not finite (:func:`require_finite`, :func:`require_finite_series`) instead of returning NaN or
+infinity.
 
 - observer gain K [1/s]: :data:`GAIN_RANGE`; also below ``pi * rate`` (its bandwidth
   ``K / (2 pi)`` Hz below the Nyquist frequency): above it the observer is the raw numerical
   derivative of the momentum, i.e. no filter at all;
 - residual cut-off [Hz]: :data:`CUTOFF_RANGE` (and below half the rate, in the residual);
 - a payload's point [m]: each coordinate within :data:`POINT_LIMIT` of the RCM (rcm_link,
-  arm at q = 0), the reach of the instrument;
-- gravity [m/s^2]: each component within :data:`GRAVITY_LIMIT` (100 g).
+  arm at q = 0), the reach of the instrument.
 """
 
 from __future__ import annotations
@@ -19,7 +23,6 @@ import math
 
 import numpy as np
 
-from psm_model.constants import MAX_GRAVITY
 from psm_model.errors import InvalidValueError
 
 #: The observer bandwidth's range [1/s] (time constants 100 s to 1 ms).
@@ -28,8 +31,6 @@ GAIN_RANGE = (0.01, 1000.0)
 CUTOFF_RANGE = (0.01, 1000.0)
 #: The largest |coordinate| of a payload's point [m] (rcm_link at q = 0).
 POINT_LIMIT = 2.0
-#: The largest |component| of gravity [m/s^2] (100 g, the models' own limit on its norm).
-GRAVITY_LIMIT = MAX_GRAVITY
 
 
 def check_gain_rate(gain, sample_rate: float | None) -> None:

@@ -18,8 +18,9 @@ from psm_model.cli import identify, mjcf, view, wrench
 from psm_model.cli._recording_options import RESAMPLE_RATE_RANGE
 from psm_model.cli.mjcf import TIMESTEP_RANGE
 from psm_model.cli.view import FPS_RANGE, SPEED_RANGE
+from psm_model.constants import MAX_GRAVITY
 from psm_model.identification import excite
-from psm_model.wrench.bounds import CUTOFF_RANGE, GAIN_RANGE, GRAVITY_LIMIT, POINT_LIMIT
+from psm_model.wrench.bounds import CUTOFF_RANGE, GAIN_RANGE, POINT_LIMIT
 
 #: (command main, parser, argv before the option, the option, its nargs, (low, high)); the
 #: positional files need not exist: nothing is read before the options are checked.
@@ -27,11 +28,11 @@ OPTIONS = [
     (wrench.main, wrench.get_argument_parser, ["estimate", "rec.csv", "-o", "w.csv"], "--gain", 1, GAIN_RANGE),
     (wrench.main, wrench.get_argument_parser, ["calibrate", "rec.csv", "-o", "b.yaml"], "--cutoff", 1, CUTOFF_RANGE),
     (wrench.main, wrench.get_argument_parser, ["estimate", "rec.csv", "-o", "w.csv"], "--gravity", 3,
-     (-GRAVITY_LIMIT, GRAVITY_LIMIT)),
+     (-MAX_GRAVITY, MAX_GRAVITY)),
     (wrench.main, wrench.get_argument_parser, ["payload", "rec.csv", "--link", "pitch_link", "--json", "p.json"],
      "--at", 3, (-POINT_LIMIT, POINT_LIMIT)),
     (mjcf.main, mjcf.get_argument_parser, ["-o", "m.xml"], "--timestep", 1, TIMESTEP_RANGE),
-    (mjcf.main, mjcf.get_argument_parser, ["-o", "m.xml"], "--gravity", 3, (-GRAVITY_LIMIT, GRAVITY_LIMIT)),
+    (mjcf.main, mjcf.get_argument_parser, ["-o", "m.xml"], "--gravity", 3, (-MAX_GRAVITY, MAX_GRAVITY)),
     (identify.main, identify.get_argument_parser, ["excite", "-o", "e.csv"], "--duration", 1, excite.DURATION_RANGE),
     (identify.main, identify.get_argument_parser, ["excite", "-o", "e.csv"], "--rate", 1, excite.RATE_RANGE),
     (identify.main, identify.get_argument_parser, ["excite", "-o", "e.csv"], "--base-frequency", 1,
