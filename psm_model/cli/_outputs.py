@@ -63,6 +63,22 @@ def _flush_stdout() -> None:
         raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
 
 
+#: The files a "not written by this run" warning names; the rest are counted.
+NOT_WRITTEN_SHOWN = 5
+
+
+def warn_not_written(program: str, names: list[str], before: str, after: str = "") -> None:
+    """One stderr warning about files beside a run's outputs that it did not write (an earlier
+    run's, left as they are): ``<program>: warning: <before><the first names> and N more<after>``;
+    nothing when ``names`` is empty."""
+    if not names:
+        return
+    shown = ", ".join(names[:NOT_WRITTEN_SHOWN])
+    if len(names) > NOT_WRITTEN_SHOWN:
+        shown += f" and {len(names) - NOT_WRITTEN_SHOWN} more"
+    print(f"{program}: warning: {before}{shown}{after}", file=sys.stderr)
+
+
 def check_outputs(outputs, inputs=()) -> None:
     """Refuse outputs that cannot be written, before any work is done.
 

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from psm_model._files import OutputSet, display_path
+from psm_model.cli._outputs import warn_not_written
 
 
 def _scene_folder(text: str) -> Path:
@@ -61,7 +62,6 @@ def write_scene(args, psm_xml: str, meshes, program: str) -> int:
         raise
     print(f"{program}: wrote {display_path(args.scene)}: {', '.join(files)}", file=sys.stderr)
     stale = sorted(entry.name for entry in args.scene.iterdir() if entry.name not in files)
-    if stale:  # an earlier scene's (e.g. the meshes' licence without --meshes now): named, not deleted
-        print(f"{program}: warning: {display_path(args.scene)} also holds {', '.join(stale[:5])}"
-              f"{' ...' if len(stale) > 5 else ''}, not written by this run", file=sys.stderr)
+    # an earlier scene's (e.g. the meshes' licence without --meshes now): named, not deleted
+    warn_not_written(program, stale, f"{display_path(args.scene)} also holds ", ", not written by this run")
     return 0

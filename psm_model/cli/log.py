@@ -26,6 +26,7 @@ from psm_model.cli._common import (output_path, ArgumentParser, Progress, add_ve
 from psm_model.constants import ARM_JOINTS, PSM_JOINTS
 from psm_model.errors import InputFileError
 from psm_model.io import format_rows
+from psm_model.cli._outputs import warn_not_written
 from psm_model.cli._recording_options import add_recording_options, recording_options, segments
 
 PROGRAM = "psm-log"
@@ -139,10 +140,8 @@ def main(argv=None) -> int:
     print(f"{PROGRAM}: {display_path(args.recording)}: {parts[0].source}; {report.describe()}", file=messages)
     if paths:
         print(f"{PROGRAM}: wrote {', '.join(display_path(p) for p in paths)}", file=messages)
-    if stale:
-        shown = ", ".join(display_path(p) for p in stale[:5]) + (f" and {len(stale) - 5} more" if len(stale) > 5 else "")
-        print(f"{PROGRAM}: warning: named like this run's segments but not written by it: {shown} (an earlier "
-              "run's? left as they are)", file=sys.stderr)
+    warn_not_written(PROGRAM, [display_path(p) for p in stale], "named like this run's segments but not written by "
+                     "it: ", " (an earlier run's? left as they are)")
     return 0
 
 

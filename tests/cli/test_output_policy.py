@@ -290,3 +290,16 @@ def test_an_output_that_names_a_folder_is_refused_before_any_work(tmp_path, caps
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "names a folder, not a file" in err, err
     assert _snapshot(tmp_path) == before
+
+
+def test_files_not_written_by_a_run_are_named_five_at_most(capsys):
+    """psm-log's and psm-mjcf --scene's warning (cli._outputs.warn_not_written): the first five
+    names, the rest counted; no names, no line."""
+    from psm_model.cli._outputs import warn_not_written
+
+    warn_not_written("psm-log", [], "holds ")
+    assert capsys.readouterr().err == ""
+    names = [f"seg-{k}.csv" for k in range(1, 8)]
+    warn_not_written("psm-log", names, "holds ", ", not written")
+    assert capsys.readouterr().err == ("psm-log: warning: holds seg-1.csv, seg-2.csv, seg-3.csv, seg-4.csv, seg-5.csv "
+                                       "and 2 more, not written\n")
