@@ -18,6 +18,7 @@ import numpy as np
 
 from psm_model.errors import InputFileError
 from psm_model.recordings.joint_log import RecordedJoints
+from psm_model.recordings.timebase import PLAUSIBLE_STEP
 
 logger = logging.getLogger(__name__)
 
@@ -25,9 +26,9 @@ logger = logging.getLogger(__name__)
 GAP_STEPS = 5.0
 #: Stamps within this fraction of the step from a uniform grid are used as they are.
 UNIFORM_TOLERANCE = 1e-6
-#: The fastest grid a recording is resampled onto [Hz]: the fastest plausible recording (20 kHz,
-#: :data:`psm_model.recordings.timebase.PLAUSIBLE_STEP`).
-MAX_RATE = 2e4
+#: The fastest grid a recording is resampled onto [Hz]: the fastest plausible recording, one over
+#: the shortest plausible interval (:data:`psm_model.recordings.timebase.PLAUSIBLE_STEP`: 20 kHz).
+MAX_RATE = 1.0 / PLAUSIBLE_STEP[0]
 #: Grid points per interpolation block (bounds the temporary memory).
 _BLOCK = 65536
 
