@@ -13,20 +13,22 @@ import os
 import sys
 
 from psm_model._files import display_path, output_target
-from psm_model.cli._signals import CLOSED_AT_START
 from psm_model.errors import InputFileError
 
 
 def check_stdout(what: str) -> None:
     """Refuse, before any work, to write ``what`` to a closed stdout (``cmd >&-``).
 
+    A console script started with stdout closed is refused by its launcher already
+    (:func:`psm_model.cli._launch.launch`); this catches a ``sys.stdout`` that is missing or
+    closed otherwise (``python -m``, a caller in the same process).
+
     Raises:
         InputFileError: naming what would have gone there and how to write it to a file.
     """
     stream = sys.stdout
     try:
-        usable = (1 not in CLOSED_AT_START and stream is not None and not stream.closed
-                  and os.fstat(stream.fileno()) is not None)
+        usable = stream is not None and not stream.closed and os.fstat(stream.fileno()) is not None
     except io.UnsupportedOperation:  # a stdout without a descriptor (captured in tests): usable
         usable = True
     except (OSError, ValueError, AttributeError):
@@ -59,6 +61,22 @@ def _flush_stdout() -> None:
         if isinstance(exc, BrokenPipeError):
             raise
         raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
+
+
+#: The files a "not written by this run" warning names; the rest are counted.
+NOT_WRITTEN_SHOWN = 5
+
+
+def warn_not_written(program: str, names: list[str], before: str, after: str = "") -> None:
+    """One stderr warning about files beside a run's outputs that it did not write (an earlier
+    run's, left as they are): ``<program>: warning: <before><the first names> and N more<after>``;
+    nothing when ``names`` is empty."""
+    if not names:
+        return
+    shown = ", ".join(names[:NOT_WRITTEN_SHOWN])
+    if len(names) > NOT_WRITTEN_SHOWN:
+        shown += f" and {len(names) - NOT_WRITTEN_SHOWN} more"
+    print(f"{program}: warning: {before}{shown}{after}", file=sys.stderr)
 
 
 def check_outputs(outputs, inputs=()) -> None:

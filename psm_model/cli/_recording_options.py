@@ -161,24 +161,28 @@ def load_trajectory(path, options: RecordingOptions):
         check_joint_values(trajectory.path, {"position": trajectory.q, "velocity": trajectory.velocity,
                                              "acceleration": trajectory.acceleration}, PSM_JOINTS, trajectory.lines)
         check_units(trajectory.q, trajectory.path)
-        check_rates(trajectory.velocity, trajectory.acceleration, trajectory.path, trajectory.lines)
         return trajectory
     parts, report = segments(path, options, uniform=False)
     log = one_segment(path, parts, report, "this command")
     t = log.t - log.t[0] if log.kind != "csv" else log.t
+    # the readers held the recorded rates to the same bounds; resampling's four-point Lagrange
+    # can overshoot them (by up to 1/8 between two samples at the bound), so the grid is checked
     check_rates(log.velocity, log.acceleration, log.path, log.lines)
     return JointTrajectory(t=t, q=log.q, velocity=log.velocity, acceleration=log.acceleration, has_jaw=log.has_jaw,
                            path=Path(log.path), lines=log.lines)
 
 
-def load_logs(path, options: RecordingOptions, single: bool = False, minimum: int | None = None) -> list:
+def load_logs(path, options: RecordingOptions, single: str | None = None, minimum: int | None = None,
+              needs: str = "identification") -> list:
     """The :class:`psm_model.identification.JointLog` segments of a recording, for ``psm-identify``
     (and ``psm-wrench``).
 
     Args:
-        single: refuse a recording of more than one segment (``psm-identify check``).
+        single: the command that takes one stretch only (e.g. ``"psm-identify check"``): a
+            recording of more than one segment is refused naming it (None: every segment).
         minimum: the fewest samples of a segment (None: the identification's
             :data:`~psm_model.identification.logs.MINIMUM_SAMPLES`).
+        needs: what needs the jaw and the efforts, named when they are missing.
 
     Raises:
         InputFileError: no jaw or no efforts recorded, too few samples (every segment), a gap
@@ -190,12 +194,12 @@ def load_logs(path, options: RecordingOptions, single: bool = False, minimum: in
     parts, report = segments(path, options, uniform=True)
     first = parts[0]
     if not first.has_jaw:
-        raise InputFileError(path, None, "missing column 'jaw': identification needs the jaw (for a bag: its jaw "
+        raise InputFileError(path, None, f"missing column 'jaw': {needs} needs the jaw (for a bag: its jaw "
                              "topic, --jaw-topic)")
     if first.effort is None:
-        raise InputFileError(path, None, "missing column 'yaw_effort': identification needs the measured efforts")
-    if single:
-        parts = [one_segment(path, parts, report, "psm-identify check")]
+        raise InputFileError(path, None, f"missing column 'yaw_effort': {needs} needs the measured efforts")
+    if single is not None:
+        parts = [one_segment(path, parts, report, single)]
     origin = first.t[0] if first.kind != "csv" else 0.0
     logs = [JointLog(t=p.t - origin, q=p.q, effort=p.effort if p.effort is not None else np.zeros_like(p.q),
                      velocity=p.velocity, path=Path(p.path)) for p in parts]
