@@ -16,7 +16,8 @@ Outputs. A path is written according to what is there now:
 
 :class:`OutputSet` stages several outputs and commits them together, or none: every regular
 file is written to its temporary file first; only when all of them are written are the
-streams written and the temporary files renamed. An exception (including the
+streams written (stdout first, through :func:`write_stdout`, whose failure names stdout) and
+the temporary files renamed. An exception (including the
 KeyboardInterrupt the commands raise on SIGINT, SIGTERM and SIGHUP) removes every temporary
 file.
 
@@ -254,6 +255,32 @@ def _discard(temporary: str) -> None:
         pass
 
 
+def write_stdout(text: str) -> None:
+    """Write ``text`` (data) to stdout and flush it; a failed write raises ``OSError`` naming stdout."""
+    try:
+        sys.stdout.write(text)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
+    flush_stdout()
+
+
+def flush_stdout() -> None:
+    """Flush stdout now, so that a failed write is reported (``OSError``) instead of lost at exit."""
+    stream = sys.stdout
+    if stream is None or getattr(stream, "closed", False):
+        return
+    try:
+        stream.flush()
+    except OSError as exc:
+        with contextlib.suppress(OSError, ValueError):  # nothing more goes to it at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), stream.fileno())
+        if isinstance(exc, BrokenPipeError):
+            raise
+        raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
+
+
 class OutputSet:
     """Outputs written all together or not at all (see the module docstring).
 
@@ -323,8 +350,7 @@ class OutputSet:
         try:
             for given, target, payload, option in self._streams:
                 if target is None:
-                    sys.stdout.write(payload.decode("utf-8"))
-                    sys.stdout.flush()
+                    write_stdout(payload.decode("utf-8"))
                     continue
                 try:
                     handle = _open_stream(target, option)

@@ -34,11 +34,10 @@ import sys
 import numpy as np
 
 from psm_model._files import (_LIVE_TEMPORARIES, MAX_INPUT_BYTES, OutputSet, check_input_file,  # noqa: F401
-                              display_path, escape_text, output_target, shorten)
+                              display_path, escape_text, output_target, shorten, write_stdout)
 from psm_model.description.params import MAX_PARAMS_BYTES, available_parameter_sets  # noqa: F401
 from psm_model.description.render import ARMS, MODELS, TOOLS  # noqa: F401
-from psm_model.cli._outputs import (_flush_stdout, check_outputs, check_stdout, readable_params,  # noqa: F401
-                                    write_stdout)
+from psm_model.cli._outputs import check_outputs, check_stdout, readable_params  # noqa: F401
 from psm_model.cli._progress import Progress  # noqa: F401
 from psm_model.cli._reporting import (_PROGRAM, EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE,  # noqa: F401
                                       _CommandFormatter, configure_logging, report_errors, warn)

@@ -1,6 +1,6 @@
 """The commands' output and stream policy: outputs checked before any work, stdout refused when
-closed, data written to stdout and flushed (a failed write an error, not lost), a ``--params``
-pipe read once.
+closed, a ``--params`` pipe read once (data to stdout: :func:`psm_model._files.write_stdout`,
+flushed, a failed write an error, not lost).
 
 The mechanics are in :mod:`psm_model._files`; the policy is documented in docs/cli.md.
 """
@@ -35,32 +35,6 @@ def check_stdout(what: str) -> None:
         usable = False
     if not usable:
         raise InputFileError("<stdout>", None, f"stdout is closed: nowhere to write {what}; give -o FILE")
-
-
-def write_stdout(text: str) -> None:
-    """Write ``text`` (data) to stdout and flush it; a failed write raises ``OSError`` naming stdout."""
-    try:
-        sys.stdout.write(text)
-    except BrokenPipeError:
-        raise
-    except OSError as exc:
-        raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
-    _flush_stdout()
-
-
-def _flush_stdout() -> None:
-    """Flush stdout now, so that a failed write is reported (``OSError``) instead of lost at exit."""
-    stream = sys.stdout
-    if stream is None or getattr(stream, "closed", False):
-        return
-    try:
-        stream.flush()
-    except OSError as exc:
-        with contextlib.suppress(OSError, ValueError):  # nothing more goes to it at exit
-            os.dup2(os.open(os.devnull, os.O_WRONLY), stream.fileno())
-        if isinstance(exc, BrokenPipeError):
-            raise
-        raise OSError(exc.errno, f"cannot write to stdout: {exc.strerror}") from None
 
 
 #: The files a "not written by this run" warning names; the rest are counted.
@@ -131,18 +105,15 @@ def readable_params(value):
         return
     import tempfile
 
-    from psm_model.description import params as parameter_sets
-    from psm_model.description import saw_gc
+    from psm_model.description.cache import PARAMS_PREFIX
+    from psm_model.description.parameter_files import check_parameter_file
+    from psm_model.description.params import read_parameter_file
 
-    _, payload, label = parameter_sets.read_parameter_file(text)
-    gravity_file = saw_gc.looks_like_gravity_file(text, payload)
-    if gravity_file:  # checked here, reduced once the variant is known
-        saw_gc.parse_gravity_file(payload, label, text)
-    else:
-        parameter_sets.parse_yaml_parameter_set(payload, text, label)
+    _, payload, label = read_parameter_file(text)
+    gravity_file = check_parameter_file(payload, text, label)  # a gravity file is reduced once the variant is known
     # the copy is named after its source, so later messages that name it say where it came from
     source = "stdin" if text == "/dev/stdin" else "".join(c if c.isalnum() or c in "-_" else "-" for c in text)
-    with tempfile.TemporaryDirectory(prefix="psm-model-params-") as folder:
+    with tempfile.TemporaryDirectory(prefix=PARAMS_PREFIX) as folder:
         copy = os.path.join(folder, source.strip("-")[-60:] + (".json" if gravity_file else ".yaml"))
         with open(copy, "wb") as handle:
             handle.write(payload)

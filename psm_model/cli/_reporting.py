@@ -17,8 +17,7 @@ from typing import cast
 
 import numpy as np
 
-from psm_model._files import _LIVE_TEMPORARIES, display_path, escape_text
-from psm_model.cli._outputs import _flush_stdout
+from psm_model._files import _LIVE_TEMPORARIES, display_path, escape_text, flush_stdout
 from psm_model.cli._signals import stop_message, stop_on_signals
 from psm_model.errors import PsmModelError, UnreachableError
 
@@ -69,9 +68,9 @@ def _run(function, argv) -> int:
         try:
             code = function(argv)
         except SystemExit as exit_:  # --help, --version, usage errors: their output too
-            _flush_stdout()
+            flush_stdout()
             raise exit_ from None
-        _flush_stdout()  # a write to stdout that fails (a full disk) is an error, not exit 0
+        flush_stdout()  # a write to stdout that fails (a full disk) is an error, not exit 0
         return code
 
 

@@ -12,8 +12,8 @@ import sys
 from pathlib import Path
 
 from psm_model._files import OutputSet, display_path
-from psm_model.cli._common import output_path, add_verbosity, check_outputs, finite_float, readable_params
-from psm_model.cli._outputs import write_stdout
+from psm_model.cli._common import output_path, add_verbosity, check_outputs, finite_float
+from psm_model.cli._params import variant_from_args
 from psm_model.description.render import ARMS, MODELS, TOOLS
 
 
@@ -44,21 +44,18 @@ def add_export_parser(commands) -> argparse.ArgumentParser:
 def run_export(args, program: str) -> int:
     """Run ``psm-identify export``; returns the exit code."""
     from psm_model.backends import load_model
-    from psm_model.description.parameter_files import load_parameter_set
     from psm_model.identification.saw_export import export_gravity_file
 
     params_file = Path(args.params) if Path(args.params).is_file() else None
     check_outputs([("-o", args.output)], [("the parameter set", params_file)])
-    with readable_params(args.params) as params:
-        first = load_parameter_set(params, model=args.model or "full", tool=args.tool, arm=args.arm)
-        model = args.model or first.identified_for or "full"
-        parameter_set = load_parameter_set(params, model=model, tool=args.tool, arm=args.arm)
-        psm = load_model(model, tool=args.tool, params=params, arm=args.arm)
-    description = f"the parameter set {parameter_set.name!r} ({model} model, {args.arm} arm, tool {args.tool})"
+    variant = variant_from_args(args)  # the set read once; --model defaults to the set's variant
+    parameter_set = variant.resolved_parameter_set()
+    psm = load_model(variant)
+    description = f"the parameter set {parameter_set.name!r} ({variant.model} model, {args.arm} arm, tool {args.tool})"
     result = export_gravity_file(psm, parameter_set, args.output.name, args.mounting_pitch, description)
     with OutputSet() as outputs:
         outputs.add(args.output, result.text.encode("utf-8"), "-o")
-        write_stdout(result.configuration + "\n")  # the lines to paste; a stdout that fails commits nothing
+        outputs.add_stdout(result.configuration + "\n")  # the lines to paste: stdout fails, no file
         outputs.commit()
     print(f"{program}: wrote {display_path(args.output)}: the controller's yaw, pitch, insertion gravity efforts "
           f"equal psm-model's to {result.residual:.1e} N m (instrument joints at 0; moved: "

@@ -36,3 +36,17 @@ def load_parameter_set(name_or_path: str | os.PathLike | None = None, *, model: 
     if saw_gc.looks_like_gravity_file(path, payload):
         return gravity_parameter_set(payload, path, label, model=model, tool=tool, arm=arm)
     return parse_yaml_parameter_set(payload, path, label)
+
+
+def check_parameter_file(payload: bytes, path: str | os.PathLike, label: str) -> bool:
+    """Validate a parameter file's bytes as :func:`load_parameter_set` would, without reducing a
+    gravity file (that needs the variant): whether it is one.
+
+    Raises:
+        ParameterSetError: as :func:`load_parameter_set`, naming ``label``.
+    """
+    if saw_gc.looks_like_gravity_file(path, payload):
+        saw_gc.parse_gravity_file(payload, label, path)
+        return True
+    parse_yaml_parameter_set(payload, path, label)
+    return False
