@@ -14,8 +14,10 @@ instrument's first moment: along the insertion axis gravity cannot see it, acros
 trade with pitch_link's), pitch_link's along the pitch axis 0 (the file's bars lie in the plane
 of the parallelogram) and yaw_link's along the yaw axis 0 (it does not act). The other four
 (yaw_link's and pitch_link's x and y [m, link frames]) are the linear least-squares solution
-that makes the model's gravity efforts the controller's over seeded configurations at three
-independent gravity directions (so at any mounting pitch). The bars' rule (one centre of mass
+that makes the model's gravity efforts the controller's over seeded configurations at the three
+mounting pitches :data:`PITCHES` (their gravity directions span rcm_link's y-z plane, where
+every mounting pitch's gravity lies, and gravity efforts are linear in gravity: so the match
+holds at any mounting pitch). The bars' rule (one centre of mass
 for all three) cannot place the translating second bar's first moment, which is fixed in
 yaw_link: yaw_link's centre of mass takes it, which is why it is not row 1's. Rotational
 inertias: the rbe501 set's, scaled by mass (the file has none).
