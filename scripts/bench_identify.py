@@ -25,7 +25,8 @@ and the largest). The logs are built in a temporary folder (removed after) from 
 its positions interpolated to 1 kHz and tiled forward and backward (continuous at the
 joins), its efforts those of the ``wpi2018`` set along them plus 2 % seeded noise, so that
 the fit is well posed at any length. Below about 60,000 rows the peak is the fixed part
-(the imports, cvxpy's programs: about 350 MB) and the slope says little.
+(the imports, cvxpy's programs: about 400 MB, the intercept of the measured 429, 510 and 718 MB
+at 60,000, 200,000 and 600,000 rows less 0.55 kB a row) and the slope says little.
 """
 
 from __future__ import annotations
