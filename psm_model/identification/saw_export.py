@@ -36,7 +36,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from psm_model.description.params import ParameterSet
+from psm_model.description.params import PARALLELOGRAM_BODIES, ParameterSet
 from psm_model.description.saw_gc import (EFFORT_MAP, ROW_DRIVE, GravityFile, GravityRow, parse_gravity_file,
                                           row_efforts, row_frames)
 from psm_model.errors import DescriptionError
@@ -162,7 +162,8 @@ def _row_inertias(psm, parameter_set: ParameterSet, gc: GravityFile) -> dict[int
     """The set's yaw, pitch and insertion link inertias in the frames of rows 0, 2, 6."""
     q0 = np.zeros(psm.nq)
     frames = row_frames(gc, np.zeros((1, 7)))[0]
-    pitch_frame = next(name for name in ("back_bar_link", "pitch1_bar_link", "pitch_link") if name in psm.link_names)
+    # the first listed parallelogram body present turns with pitch (as link_bodies reads it); none: pitch_link
+    pitch_frame = next((name for name in PARALLELOGRAM_BODIES if name in psm.link_names), "pitch_link")
     out = {}
     for k, link, frame in ((0, "yaw_link", "yaw_link"), (2, "pitch_link", pitch_frame),
                            (6, "insertion_link", "insertion_link")):
