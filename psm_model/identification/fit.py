@@ -166,7 +166,7 @@ SPLIT_FRACTION = 0.6
 def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_TOOL, factors=SMOOTHING_FACTORS,
                      fraction: float = SPLIT_FRACTION, progress=None, consistent: bool = True,
                      ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, gravity=None,
-                     dahl_shape: dict | None = None) -> dict[str, float]:
+                     dahl_shape: dict | None = None, psm=None, rigid_cache: dict | None = None) -> dict[str, float]:
     """Choose each joint's Coulomb smoothing by validation on a time split of the training logs.
 
     For each factor f, every joint's smoothing is f times its default; the model is fitted on
@@ -175,6 +175,8 @@ def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_T
     wrist_pitch - motor 1, wrist_yaw - motor 2, jaw - motor 3). Only the training logs are used.
     Every factor's data come from one chunked pass over the heads and its predictions from one
     over the tails (:mod:`psm_model.identification.chunked`; the rigid-body columns shared).
+    ``psm`` (the structure model of ``model``, ``tool``, ``gravity``) and ``rigid_cache`` (the
+    base states' rigid columns) are :func:`identify`'s, to build them once; None: made here.
 
     Returns:
         joint -> smoothing [rad/s; m/s for insertion].
@@ -184,13 +186,13 @@ def select_smoothing(processed, model: str = "simplified", tool: str = DEFAULT_T
     say = progress or (lambda text: None)
     heads = [p.select(slice(0, int(fraction * len(p)))) for p in processed]
     tails = [p.select(slice(int(fraction * len(p)), len(p))) for p in processed]
-    psm = _structure_model(model, tool, gravity)
+    psm = psm if psm is not None else _structure_model(model, tool, gravity)
+    cache = {} if rigid_cache is None else rigid_cache  # the base states' rigid columns, shared by every factor
     regressors = [Regressor(psm, _actuation_model(psm, tool, {j: e * f for j, e in DEFAULT_SMOOTHING.items()},
                                                   dahl_shape)) for f in factors]
     coupling = regressors[0].actuation.coupling
     data = compress(regressors, heads, metric_matrix(coupling, psm.joint_names),
                     progress=lambda text: say(f"choosing the friction smoothing: {text}"))
-    cache: dict = {}  # the base states' rigid columns, shared by every factor
     fits = []
     for k, (regressor, compressed) in enumerate(zip(regressors, data)):
         say(f"choosing the friction smoothing: fit {k + 1}/{len(factors)}")
@@ -236,18 +238,17 @@ def _actuation_model(psm, tool: str, smoothing: dict | None, dahl_shape: dict | 
                           dahl_shape=actuation.dahl_shape, coupling=actuation.coupling, tool=actuation.tool)
 
 
-def _base_of(regressor: Regressor, psm, rigid_cache: dict | None) -> BaseParameters:
+def _base_of(regressor: Regressor, psm, rigid_cache: dict) -> BaseParameters:
     """The base parameters of the regressor, from :data:`BASE_SAMPLES` generic (seeded) states; their
-    rigid-body columns kept in ``rigid_cache`` (when given) for the next call."""
+    rigid-body columns kept in ``rigid_cache`` for the next call on ``psm``."""
     rng = np.random.default_rng(0)
     # generic states; the times only make the Dahl columns generic too
     states = (psm.random_configuration(rng, BASE_SAMPLES), rng.normal(size=(BASE_SAMPLES, psm.nv)),
               rng.normal(size=(BASE_SAMPLES, psm.nv)))
-    rigid = None if rigid_cache is None else rigid_cache.get("base states")
+    rigid = rigid_cache.get("base states")
     if rigid is None:
         rigid = regressor.rigid(*states)
-        if rigid_cache is not None:
-            rigid_cache["base states"] = rigid  # the same seeded states on every call
+        rigid_cache["base states"] = rigid  # the same seeded states on every call
     W = regressor.matrix(*states, 0.005 * np.arange(BASE_SAMPLES), rigid=rigid).reshape(-1, regressor.n_parameters)
     return base_parameters(W, labels=regressor.labels)
 
@@ -294,8 +295,7 @@ def _bounds(regressor: Regressor, actuation: ActuationModel, model: str) -> Boun
 
 def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consistent: bool = True,
              ridge: float = DEFAULT_RIDGE, iterations: int = DEFAULT_ITERATIONS, smoothing: dict | str | None = "auto",
-             gravity=None, progress=None, dahl_shape: dict | None = None,
-             rigid_cache: dict | None = None) -> Identification:
+             gravity=None, progress=None, dahl_shape: dict | None = None) -> Identification:
     """Fit the PSM's rigid-body and actuation parameters to joint logs.
 
     Args:
@@ -311,18 +311,20 @@ def identify(logs, model: str = "simplified", tool: str = DEFAULT_TOOL, consiste
         gravity: gravity in rcm_link [m/s^2] (default (0, 0, -9.81)).
         progress: a callable taking a one-line status, or None.
         dahl_shape: joint -> Dahl shape [1/rad; 1/m] (defaults for joints not given).
-        rigid_cache: a dict in which the rigid-body columns of the base-parameter states are
-            kept for another call on the same model and gravity (the logs' regressor is taken in
-            chunks, :mod:`psm_model.identification.chunked`, and never held whole).
+
+    The structure model and the base states' rigid-body columns are built once and shared with
+    :func:`select_smoothing` (the logs' regressor is taken in chunks,
+    :mod:`psm_model.identification.chunked`, and never held whole).
     Raises:
         IdentificationError: rank-deficient logs or a solver that did not reach its optimum.
     """
     say = progress or (lambda text: None)
     psm = _structure_model(model, tool, gravity)
+    rigid_cache: dict = {}
     processed = [preprocess(log) if isinstance(log, JointLog) else log for log in logs]
     smoothing, selection = _chosen_smoothing(processed, smoothing, model=model, tool=tool, consistent=consistent,
                                              ridge=ridge, iterations=iterations, gravity=gravity, progress=progress,
-                                             dahl_shape=dahl_shape)
+                                             dahl_shape=dahl_shape, psm=psm, rigid_cache=rigid_cache)
     actuation = _actuation_model(psm, tool, smoothing, dahl_shape)
     regressor = Regressor(psm, actuation)
     say("base parameters")
