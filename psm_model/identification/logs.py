@@ -19,7 +19,7 @@ import numpy as np
 from psm_model.constants import PSM_JOINTS
 from psm_model.errors import InputFileError
 from psm_model.io import check_increasing_time, read_table
-from psm_model.recordings.bounds import MAX_EFFORT, check_joint_values
+from psm_model.recordings.bounds import check_joint_values
 
 #: Fewest samples a log must have: the metric drops 200 at each end and filters the rest.
 MINIMUM_SAMPLES = 600
@@ -64,28 +64,27 @@ class JointLog:
 
 
 
-def check_log(log: JointLog, minimum: int = MINIMUM_SAMPLES) -> JointLog:
-    """Check shapes, finiteness, length and uniform sampling of an in-memory log.
+def check_log(log: JointLog, minimum: int = MINIMUM_SAMPLES, lines=None) -> JointLog:
+    """Check shapes, finiteness and bounds, length and uniform sampling of a log.
+
+    Args:
+        lines: the file's line of each sample (a CSV's), named in the error; None: the
+            sample's 0-based index is.
 
     Raises:
-        InputFileError: naming the log (and the first bad sample's index as its line).
+        InputFileError: naming the log (and the first bad sample's line, or its index).
     """
     where = log.path if log.path is not None else "<memory>"
     t = np.asarray(log.t, dtype=float)
     if t.ndim != 1 or np.shape(log.q) != (len(t), len(PSM_JOINTS)) or np.shape(log.effort) != (len(t), len(PSM_JOINTS)):
         raise InputFileError(where, None, f"t must be (N,), q and effort (N, {len(PSM_JOINTS)}); got "
                              f"{t.shape}, {np.shape(log.q)}, {np.shape(log.effort)}")
-    for what, values in (("t", t), ("q", log.q), ("effort", log.effort)):
-        bad = np.flatnonzero(~np.all(np.isfinite(np.reshape(values, (len(t), -1))), axis=1))
-        if bad.size:
-            raise InputFileError(where, None, f"{what} is not finite at sample {int(bad[0])}")
-    check_joint_values(where, {"position": log.q, "velocity": log.velocity}, PSM_JOINTS, None, "sample")
-    # the effort bound of every joint log (recordings.bounds.MAX_EFFORT), said with the sample it is met at
-    too_large = np.flatnonzero(np.any(np.abs(np.asarray(log.effort, dtype=float)) > MAX_EFFORT, axis=1))
-    if too_large.size:  # no PSM joint makes a kN m: a unit or a column mix-up, refused before the fit
-        k = int(too_large[0])
-        raise InputFileError(where, None, f"effort at sample {k} is {float(np.abs(log.effort[k]).max()):.3g}, beyond "
-                             f"{MAX_EFFORT:g} N m (N for insertion): not a PSM's efforts")
+    bad = np.flatnonzero(~np.isfinite(t))  # (a CSV's non-numbers are refused when it is read)
+    if bad.size:
+        raise InputFileError(where, None, f"t is not finite at sample {int(bad[0])}")
+    # finite and within recordings.bounds (no PSM joint makes a kN m: a unit or a column mix-up)
+    check_joint_values(where, {"position": log.q, "velocity": log.velocity, "effort": log.effort}, PSM_JOINTS,
+                       lines, "line" if lines is not None else "sample")
     if len(t) < minimum:
         raise InputFileError(where, None, f"too short: {len(t)} samples, the metric needs at least {minimum} "
                              f"(it drops 200 at each end)")
@@ -123,6 +122,4 @@ def read_log(path: str | os.PathLike, minimum: int = MINIMUM_SAMPLES) -> JointLo
                              f"{SAMPLING_TOLERANCE:.0%}")
     log = JointLog(t=table.columns["t"], q=table.stack(PSM_JOINTS), effort=table.stack(EFFORT_COLUMNS),
                    velocity=table.stack(VELOCITY_COLUMNS) if has_velocity else None, path=table.path)
-    check_joint_values(table.path, {"position": log.q, "velocity": log.velocity, "effort": log.effort}, PSM_JOINTS,
-                       table.lines)
-    return check_log(log, minimum)
+    return check_log(log, minimum, table.lines)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from psm_model.errors import InputFileError, ParameterSetError
-from psm_model.identification.logs import MAX_EFFORT, JointLog, check_log
+from psm_model.identification.logs import JointLog, check_log
+from psm_model.recordings.bounds import MAX_EFFORT
 
 
 def _log(effort_value: float) -> JointLog:
@@ -22,7 +23,7 @@ def _log(effort_value: float) -> JointLog:
 
 @pytest.mark.parametrize("value", [1e300, -1e300, 10 * MAX_EFFORT])
 def test_efforts_no_psm_makes_are_refused_naming_the_sample(value):
-    with pytest.raises(InputFileError, match=r"log.csv: effort at sample 123 is .* beyond 10000 N m"):
+    with pytest.raises(InputFileError, match=r"log.csv: sample 123: the effort of insertion is .* beyond 10000 N m"):
         check_log(_log(value))
 
 

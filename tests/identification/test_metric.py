@@ -69,7 +69,7 @@ def test_bad_logs_are_refused():
         preprocess(log)
     log, _ = _sine_log()
     log.effort[10, 2] = np.nan
-    with pytest.raises(InputFileError, match="effort is not finite at sample 10"):
+    with pytest.raises(InputFileError, match="sample 10: the effort of insertion is nan, not finite"):
         preprocess(log)
     log, _ = _sine_log()
     log.t[600:] += 0.5
