@@ -24,11 +24,10 @@ import time
 from collections.abc import Iterator, Sequence
 
 import numpy as np
-import scipy.linalg
 
 from psm_model.actuation import axis_gravity
 from psm_model.errors import InvalidValueError
-from psm_model.identification.estimate import Compressed, IdentificationError
+from psm_model.identification.estimate import Compressed, row_triangles
 from psm_model.identification.metric import ProcessedLog
 from psm_model.identification.regressor import Regressor
 
@@ -63,10 +62,7 @@ class RowAccumulator:
 
     def add(self, A: np.ndarray, b: np.ndarray) -> None:
         """Take the rows of one chunk: ``A`` (m, rows, n), ``b`` (m, rows)."""
-        n = self.n
-        for j in range(self.triangle.shape[0]):
-            stacked = np.vstack([self.triangle[j], np.column_stack([A[:, j, :], b[:, j]])])
-            self.triangle[j] = scipy.linalg.qr(stacked, mode="r", overwrite_a=True, check_finite=False)[0][:n + 1]
+        self.triangle = row_triangles(A, b, above=self.triangle)
         self.count += len(A)
         self.b_squares += np.sum(b**2, axis=0)
 
@@ -76,12 +72,8 @@ class RowAccumulator:
         Raises:
             IdentificationError: fewer samples than parameters.
         """
-        n = self.n
-        if self.count < n:
-            raise IdentificationError(f"{self.count} samples cannot fit {n} parameters")
-        T = self.triangle
-        return Compressed(R=T[:, :n, :n].copy(), z=T[:, :n, n].copy(), rest=T[:, n, n] ** 2, count=self.count,
-                          b_rms=np.sqrt(self.b_squares / self.count))
+        b_rms = np.sqrt(self.b_squares / max(self.count, 1))
+        return Compressed.of_triangles(self.triangle, self.count, b_rms)
 
 
 def _check_one_model(regressors: Sequence[Regressor]) -> None:
@@ -101,17 +93,15 @@ def _pieces(regressors: Sequence[Regressor], log: ProcessedLog, size: int):
         if key not in shared:
             shared[key] = r.actuation.dahl_states(log.velocity, log.t)
         states.append(shared[key])
-    needs_along = [any(t.term == "counterbalance" for t in r.actuation.terms) for r in regressors]
-    psm = regressors[0].psm
+    needs_along = any(r.uses_axis_gravity for r in regressors)
     for index in chunks(len(log), size):
         q, v, a = log.q[index], log.velocity[index], log.acceleration[index]
         rigid = regressors[0].rigid(q, v, a)
-        along = axis_gravity(psm, q) if any(needs_along) else None
+        along = axis_gravity(regressors[0].psm, q) if needs_along else None
         matrices = []
-        for r, (z, z_motor), needs in zip(regressors, states, needs_along):
+        for r, (z, z_motor) in zip(regressors, states):
             dahl = (None if z is None else z[index], None if z_motor is None else z_motor[index])
-            act = r.actuation.regressor(q, v, a, along if needs else None, dahl=dahl)
-            matrices.append(np.concatenate([rigid, act], axis=-1))
+            matrices.append(r.matrix(q, v, a, rigid=rigid, dahl=dahl, along=along))
         yield index, matrices
 
 

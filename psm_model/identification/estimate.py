@@ -113,20 +113,24 @@ class Compressed:
 
     @classmethod
     def of(cls, A: np.ndarray, b: np.ndarray) -> Compressed:
-        rows = A.shape[1]
-        n = A.shape[-1]
-        if A.shape[0] < n:
-            raise IdentificationError(f"{A.shape[0]} samples cannot fit {n} parameters")
-        R = np.empty((rows, n, n))
-        z = np.empty((rows, n))
-        rest = np.empty(rows)
-        for j in range(rows):
-            # R of [A_j | b_j] holds R_j, Q_j^T b_j and the residual norm, without forming Q
-            augmented = scipy.linalg.qr(np.column_stack([A[:, j, :], b[:, j]]), mode="r")[0]
-            R[j] = augmented[:n, :n]
-            z[j] = augmented[:n, n]
-            rest[j] = float(augmented[n, n]) ** 2
-        return cls(R=R, z=z, rest=rest, count=A.shape[0], b_rms=np.sqrt(np.mean(b**2, axis=0)))
+        """The compressed rows of A (N, 7, n) and b (N, 7) (one QR per metric row).
+
+        Raises:
+            IdentificationError: fewer samples than parameters.
+        """
+        return cls.of_triangles(row_triangles(A, b), A.shape[0], np.sqrt(np.mean(b**2, axis=0)))
+
+    @classmethod
+    def of_triangles(cls, T: np.ndarray, count: int, b_rms: np.ndarray) -> Compressed:
+        """The compressed rows of :func:`row_triangles` ``T`` (7, n + 1, n + 1) of ``count`` samples.
+
+        Raises:
+            IdentificationError: fewer samples than parameters.
+        """
+        n = T.shape[-1] - 1
+        if count < n:
+            raise IdentificationError(f"{count} samples cannot fit {n} parameters")
+        return cls(R=T[:, :n, :n].copy(), z=T[:, :n, n].copy(), rest=T[:, n, n] ** 2, count=count, b_rms=b_rms)
 
     def sigma(self, theta: np.ndarray, columns=None) -> np.ndarray:
         """rms residual per metric row (7,) of theta (over ``columns`` of the parameters if given)."""
@@ -138,6 +142,22 @@ class Compressed:
         """The stacked weighted system (7 n x n', 7 n)."""
         R = self.R if columns is None else self.R[:, :, columns]
         return (R * weights[:, None, None]).reshape(-1, R.shape[-1]), (self.z * weights[:, None]).reshape(-1)
+
+
+def row_triangles(A: np.ndarray, b: np.ndarray, above: np.ndarray | None = None) -> np.ndarray:
+    """Per metric row j the triangle R ((n + 1) x (n + 1)) of the QR of ``[A_j | b_j]`` (A (m, 7, n),
+    b (m, 7)), stacked under ``above[j]`` when given (an update: ``R^T R`` is then
+    ``above_j^T above_j + [A_j | b_j]^T [A_j | b_j]``). R holds R_j, Q_j^T b_j and the residual
+    norm, without forming Q; rows past the samples' count are zero."""
+    rows, n = A.shape[1], A.shape[-1]
+    out = np.zeros((rows, n + 1, n + 1))
+    for j in range(rows):
+        stacked = np.column_stack([A[:, j, :], b[:, j]])
+        if above is not None:
+            stacked = np.vstack([above[j], stacked])
+        triangle = scipy.linalg.qr(stacked, mode="r", overwrite_a=True, check_finite=False)[0][:n + 1]
+        out[j, :len(triangle)] = triangle
+    return out
 
 
 def _safe_weights(sigma: np.ndarray, b_rms: np.ndarray) -> np.ndarray:

@@ -198,7 +198,12 @@ class Regressor:
             out[k] = G.T @ (Y @ GT_T)
         return out[0] if single else out
 
-    def matrix(self, q, v, a, t=None, rigid=None) -> np.ndarray:
+    @property
+    def uses_axis_gravity(self) -> bool:
+        """Whether the actuation has a counterbalance term (its column needs :func:`axis_gravity`)."""
+        return any(term.term == "counterbalance" for term in self.actuation.terms)
+
+    def matrix(self, q, v, a, t=None, rigid=None, dahl=None, along=None) -> np.ndarray:
         """The whole regressor Y, (N, nq, n_parameters) or (nq, n_parameters).
 
         Args:
@@ -206,10 +211,15 @@ class Regressor:
             t: the sample times [s] (N,) when the samples are a trajectory (the Dahl friction
                 columns need them; without, those columns are zero).
             rigid: :meth:`rigid` of the same samples, when already computed.
+            dahl: instead of ``t``, these samples' rows of the actuation's ``dahl_states`` of
+                the whole trajectory (a trajectory taken in pieces).
+            along: :func:`psm_model.actuation.axis_gravity` of the same samples [m/s^2], when
+                already computed (used only by a counterbalance term).
         """
         rigid = self.rigid(q, v, a) if rigid is None else rigid
-        along = axis_gravity(self.psm, q) if any(t_.term == "counterbalance" for t_ in self.actuation.terms) else None
-        act = self.actuation.regressor(q, v, a, along, t)
+        if self.uses_axis_gravity and along is None:
+            along = axis_gravity(self.psm, q)
+        act = self.actuation.regressor(q, v, a, along if self.uses_axis_gravity else None, t, dahl=dahl)
         return np.concatenate([rigid, act], axis=-1)
 
     def parameters(self, parameter_set: ParameterSet, actuation: ActuationModel | None = None) -> np.ndarray:
