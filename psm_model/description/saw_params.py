@@ -47,7 +47,8 @@ INSTRUMENT_INERTIA = 4e-10
 EXACT = 1e-9
 #: Arm configurations sampled for the reduction (each at three gravity directions).
 SAMPLES = 12
-_FREE_LINKS = ("yaw_link", "pitch_link", "insertion_link")
+#: The links whose masses and first moments a gravity file gives (the instrument's are nominal).
+FREE_LINKS = ("yaw_link", "pitch_link", "insertion_link")
 #: The arm's joints, whose gravity efforts the controller computes.
 ARM_JOINTS = ("yaw", "pitch", "insertion")
 
@@ -62,7 +63,12 @@ def _sample_configurations(chain: StaticChain, count: int, seed: int = 0) -> dic
     return {name: limits[name][0] + rng.random(count) * (limits[name][1] - limits[name][0]) for name in ARM_JOINTS}
 
 
-def _masses(gc: GravityFile) -> dict[str, float]:
+def arm_masses(gc: GravityFile) -> dict[str, float]:
+    """The masses [kg] of :data:`FREE_LINKS` a gravity file gives (see the module docstring).
+
+    Raises:
+        ParameterSetError: mass on row 6, or row 7 lighter than the instrument.
+    """
     rows = gc.rows
     if rows[5].mass > 0.0:
         raise ParameterSetError(f"{gc.label}: row 6 {rows[5].name!r} carries {rows[5].mass:g} kg: the controller's "
@@ -92,8 +98,40 @@ def _loads(bodies, masses: dict[str, float], moments: dict[str, np.ndarray]) -> 
     return loads
 
 
+def first_moment_columns(chain: StaticChain, q: dict[str, np.ndarray], accelerations,
+                         masses: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    """The variant's yaw, pitch, insertion gravity efforts [N m, N], which are linear in the first
+    moments: ``efforts = fixed + columns @ h`` with ``h`` the first moments [kg m, link frames]
+    of :data:`FREE_LINKS` stacked (x, y, z of each), every other link centred on its origin.
+
+    Args:
+        chain: the variant's URDF statics (:func:`psm_model.description.urdf_statics.parse_chain`).
+        q: yaw, pitch, insertion [rad, m] by name, (N,) each (the instrument's at 0).
+        accelerations: (K, 3) base accelerations [m/s^2, root frame] (gravity's negatives).
+        masses: kg for every link of :data:`PARAMETER_LINKS`.
+
+    Returns:
+        ``fixed`` (K * N * 3,) and ``columns`` (K * N * 3, 9), acceleration-major, then sample,
+        then joint.
+    """
+    poses = link_poses(chain, q, len(next(iter(q.values()))))
+    bodies = link_bodies(chain)
+    zero = {link: np.zeros(3) for link in PARAMETER_LINKS}
+
+    def efforts(loads):
+        return np.concatenate([holding_efforts(chain, poses, a, loads, ARM_JOINTS) for a in accelerations])
+
+    fixed = efforts(_loads(bodies, masses, zero)).reshape(-1)
+    columns = []
+    for link in FREE_LINKS:
+        for k in range(3):
+            unit = dict(zero, **{link: np.eye(3)[k]})
+            columns.append((efforts(_loads(bodies, dict.fromkeys(masses, 0.0), unit))).reshape(-1))
+    return fixed, np.stack(columns, axis=-1)
+
+
 def reduce_first_moments(gc: GravityFile, chain: StaticChain, masses: dict[str, float]) -> tuple[dict[str, np.ndarray], float]:
-    """The centres of mass [m, link frames] of :data:`_FREE_LINKS` that make the variant's gravity
+    """The centres of mass [m, link frames] of :data:`FREE_LINKS` that make the variant's gravity
     efforts on yaw, pitch, insertion the controller's, and the largest residual [N m, N].
 
     Args:
@@ -102,26 +140,29 @@ def reduce_first_moments(gc: GravityFile, chain: StaticChain, masses: dict[str, 
         masses: kg for every link of :data:`PARAMETER_LINKS`.
     """
     q = _sample_configurations(chain, SAMPLES)
-    poses = link_poses(chain, q, SAMPLES)
     accelerations = -9.81 * np.eye(3)  # three independent gravity directions: every mounting pitch
-    bodies = link_bodies(chain)
-    zero = {link: np.zeros(3) for link in PARAMETER_LINKS}
-
-    def efforts(loads):
-        return np.concatenate([holding_efforts(chain, poses, a, loads, ARM_JOINTS) for a in accelerations])
-
-    fixed = efforts(_loads(bodies, masses, zero))
-    columns = []
-    for link in _FREE_LINKS:
-        for k in range(3):
-            unit = dict(zero, **{link: np.eye(3)[k]})
-            columns.append((efforts(_loads(bodies, dict.fromkeys(masses, 0.0), unit))).reshape(-1))
-    A = np.stack(columns, axis=-1)
-    b = (_controller_targets(gc, q, accelerations) - fixed).reshape(-1)
+    fixed, A = first_moment_columns(chain, q, accelerations, masses)
+    b = _controller_targets(gc, q, accelerations).reshape(-1) - fixed
     x, *_ = np.linalg.lstsq(A, b, rcond=None)
     residual = float(np.max(np.abs(A @ x - b)))
-    moments = x.reshape(len(_FREE_LINKS), 3)
-    return {link: moments[k] / masses[link] for k, link in enumerate(_FREE_LINKS)}, residual
+    moments = x.reshape(len(FREE_LINKS), 3)
+    return {link: moments[k] / masses[link] for k, link in enumerate(FREE_LINKS)}, residual
+
+
+def gravity_set_links(masses: dict[str, float], centres: dict[str, np.ndarray],
+                      shapes: ParameterSet) -> dict[str, LinkInertial]:
+    """The links of a set read from a gravity file: each link of ``centres`` with its mass [kg]
+    and centre of mass [m, link frame] and ``shapes``' rotational inertia scaled by the mass
+    ratio; every other link (the instrument's) :data:`INSTRUMENT_MASS` on its origin with
+    :data:`INSTRUMENT_INERTIA`."""
+    links = {}
+    for link in PARAMETER_LINKS:
+        if link in centres:
+            inertia = shapes.links[link].inertia * (masses[link] / shapes.links[link].mass)
+            links[link] = LinkInertial(mass=masses[link], com=np.asarray(centres[link], float), inertia=inertia)
+        else:
+            links[link] = LinkInertial(mass=INSTRUMENT_MASS, com=np.zeros(3), inertia=INSTRUMENT_INERTIA * np.eye(3))
+    return links
 
 
 def gravity_parameter_set(payload: bytes, path: str | Path, label: str, *, model: str = "full",
@@ -138,7 +179,7 @@ def gravity_parameter_set(payload: bytes, path: str | Path, label: str, *, model
 @lru_cache(maxsize=32)
 def _reduced(payload: bytes, path: str, label: str, model: str, tool: str, arm: str) -> ParameterSet:
     gc = parse_gravity_file(payload, label, path)
-    masses = dict.fromkeys(PARAMETER_LINKS, INSTRUMENT_MASS) | _masses(gc)
+    masses = dict.fromkeys(PARAMETER_LINKS, INSTRUMENT_MASS) | arm_masses(gc)
     shapes = load_yaml_parameter_set("rbe501")
     urdf = run_xacro({"model": model, "tool": tool, "arm": arm, "prefix": ""}, shapes.to_yaml())
     centres, residual = reduce_first_moments(gc, parse_chain(urdf, f"the {model} {arm} arm"), masses)
@@ -147,12 +188,6 @@ def _reduced(payload: bytes, path: str, label: str, model: str, tool: str, arm: 
                        "the file's rounded angles tilt its joint axes off psm-model's", label, model, arm, residual)
     else:
         logger.info("%s: reduced to the %s %s arm; gravity efforts agree to %.2g N m", label, model, arm, residual)
-    links = {}
-    for link in PARAMETER_LINKS:
-        if link in centres:
-            inertia = shapes.links[link].inertia * (masses[link] / shapes.links[link].mass)
-            links[link] = LinkInertial(mass=masses[link], com=centres[link], inertia=inertia)
-        else:
-            links[link] = LinkInertial(mass=INSTRUMENT_MASS, com=np.zeros(3), inertia=INSTRUMENT_INERTIA * np.eye(3))
+    links = gravity_set_links(masses, centres, shapes)
     digest = hashlib.sha256(payload + f"\0saw-gc model={model} tool={tool} arm={arm}".encode()).hexdigest()
     return ParameterSet(name=Path(path).stem, path=Path(path), links=links, digest=digest)

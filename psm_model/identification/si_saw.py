@@ -28,36 +28,24 @@ from __future__ import annotations
 import numpy as np
 
 from psm_model.backends.pinocchio import PsmModel
-from psm_model.description.mounting import mounting_gravity
-from psm_model.description.params import PARAMETER_LINKS, LinkInertial, ParameterSet, load_yaml_parameter_set
+from psm_model.description.mounting import base_acceleration
+from psm_model.description.params import PARAMETER_LINKS, ParameterSet, load_yaml_parameter_set
 from psm_model.description.saw_gc import GravityFile, controller_efforts, row_frames
+from psm_model.description.saw_params import FREE_LINKS as FREE
+from psm_model.description.saw_params import (INSTRUMENT_MASS, arm_masses, first_moment_columns,
+                                              gravity_set_links)
+from psm_model.description.urdf_statics import parse_chain
 
-INSTRUMENT_MASS = 1e-3
-INSTRUMENT_INERTIA = 4e-10
-FREE = ("yaw_link", "pitch_link", "insertion_link")
 PITCHES = (0.0, np.pi / 2, -np.pi / 4)
+#: The first-moment components solved by least squares: x and y of yaw_link and pitch_link
+#: (indices into :func:`~psm_model.description.saw_params.first_moment_columns`' columns).
+UNKNOWNS = (("yaw_link", 0), ("yaw_link", 1), ("pitch_link", 0), ("pitch_link", 1))
 
 
 def si_saw_set(masses: dict[str, float], centres: dict[str, np.ndarray]) -> ParameterSet:
     """The set of the three arm links' masses [kg] and centres of mass [m, link frames] (instrument links nominal)."""
     shapes = load_yaml_parameter_set("rbe501")
-    links = {}
-    for link in PARAMETER_LINKS:
-        if link in FREE:
-            inertia = shapes.links[link].inertia * (masses[link] / shapes.links[link].mass)
-            links[link] = LinkInertial(mass=masses[link], com=np.asarray(centres[link], float), inertia=inertia)
-        else:
-            links[link] = LinkInertial(mass=INSTRUMENT_MASS, com=np.zeros(3), inertia=INSTRUMENT_INERTIA * np.eye(3))
-    return ParameterSet(name="si-saw", path=shapes.path, links=links)
-
-
-def _efforts(masses, centres, q) -> np.ndarray:
-    psm = PsmModel.from_variant(model="full", arm="si", params=si_saw_set(masses, centres))
-    out = []
-    for pitch in PITCHES:
-        psm.gravity = mounting_gravity(pitch)
-        out.append(psm.gravity_torque(q)[:, :3])
-    return np.concatenate(out).reshape(-1)
+    return ParameterSet(name="si-saw", path=shapes.path, links=gravity_set_links(masses, centres, shapes))
 
 
 def _insertion_centre(gc, psm, mass: float) -> np.ndarray:
@@ -82,28 +70,31 @@ def _insertion_centre(gc, psm, mass: float) -> np.ndarray:
 def derive(gc: GravityFile, samples: int = 40) -> tuple[dict[str, float], dict[str, np.ndarray], float]:
     """The masses [kg] and centres of mass [m, link frames] of yaw_link, pitch_link and
     insertion_link, and the largest yaw / pitch / insertion gravity residual [N m, N] on
-    ``samples`` seeded configurations (instrument joints 0) at the mounting pitches PITCHES."""
-    rows = gc.rows
-    masses = {"yaw_link": rows[0].mass, "pitch_link": rows[2].mass + rows[3].mass + rows[4].mass,
-              "insertion_link": rows[6].mass - 4 * INSTRUMENT_MASS}
+    ``samples`` seeded configurations (instrument joints 0) at the mounting pitches PITCHES.
+
+    The efforts are the Si full model's URDF statics, linear in the first moments
+    (:func:`~psm_model.description.saw_params.first_moment_columns`): insertion_link's and
+    the zero components are fixed, the :data:`UNKNOWNS` solved.
+    """
+    masses = arm_masses(gc)
     rng = np.random.default_rng(0)
     psm = PsmModel.from_variant(model="full", arm="si", params="rbe501")
     lower, upper = np.asarray(psm.lower_limits), np.asarray(psm.upper_limits)
     q = np.zeros((samples, psm.nq))
     q[:, :3] = lower[:3] + rng.random((samples, 3)) * (upper[:3] - lower[:3])
-    fixed = {link: np.zeros(3) for link in FREE}
-    fixed["insertion_link"] = _insertion_centre(gc, psm, masses["insertion_link"])
-    base = _efforts(masses, fixed, q)
-    unknowns = [(link, k) for link in ("yaw_link", "pitch_link") for k in range(2)]
-    columns = []
-    for link, k in unknowns:
-        centres = {name: value.copy() for name, value in fixed.items()}
-        centres[link][k] += 1.0
-        columns.append(_efforts(masses, centres, q) - base)
+    centres = {link: np.zeros(3) for link in FREE}
+    centres["insertion_link"] = _insertion_centre(gc, psm, masses["insertion_link"])
+    accelerations = [base_acceleration(pitch) for pitch in PITCHES]
+    fixed, columns = first_moment_columns(parse_chain(psm.urdf_text, psm.source),
+                                          {name: q[:, k] for k, name in enumerate(("yaw", "pitch", "insertion"))},
+                                          accelerations, dict.fromkeys(PARAMETER_LINKS, INSTRUMENT_MASS) | masses)
+    insertion = 3 * FREE.index("insertion_link")
+    base = fixed + columns[:, insertion:insertion + 3] @ (masses["insertion_link"] * centres["insertion_link"])
+    # a unit change of a centre of mass moves its first moment by the link's mass
+    A = np.stack([masses[link] * columns[:, 3 * FREE.index(link) + k] for link, k in UNKNOWNS], axis=1)
     target = np.concatenate([controller_efforts(gc, q, pitch) for pitch in PITCHES]).reshape(-1)
-    x, *_ = np.linalg.lstsq(np.stack(columns, axis=1), target - base, rcond=None)
-    centres = {name: value.copy() for name, value in fixed.items()}
-    for (link, k), value in zip(unknowns, x):
+    x, *_ = np.linalg.lstsq(A, target - base, rcond=None)
+    for (link, k), value in zip(UNKNOWNS, x):
         centres[link][k] += value
-    residual = float(np.abs(_efforts(masses, centres, q) - target).max())
+    residual = float(np.abs(base + A @ x - target).max())
     return masses, centres, residual

@@ -172,7 +172,7 @@ def test_derivation_reproduces_the_shipped_set_and_closes_without_the_rounding(t
         assert_close(links[link].mass, masses[link], atol=1e-15, what=f"{link} mass")
     assert 1e-6 < residual < ROUNDING.max(), residual
     # with the file's rounding repaired (tests/saw/support.closed_copy), the same derivation is
-    # exact: measured 9e-15 N m
+    # exact: measured 1.1e-14 N m
     _, _, closed = derive(read_gravity_file(closed_copy(saw_file("PSM_Si_physical.json"), tmp_path)))
     assert closed < 1e-12, f"closed file residual {closed:.3g} N m"
 
