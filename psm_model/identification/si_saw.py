@@ -29,23 +29,16 @@ import numpy as np
 
 from psm_model.backends.pinocchio import PsmModel
 from psm_model.description.mounting import base_acceleration
-from psm_model.description.params import PARAMETER_LINKS, ParameterSet, load_yaml_parameter_set
+from psm_model.description.params import PARAMETER_LINKS
 from psm_model.description.saw_gc import GravityFile, controller_efforts, row_frames
 from psm_model.description.saw_params import FREE_LINKS as FREE
-from psm_model.description.saw_params import (INSTRUMENT_MASS, arm_masses, first_moment_columns,
-                                              gravity_set_links)
+from psm_model.description.saw_params import INSTRUMENT_MASS, arm_masses, first_moment_columns
 from psm_model.description.urdf_statics import parse_chain
 
 PITCHES = (0.0, np.pi / 2, -np.pi / 4)
 #: The first-moment components solved by least squares: x and y of yaw_link and pitch_link
 #: (indices into :func:`~psm_model.description.saw_params.first_moment_columns`' columns).
 UNKNOWNS = (("yaw_link", 0), ("yaw_link", 1), ("pitch_link", 0), ("pitch_link", 1))
-
-
-def si_saw_set(masses: dict[str, float], centres: dict[str, np.ndarray]) -> ParameterSet:
-    """The set of the three arm links' masses [kg] and centres of mass [m, link frames] (instrument links nominal)."""
-    shapes = load_yaml_parameter_set("rbe501")
-    return ParameterSet(name="si-saw", path=shapes.path, links=gravity_set_links(masses, centres, shapes))
 
 
 def _insertion_centre(gc, psm, mass: float) -> np.ndarray:
